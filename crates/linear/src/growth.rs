@@ -2,6 +2,7 @@
 //! (dimensional), eq. (11) (dimensionless) and the flat-plate limit of the
 //! End Matter.
 
+use model::ModelParams;
 use serde::{Deserialize, Serialize};
 
 /// Whether the curvature (stretching) cost `cos⁴φ` of eq. (11) is present.
@@ -117,52 +118,24 @@ impl Shell {
     }
 }
 
-/// Dimensional parameters of eq. (10) (MODEL.md §2, §4 names).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[allow(non_snake_case)]
-pub struct ShellPhysical {
-    pub E: f64,
-    pub nu: f64,
-    pub h: f64,
-    pub R: f64,
-    pub gamma: f64,
+/// Eq. (10) in model units: `γσ = −Dk⁴ − Ehα⁴/(R²k⁴) − N⁰_zz α² − 2N⁰_zs αn/R − N⁰_ss n²/R²`
+/// with the prebuckling resultants `N⁰ = −ζ h Q⁰`, `Q⁰ = q₀(cos 2ψ, sin 2ψ)`.
+/// `alpha` is the axial wavenumber (1/length), `n` the azimuthal mode number
+/// (real, so that continuous spectra can use it too); `ζ` and `γ` are taken
+/// from `p`. Returns `σ` in 1/time.
+pub fn growth_rate_dimensional(p: &ModelParams, alpha: f64, n: f64, psi: f64, q0: f64) -> f64 {
+    let beta = n / p.R;
+    let k2 = alpha * alpha + beta * beta;
+    let (q1, q2) = (q0 * (2.0 * psi).cos(), q0 * (2.0 * psi).sin());
+    let (n_zz, n_zs, n_ss) = (-p.zeta * p.h * q1, -p.zeta * p.h * q2, p.zeta * p.h * q1);
+    let curvature = if k2 > 0.0 { p.E * p.h * alpha.powi(4) / (p.R * p.R * k2 * k2) } else { 0.0 };
+    (-p.rigidity() * k2 * k2 - curvature - n_zz * alpha * alpha - 2.0 * n_zs * alpha * beta - n_ss * beta * beta)
+        / p.gamma
 }
 
-impl ShellPhysical {
-    /// Flexural rigidity `D = E h³ / (12 (1 − ν²))` (MODEL.md §2).
-    pub fn rigidity(&self) -> f64 {
-        self.E * self.h.powi(3) / (12.0 * (1.0 - self.nu * self.nu))
-    }
-
-    /// `h' = (h/R)² / (12 (1 − ν²))` (MODEL.md §5).
-    pub fn h_prime(&self) -> f64 {
-        (self.h / self.R).powi(2) / (12.0 * (1.0 - self.nu * self.nu))
-    }
-
-    /// Eq. (10): `γσ = −Dk⁴ − Ehα⁴/(R²k⁴) − N⁰_zz α² − 2N⁰_zs αn/R − N⁰_ss n²/R²`
-    /// with the prebuckling resultants `N⁰ = −ζ h Q⁰`, `Q⁰ = q₀(cos 2ψ, sin 2ψ)`.
-    /// `alpha` is the axial wavenumber (1/length), `n` the azimuthal mode number
-    /// (real, so that continuous spectra can use it too), `zeta` the effective
-    /// activity in stress units. Returns `σ` in 1/time.
-    pub fn growth_rate_dimensional(&self, alpha: f64, n: f64, zeta: f64, psi: f64, q0: f64) -> f64 {
-        let beta = n / self.R;
-        let k2 = alpha * alpha + beta * beta;
-        let (q1, q2) = (q0 * (2.0 * psi).cos(), q0 * (2.0 * psi).sin());
-        let (n_zz, n_zs, n_ss) = (-zeta * self.h * q1, -zeta * self.h * q2, zeta * self.h * q1);
-        let curvature = if k2 > 0.0 {
-            self.E * self.h * alpha.powi(4) / (self.R * self.R * k2 * k2)
-        } else {
-            0.0
-        };
-        (-self.rigidity() * k2 * k2 - curvature - n_zz * alpha * alpha - 2.0 * n_zs * alpha * beta
-            - n_ss * beta * beta)
-            / self.gamma
-    }
-
-    /// Converts a dimensional growth rate to the paper's `σ' = σγR²/(hE)`.
-    pub fn to_dimensionless_rate(&self, sigma: f64) -> f64 {
-        sigma * self.gamma * self.R * self.R / (self.h * self.E)
-    }
+/// Converts a dimensional growth rate to the paper's `σ' = σγR²/(hE)`.
+pub fn to_dimensionless_rate(p: &ModelParams, sigma: f64) -> f64 {
+    sigma * p.gamma * p.R * p.R / (p.h * p.E)
 }
 
 #[cfg(test)]
@@ -170,8 +143,8 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    fn sim_shell() -> ShellPhysical {
-        ShellPhysical { E: 1.0, nu: 0.3, h: 1.0, R: 100.0, gamma: 1.0 }
+    fn sim_shell() -> ModelParams {
+        ModelParams::default()
     }
 
     #[test]
@@ -184,17 +157,18 @@ mod tests {
 
     #[test]
     fn dimensional_rate_reduces_to_dimensionless_eq11() {
-        let p = ShellPhysical { E: 2.5, nu: 0.3, h: 0.7, R: 60.0, gamma: 1.7 };
+        let mut p = ModelParams { E: 2.5, nu: 0.3, h: 0.7, R: 60.0, gamma: 1.7, ..ModelParams::default() };
         let q0 = 1.0 / 2f64.sqrt();
         let shell = Shell::cylinder(p.h_prime(), q0);
         for &(alpha, n) in &[(0.05, 0.0), (0.0, 4.0), (0.03, 3.0), (0.11, -7.0), (0.002, 25.0)] {
             for &zeta in &[0.02, -0.013] {
                 for &psi in &[0.0, 0.4, -1.1, PI / 2.0] {
-                    let s_dim = p.growth_rate_dimensional(alpha, n, zeta * p.E, psi, q0);
+                    p.zeta = zeta * p.E;
+                    let s_dim = growth_rate_dimensional(&p, alpha, n, psi, q0);
                     let k = ((alpha * p.R).powi(2) + n * n).sqrt();
                     let phi = n.atan2(alpha * p.R);
                     let s = shell.growth_rate(k, phi, zeta, psi);
-                    let got = p.to_dimensionless_rate(s_dim);
+                    let got = to_dimensionless_rate(&p, s_dim);
                     assert!((got - s).abs() <= 1e-12 * (1.0 + s.abs()), "{alpha} {n}: {got} vs {s}");
                 }
             }
@@ -225,7 +199,8 @@ mod tests {
         let flat = Shell { h_prime: p.h_prime(), q0: 0.5, geometry: Geometry::FlatPlate };
         let k = ((alpha * p.R).powi(2) + n * n).sqrt();
         let s = flat.growth_rate(k, n.atan2(alpha * p.R), zeta, psi);
-        let got = p.to_dimensionless_rate(p.growth_rate_dimensional(alpha, n, zeta, psi, 0.5));
+        p.zeta = zeta;
+        let got = to_dimensionless_rate(&p, growth_rate_dimensional(&p, alpha, n, psi, 0.5));
         // The curvature term is Eh α⁴/(R² k⁴) ~ 1e-18 of the rest here.
         assert!((got - s).abs() <= 1e-9 * s.abs(), "{got} vs {s}");
     }

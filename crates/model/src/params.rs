@@ -1,0 +1,75 @@
+//! Physical parameters with the defaults of the paper's simulations
+//! (MODEL.md §4). Names are the ASCII of the paper's symbols.
+
+use serde::{Deserialize, Serialize};
+
+/// Radial pressure `p` (MODEL.md §4 Decision).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Pressure {
+    /// A fixed `p` in model units.
+    Value(f64),
+    /// `p = −N⁰_ss/R = −ζ h q1⁰/R`, with `q1⁰` the mean initial `q1`: the
+    /// prebuckling state of the linear theory is then in radial balance.
+    Balanced,
+}
+
+/// Everything in `[model]`: MODEL.md §2–3 symbols, §4 defaults.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct ModelParams {
+    /// Young's modulus `E`; `zeta`, `lambda` are in units of it.
+    pub E: f64,
+    /// Poisson ratio `ν`, in `(−1, ½)`.
+    pub nu: f64,
+    /// Shell thickness `h`.
+    pub h: f64,
+    /// Cylinder radius `R`.
+    pub R: f64,
+    /// Frank constant `L`.
+    pub L: f64,
+    /// Nematic ordering strength `A`.
+    pub A: f64,
+    /// In-plane friction `η`.
+    pub eta: f64,
+    /// Radial friction `γ`.
+    pub gamma: f64,
+    /// Rotational mobility `Γ`.
+    pub Gamma: f64,
+    /// Effective activity `ζ = ζ̃ − λ` (> 0 extensile).
+    pub zeta: f64,
+    /// Strain–nematic coupling `λ`.
+    pub lambda: f64,
+    pub pressure: Pressure,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams {
+            E: 1.0,
+            nu: 0.3,
+            h: 1.0,
+            R: 100.0,
+            L: 0.5,
+            A: 1.0,
+            eta: 1.0,
+            gamma: 1.0,
+            Gamma: 1.0,
+            zeta: 0.0,
+            lambda: 0.0,
+            pressure: Pressure::Value(0.0),
+        }
+    }
+}
+
+impl ModelParams {
+    /// Flexural rigidity `D = E h³ / (12 (1 − ν²))` (MODEL.md §2).
+    pub fn rigidity(&self) -> f64 {
+        self.E * self.h.powi(3) / (12.0 * (1.0 - self.nu * self.nu))
+    }
+
+    /// Dimensionless thickness `h' = (h/R)² / (12 (1 − ν²))` (MODEL.md §5).
+    pub fn h_prime(&self) -> f64 {
+        (self.h / self.R).powi(2) / (12.0 * (1.0 - self.nu * self.nu))
+    }
+}

@@ -1,0 +1,180 @@
+//! The manifest schema, exactly as written in TOML. Every section rejects
+//! unknown keys; every physics key is optional here and takes its MODEL.md §4
+//! default when a run spec is resolved, so a missing key and a default are
+//! distinguishable (which the conflict checks need).
+//!
+//! The README's "Manifest reference" documents every key; a test keeps the
+//! two in sync.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    pub experiment: ExperimentSection,
+    #[serde(default)]
+    pub model: ModelSection,
+    #[serde(default)]
+    pub grid: GridSection,
+    #[serde(default)]
+    pub time: TimeSection,
+    #[serde(default)]
+    pub initial: InitialSection,
+    pub linear: Option<LinearSection>,
+    /// Parsed by [`crate::sweep`], which names bad keys itself.
+    pub sweep: Option<toml::Table>,
+    #[serde(default)]
+    pub profiles: BTreeMap<String, Profile>,
+    pub figure: Option<FigureSection>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSection {
+    /// File-name-safe identifier: figures go to `figures/<id>.png`.
+    pub id: String,
+    pub title: Option<String>,
+    pub description: Option<String>,
+    /// The paper's panel this reproduces ("1d"), for listings.
+    pub figure: Option<String>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct ModelSection {
+    pub E: Option<f64>,
+    pub nu: Option<f64>,
+    pub h: Option<f64>,
+    pub R: Option<f64>,
+    pub L: Option<f64>,
+    pub A: Option<f64>,
+    pub eta: Option<f64>,
+    pub gamma: Option<f64>,
+    pub Gamma: Option<f64>,
+    pub zeta: Option<f64>,
+    pub lambda: Option<f64>,
+    pub pressure: Option<PressureValue>,
+}
+
+/// `pressure = 0.0` or `pressure = "balanced"`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum PressureValue {
+    Number(f64),
+    Word(String),
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSection {
+    /// Signed so that `-4` gets our message, not a deserializer's.
+    pub nz: Option<i64>,
+    pub ns: Option<i64>,
+    pub lz: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSection {
+    pub scheme: Option<String>,
+    pub dt: Option<f64>,
+    pub t_end: Option<f64>,
+    pub save_every: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    pub director_deg: Option<f64>,
+    pub q0: Option<f64>,
+    pub modes: Option<Vec<ModeSpec>>,
+    pub noise: Option<NoiseSpec>,
+}
+
+/// `amplitude·cos(2π m z/lz + n s/R + phase)` added to `field`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeSpec {
+    pub field: String,
+    pub amplitude: f64,
+    pub m: i64,
+    pub n: i64,
+    #[serde(default)]
+    pub phase: f64,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    pub fields: Vec<String>,
+    pub amplitude: f64,
+    pub seed: u64,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearSection {
+    /// `"stability-map"` or `"spectrum"`.
+    pub task: Option<String>,
+    /// Dimensionless thickness `h'`; else derived from `model.h`, `model.R`, `model.nu`.
+    pub h_prime: Option<f64>,
+    /// `"cylinder"` (default) or `"flat-plate"`.
+    pub geometry: Option<String>,
+    /// `"continuous"` (default) or `"domain"` (`α = 2πm/grid.lz`, integer `n`).
+    pub modes: Option<String>,
+    /// Stability map: `"extensile"` or `"contractile"`.
+    pub activity: Option<String>,
+    pub zeta_max: Option<f64>,
+    pub zeta_count: Option<i64>,
+    pub psi_count: Option<i64>,
+    /// Spectrum: samples of `φ` on `[−90°, 90°]`.
+    pub phi_count: Option<i64>,
+}
+
+/// An overlay: the same sections, every key optional, applied over the base.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    pub model: Option<ModelSection>,
+    pub grid: Option<GridSection>,
+    pub time: Option<TimeSection>,
+    pub initial: Option<InitialSection>,
+    pub linear: Option<LinearSection>,
+    pub sweep: Option<toml::Table>,
+}
+
+/// Display only: nothing here enters a content hash.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FigureSection {
+    pub kind: FigureKind,
+    pub title: Option<String>,
+    /// Pixels of the PNG (the SVG uses the same user units).
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    /// `"#rrggbb"` fills of the stability map.
+    pub stable_color: Option<String>,
+    pub unstable_color: Option<String>,
+    /// Labelled `(ζ, ψ)` points drawn on a map.
+    #[serde(default)]
+    pub markers: Vec<MarkerSpec>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FigureKind {
+    /// Fig. 1d/1e: polar `(ψ, |ζ|)` stability map of a `stability-map` task.
+    PolarStabilityMap,
+    /// Fig. 1f: `σ(k*, φ)` of the `spectrum` points of the sweep.
+    GrowthSpectra,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarkerSpec {
+    pub label: String,
+    pub zeta: f64,
+    pub psi_deg: f64,
+}

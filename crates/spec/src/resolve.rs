@@ -1,0 +1,141 @@
+//! Loading a manifest and resolving it under a profile into an
+//! [`Experiment`]: profile overlay (deep merge of tables), sweep expansion,
+//! per-point validation.
+
+use crate::manifest::{FigureSection, Manifest};
+use crate::{sweep, validate, ManifestError, RunSpec};
+use std::path::{Path, PathBuf};
+
+/// The profile used when none is named: small enough for CI and a first try.
+pub const DEFAULT_PROFILE: &str = "quick";
+/// Profiles every manifest accepts; an absent overlay means the base as written.
+pub const STANDARD_PROFILES: &[&str] = &["quick", "paper"];
+
+/// A parsed manifest with its source, kept for provenance.
+#[derive(Clone, Debug)]
+pub struct LoadedManifest {
+    pub path: PathBuf,
+    pub text: String,
+    raw: toml::Table,
+    pub manifest: Manifest,
+}
+
+/// One point of an experiment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    pub label: Option<String>,
+    pub spec: RunSpec,
+}
+
+/// A manifest resolved under one profile.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    pub id: String,
+    pub title: Option<String>,
+    pub paper_figure: Option<String>,
+    pub profile: String,
+    pub points: Vec<Point>,
+    pub figure: Option<FigureSection>,
+    pub manifest_path: PathBuf,
+    pub manifest_text: String,
+}
+
+fn parse_error(file: &Path, e: impl std::fmt::Display) -> ManifestError {
+    ManifestError::Parse { file: file.to_path_buf(), message: e.to_string().trim_end().to_string() }
+}
+
+/// Reads and checks a manifest's shape: TOML syntax, unknown keys, types,
+/// required keys, the id, and that every profile's sweep parses.
+pub fn load_manifest(path: &Path) -> Result<LoadedManifest, ManifestError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io { file: path.to_path_buf(), source })?;
+    let manifest: Manifest = toml::from_str(&text).map_err(|e| parse_error(path, e))?;
+    let raw: toml::Table = text.parse().map_err(|e| parse_error(path, e))?;
+    validate::check_id(path, &manifest.experiment.id)?;
+    let loaded = LoadedManifest { path: path.to_path_buf(), text, raw, manifest };
+    // Resolve every profile once now, so that a bad value in any of them is
+    // reported at load time rather than when someone first asks for it.
+    for p in loaded.profiles() {
+        loaded.resolve(&p)?;
+    }
+    Ok(loaded)
+}
+
+/// Deep merge: tables merge key by key, anything else is replaced.
+fn overlay(base: &mut toml::Table, top: &toml::Table) {
+    for (k, v) in top {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(t)) => overlay(b, t),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+impl LoadedManifest {
+    pub fn id(&self) -> &str {
+        &self.manifest.experiment.id
+    }
+
+    /// The standard profiles plus any the manifest defines.
+    pub fn profiles(&self) -> Vec<String> {
+        let mut p: Vec<String> = STANDARD_PROFILES.iter().map(|s| s.to_string()).collect();
+        for k in self.manifest.profiles.keys() {
+            if !p.contains(k) {
+                p.push(k.clone());
+            }
+        }
+        p
+    }
+
+    pub fn resolve(&self, profile: &str) -> Result<Experiment, ManifestError> {
+        let file = self.path.as_path();
+        let mut table = self.raw.clone();
+        table.remove("profiles");
+        let overlaid = match self.raw.get("profiles").and_then(|p| p.get(profile)) {
+            Some(toml::Value::Table(t)) => {
+                overlay(&mut table, t);
+                true
+            }
+            _ if STANDARD_PROFILES.contains(&profile) => false,
+            _ => {
+                return Err(ManifestError::invalid(file, format!("profiles.{profile}"), format!("no such profile; this manifest has {}", self.profiles().join(", "))))
+            }
+        };
+        let with_profile = |e: ManifestError| match e {
+            ManifestError::Invalid { file, key, message, .. } if overlaid => {
+                ManifestError::Invalid { file, key, profile: Some(profile.to_string()), message }
+            }
+            other => other,
+        };
+        let points = match table.get("sweep") {
+            Some(toml::Value::Table(s)) => sweep::parse(file, s).map_err(with_profile)?.points(),
+            Some(_) => return Err(ManifestError::invalid(file, "sweep", "expected a table")),
+            None => vec![sweep::SweepPoint { label: None, values: vec![] }],
+        };
+        let mut out = Vec::with_capacity(points.len());
+        let mut figure = None;
+        for p in &points {
+            let mut t = table.clone();
+            sweep::apply(&mut t, p);
+            let m: Manifest = toml::Value::Table(t).try_into().map_err(|e| parse_error(file, e))?;
+            let spec = validate::run_spec(file, &m).map_err(with_profile)?;
+            figure = m.figure.clone();
+            out.push(Point { label: p.label.clone(), spec });
+        }
+        if let Some(f) = &figure {
+            let specs: Vec<&RunSpec> = out.iter().map(|p| &p.spec).collect();
+            validate::check_figure(file, f, &specs).map_err(with_profile)?;
+        }
+        Ok(Experiment {
+            id: self.id().to_string(),
+            title: self.manifest.experiment.title.clone(),
+            paper_figure: self.manifest.experiment.figure.clone(),
+            profile: profile.to_string(),
+            points: out,
+            figure,
+            manifest_path: self.path.clone(),
+            manifest_text: self.text.clone(),
+        })
+    }
+}

@@ -1,0 +1,41 @@
+//! A resolved run spec: everything that changes the numbers of one result,
+//! and nothing else. Its canonical JSON, with the numerical version of the code
+//! that computes it, is what the store hashes (DESIGN.md, "The hash").
+
+use linear::stability_map::{MapGrid, Modes};
+use linear::{Activity, Shell};
+use serde::Serialize;
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum RunSpec {
+    /// Fig. 1d/1e: numerical maximum growth rate on a polar grid, onset curves.
+    LinearStabilityMap { shell: Shell, activity: Activity, modes: Modes, grid: MapGrid },
+    /// Fig. 1f: `σ(k*, φ)` at one `(ζ, ψ)`.
+    LinearSpectrum { shell: Shell, zeta: f64, psi_deg: f64, phi_count: usize },
+}
+
+impl RunSpec {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            RunSpec::LinearStabilityMap { .. } => "linear-stability-map",
+            RunSpec::LinearSpectrum { .. } => "linear-spectrum",
+        }
+    }
+
+    /// Version of the code that turns this spec into numbers.
+    pub fn numerics_version(&self) -> u32 {
+        match self {
+            RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } => linear::NUMERICS_VERSION,
+        }
+    }
+
+    /// The value whose canonical encoding is hashed.
+    pub fn hash_input(&self) -> serde_json::Value {
+        serde_json::json!({
+            "spec": self,
+            "kind": self.kind(),
+            "numerics_version": self.numerics_version(),
+        })
+    }
+}

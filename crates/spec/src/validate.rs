@@ -1,0 +1,251 @@
+//! Semantic checks of one fully overlaid, swept manifest, and the
+//! construction of its [`RunSpec`] with MODEL.md §4 defaults filled in.
+//! Every check runs on every section present, used by the task or not, so a
+//! bad value never hides in a section that happens to be ignored today.
+
+use crate::manifest::{FigureKind, FigureSection, LinearSection, Manifest, PressureValue};
+use crate::{ManifestError, RunSpec};
+use linear::domain::Domain;
+use linear::stability_map::{MapGrid, Modes};
+use linear::{Activity, Geometry, Shell};
+use model::{ModelParams, Pressure};
+use std::path::Path;
+
+/// Time-stepping schemes the solver registry will offer.
+pub const SCHEMES: &[&str] = &["fd2-euler"];
+const FIELDS: &[&str] = &["u", "v", "w", "q1", "q2"];
+
+struct Check<'a> {
+    file: &'a Path,
+}
+
+impl Check<'_> {
+    fn err(&self, key: &str, msg: impl Into<String>) -> ManifestError {
+        ManifestError::invalid(self.file, key, msg)
+    }
+
+    fn finite(&self, key: &str, v: f64) -> Result<f64, ManifestError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("expected a finite number, got {v}")))
+        }
+    }
+
+    fn positive(&self, key: &str, v: f64) -> Result<f64, ManifestError> {
+        if self.finite(key, v)? > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("expected a positive number, got {v}")))
+        }
+    }
+
+    fn non_negative(&self, key: &str, v: f64) -> Result<f64, ManifestError> {
+        if self.finite(key, v)? >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("expected a number >= 0, got {v}")))
+        }
+    }
+
+    fn count(&self, key: &str, v: i64, min: i64) -> Result<usize, ManifestError> {
+        if v >= min {
+            Ok(v as usize)
+        } else if min == 1 {
+            Err(self.err(key, format!("expected a positive integer, got {v}")))
+        } else {
+            Err(self.err(key, format!("expected an integer >= {min}, got {v}")))
+        }
+    }
+
+    fn word<'w>(&self, key: &str, v: &'w str, allowed: &[&str]) -> Result<&'w str, ManifestError> {
+        if allowed.contains(&v) {
+            Ok(v)
+        } else {
+            let list: Vec<String> = allowed.iter().map(|a| format!("\"{a}\"")).collect();
+            Err(self.err(key, format!("expected one of {}, got \"{v}\"", list.join(", "))))
+        }
+    }
+}
+
+/// `[experiment] id`: it names files, so it must be a plain file name.
+pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
+    let ok_chars = id.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+    if id.is_empty() || id.len() > 100 || !ok_chars || id.starts_with('.') || id.contains("..") {
+        return Err(ManifestError::invalid(
+            file,
+            "experiment.id",
+            format!("expected 1–100 characters from [A-Za-z0-9._-], not starting with '.' and without '..' or '/', got {id:?}"),
+        ));
+    }
+    Ok(())
+}
+
+fn model_params(c: &Check, m: &Manifest) -> Result<ModelParams, ManifestError> {
+    let s = &m.model;
+    let d = ModelParams::default();
+    let pos = |k: &str, v: Option<f64>, def: f64| c.positive(&format!("model.{k}"), v.unwrap_or(def));
+    let nn = |k: &str, v: Option<f64>, def: f64| c.non_negative(&format!("model.{k}"), v.unwrap_or(def));
+    let nu = c.finite("model.nu", s.nu.unwrap_or(d.nu))?;
+    if !(nu > -1.0 && nu < 0.5) {
+        return Err(c.err("model.nu", format!("the Poisson ratio must lie in (-1, 0.5), got {nu}")));
+    }
+    let pressure = match &s.pressure {
+        None => d.pressure,
+        Some(PressureValue::Number(p)) => Pressure::Value(c.finite("model.pressure", *p)?),
+        Some(PressureValue::Word(w)) if w == "balanced" => Pressure::Balanced,
+        Some(PressureValue::Word(w)) => {
+            return Err(c.err("model.pressure", format!("expected a number or \"balanced\", got \"{w}\"")))
+        }
+    };
+    Ok(ModelParams {
+        E: pos("E", s.E, d.E)?,
+        nu,
+        h: pos("h", s.h, d.h)?,
+        R: pos("R", s.R, d.R)?,
+        L: nn("L", s.L, d.L)?,
+        A: nn("A", s.A, d.A)?,
+        eta: pos("eta", s.eta, d.eta)?,
+        gamma: pos("gamma", s.gamma, d.gamma)?,
+        Gamma: pos("Gamma", s.Gamma, d.Gamma)?,
+        zeta: c.finite("model.zeta", s.zeta.unwrap_or(d.zeta))?,
+        lambda: c.finite("model.lambda", s.lambda.unwrap_or(d.lambda))?,
+        pressure,
+    })
+}
+
+/// Checks `[grid]`, `[time]`, `[initial]`; returns `(lz, director_deg, q0)`.
+fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), ManifestError> {
+    let g = &m.grid;
+    c.count("grid.nz", g.nz.unwrap_or(614), 1)?;
+    c.count("grid.ns", g.ns.unwrap_or(614), 1)?;
+    let lz = c.positive("grid.lz", g.lz.unwrap_or(614.0))?;
+    let t = &m.time;
+    c.word("time.scheme", t.scheme.as_deref().unwrap_or("fd2-euler"), SCHEMES)?;
+    let dt = c.positive("time.dt", t.dt.unwrap_or(0.05))?;
+    let t_end = c.positive("time.t_end", t.t_end.unwrap_or(25_000.0))?;
+    c.positive("time.save_every", t.save_every.unwrap_or(50.0))?;
+    if dt > t_end {
+        return Err(c.err("time.dt", format!("the step {dt} exceeds t_end = {t_end}")));
+    }
+    let i = &m.initial;
+    let director = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
+    let q0 = c.positive("initial.q0", i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2))?;
+    for (k, mode) in i.modes.iter().flatten().enumerate() {
+        c.word(&format!("initial.modes[{k}].field"), &mode.field, FIELDS)?;
+        c.finite(&format!("initial.modes[{k}].amplitude"), mode.amplitude)?;
+        c.finite(&format!("initial.modes[{k}].phase"), mode.phase)?;
+    }
+    if let Some(n) = &i.noise {
+        for f in &n.fields {
+            c.word("initial.noise.fields", f, FIELDS)?;
+        }
+        c.non_negative("initial.noise.amplitude", n.amplitude)?;
+    }
+    Ok((lz, director, q0))
+}
+
+fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, ManifestError> {
+    let params = model_params(c, m)?;
+    let (lz, director_deg, q0) = check_run_sections(c, m)?;
+    let task = c.word("linear.task", l.task.as_deref().ok_or_else(|| c.err("linear.task", "missing: expected \"stability-map\" or \"spectrum\""))?, &["stability-map", "spectrum"])?;
+    let h_prime = match l.h_prime {
+        Some(h) => {
+            for (k, given) in [("h", m.model.h), ("R", m.model.R), ("nu", m.model.nu)] {
+                if given.is_some() {
+                    return Err(c.err("linear.h_prime", format!("conflicts with model.{k}: give h' directly or through model.h, model.R and model.nu, not both")));
+                }
+            }
+            c.positive("linear.h_prime", h)?
+        }
+        None => params.h_prime(),
+    };
+    let geometry = match c.word("linear.geometry", l.geometry.as_deref().unwrap_or("cylinder"), &["cylinder", "flat-plate"])? {
+        "cylinder" => Geometry::Cylinder,
+        _ => Geometry::FlatPlate,
+    };
+    let shell = Shell { h_prime, q0, geometry };
+    let modes = match c.word("linear.modes", l.modes.as_deref().unwrap_or("continuous"), &["continuous", "domain"])? {
+        "continuous" => Modes::Continuous,
+        _ => Modes::Domain(Domain { lz_over_r: lz / params.R }),
+    };
+    let zeta_max = c.positive("linear.zeta_max", l.zeta_max.unwrap_or(0.03))?;
+    let zeta_count = c.count("linear.zeta_count", l.zeta_count.unwrap_or(120), 2)?;
+    let psi_count = c.count("linear.psi_count", l.psi_count.unwrap_or(360), 8)?;
+    let phi_count = c.count("linear.phi_count", l.phi_count.unwrap_or(721), 3)?;
+    match task {
+        "stability-map" => {
+            let activity = match l.activity.as_deref() {
+                None => return Err(c.err("linear.activity", "missing: a stability map needs \"extensile\" or \"contractile\"")),
+                Some(a) => match c.word("linear.activity", a, &["extensile", "contractile"])? {
+                    "extensile" => Activity::Extensile,
+                    _ => Activity::Contractile,
+                },
+            };
+            Ok(RunSpec::LinearStabilityMap { shell, activity, modes, grid: MapGrid { psi_count, zeta_max, zeta_count } })
+        }
+        _ => {
+            if modes != Modes::Continuous {
+                return Err(c.err("linear.modes", "the spectrum task samples the continuum; expected \"continuous\""));
+            }
+            if geometry != Geometry::Cylinder {
+                return Err(c.err("linear.geometry", "σ(k*, φ) needs k* = cos φ / h'^¼, which exists on the cylinder only; expected \"cylinder\""));
+            }
+            Ok(RunSpec::LinearSpectrum { shell, zeta: params.zeta / params.E, psi_deg: director_deg, phi_count })
+        }
+    }
+}
+
+/// Builds the run spec of one point.
+pub fn run_spec(file: &Path, m: &Manifest) -> Result<RunSpec, ManifestError> {
+    let c = Check { file };
+    check_id(file, &m.experiment.id)?;
+    match &m.linear {
+        Some(l) => linear_spec(&c, m, l),
+        None => Err(c.err(
+            "linear",
+            "missing: this version computes linear-stability results only (a [linear] section); nonlinear runs arrive with the solver",
+        )),
+    }
+}
+
+fn check_color(c: &Check, key: &str, v: &Option<String>) -> Result<(), ManifestError> {
+    if let Some(s) = v {
+        let ok = s.len() == 7 && s.starts_with('#') && s[1..].chars().all(|ch| ch.is_ascii_hexdigit());
+        if !ok {
+            return Err(c.err(key, format!("expected a colour \"#rrggbb\", got {s:?}")));
+        }
+    }
+    Ok(())
+}
+
+/// Checks `[figure]` against what the points are.
+pub fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Result<(), ManifestError> {
+    let c = Check { file };
+    for (k, v) in [("figure.width", f.width), ("figure.height", f.height)] {
+        if let Some(px) = v {
+            if !(200..=8000).contains(&px) {
+                return Err(c.err(k, format!("expected a size in pixels between 200 and 8000, got {px}")));
+            }
+        }
+    }
+    check_color(&c, "figure.stable_color", &f.stable_color)?;
+    check_color(&c, "figure.unstable_color", &f.unstable_color)?;
+    for (i, mk) in f.markers.iter().enumerate() {
+        c.finite(&format!("figure.markers[{i}].zeta"), mk.zeta)?;
+        c.finite(&format!("figure.markers[{i}].psi_deg"), mk.psi_deg)?;
+    }
+    match f.kind {
+        FigureKind::PolarStabilityMap => {
+            if specs.len() != 1 || !matches!(specs[0], RunSpec::LinearStabilityMap { .. }) {
+                return Err(c.err("figure.kind", format!("\"polar-stability-map\" draws one linear stability-map result; this manifest resolves to {} point(s) of kind {}", specs.len(), specs.first().map_or("none", |s| s.kind()))));
+            }
+        }
+        FigureKind::GrowthSpectra => {
+            if specs.is_empty() || specs.len() > 8 || specs.iter().any(|s| !matches!(s, RunSpec::LinearSpectrum { .. })) {
+                return Err(c.err("figure.kind", format!("\"growth-spectra\" draws 1 to 8 linear spectrum results; this manifest resolves to {} point(s)", specs.len())));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,352 @@
+//! Result files: `<root>/runs/<hash>.h5`, written under a hidden temporary
+//! name in the same directory and renamed into place only after they are
+//! complete and flushed, so no partial file ever carries a final name and an
+//! interrupted write leaves the cache as it was.
+
+use crate::Provenance;
+use hdf5::types::VarLenUnicode;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: HDF5: {source}")]
+    Hdf5 { path: PathBuf, source: hdf5::Error },
+    #[error("{path}: {message}")]
+    Format { path: PathBuf, message: String },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
+    move |source| StoreError::Io { path: path.to_path_buf(), source }
+}
+
+fn h5(path: &Path) -> impl FnOnce(hdf5::Error) -> StoreError + '_ {
+    move |source| StoreError::Hdf5 { path: path.to_path_buf(), source }
+}
+
+/// A cache directory.
+#[derive(Clone, Debug)]
+pub struct Store {
+    root: PathBuf,
+}
+
+fn is_hash(s: &str) -> bool {
+    s.len() == 64 && s.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
+}
+
+impl Store {
+    pub fn open(root: &Path) -> Result<Store, StoreError> {
+        let runs = root.join("runs");
+        std::fs::create_dir_all(&runs).map_err(io(&runs))?;
+        Ok(Store { root: root.to_path_buf() })
+    }
+
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    pub fn path_of(&self, hash: &str) -> PathBuf {
+        self.root.join("runs").join(format!("{hash}.h5"))
+    }
+
+    /// A result is cached when its file exists, opens, and says it is this
+    /// hash; anything else (say, a file copied in by hand) is recomputed.
+    pub fn is_cached(&self, hash: &str) -> bool {
+        let path = self.path_of(hash);
+        path.is_file() && ResultReader::open(&path).and_then(|r| r.attr_str("hash")).is_ok_and(|h| h == hash)
+    }
+
+    pub fn begin(&self, hash: &str) -> Result<PendingResult, StoreError> {
+        assert!(is_hash(hash), "not a content hash: {hash:?}");
+        let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+        let tmp = self.root.join("runs").join(format!(".{hash}.{}.{nanos}.partial", std::process::id()));
+        let file = hdf5::File::create(&tmp).map_err(h5(&tmp))?;
+        Ok(PendingResult { tmp, final_path: self.path_of(hash), file: Some(file) })
+    }
+
+    pub fn open_result(&self, hash: &str) -> Result<ResultReader, StoreError> {
+        ResultReader::open(&self.path_of(hash))
+    }
+
+    /// Hashes of every complete result in the store, sorted.
+    pub fn hashes(&self) -> Result<Vec<String>, StoreError> {
+        let runs = self.root.join("runs");
+        let mut out = Vec::new();
+        for entry in std::fs::read_dir(&runs).map_err(io(&runs))? {
+            let name = entry.map_err(io(&runs))?.file_name().to_string_lossy().to_string();
+            if let Some(h) = name.strip_suffix(".h5") {
+                if is_hash(h) {
+                    out.push(h.to_string());
+                }
+            }
+        }
+        out.sort();
+        Ok(out)
+    }
+
+    pub fn remove(&self, hash: &str) -> Result<(), StoreError> {
+        let p = self.path_of(hash);
+        std::fs::remove_file(&p).map_err(io(&p))
+    }
+}
+
+/// A result being written. Dropped without [`PendingResult::commit`], its
+/// temporary file is deleted.
+pub struct PendingResult {
+    tmp: PathBuf,
+    final_path: PathBuf,
+    file: Option<hdf5::File>,
+}
+
+impl PendingResult {
+    pub fn writer(&self) -> ResultWriter<'_> {
+        ResultWriter { file: self.file.as_ref().expect("open until commit"), path: &self.tmp }
+    }
+
+    /// Writes the provenance, closes, flushes to disk, and renames into place.
+    pub fn commit(mut self, prov: &Provenance) -> Result<PathBuf, StoreError> {
+        {
+            let w = self.writer();
+            for (name, value) in prov.string_attrs() {
+                w.attr_str("/", name, &value)?;
+            }
+            w.attr_f64("/", "wall_time_s", prov.wall_time_s)?;
+            w.attr_f64("/", "threads", prov.threads as f64)?;
+            w.attr_f64("/", "numerics_version", prov.numerics_version as f64)?;
+        }
+        if let Some(f) = self.file.take() {
+            f.close().map_err(h5(&self.tmp))?;
+        }
+        std::fs::File::open(&self.tmp).and_then(|f| f.sync_all()).map_err(io(&self.tmp))?;
+        std::fs::rename(&self.tmp, &self.final_path).map_err(io(&self.final_path))?;
+        if let Some(dir) = self.final_path.parent() {
+            // Make the rename itself durable; failure here loses nothing.
+            let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
+        }
+        Ok(self.final_path.clone())
+    }
+}
+
+impl Drop for PendingResult {
+    fn drop(&mut self) {
+        if let Some(f) = self.file.take() {
+            drop(f);
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes datasets (`"group/name"` paths; groups are created) and attributes.
+pub struct ResultWriter<'a> {
+    file: &'a hdf5::File,
+    path: &'a Path,
+}
+
+impl ResultWriter<'_> {
+    fn parent_group(&self, dataset_path: &str) -> Result<(hdf5::Group, String), StoreError> {
+        let mut group: hdf5::Group = (**self.file).clone();
+        let parts: Vec<&str> = dataset_path.trim_matches('/').split('/').collect();
+        let (name, dirs) = parts.split_last().expect("non-empty dataset path");
+        for d in dirs {
+            group = if group.link_exists(d) { group.group(d) } else { group.create_group(d) }.map_err(h5(self.path))?;
+        }
+        Ok((group, name.to_string()))
+    }
+
+    fn object(&self, path: &str) -> Result<hdf5::Location, StoreError> {
+        let p = path.trim_matches('/');
+        if p.is_empty() {
+            return Ok((***self.file).clone());
+        }
+        if let Ok(d) = self.file.dataset(p) {
+            return Ok((**d).clone());
+        }
+        Ok((*self.file.group(p).map_err(h5(self.path))?).clone())
+    }
+
+    /// A 1-D `f64` dataset.
+    pub fn array_1d(&self, path: &str, data: &[f64]) -> Result<(), StoreError> {
+        self.array_nd(path, &[data.len()], data)
+    }
+
+    /// An n-D row-major `f64` dataset; large ones are chunked, shuffled and
+    /// deflated (shuffle must precede deflate in the filter pipeline).
+    pub fn array_nd(&self, path: &str, shape: &[usize], data: &[f64]) -> Result<(), StoreError> {
+        assert_eq!(shape.iter().product::<usize>(), data.len(), "{path}: shape does not match data");
+        let (group, name) = self.parent_group(path)?;
+        let view = ndarray::ArrayViewD::from_shape(shape, data).expect("checked shape");
+        let builder = group.new_dataset_builder();
+        let ds = if data.len() >= 4096 {
+            let mut chunk = shape.to_vec();
+            chunk[0] = chunk[0].min(64.max(4096 / shape[1..].iter().product::<usize>().max(1)));
+            builder.with_data(&view).chunk(chunk).shuffle().deflate(4).create(name.as_str())
+        } else {
+            builder.with_data(&view).create(name.as_str())
+        };
+        ds.map_err(h5(self.path))?;
+        Ok(())
+    }
+
+    pub fn attr_str(&self, object: &str, name: &str, value: &str) -> Result<(), StoreError> {
+        let v = VarLenUnicode::from_str(value).map_err(|e| StoreError::Format {
+            path: self.path.to_path_buf(),
+            message: format!("attribute {name}: {e}"),
+        })?;
+        let obj = self.object(object)?;
+        let a = obj.new_attr::<VarLenUnicode>().shape(()).create(name).map_err(h5(self.path))?;
+        a.write_scalar(&v).map_err(h5(self.path))
+    }
+
+    pub fn attr_f64(&self, object: &str, name: &str, value: f64) -> Result<(), StoreError> {
+        let obj = self.object(object)?;
+        let a = obj.new_attr::<f64>().shape(()).create(name).map_err(h5(self.path))?;
+        a.write_scalar(&value).map_err(h5(self.path))
+    }
+}
+
+/// Reads a complete result file.
+pub struct ResultReader {
+    file: hdf5::File,
+    path: PathBuf,
+}
+
+impl ResultReader {
+    pub fn open(path: &Path) -> Result<ResultReader, StoreError> {
+        let file = hdf5::File::open(path).map_err(h5(path))?;
+        Ok(ResultReader { file, path: path.to_path_buf() })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// A dataset of any rank, flattened row-major, with its shape.
+    pub fn array(&self, path: &str) -> Result<(Vec<usize>, Vec<f64>), StoreError> {
+        let ds = self.file.dataset(path.trim_matches('/')).map_err(h5(&self.path))?;
+        let shape = ds.shape();
+        let data = ds.read_raw::<f64>().map_err(h5(&self.path))?;
+        Ok((shape, data))
+    }
+
+    pub fn array_1d(&self, path: &str) -> Result<Vec<f64>, StoreError> {
+        let (shape, data) = self.array(path)?;
+        if shape.len() != 1 {
+            return Err(StoreError::Format { path: self.path.clone(), message: format!("{path}: expected 1-D, found shape {shape:?}") });
+        }
+        Ok(data)
+    }
+
+    fn location(&self, object: &str) -> Result<hdf5::Location, StoreError> {
+        let p = object.trim_matches('/');
+        if p.is_empty() {
+            return Ok((**self.file).clone());
+        }
+        if let Ok(d) = self.file.dataset(p) {
+            return Ok((**d).clone());
+        }
+        Ok((*self.file.group(p).map_err(h5(&self.path))?).clone())
+    }
+
+    pub fn attr_str_at(&self, object: &str, name: &str) -> Result<String, StoreError> {
+        let a = self.location(object)?.attr(name).map_err(h5(&self.path))?;
+        let v: VarLenUnicode = a.read_scalar().map_err(h5(&self.path))?;
+        Ok(v.as_str().to_string())
+    }
+
+    pub fn attr_f64_at(&self, object: &str, name: &str) -> Result<f64, StoreError> {
+        let a = self.location(object)?.attr(name).map_err(h5(&self.path))?;
+        a.read_scalar().map_err(h5(&self.path))
+    }
+
+    /// A string attribute of the root group.
+    pub fn attr_str(&self, name: &str) -> Result<String, StoreError> {
+        self.attr_str_at("/", name)
+    }
+
+    /// A numeric attribute of the root group.
+    pub fn attr_f64(&self, name: &str) -> Result<f64, StoreError> {
+        self.attr_f64_at("/", name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{BuildInfo, Provenance};
+
+    fn prov(hash: &str) -> Provenance {
+        Provenance {
+            hash: hash.into(),
+            kind: "test".into(),
+            numerics_version: 1,
+            resolved_spec: "{}".into(),
+            experiment_id: "t".into(),
+            profile: "quick".into(),
+            manifest_path: "m.toml".into(),
+            manifest_text: "[experiment]\nid = \"t\"\n".into(),
+            threads: 2,
+            wall_time_s: 0.5,
+            created_utc: crate::provenance::now_utc(),
+            build: BuildInfo::collect(Path::new(".")),
+        }
+    }
+
+    #[test]
+    fn round_trip_and_atomic_commit() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = crate::content_hash(&serde_json::json!({"x": 1}));
+        assert!(!store.is_cached(&hash));
+        let pending = store.begin(&hash).unwrap();
+        let big: Vec<f64> = (0..10_000).map(|i| i as f64 * 0.5).collect();
+        pending.writer().array_nd("maps/sigma", &[100, 100], &big).unwrap();
+        pending.writer().array_1d("psi", &[1.0, 2.0]).unwrap();
+        pending.writer().attr_f64("psi", "unit_is_rad", 1.0).unwrap();
+        // Nothing under the final name before commit.
+        assert!(!store.path_of(&hash).exists());
+        assert!(store.hashes().unwrap().is_empty());
+        let path = pending.commit(&prov(&hash)).unwrap();
+        assert_eq!(path, store.path_of(&hash));
+        assert!(store.is_cached(&hash));
+        let r = store.open_result(&hash).unwrap();
+        let (shape, data) = r.array("maps/sigma").unwrap();
+        assert_eq!(shape, vec![100, 100]);
+        assert_eq!(data, big);
+        assert_eq!(r.array_1d("psi").unwrap(), vec![1.0, 2.0]);
+        assert_eq!(r.attr_f64_at("psi", "unit_is_rad").unwrap(), 1.0);
+        assert_eq!(r.attr_str("profile").unwrap(), "quick");
+        assert_eq!(r.attr_f64("threads").unwrap(), 2.0);
+        assert_eq!(store.hashes().unwrap(), vec![hash.clone()]);
+        // Only the final file is left: the temporary name is gone.
+        assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn abandoned_write_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = crate::content_hash(&serde_json::json!({"y": 2}));
+        {
+            let pending = store.begin(&hash).unwrap();
+            pending.writer().array_1d("a", &[1.0]).unwrap();
+        }
+        assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 0);
+        assert!(!store.is_cached(&hash));
+    }
+
+    #[test]
+    fn a_file_under_a_wrong_name_is_not_a_cache_hit() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let (h1, h2) = (crate::content_hash(&serde_json::json!(1)), crate::content_hash(&serde_json::json!(2)));
+        let p = store.begin(&h1).unwrap();
+        p.writer().array_1d("a", &[1.0]).unwrap();
+        p.commit(&prov(&h1)).unwrap();
+        std::fs::copy(store.path_of(&h1), store.path_of(&h2)).unwrap();
+        assert!(!store.is_cached(&h2));
+        std::fs::write(store.path_of(&h1), b"not hdf5").unwrap();
+        assert!(!store.is_cached(&h1));
+    }
+}
