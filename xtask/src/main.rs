@@ -1,1 +1,4 @@
-fn main() {}
+//! `cargo xtask …`: the figure pipeline's command line (see `cli`).
+fn main() {
+    std::process::exit(xtask::cli::main());
+}

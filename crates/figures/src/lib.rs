@@ -1,1 +1,11 @@
-//! figures
+//! Publication figures with plotters: every figure is one drawing routine
+//! rendered twice, to PNG and SVG, both carrying the experiment id and the
+//! content hashes of the results they show. This crate only draws the data
+//! it is handed; it reads no files and knows no manifest.
+
+pub mod output;
+pub mod polar_map;
+pub mod spectra;
+pub mod style;
+
+pub use output::{save, Drawing, FigureError, FigureMeta};

@@ -25,7 +25,12 @@ impl Domain {
     pub fn mode(&self, m: i64, n: i64) -> Mode {
         let alpha = 2.0 * std::f64::consts::PI * m as f64 / self.lz_over_r;
         let n_f = n as f64;
-        Mode { m, n, k: (alpha * alpha + n_f * n_f).sqrt(), phi: n_f.atan2(alpha) }
+        Mode {
+            m,
+            n,
+            k: (alpha * alpha + n_f * n_f).sqrt(),
+            phi: n_f.atan2(alpha),
+        }
     }
 
     /// Every distinct mode with `0 < k' ≤ k_max`: `(m, n)` and `(−m, −n)` are
@@ -123,11 +128,19 @@ mod tests {
         // φ = π/2, k' = n: σ = −h n⁴ − q₀ ζ n² cos 2ψ, so the threshold of the
         // first ring (m = 0, n = 1) is ζ = −h/(q₀ cos 2ψ).
         let shell = Shell::cylinder(1.2e-5, 0.5);
-        for (deg, act) in [(0.0, Activity::Contractile), (20.0, Activity::Contractile), (90.0, Activity::Extensile), (60.0, Activity::Extensile)] {
+        for (deg, act) in [
+            (0.0, Activity::Contractile),
+            (20.0, Activity::Contractile),
+            (90.0, Activity::Extensile),
+            (60.0, Activity::Extensile),
+        ] {
             let psi = f64::to_radians(deg);
             let (zc, md) = paper_domain().onset(&shell, psi, act).unwrap();
             let exact = -shell.h_prime / (shell.q0 * (2.0 * psi).cos());
-            assert!((zc - exact).abs() <= 1e-12 * exact.abs(), "{deg}: {zc} vs {exact}");
+            assert!(
+                (zc - exact).abs() <= 1e-12 * exact.abs(),
+                "{deg}: {zc} vs {exact}"
+            );
             assert_eq!((md.m, md.n), (0, 1));
             // Just below threshold every mode decays; just above, one grows.
             let below = paper_domain().max_growth(&shell, zc * (1.0 - 1e-6), psi).0;
@@ -142,13 +155,23 @@ mod tests {
     fn discrete_onset_agrees_with_brute_force_and_bounds_the_continuum() {
         let shell = Shell::cylinder(1.2e-5, 0.5);
         let d = paper_domain();
-        for (deg, act) in [(10.0, Activity::Extensile), (-30.0, Activity::Extensile), (70.0, Activity::Contractile)] {
+        for (deg, act) in [
+            (10.0, Activity::Extensile),
+            (-30.0, Activity::Extensile),
+            (70.0, Activity::Contractile),
+        ] {
             let psi = f64::to_radians(deg);
             let (zc, _) = d.onset(&shell, psi, act).unwrap();
             let brute = brute_onset(&d, &shell, psi, act.sign());
-            assert!((zc - brute).abs() <= 1e-14 * brute.abs(), "{deg}: {zc} vs {brute}");
+            assert!(
+                (zc - brute).abs() <= 1e-14 * brute.abs(),
+                "{deg}: {zc} vs {brute}"
+            );
             let cont = onset_continuum(&shell, psi, act).zeta_c;
-            assert!(zc.abs() >= cont.abs() * (1.0 - 1e-12), "discrete onset below the continuum infimum");
+            assert!(
+                zc.abs() >= cont.abs() * (1.0 - 1e-12),
+                "discrete onset below the continuum infimum"
+            );
         }
     }
 

@@ -85,7 +85,10 @@ impl Shell {
         let a = self.q0 * zeta * (2.0 * (psi - phi)).cos();
         let c = self.stretching_cost(phi);
         if a > 0.0 {
-            (a * a / (4.0 * self.h_prime) - c, (a / (2.0 * self.h_prime)).sqrt())
+            (
+                a * a / (4.0 * self.h_prime) - c,
+                (a / (2.0 * self.h_prime)).sqrt(),
+            )
         } else {
             (-c, 0.0)
         }
@@ -128,8 +131,16 @@ pub fn growth_rate_dimensional(p: &ModelParams, alpha: f64, n: f64, psi: f64, q0
     let k2 = alpha * alpha + beta * beta;
     let (q1, q2) = (q0 * (2.0 * psi).cos(), q0 * (2.0 * psi).sin());
     let (n_zz, n_zs, n_ss) = (-p.zeta * p.h * q1, -p.zeta * p.h * q2, p.zeta * p.h * q1);
-    let curvature = if k2 > 0.0 { p.E * p.h * alpha.powi(4) / (p.R * p.R * k2 * k2) } else { 0.0 };
-    (-p.rigidity() * k2 * k2 - curvature - n_zz * alpha * alpha - 2.0 * n_zs * alpha * beta - n_ss * beta * beta)
+    let curvature = if k2 > 0.0 {
+        p.E * p.h * alpha.powi(4) / (p.R * p.R * k2 * k2)
+    } else {
+        0.0
+    };
+    (-p.rigidity() * k2 * k2
+        - curvature
+        - n_zz * alpha * alpha
+        - 2.0 * n_zs * alpha * beta
+        - n_ss * beta * beta)
         / p.gamma
 }
 
@@ -157,10 +168,23 @@ mod tests {
 
     #[test]
     fn dimensional_rate_reduces_to_dimensionless_eq11() {
-        let mut p = ModelParams { E: 2.5, nu: 0.3, h: 0.7, R: 60.0, gamma: 1.7, ..ModelParams::default() };
+        let mut p = ModelParams {
+            E: 2.5,
+            nu: 0.3,
+            h: 0.7,
+            R: 60.0,
+            gamma: 1.7,
+            ..ModelParams::default()
+        };
         let q0 = 1.0 / 2f64.sqrt();
         let shell = Shell::cylinder(p.h_prime(), q0);
-        for &(alpha, n) in &[(0.05, 0.0), (0.0, 4.0), (0.03, 3.0), (0.11, -7.0), (0.002, 25.0)] {
+        for &(alpha, n) in &[
+            (0.05, 0.0),
+            (0.0, 4.0),
+            (0.03, 3.0),
+            (0.11, -7.0),
+            (0.002, 25.0),
+        ] {
             for &zeta in &[0.02, -0.013] {
                 for &psi in &[0.0, 0.4, -1.1, PI / 2.0] {
                     p.zeta = zeta * p.E;
@@ -169,7 +193,10 @@ mod tests {
                     let phi = n.atan2(alpha * p.R);
                     let s = shell.growth_rate(k, phi, zeta, psi);
                     let got = to_dimensionless_rate(&p, s_dim);
-                    assert!((got - s).abs() <= 1e-12 * (1.0 + s.abs()), "{alpha} {n}: {got} vs {s}");
+                    assert!(
+                        (got - s).abs() <= 1e-12 * (1.0 + s.abs()),
+                        "{alpha} {n}: {got} vs {s}"
+                    );
                 }
             }
         }
@@ -196,7 +223,11 @@ mod tests {
         let mut p = sim_shell();
         p.R = 1e9;
         let (alpha, n, zeta, psi) = (0.05, 0.3e9 * 0.05, 0.01, 0.3);
-        let flat = Shell { h_prime: p.h_prime(), q0: 0.5, geometry: Geometry::FlatPlate };
+        let flat = Shell {
+            h_prime: p.h_prime(),
+            q0: 0.5,
+            geometry: Geometry::FlatPlate,
+        };
         let k = ((alpha * p.R).powi(2) + n * n).sqrt();
         let s = flat.growth_rate(k, n.atan2(alpha * p.R), zeta, psi);
         p.zeta = zeta;

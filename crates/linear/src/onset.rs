@@ -64,7 +64,11 @@ pub fn onset_continuum(shell: &Shell, psi: f64, activity: Activity) -> Onset {
         1e-12,
     );
     let (value, k) = min_over_k(shell, best.x, psi, s);
-    Onset { zeta_c: s * value, phi: wrap_half_turn(best.x), k }
+    Onset {
+        zeta_c: s * value,
+        phi: wrap_half_turn(best.x),
+        k,
+    }
 }
 
 #[cfg(test)]
@@ -85,10 +89,22 @@ mod tests {
                 let psi = f64::to_radians(deg);
                 let o = onset_continuum(&shell, psi, Activity::Extensile);
                 let exact = shell.onset_closed_form(psi);
-                assert!((o.zeta_c - exact).abs() <= 1e-8 * exact.abs(), "ψ={deg}: {} vs {exact}", o.zeta_c);
-                assert!((o.phi - wrap_half_turn(2.0 * psi)).abs() < 1e-4, "ψ={deg}: φ={}", o.phi);
+                assert!(
+                    (o.zeta_c - exact).abs() <= 1e-8 * exact.abs(),
+                    "ψ={deg}: {} vs {exact}",
+                    o.zeta_c
+                );
+                assert!(
+                    (o.phi - wrap_half_turn(2.0 * psi)).abs() < 1e-4,
+                    "ψ={deg}: φ={}",
+                    o.phi
+                );
                 let k_star = shell.k_star(o.phi);
-                assert!((o.k - k_star).abs() < 1e-4 * k_star, "k {} vs k* {k_star}", o.k);
+                assert!(
+                    (o.k - k_star).abs() < 1e-4 * k_star,
+                    "k {} vs k* {k_star}",
+                    o.k
+                );
             }
         }
         // 4√h cos 2ψ spelled out once, independent of onset_closed_form.
@@ -104,9 +120,15 @@ mod tests {
             let psi = f64::to_radians(deg);
             let e = onset_continuum(&shell, psi, Activity::Extensile);
             let c = onset_continuum(&shell, psi + FRAC_PI_2, Activity::Contractile);
-            assert!((c.zeta_c + e.zeta_c).abs() <= 1e-12 + 1e-10 * e.zeta_c.abs(), "{deg}: {e:?} {c:?}");
+            assert!(
+                (c.zeta_c + e.zeta_c).abs() <= 1e-12 + 1e-10 * e.zeta_c.abs(),
+                "{deg}: {e:?} {c:?}"
+            );
             if e.zeta_c.abs() > 1e-6 {
-                assert!((wrap_half_turn(c.phi - e.phi)).abs() < 1e-6, "{deg}: {e:?} {c:?}");
+                assert!(
+                    (wrap_half_turn(c.phi - e.phi)).abs() < 1e-6,
+                    "{deg}: {e:?} {c:?}"
+                );
             }
         }
     }
@@ -116,7 +138,12 @@ mod tests {
         // Paper eq. (13): for |ψ| > π/4 extensile (|ψ| < π/4 contractile) the
         // onset is zero, reached by φ = ±π/2 as k → 0.
         let shell = paper();
-        for (deg, act) in [(50.0, Activity::Extensile), (90.0, Activity::Extensile), (0.0, Activity::Contractile), (-30.0, Activity::Contractile)] {
+        for (deg, act) in [
+            (50.0, Activity::Extensile),
+            (90.0, Activity::Extensile),
+            (0.0, Activity::Contractile),
+            (-30.0, Activity::Contractile),
+        ] {
             let o = onset_continuum(&shell, f64::to_radians(deg), act);
             assert!(o.zeta_c.abs() < 1e-12, "{deg}: {o:?}");
             assert!((o.phi.abs() - FRAC_PI_2).abs() < 1e-5, "{deg}: {o:?}");
@@ -128,7 +155,10 @@ mod tests {
 
     #[test]
     fn flat_plate_onset_is_zero_everywhere() {
-        let flat = Shell { geometry: Geometry::FlatPlate, ..paper() };
+        let flat = Shell {
+            geometry: Geometry::FlatPlate,
+            ..paper()
+        };
         for deg in [0.0, 20.0, 70.0] {
             for act in [Activity::Extensile, Activity::Contractile] {
                 let o = onset_continuum(&flat, f64::to_radians(deg), act);

@@ -32,9 +32,21 @@ pub fn spectrum(shell: &Shell, zeta: f64, psi: f64, count: usize) -> Spectrum {
     let phi: Vec<f64> = (0..count)
         .map(|i| -FRAC_PI_2 + PI * i as f64 / (count - 1) as f64)
         .collect();
-    let sampled: Vec<f64> = phi.iter().map(|&p| sigma_at_k_star(shell, p, zeta, psi)).collect();
-    let sigma_max_over_k = phi.iter().map(|&p| shell.max_over_k(p, zeta, psi).0).collect();
-    let peak = grid_then_brent(|p| -sigma_at_k_star(shell, p, zeta, psi), -PI, PI, 4 * count, 1e-12);
+    let sampled: Vec<f64> = phi
+        .iter()
+        .map(|&p| sigma_at_k_star(shell, p, zeta, psi))
+        .collect();
+    let sigma_max_over_k = phi
+        .iter()
+        .map(|&p| shell.max_over_k(p, zeta, psi).0)
+        .collect();
+    let peak = grid_then_brent(
+        |p| -sigma_at_k_star(shell, p, zeta, psi),
+        -PI,
+        PI,
+        4 * count,
+        1e-12,
+    );
     Spectrum {
         phi,
         sigma_at_k_star: sampled,
@@ -74,7 +86,11 @@ mod tests {
             let zc = shell.onset_closed_form(psi);
             let s = spectrum(&shell, zc, psi, 181);
             assert!(s.peak_sigma.abs() < 1e-12, "{deg}: {}", s.peak_sigma);
-            assert!((s.peak_phi - wrap_half_turn(2.0 * psi)).abs() < 1e-4, "{deg}: {}", s.peak_phi);
+            assert!(
+                (s.peak_phi - wrap_half_turn(2.0 * psi)).abs() < 1e-4,
+                "{deg}: {}",
+                s.peak_phi
+            );
             assert!(s.sigma_at_k_star.iter().all(|&x| x <= 1e-12));
         }
     }
@@ -82,7 +98,11 @@ mod tests {
     #[test]
     fn continuum_maximum_changes_sign_at_the_numerical_onset() {
         let shell = Shell::cylinder(1.2e-5, 0.5);
-        for (deg, act) in [(10.0, Activity::Extensile), (-35.0, Activity::Extensile), (75.0, Activity::Contractile)] {
+        for (deg, act) in [
+            (10.0, Activity::Extensile),
+            (-35.0, Activity::Extensile),
+            (75.0, Activity::Contractile),
+        ] {
             let psi = f64::to_radians(deg);
             let zc = onset_continuum(&shell, psi, act).zeta_c;
             assert!(max_growth_continuum(&shell, zc * (1.0 - 1e-5), psi).0 < 0.0);
@@ -94,16 +114,26 @@ mod tests {
     fn flat_plate_selects_phi_psi_extensile_and_perpendicular_contractile() {
         // End Matter, "Flat plate": φ* = ψ (ζ > 0), ψ ± π/2 (ζ < 0), and any
         // activity destabilises.
-        let flat = Shell { h_prime: 1.2e-5, q0: 0.5, geometry: Geometry::FlatPlate };
+        let flat = Shell {
+            h_prime: 1.2e-5,
+            q0: 0.5,
+            geometry: Geometry::FlatPlate,
+        };
         for deg in [-60.0, -10.0, 0.0, 33.0, 80.0] {
             let psi = f64::to_radians(deg);
             for zeta in [1e-6, 0.02] {
                 let (s, phi) = max_growth_continuum(&flat, zeta, psi);
                 assert!(s > 0.0);
-                assert!(wrap_half_turn(phi - psi).abs() < 1e-5, "{deg} {zeta}: φ = {phi}");
+                assert!(
+                    wrap_half_turn(phi - psi).abs() < 1e-5,
+                    "{deg} {zeta}: φ = {phi}"
+                );
                 let (s, phi) = max_growth_continuum(&flat, -zeta, psi);
                 assert!(s > 0.0);
-                assert!(wrap_half_turn(phi - psi - FRAC_PI_2).abs() < 1e-5, "{deg} {zeta}: φ = {phi}");
+                assert!(
+                    wrap_half_turn(phi - psi - FRAC_PI_2).abs() < 1e-5,
+                    "{deg} {zeta}: φ = {phi}"
+                );
             }
         }
     }
@@ -113,10 +143,17 @@ mod tests {
         // (ζ, ψ) → (−ζ, ψ + π/2): exact in algebra; in floating point up to the
         // rounding of cos(2ψ + π) against −cos 2ψ.
         let shell = Shell::cylinder(1.2e-5, 0.5);
-        for &(k, phi, zeta, psi) in &[(3.0, 0.2, 0.013, 0.1), (17.0, -1.3, -0.04, 0.9), (0.5, 1.5707, 0.002, -0.4)] {
+        for &(k, phi, zeta, psi) in &[
+            (3.0, 0.2, 0.013, 0.1),
+            (17.0, -1.3, -0.04, 0.9),
+            (0.5, 1.5707, 0.002, -0.4),
+        ] {
             let a = shell.growth_rate(k, phi, zeta, psi);
             let b = shell.growth_rate(k, phi, -zeta, psi + FRAC_PI_2);
-            assert!((a - b).abs() <= 4.0 * f64::EPSILON * (1.0 + a.abs() + shell.q0 * zeta.abs() * k * k));
+            assert!(
+                (a - b).abs()
+                    <= 4.0 * f64::EPSILON * (1.0 + a.abs() + shell.q0 * zeta.abs() * k * k)
+            );
             let (ma, pa) = max_growth_continuum(&shell, zeta, psi);
             let (mb, pb) = max_growth_continuum(&shell, -zeta, psi + FRAC_PI_2);
             assert!((ma - mb).abs() <= 1e-12 * (1.0 + ma.abs()), "{ma} {mb}");

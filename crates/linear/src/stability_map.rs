@@ -36,8 +36,16 @@ impl Modes {
         match self {
             Modes::Continuous => onset_continuum(shell, psi, activity),
             Modes::Domain(d) => match d.onset(shell, psi, activity) {
-                Some((zeta_c, md)) => Onset { zeta_c, phi: md.phi, k: md.k },
-                None => Onset { zeta_c: f64::NAN, phi: f64::NAN, k: f64::NAN },
+                Some((zeta_c, md)) => Onset {
+                    zeta_c,
+                    phi: md.phi,
+                    k: md.k,
+                },
+                None => Onset {
+                    zeta_c: f64::NAN,
+                    phi: f64::NAN,
+                    k: f64::NAN,
+                },
             },
         }
     }
@@ -55,10 +63,14 @@ pub struct MapGrid {
 
 impl MapGrid {
     pub fn psi(&self) -> Vec<f64> {
-        (0..self.psi_count).map(|i| (i as f64 + 0.5) * 2.0 * PI / self.psi_count as f64).collect()
+        (0..self.psi_count)
+            .map(|i| (i as f64 + 0.5) * 2.0 * PI / self.psi_count as f64)
+            .collect()
     }
     pub fn zeta_abs(&self) -> Vec<f64> {
-        (0..self.zeta_count).map(|j| (j as f64 + 0.5) * self.zeta_max / self.zeta_count as f64).collect()
+        (0..self.zeta_count)
+            .map(|j| (j as f64 + 0.5) * self.zeta_max / self.zeta_count as f64)
+            .collect()
     }
 }
 
@@ -102,7 +114,10 @@ pub fn stability_map(
     let rows: Vec<(Vec<(f64, f64)>, Onset)> = psi
         .par_iter()
         .map(|&p| {
-            let row = zeta_abs.iter().map(|&z| modes.max_growth(shell, s * z, p)).collect();
+            let row = zeta_abs
+                .iter()
+                .map(|&z| modes.max_growth(shell, s * z, p))
+                .collect();
             let onset = modes.onset(shell, p, activity);
             on_row();
             (row, onset)
@@ -119,7 +134,14 @@ pub fn stability_map(
         onset.push(o);
     }
     let onset_closed_form = psi.iter().map(|&p| shell.onset_closed_form(p)).collect();
-    StabilityMap { psi, zeta_abs, sigma_max, phi_at_max, onset, onset_closed_form }
+    StabilityMap {
+        psi,
+        zeta_abs,
+        sigma_max,
+        phi_at_max,
+        onset,
+        onset_closed_form,
+    }
 }
 
 /// Number of regression sample angles.
@@ -144,14 +166,36 @@ mod tests {
     #[test]
     fn map_sign_matches_the_numerical_onset_and_quarter_turn_symmetry() {
         let shell = Shell::cylinder(1.2e-5, 0.5);
-        let grid = MapGrid { psi_count: 72, zeta_max: 0.03, zeta_count: 30 };
-        let ext = stability_map(&shell, Activity::Extensile, &Modes::Continuous, &grid, &|| {});
-        let con = stability_map(&shell, Activity::Contractile, &Modes::Continuous, &grid, &|| {});
+        let grid = MapGrid {
+            psi_count: 72,
+            zeta_max: 0.03,
+            zeta_count: 30,
+        };
+        let ext = stability_map(
+            &shell,
+            Activity::Extensile,
+            &Modes::Continuous,
+            &grid,
+            &|| {},
+        );
+        let con = stability_map(
+            &shell,
+            Activity::Contractile,
+            &Modes::Continuous,
+            &grid,
+            &|| {},
+        );
         let nz = grid.zeta_count;
         for (i, o) in ext.onset.iter().enumerate() {
             for (j, &z) in ext.zeta_abs.iter().enumerate() {
                 let unstable = ext.sigma_max[i * nz + j] > 0.0;
-                assert_eq!(unstable, z > o.zeta_c, "ψ={} |ζ|={z} onset={}", ext.psi[i], o.zeta_c);
+                assert_eq!(
+                    unstable,
+                    z > o.zeta_c,
+                    "ψ={} |ζ|={z} onset={}",
+                    ext.psi[i],
+                    o.zeta_c
+                );
                 // 72 cells of 5°: ψ + 90° is exactly 18 cells on.
                 let i2 = (i + 18) % grid.psi_count;
                 let (a, b) = (ext.sigma_max[i * nz + j], con.sigma_max[i2 * nz + j]);

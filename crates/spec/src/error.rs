@@ -6,13 +6,21 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ManifestError {
     #[error("{file}: cannot read: {source}")]
-    Io { file: PathBuf, source: std::io::Error },
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
     /// A TOML syntax or schema error; the message carries line, column and key.
     #[error("{file}: {message}")]
     Parse { file: PathBuf, message: String },
     /// A value that parsed but is not acceptable.
     #[error("{file}: key `{key}`{profile}: {message}", profile = profile_note(.profile))]
-    Invalid { file: PathBuf, key: String, profile: Option<String>, message: String },
+    Invalid {
+        file: PathBuf,
+        key: String,
+        profile: Option<String>,
+        message: String,
+    },
 }
 
 fn profile_note(profile: &Option<String>) -> String {
@@ -23,8 +31,17 @@ fn profile_note(profile: &Option<String>) -> String {
 }
 
 impl ManifestError {
-    pub fn invalid(file: &std::path::Path, key: impl Into<String>, message: impl Into<String>) -> Self {
-        ManifestError::Invalid { file: file.to_path_buf(), key: key.into(), profile: None, message: message.into() }
+    pub fn invalid(
+        file: &std::path::Path,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        ManifestError::Invalid {
+            file: file.to_path_buf(),
+            key: key.into(),
+            profile: None,
+            message: message.into(),
+        }
     }
 
     /// The key the error is about, where there is one.

@@ -6,7 +6,7 @@
 //! The README's "Manifest reference" documents every key; a test keeps the
 //! two in sync.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 #[derive(Clone, Debug, Deserialize)]
@@ -146,7 +146,7 @@ pub struct Profile {
 }
 
 /// Display only: nothing here enters a content hash.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FigureSection {
     pub kind: FigureKind,
@@ -162,7 +162,7 @@ pub struct FigureSection {
     pub markers: Vec<MarkerSpec>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FigureKind {
     /// Fig. 1d/1e: polar `(ψ, |ζ|)` stability map of a `stability-map` task.
@@ -171,7 +171,7 @@ pub enum FigureKind {
     GrowthSpectra,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MarkerSpec {
     pub label: String,

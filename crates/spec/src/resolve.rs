@@ -41,17 +41,28 @@ pub struct Experiment {
 }
 
 fn parse_error(file: &Path, e: impl std::fmt::Display) -> ManifestError {
-    ManifestError::Parse { file: file.to_path_buf(), message: e.to_string().trim_end().to_string() }
+    ManifestError::Parse {
+        file: file.to_path_buf(),
+        message: e.to_string().trim_end().to_string(),
+    }
 }
 
 /// Reads and checks a manifest's shape: TOML syntax, unknown keys, types,
 /// required keys, the id, and that every profile's sweep parses.
 pub fn load_manifest(path: &Path) -> Result<LoadedManifest, ManifestError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io { file: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
     let manifest: Manifest = toml::from_str(&text).map_err(|e| parse_error(path, e))?;
     let raw: toml::Table = text.parse().map_err(|e| parse_error(path, e))?;
     validate::check_id(path, &manifest.experiment.id)?;
-    let loaded = LoadedManifest { path: path.to_path_buf(), text, raw, manifest };
+    let loaded = LoadedManifest {
+        path: path.to_path_buf(),
+        text,
+        raw,
+        manifest,
+    };
     // Resolve every profile once now, so that a bad value in any of them is
     // reported at load time rather than when someone first asks for it.
     for p in loaded.profiles() {
@@ -99,29 +110,49 @@ impl LoadedManifest {
             }
             _ if STANDARD_PROFILES.contains(&profile) => false,
             _ => {
-                return Err(ManifestError::invalid(file, format!("profiles.{profile}"), format!("no such profile; this manifest has {}", self.profiles().join(", "))))
+                return Err(ManifestError::invalid(
+                    file,
+                    format!("profiles.{profile}"),
+                    format!(
+                        "no such profile; this manifest has {}",
+                        self.profiles().join(", ")
+                    ),
+                ))
             }
         };
         let with_profile = |e: ManifestError| match e {
-            ManifestError::Invalid { file, key, message, .. } if overlaid => {
-                ManifestError::Invalid { file, key, profile: Some(profile.to_string()), message }
-            }
+            ManifestError::Invalid {
+                file, key, message, ..
+            } if overlaid => ManifestError::Invalid {
+                file,
+                key,
+                profile: Some(profile.to_string()),
+                message,
+            },
             other => other,
         };
         let points = match table.get("sweep") {
             Some(toml::Value::Table(s)) => sweep::parse(file, s).map_err(with_profile)?.points(),
             Some(_) => return Err(ManifestError::invalid(file, "sweep", "expected a table")),
-            None => vec![sweep::SweepPoint { label: None, values: vec![] }],
+            None => vec![sweep::SweepPoint {
+                label: None,
+                values: vec![],
+            }],
         };
         let mut out = Vec::with_capacity(points.len());
         let mut figure = None;
         for p in &points {
             let mut t = table.clone();
             sweep::apply(&mut t, p);
-            let m: Manifest = toml::Value::Table(t).try_into().map_err(|e| parse_error(file, e))?;
+            let m: Manifest = toml::Value::Table(t)
+                .try_into()
+                .map_err(|e| parse_error(file, e))?;
             let spec = validate::run_spec(file, &m).map_err(with_profile)?;
             figure = m.figure.clone();
-            out.push(Point { label: p.label.clone(), spec });
+            out.push(Point {
+                label: p.label.clone(),
+                spec,
+            });
         }
         if let Some(f) = &figure {
             let specs: Vec<&RunSpec> = out.iter().map(|p| &p.spec).collect();

@@ -10,9 +10,19 @@ use serde::Serialize;
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum RunSpec {
     /// Fig. 1d/1e: numerical maximum growth rate on a polar grid, onset curves.
-    LinearStabilityMap { shell: Shell, activity: Activity, modes: Modes, grid: MapGrid },
+    LinearStabilityMap {
+        shell: Shell,
+        activity: Activity,
+        modes: Modes,
+        grid: MapGrid,
+    },
     /// Fig. 1f: `σ(k*, φ)` at one `(ζ, ψ)`.
-    LinearSpectrum { shell: Shell, zeta: f64, psi_deg: f64, phi_count: usize },
+    LinearSpectrum {
+        shell: Shell,
+        zeta: f64,
+        psi_deg: f64,
+        phi_count: usize,
+    },
 }
 
 impl RunSpec {
@@ -26,7 +36,9 @@ impl RunSpec {
     /// Version of the code that turns this spec into numbers.
     pub fn numerics_version(&self) -> u32 {
         match self {
-            RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } => linear::NUMERICS_VERSION,
+            RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } => {
+                linear::NUMERICS_VERSION
+            }
         }
     }
 

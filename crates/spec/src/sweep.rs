@@ -95,15 +95,22 @@ fn numbers(file: &Path, key: &str, v: &toml::Value) -> Result<Vec<f64>, Manifest
         toml::Value::Table(t) => {
             for k in t.keys() {
                 if !["from", "to", "count"].contains(&k.as_str()) {
-                    return Err(bad(format!("unknown key `{k}` in a range; expected `from`, `to`, `count`")));
+                    return Err(bad(format!(
+                        "unknown key `{k}` in a range; expected `from`, `to`, `count`"
+                    )));
                 }
             }
             let num = |name: &str| -> Result<f64, ManifestError> {
                 match t.get(name) {
                     Some(toml::Value::Float(f)) => Ok(*f),
                     Some(toml::Value::Integer(i)) => Ok(*i as f64),
-                    Some(other) => Err(bad(format!("`{name}` must be a number, got {}", other.type_str()))),
-                    None => Err(bad(format!("a range needs `from`, `to` and `count`; `{name}` is missing"))),
+                    Some(other) => Err(bad(format!(
+                        "`{name}` must be a number, got {}",
+                        other.type_str()
+                    ))),
+                    None => Err(bad(format!(
+                        "a range needs `from`, `to` and `count`; `{name}` is missing"
+                    ))),
                 }
             };
             let (from, to) = (num("from")?, num("to")?);
@@ -112,13 +119,24 @@ fn numbers(file: &Path, key: &str, v: &toml::Value) -> Result<Vec<f64>, Manifest
                 Some(toml::Value::Integer(c)) => {
                     return Err(bad(format!("`count` must be a positive integer, got {c}")))
                 }
-                Some(other) => return Err(bad(format!("`count` must be a positive integer, got {}", other.type_str()))),
-                None => return Err(bad("a range needs `from`, `to` and `count`; `count` is missing".into())),
+                Some(other) => {
+                    return Err(bad(format!(
+                        "`count` must be a positive integer, got {}",
+                        other.type_str()
+                    )))
+                }
+                None => {
+                    return Err(bad(
+                        "a range needs `from`, `to` and `count`; `count` is missing".into(),
+                    ))
+                }
             };
             if count == 1 {
                 return Ok(vec![from]);
             }
-            Ok((0..count).map(|i| from + (to - from) * i as f64 / (count - 1) as f64).collect())
+            Ok((0..count)
+                .map(|i| from + (to - from) * i as f64 / (count - 1) as f64)
+                .collect())
         }
         other => Err(bad(format!(
             "expected a list of numbers or {{ from, to, count }}, got {}",
@@ -138,41 +156,91 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
                 mode = match value.as_str() {
                     Some("product") => SweepMode::Product,
                     Some("zip") => SweepMode::Zip,
-                    _ => return Err(ManifestError::invalid(file, "sweep.mode", format!("expected \"product\" or \"zip\", got {value}"))),
+                    _ => {
+                        return Err(ManifestError::invalid(
+                            file,
+                            "sweep.mode",
+                            format!("expected \"product\" or \"zip\", got {value}"),
+                        ))
+                    }
                 }
             }
             "labels" => {
-                let list = value.as_array().and_then(|a| a.iter().map(|x| x.as_str().map(String::from)).collect::<Option<Vec<_>>>());
-                labels = Some(list.ok_or_else(|| ManifestError::invalid(file, "sweep.labels", "expected a list of strings"))?);
+                let list = value.as_array().and_then(|a| {
+                    a.iter()
+                        .map(|x| x.as_str().map(String::from))
+                        .collect::<Option<Vec<_>>>()
+                });
+                labels = Some(list.ok_or_else(|| {
+                    ManifestError::invalid(file, "sweep.labels", "expected a list of strings")
+                })?);
             }
             _ => {
-                let &(name, section, kind) = SWEEPABLE.iter().find(|(n, _, _)| n == key).ok_or_else(|| {
-                    let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.0).collect();
-                    ManifestError::invalid(file, format!("sweep.{key}"), format!("not a sweepable parameter; expected `mode`, `labels` or one of {}", names.join(", ")))
-                })?;
+                let &(name, section, kind) =
+                    SWEEPABLE.iter().find(|(n, _, _)| n == key).ok_or_else(|| {
+                        let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.0).collect();
+                        ManifestError::invalid(
+                            file,
+                            format!("sweep.{key}"),
+                            format!(
+                                "not a sweepable parameter; expected `mode`, `labels` or one of {}",
+                                names.join(", ")
+                            ),
+                        )
+                    })?;
                 let values = numbers(file, key, value)?;
                 if kind == ValueKind::Int {
                     if let Some(v) = values.iter().find(|v| v.fract() != 0.0) {
-                        return Err(ManifestError::invalid(file, format!("sweep.{key}"), format!("`{key}` is an integer, got {v}")));
+                        return Err(ManifestError::invalid(
+                            file,
+                            format!("sweep.{key}"),
+                            format!("`{key}` is an integer, got {v}"),
+                        ));
                     }
                 }
-                axes.push(Axis { key: name, section, kind, values });
+                axes.push(Axis {
+                    key: name,
+                    section,
+                    kind,
+                    values,
+                });
             }
         }
     }
     if axes.is_empty() {
-        return Err(ManifestError::invalid(file, "sweep", "a sweep needs at least one parameter axis"));
+        return Err(ManifestError::invalid(
+            file,
+            "sweep",
+            "a sweep needs at least one parameter axis",
+        ));
     }
     let sweep = Sweep { mode, labels, axes };
     if mode == SweepMode::Zip {
         let n = sweep.axes[0].values.len();
         if let Some(a) = sweep.axes.iter().find(|a| a.values.len() != n) {
-            return Err(ManifestError::invalid(file, format!("sweep.{}", a.key), format!("zip sweeps need axes of equal length: `{}` has {}, `{}` has {n}", a.key, a.values.len(), sweep.axes[0].key)));
+            return Err(ManifestError::invalid(
+                file,
+                format!("sweep.{}", a.key),
+                format!(
+                    "zip sweeps need axes of equal length: `{}` has {}, `{}` has {n}",
+                    a.key,
+                    a.values.len(),
+                    sweep.axes[0].key
+                ),
+            ));
         }
     }
     if let Some(l) = &sweep.labels {
         if l.len() != sweep.len() {
-            return Err(ManifestError::invalid(file, "sweep.labels", format!("expected {} labels (one per point), got {}", sweep.len(), l.len())));
+            return Err(ManifestError::invalid(
+                file,
+                "sweep.labels",
+                format!(
+                    "expected {} labels (one per point), got {}",
+                    sweep.len(),
+                    l.len()
+                ),
+            ));
         }
     }
     Ok(sweep)
@@ -194,7 +262,11 @@ impl Sweep {
         (0..self.len())
             .map(|i| {
                 let values = match self.mode {
-                    SweepMode::Zip => self.axes.iter().map(|a| (a.key, a.section, a.kind, a.values[i])).collect(),
+                    SweepMode::Zip => self
+                        .axes
+                        .iter()
+                        .map(|a| (a.key, a.section, a.kind, a.values[i]))
+                        .collect(),
                     SweepMode::Product => {
                         let mut rest = i;
                         let mut out = Vec::with_capacity(self.axes.len());
@@ -206,7 +278,10 @@ impl Sweep {
                         out
                     }
                 };
-                SweepPoint { label: self.labels.as_ref().map(|l| l[i].clone()), values }
+                SweepPoint {
+                    label: self.labels.as_ref().map(|l| l[i].clone()),
+                    values,
+                }
             })
             .collect()
     }
@@ -215,7 +290,9 @@ impl Sweep {
 /// Writes a point's values into a manifest table, creating sections as needed.
 pub fn apply(table: &mut toml::Table, point: &SweepPoint) {
     for &(key, section, kind, value) in &point.values {
-        let sec = table.entry(section).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let sec = table
+            .entry(section)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
         if let toml::Value::Table(t) = sec {
             let v = match kind {
                 ValueKind::Int => toml::Value::Integer(value as i64),
@@ -236,16 +313,30 @@ mod tests {
 
     #[test]
     fn product_is_row_major_and_ranges_are_inclusive() {
-        let s = sweep("zeta = [1, 2]\ndirector_deg = { from = 0.0, to = 90.0, count = 3 }").unwrap();
+        let s =
+            sweep("zeta = [1, 2]\ndirector_deg = { from = 0.0, to = 90.0, count = 3 }").unwrap();
         let pts = s.points();
         assert_eq!(pts.len(), 6);
         let flat: Vec<(f64, f64)> = pts.iter().map(|p| (p.values[0].3, p.values[1].3)).collect();
-        assert_eq!(flat, vec![(1.0, 0.0), (1.0, 45.0), (1.0, 90.0), (2.0, 0.0), (2.0, 45.0), (2.0, 90.0)]);
+        assert_eq!(
+            flat,
+            vec![
+                (1.0, 0.0),
+                (1.0, 45.0),
+                (1.0, 90.0),
+                (2.0, 0.0),
+                (2.0, 45.0),
+                (2.0, 90.0)
+            ]
+        );
     }
 
     #[test]
     fn zip_pairs_values_and_labels() {
-        let s = sweep("mode = \"zip\"\nlabels = [\"A\", \"B\"]\nzeta = [1, 2]\ndirector_deg = [10, 20]").unwrap();
+        let s = sweep(
+            "mode = \"zip\"\nlabels = [\"A\", \"B\"]\nzeta = [1, 2]\ndirector_deg = [10, 20]",
+        )
+        .unwrap();
         let p = s.points();
         assert_eq!(p[1].label.as_deref(), Some("B"));
         assert_eq!((p[1].values[0].3, p[1].values[1].3), (2.0, 20.0));
@@ -258,7 +349,10 @@ mod tests {
             ("zeta = []", "sweep.zeta"),
             ("colour = [1]", "sweep.colour"),
             ("nz = [10.5]", "sweep.nz"),
-            ("mode = \"zip\"\nzeta = [1, 2]\nlambda = [1]", "sweep.lambda"),
+            (
+                "mode = \"zip\"\nzeta = [1, 2]\nlambda = [1]",
+                "sweep.lambda",
+            ),
             ("labels = [\"A\"]\nzeta = [1, 2]", "sweep.labels"),
         ] {
             let e = sweep(src).unwrap_err();

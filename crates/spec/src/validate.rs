@@ -63,14 +63,19 @@ impl Check<'_> {
             Ok(v)
         } else {
             let list: Vec<String> = allowed.iter().map(|a| format!("\"{a}\"")).collect();
-            Err(self.err(key, format!("expected one of {}, got \"{v}\"", list.join(", "))))
+            Err(self.err(
+                key,
+                format!("expected one of {}, got \"{v}\"", list.join(", ")),
+            ))
         }
     }
 }
 
 /// `[experiment] id`: it names files, so it must be a plain file name.
 pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
-    let ok_chars = id.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+    let ok_chars = id
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
     if id.is_empty() || id.len() > 100 || !ok_chars || id.starts_with('.') || id.contains("..") {
         return Err(ManifestError::invalid(
             file,
@@ -84,18 +89,26 @@ pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
 fn model_params(c: &Check, m: &Manifest) -> Result<ModelParams, ManifestError> {
     let s = &m.model;
     let d = ModelParams::default();
-    let pos = |k: &str, v: Option<f64>, def: f64| c.positive(&format!("model.{k}"), v.unwrap_or(def));
-    let nn = |k: &str, v: Option<f64>, def: f64| c.non_negative(&format!("model.{k}"), v.unwrap_or(def));
+    let pos =
+        |k: &str, v: Option<f64>, def: f64| c.positive(&format!("model.{k}"), v.unwrap_or(def));
+    let nn =
+        |k: &str, v: Option<f64>, def: f64| c.non_negative(&format!("model.{k}"), v.unwrap_or(def));
     let nu = c.finite("model.nu", s.nu.unwrap_or(d.nu))?;
     if !(nu > -1.0 && nu < 0.5) {
-        return Err(c.err("model.nu", format!("the Poisson ratio must lie in (-1, 0.5), got {nu}")));
+        return Err(c.err(
+            "model.nu",
+            format!("the Poisson ratio must lie in (-1, 0.5), got {nu}"),
+        ));
     }
     let pressure = match &s.pressure {
         None => d.pressure,
         Some(PressureValue::Number(p)) => Pressure::Value(c.finite("model.pressure", *p)?),
         Some(PressureValue::Word(w)) if w == "balanced" => Pressure::Balanced,
         Some(PressureValue::Word(w)) => {
-            return Err(c.err("model.pressure", format!("expected a number or \"balanced\", got \"{w}\"")))
+            return Err(c.err(
+                "model.pressure",
+                format!("expected a number or \"balanced\", got \"{w}\""),
+            ))
         }
     };
     Ok(ModelParams {
@@ -121,7 +134,11 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
     c.count("grid.ns", g.ns.unwrap_or(614), 1)?;
     let lz = c.positive("grid.lz", g.lz.unwrap_or(614.0))?;
     let t = &m.time;
-    c.word("time.scheme", t.scheme.as_deref().unwrap_or("fd2-euler"), SCHEMES)?;
+    c.word(
+        "time.scheme",
+        t.scheme.as_deref().unwrap_or("fd2-euler"),
+        SCHEMES,
+    )?;
     let dt = c.positive("time.dt", t.dt.unwrap_or(0.05))?;
     let t_end = c.positive("time.t_end", t.t_end.unwrap_or(25_000.0))?;
     c.positive("time.save_every", t.save_every.unwrap_or(50.0))?;
@@ -130,7 +147,10 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
     }
     let i = &m.initial;
     let director = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
-    let q0 = c.positive("initial.q0", i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2))?;
+    let q0 = c.positive(
+        "initial.q0",
+        i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2),
+    )?;
     for (k, mode) in i.modes.iter().flatten().enumerate() {
         c.word(&format!("initial.modes[{k}].field"), &mode.field, FIELDS)?;
         c.finite(&format!("initial.modes[{k}].amplitude"), mode.amplitude)?;
@@ -148,7 +168,16 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
 fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, ManifestError> {
     let params = model_params(c, m)?;
     let (lz, director_deg, q0) = check_run_sections(c, m)?;
-    let task = c.word("linear.task", l.task.as_deref().ok_or_else(|| c.err("linear.task", "missing: expected \"stability-map\" or \"spectrum\""))?, &["stability-map", "spectrum"])?;
+    let task = c.word(
+        "linear.task",
+        l.task.as_deref().ok_or_else(|| {
+            c.err(
+                "linear.task",
+                "missing: expected \"stability-map\" or \"spectrum\"",
+            )
+        })?,
+        &["stability-map", "spectrum"],
+    )?;
     let h_prime = match l.h_prime {
         Some(h) => {
             for (k, given) in [("h", m.model.h), ("R", m.model.R), ("nu", m.model.nu)] {
@@ -160,14 +189,28 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
         }
         None => params.h_prime(),
     };
-    let geometry = match c.word("linear.geometry", l.geometry.as_deref().unwrap_or("cylinder"), &["cylinder", "flat-plate"])? {
+    let geometry = match c.word(
+        "linear.geometry",
+        l.geometry.as_deref().unwrap_or("cylinder"),
+        &["cylinder", "flat-plate"],
+    )? {
         "cylinder" => Geometry::Cylinder,
         _ => Geometry::FlatPlate,
     };
-    let shell = Shell { h_prime, q0, geometry };
-    let modes = match c.word("linear.modes", l.modes.as_deref().unwrap_or("continuous"), &["continuous", "domain"])? {
+    let shell = Shell {
+        h_prime,
+        q0,
+        geometry,
+    };
+    let modes = match c.word(
+        "linear.modes",
+        l.modes.as_deref().unwrap_or("continuous"),
+        &["continuous", "domain"],
+    )? {
         "continuous" => Modes::Continuous,
-        _ => Modes::Domain(Domain { lz_over_r: lz / params.R }),
+        _ => Modes::Domain(Domain {
+            lz_over_r: lz / params.R,
+        }),
     };
     let zeta_max = c.positive("linear.zeta_max", l.zeta_max.unwrap_or(0.03))?;
     let zeta_count = c.count("linear.zeta_count", l.zeta_count.unwrap_or(120), 2)?;
@@ -176,22 +219,44 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     match task {
         "stability-map" => {
             let activity = match l.activity.as_deref() {
-                None => return Err(c.err("linear.activity", "missing: a stability map needs \"extensile\" or \"contractile\"")),
+                None => {
+                    return Err(c.err(
+                        "linear.activity",
+                        "missing: a stability map needs \"extensile\" or \"contractile\"",
+                    ))
+                }
                 Some(a) => match c.word("linear.activity", a, &["extensile", "contractile"])? {
                     "extensile" => Activity::Extensile,
                     _ => Activity::Contractile,
                 },
             };
-            Ok(RunSpec::LinearStabilityMap { shell, activity, modes, grid: MapGrid { psi_count, zeta_max, zeta_count } })
+            Ok(RunSpec::LinearStabilityMap {
+                shell,
+                activity,
+                modes,
+                grid: MapGrid {
+                    psi_count,
+                    zeta_max,
+                    zeta_count,
+                },
+            })
         }
         _ => {
             if modes != Modes::Continuous {
-                return Err(c.err("linear.modes", "the spectrum task samples the continuum; expected \"continuous\""));
+                return Err(c.err(
+                    "linear.modes",
+                    "the spectrum task samples the continuum; expected \"continuous\"",
+                ));
             }
             if geometry != Geometry::Cylinder {
                 return Err(c.err("linear.geometry", "σ(k*, φ) needs k* = cos φ / h'^¼, which exists on the cylinder only; expected \"cylinder\""));
             }
-            Ok(RunSpec::LinearSpectrum { shell, zeta: params.zeta / params.E, psi_deg: director_deg, phi_count })
+            Ok(RunSpec::LinearSpectrum {
+                shell,
+                zeta: params.zeta / params.E,
+                psi_deg: director_deg,
+                phi_count,
+            })
         }
     }
 }
@@ -211,7 +276,8 @@ pub fn run_spec(file: &Path, m: &Manifest) -> Result<RunSpec, ManifestError> {
 
 fn check_color(c: &Check, key: &str, v: &Option<String>) -> Result<(), ManifestError> {
     if let Some(s) = v {
-        let ok = s.len() == 7 && s.starts_with('#') && s[1..].chars().all(|ch| ch.is_ascii_hexdigit());
+        let ok =
+            s.len() == 7 && s.starts_with('#') && s[1..].chars().all(|ch| ch.is_ascii_hexdigit());
         if !ok {
             return Err(c.err(key, format!("expected a colour \"#rrggbb\", got {s:?}")));
         }
@@ -220,12 +286,19 @@ fn check_color(c: &Check, key: &str, v: &Option<String>) -> Result<(), ManifestE
 }
 
 /// Checks `[figure]` against what the points are.
-pub fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Result<(), ManifestError> {
+pub fn check_figure(
+    file: &Path,
+    f: &FigureSection,
+    specs: &[&RunSpec],
+) -> Result<(), ManifestError> {
     let c = Check { file };
     for (k, v) in [("figure.width", f.width), ("figure.height", f.height)] {
         if let Some(px) = v {
             if !(200..=8000).contains(&px) {
-                return Err(c.err(k, format!("expected a size in pixels between 200 and 8000, got {px}")));
+                return Err(c.err(
+                    k,
+                    format!("expected a size in pixels between 200 and 8000, got {px}"),
+                ));
             }
         }
     }
@@ -242,7 +315,12 @@ pub fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Resul
             }
         }
         FigureKind::GrowthSpectra => {
-            if specs.is_empty() || specs.len() > 8 || specs.iter().any(|s| !matches!(s, RunSpec::LinearSpectrum { .. })) {
+            if specs.is_empty()
+                || specs.len() > 8
+                || specs
+                    .iter()
+                    .any(|s| !matches!(s, RunSpec::LinearSpectrum { .. }))
+            {
                 return Err(c.err("figure.kind", format!("\"growth-spectra\" draws 1 to 8 linear spectrum results; this manifest resolves to {} point(s)", specs.len())));
             }
         }

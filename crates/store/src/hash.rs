@@ -70,6 +70,9 @@ mod tests {
     #[test]
     fn known_vector() {
         // sha256("{}"), computed independently (`printf '{}' | sha256sum`).
-        assert_eq!(content_hash(&json!({})), "44136fa355b3678a1146ad16f7e8649e94fb4fc21fe77e8310c060f61caaff8a");
+        assert_eq!(
+            content_hash(&json!({})),
+            "44136fa355b3678a1146ad16f7e8649e94fb4fc21fe77e8310c060f61caaff8a"
+        );
     }
 }

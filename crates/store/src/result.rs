@@ -11,7 +11,10 @@ use std::str::FromStr;
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path}: HDF5: {source}")]
     Hdf5 { path: PathBuf, source: hdf5::Error },
     #[error("{path}: {message}")]
@@ -19,11 +22,17 @@ pub enum StoreError {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
-    move |source| StoreError::Io { path: path.to_path_buf(), source }
+    move |source| StoreError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 fn h5(path: &Path) -> impl FnOnce(hdf5::Error) -> StoreError + '_ {
-    move |source| StoreError::Hdf5 { path: path.to_path_buf(), source }
+    move |source| StoreError::Hdf5 {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// A cache directory.
@@ -33,14 +42,18 @@ pub struct Store {
 }
 
 fn is_hash(s: &str) -> bool {
-    s.len() == 64 && s.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
+    s.len() == 64
+        && s.bytes()
+            .all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
 }
 
 impl Store {
     pub fn open(root: &Path) -> Result<Store, StoreError> {
         let runs = root.join("runs");
         std::fs::create_dir_all(&runs).map_err(io(&runs))?;
-        Ok(Store { root: root.to_path_buf() })
+        Ok(Store {
+            root: root.to_path_buf(),
+        })
     }
 
     pub fn root(&self) -> &Path {
@@ -55,15 +68,27 @@ impl Store {
     /// hash; anything else (say, a file copied in by hand) is recomputed.
     pub fn is_cached(&self, hash: &str) -> bool {
         let path = self.path_of(hash);
-        path.is_file() && ResultReader::open(&path).and_then(|r| r.attr_str("hash")).is_ok_and(|h| h == hash)
+        path.is_file()
+            && ResultReader::open(&path)
+                .and_then(|r| r.attr_str("hash"))
+                .is_ok_and(|h| h == hash)
     }
 
     pub fn begin(&self, hash: &str) -> Result<PendingResult, StoreError> {
         assert!(is_hash(hash), "not a content hash: {hash:?}");
-        let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-        let tmp = self.root.join("runs").join(format!(".{hash}.{}.{nanos}.partial", std::process::id()));
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let tmp = self
+            .root
+            .join("runs")
+            .join(format!(".{hash}.{}.{nanos}.partial", std::process::id()));
         let file = hdf5::File::create(&tmp).map_err(h5(&tmp))?;
-        Ok(PendingResult { tmp, final_path: self.path_of(hash), file: Some(file) })
+        Ok(PendingResult {
+            tmp,
+            final_path: self.path_of(hash),
+            file: Some(file),
+        })
     }
 
     pub fn open_result(&self, hash: &str) -> Result<ResultReader, StoreError> {
@@ -75,7 +100,11 @@ impl Store {
         let runs = self.root.join("runs");
         let mut out = Vec::new();
         for entry in std::fs::read_dir(&runs).map_err(io(&runs))? {
-            let name = entry.map_err(io(&runs))?.file_name().to_string_lossy().to_string();
+            let name = entry
+                .map_err(io(&runs))?
+                .file_name()
+                .to_string_lossy()
+                .to_string();
             if let Some(h) = name.strip_suffix(".h5") {
                 if is_hash(h) {
                     out.push(h.to_string());
@@ -102,7 +131,10 @@ pub struct PendingResult {
 
 impl PendingResult {
     pub fn writer(&self) -> ResultWriter<'_> {
-        ResultWriter { file: self.file.as_ref().expect("open until commit"), path: &self.tmp }
+        ResultWriter {
+            file: self.file.as_ref().expect("open until commit"),
+            path: &self.tmp,
+        }
     }
 
     /// Writes the provenance, closes, flushes to disk, and renames into place.
@@ -119,7 +151,9 @@ impl PendingResult {
         if let Some(f) = self.file.take() {
             f.close().map_err(h5(&self.tmp))?;
         }
-        std::fs::File::open(&self.tmp).and_then(|f| f.sync_all()).map_err(io(&self.tmp))?;
+        std::fs::File::open(&self.tmp)
+            .and_then(|f| f.sync_all())
+            .map_err(io(&self.tmp))?;
         std::fs::rename(&self.tmp, &self.final_path).map_err(io(&self.final_path))?;
         if let Some(dir) = self.final_path.parent() {
             // Make the rename itself durable; failure here loses nothing.
@@ -150,7 +184,12 @@ impl ResultWriter<'_> {
         let parts: Vec<&str> = dataset_path.trim_matches('/').split('/').collect();
         let (name, dirs) = parts.split_last().expect("non-empty dataset path");
         for d in dirs {
-            group = if group.link_exists(d) { group.group(d) } else { group.create_group(d) }.map_err(h5(self.path))?;
+            group = if group.link_exists(d) {
+                group.group(d)
+            } else {
+                group.create_group(d)
+            }
+            .map_err(h5(self.path))?;
         }
         Ok((group, name.to_string()))
     }
@@ -174,14 +213,23 @@ impl ResultWriter<'_> {
     /// An n-D row-major `f64` dataset; large ones are chunked, shuffled and
     /// deflated (shuffle must precede deflate in the filter pipeline).
     pub fn array_nd(&self, path: &str, shape: &[usize], data: &[f64]) -> Result<(), StoreError> {
-        assert_eq!(shape.iter().product::<usize>(), data.len(), "{path}: shape does not match data");
+        assert_eq!(
+            shape.iter().product::<usize>(),
+            data.len(),
+            "{path}: shape does not match data"
+        );
         let (group, name) = self.parent_group(path)?;
         let view = ndarray::ArrayViewD::from_shape(shape, data).expect("checked shape");
         let builder = group.new_dataset_builder();
         let ds = if data.len() >= 4096 {
             let mut chunk = shape.to_vec();
             chunk[0] = chunk[0].min(64.max(4096 / shape[1..].iter().product::<usize>().max(1)));
-            builder.with_data(&view).chunk(chunk).shuffle().deflate(4).create(name.as_str())
+            builder
+                .with_data(&view)
+                .chunk(chunk)
+                .shuffle()
+                .deflate(4)
+                .create(name.as_str())
         } else {
             builder.with_data(&view).create(name.as_str())
         };
@@ -195,13 +243,21 @@ impl ResultWriter<'_> {
             message: format!("attribute {name}: {e}"),
         })?;
         let obj = self.object(object)?;
-        let a = obj.new_attr::<VarLenUnicode>().shape(()).create(name).map_err(h5(self.path))?;
+        let a = obj
+            .new_attr::<VarLenUnicode>()
+            .shape(())
+            .create(name)
+            .map_err(h5(self.path))?;
         a.write_scalar(&v).map_err(h5(self.path))
     }
 
     pub fn attr_f64(&self, object: &str, name: &str, value: f64) -> Result<(), StoreError> {
         let obj = self.object(object)?;
-        let a = obj.new_attr::<f64>().shape(()).create(name).map_err(h5(self.path))?;
+        let a = obj
+            .new_attr::<f64>()
+            .shape(())
+            .create(name)
+            .map_err(h5(self.path))?;
         a.write_scalar(&value).map_err(h5(self.path))
     }
 }
@@ -215,7 +271,10 @@ pub struct ResultReader {
 impl ResultReader {
     pub fn open(path: &Path) -> Result<ResultReader, StoreError> {
         let file = hdf5::File::open(path).map_err(h5(path))?;
-        Ok(ResultReader { file, path: path.to_path_buf() })
+        Ok(ResultReader {
+            file,
+            path: path.to_path_buf(),
+        })
     }
 
     pub fn path(&self) -> &Path {
@@ -224,7 +283,10 @@ impl ResultReader {
 
     /// A dataset of any rank, flattened row-major, with its shape.
     pub fn array(&self, path: &str) -> Result<(Vec<usize>, Vec<f64>), StoreError> {
-        let ds = self.file.dataset(path.trim_matches('/')).map_err(h5(&self.path))?;
+        let ds = self
+            .file
+            .dataset(path.trim_matches('/'))
+            .map_err(h5(&self.path))?;
         let shape = ds.shape();
         let data = ds.read_raw::<f64>().map_err(h5(&self.path))?;
         Ok((shape, data))
@@ -233,7 +295,10 @@ impl ResultReader {
     pub fn array_1d(&self, path: &str) -> Result<Vec<f64>, StoreError> {
         let (shape, data) = self.array(path)?;
         if shape.len() != 1 {
-            return Err(StoreError::Format { path: self.path.clone(), message: format!("{path}: expected 1-D, found shape {shape:?}") });
+            return Err(StoreError::Format {
+                path: self.path.clone(),
+                message: format!("{path}: expected 1-D, found shape {shape:?}"),
+            });
         }
         Ok(data)
     }
@@ -301,9 +366,15 @@ mod tests {
         assert!(!store.is_cached(&hash));
         let pending = store.begin(&hash).unwrap();
         let big: Vec<f64> = (0..10_000).map(|i| i as f64 * 0.5).collect();
-        pending.writer().array_nd("maps/sigma", &[100, 100], &big).unwrap();
+        pending
+            .writer()
+            .array_nd("maps/sigma", &[100, 100], &big)
+            .unwrap();
         pending.writer().array_1d("psi", &[1.0, 2.0]).unwrap();
-        pending.writer().attr_f64("psi", "unit_is_rad", 1.0).unwrap();
+        pending
+            .writer()
+            .attr_f64("psi", "unit_is_rad", 1.0)
+            .unwrap();
         // Nothing under the final name before commit.
         assert!(!store.path_of(&hash).exists());
         assert!(store.hashes().unwrap().is_empty());
@@ -320,7 +391,10 @@ mod tests {
         assert_eq!(r.attr_f64("threads").unwrap(), 2.0);
         assert_eq!(store.hashes().unwrap(), vec![hash.clone()]);
         // Only the final file is left: the temporary name is gone.
-        assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 1);
+        assert_eq!(
+            std::fs::read_dir(dir.path().join("runs")).unwrap().count(),
+            1
+        );
     }
 
     #[test]
@@ -332,7 +406,10 @@ mod tests {
             let pending = store.begin(&hash).unwrap();
             pending.writer().array_1d("a", &[1.0]).unwrap();
         }
-        assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 0);
+        assert_eq!(
+            std::fs::read_dir(dir.path().join("runs")).unwrap().count(),
+            0
+        );
         assert!(!store.is_cached(&hash));
     }
 
@@ -340,7 +417,10 @@ mod tests {
     fn a_file_under_a_wrong_name_is_not_a_cache_hit() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        let (h1, h2) = (crate::content_hash(&serde_json::json!(1)), crate::content_hash(&serde_json::json!(2)));
+        let (h1, h2) = (
+            crate::content_hash(&serde_json::json!(1)),
+            crate::content_hash(&serde_json::json!(2)),
+        );
         let p = store.begin(&h1).unwrap();
         p.writer().array_1d("a", &[1.0]).unwrap();
         p.commit(&prov(&h1)).unwrap();

@@ -1,0 +1,69 @@
+//! Fonts, sizes and colours shared by every figure. The font is DejaVu Sans,
+//! embedded (its licence is `assets/DejaVuSans.LICENSE`), so that PNGs look
+//! the same on every machine; with plotters' `ttf` feature off, ab_glyph
+//! renders exactly the font registered here.
+
+use plotters::style::{FontStyle, RGBColor};
+use std::sync::Once;
+
+pub const FONT: &str = "sans-serif";
+static REGISTER: Once = Once::new();
+
+/// Registers the embedded font; idempotent.
+pub fn register_fonts() {
+    REGISTER.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
+        if plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_err() {
+            panic!("the embedded DejaVu Sans font failed to load");
+        }
+    });
+}
+
+/// Font sizes in pixels for a figure of `width` pixels: sized so a figure
+/// printed one column wide (≈ 8.5 cm) keeps labels near 8–9 pt.
+#[derive(Clone, Copy, Debug)]
+pub struct Sizes {
+    pub title: u32,
+    pub label: u32,
+    pub tick: u32,
+    pub legend: u32,
+    pub line: u32,
+}
+
+impl Sizes {
+    pub fn for_width(width: u32) -> Sizes {
+        let s = |frac: f64| ((width as f64 * frac).round() as u32).max(10);
+        Sizes {
+            title: s(0.030),
+            label: s(0.026),
+            tick: s(0.022),
+            legend: s(0.021),
+            line: (width / 500).max(2),
+        }
+    }
+}
+
+/// The paper's Fig. 1d/e palette: stable red, unstable navy.
+pub const STABLE: RGBColor = RGBColor(0xd7, 0x30, 0x27);
+pub const UNSTABLE: RGBColor = RGBColor(0x1f, 0x2a, 0x6b);
+/// Colour-blind-safe series colours (Okabe–Ito).
+pub const SERIES: [RGBColor; 8] = [
+    RGBColor(0x00, 0x72, 0xb2),
+    RGBColor(0xd5, 0x5e, 0x00),
+    RGBColor(0x00, 0x9e, 0x73),
+    RGBColor(0xcc, 0x79, 0xa7),
+    RGBColor(0xe6, 0x9f, 0x00),
+    RGBColor(0x56, 0xb4, 0xe9),
+    RGBColor(0xf0, 0xe4, 0x42),
+    RGBColor(0x00, 0x00, 0x00),
+];
+
+/// Parses `"#rrggbb"` (validated by the manifest layer).
+pub fn parse_hex(s: &str) -> Option<RGBColor> {
+    let h = s.strip_prefix('#')?;
+    if h.len() != 6 {
+        return None;
+    }
+    let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
+    Some(RGBColor(c(0)?, c(2)?, c(4)?))
+}

@@ -1,0 +1,514 @@
+//! The command line. Exit codes: 0 success, 1 a check failed, 2 bad input
+//! (manifest, arguments) or an error while computing.
+
+use crate::catalog::Catalog;
+use crate::context::{workspace_root, Context};
+use crate::pipeline::{ensure, resolve, Outcome, Resolved, Status};
+use crate::regression::{self, Header, RegressionFile};
+use crate::render::Drawn;
+use anyhow::{bail, Result};
+use clap::{Parser, Subcommand};
+use serde_json::json;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use store::Store;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "xtask",
+    version,
+    about = "Reproducible figure pipeline for active nematic shells: manifests → cached HDF5 results → figures, checked against regression data"
+)]
+struct Cli {
+    /// Result cache [default: <workspace>/cache]
+    #[arg(long, global = true, env = "ACTIVE_SHELL_CACHE", value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+    /// Directory of experiment manifests [default: <workspace>/experiments]
+    #[arg(
+        long,
+        global = true,
+        env = "ACTIVE_SHELL_EXPERIMENTS",
+        value_name = "DIR"
+    )]
+    experiments: Option<PathBuf>,
+    /// Where figures are written [default: <workspace>/figures]
+    #[arg(long, global = true, env = "ACTIVE_SHELL_FIGURES", value_name = "DIR")]
+    figures_dir: Option<PathBuf>,
+    /// Regression data [default: <workspace>/tests/regression]
+    #[arg(
+        long,
+        global = true,
+        env = "ACTIVE_SHELL_REGRESSION",
+        value_name = "DIR"
+    )]
+    regression_dir: Option<PathBuf>,
+    /// Worker threads [default: all cores]; results do not depend on it
+    #[arg(long, global = true, env = "ACTIVE_SHELL_THREADS")]
+    threads: Option<usize>,
+    /// No progress or status lines on stderr
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Compute what is missing and draw figures/<id>.png and .svg
+    ReproduceFigure {
+        /// Experiment id, or `all`
+        which: String,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+        /// Recompute even cached results
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run (or find in the cache) every point of a manifest anywhere on disk; print the result files
+    Run {
+        manifest: PathBuf,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+        #[arg(long)]
+        force: bool,
+        /// A JSON array of {label, kind, hash, path, status, wall_time_s}
+        #[arg(long)]
+        json: bool,
+    },
+    /// Experiments with their cache status
+    List {
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Dry run: which results of an experiment are cached and which would be computed
+    Status {
+        id: String,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Recompute (in a fresh temporary cache unless --cached) and compare with tests/regression
+    RegressionCheck {
+        /// One experiment id [default: all]
+        id: Option<String>,
+        /// Check what the cache holds instead of recomputing
+        #[arg(long)]
+        cached: bool,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+    },
+    /// Rewrite the regression data of an experiment (or `all`) from its results
+    Bless {
+        which: String,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+    },
+    /// Remove cache entries that no manifest reaches under any profile, after listing them
+    Gc {
+        /// List only
+        #[arg(long)]
+        dry_run: bool,
+    },
+}
+
+/// Runs the command line; returns the process exit code.
+pub fn main() -> i32 {
+    main_with(std::env::args_os())
+}
+
+pub fn main_with<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            2
+        }
+    }
+}
+
+fn context(cli: &Cli) -> Context {
+    let root = workspace_root();
+    Context {
+        experiments: cli
+            .experiments
+            .clone()
+            .unwrap_or_else(|| root.join("experiments")),
+        cache: cli.cache_dir.clone().unwrap_or_else(|| root.join("cache")),
+        figures: cli
+            .figures_dir
+            .clone()
+            .unwrap_or_else(|| root.join("figures")),
+        regression: cli
+            .regression_dir
+            .clone()
+            .unwrap_or_else(|| root.join("tests").join("regression")),
+        build: store::BuildInfo::collect(&root),
+        quiet: cli.quiet,
+        root,
+    }
+}
+
+fn run(cli: Cli) -> Result<i32> {
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            bail!("--threads: expected a positive integer, got 0");
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()?;
+    }
+    let ctx = context(&cli);
+    match cli.command {
+        Command::ReproduceFigure {
+            which,
+            profile,
+            force,
+        } => reproduce(&ctx, &which, &profile, force),
+        Command::Run {
+            manifest,
+            profile,
+            force,
+            json,
+        } => run_manifest(&ctx, &manifest, &profile, force, json),
+        Command::List { profile, json } => list(&ctx, &profile, json),
+        Command::Status { id, profile, json } => status(&ctx, &id, &profile, json),
+        Command::RegressionCheck {
+            id,
+            cached,
+            profile,
+        } => regression_check(&ctx, id.as_deref(), cached, &profile),
+        Command::Bless { which, profile } => bless(&ctx, &which, &profile),
+        Command::Gc { dry_run } => gc(&ctx, dry_run),
+    }
+}
+
+/// Loads and resolves everything asked for before anything is written.
+fn resolve_selection(ctx: &Context, which: &str, profile: &str) -> Result<Vec<Resolved>> {
+    let catalog = Catalog::load(&ctx.experiments)?;
+    catalog
+        .select(which)?
+        .into_iter()
+        .map(|m| resolve(m, profile))
+        .collect()
+}
+
+fn summary(outcomes: &[Outcome]) -> (usize, usize) {
+    let computed = outcomes
+        .iter()
+        .filter(|o| o.status == Status::Computed)
+        .count();
+    (computed, outcomes.len() - computed)
+}
+
+fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i32> {
+    let resolved = resolve_selection(ctx, which, profile)?;
+    let store = Store::open(&ctx.cache)?;
+    for r in &resolved {
+        let t0 = Instant::now();
+        let outcomes = ensure(ctx, &store, r, force)?;
+        let t_compute = t0.elapsed().as_secs_f64();
+        let drawn = crate::render::draw(ctx, &store, r, force)?;
+        let (computed, cached) = summary(&outcomes);
+        let t_draw = t0.elapsed().as_secs_f64() - t_compute;
+        let figure = match &drawn {
+            Drawn::Drawn(png, svg) => format!(
+                "drawn in {t_draw:.2} s → {}, {}",
+                png.display(),
+                svg.display()
+            ),
+            Drawn::UpToDate(png, svg) => {
+                format!("up to date → {}, {}", png.display(), svg.display())
+            }
+            Drawn::NoFigure => "no [figure] section".into(),
+        };
+        println!("{}: {} result(s), {computed} computed, {cached} cached ({t_compute:.2} s); figure {figure}", r.experiment.id, outcomes.len());
+    }
+    Ok(0)
+}
+
+fn run_manifest(
+    ctx: &Context,
+    manifest: &Path,
+    profile: &str,
+    force: bool,
+    json: bool,
+) -> Result<i32> {
+    let m = spec::load_manifest(manifest)?;
+    let r = resolve(&m, profile)?;
+    let store = Store::open(&ctx.cache)?;
+    let outcomes = ensure(ctx, &store, &r, force)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&outcomes)?);
+    } else {
+        for o in &outcomes {
+            println!("{}", o.path.display());
+        }
+        let (computed, cached) = summary(&outcomes);
+        ctx.say(format!(
+            "{}: {computed} computed, {cached} cached",
+            r.experiment.id
+        ));
+    }
+    Ok(0)
+}
+
+/// The store without creating it: listing must not write.
+fn peek_cached(ctx: &Context, hash: &str) -> bool {
+    ctx.cache.join("runs").is_dir() && Store::open(&ctx.cache).is_ok_and(|s| s.is_cached(hash))
+}
+
+fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
+    let catalog = Catalog::load(&ctx.experiments)?;
+    let mut rows = vec![];
+    for m in &catalog.manifests {
+        let r = resolve(m, profile)?;
+        let cached = r.hashes.iter().filter(|h| peek_cached(ctx, h)).count();
+        let state = if cached == r.hashes.len() {
+            "cached".to_string()
+        } else if cached == 0 {
+            "missing".to_string()
+        } else {
+            format!("partial {cached}/{}", r.hashes.len())
+        };
+        rows.push(json!({
+            "id": r.experiment.id,
+            "paper_figure": r.experiment.paper_figure,
+            "title": r.experiment.title,
+            "manifest": m.path.display().to_string(),
+            "points": r.hashes.len(),
+            "cached": cached,
+            "status": state,
+            "profiles": m.profiles(),
+        }));
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "{:<24} {:<6} {:>6}  {:<12} title",
+            "id", "panel", "points", "status"
+        );
+        for r in &rows {
+            println!(
+                "{:<24} {:<6} {:>6}  {:<12} {}",
+                r["id"].as_str().unwrap_or(""),
+                r["paper_figure"].as_str().unwrap_or("-"),
+                r["points"],
+                r["status"].as_str().unwrap_or(""),
+                r["title"].as_str().unwrap_or("")
+            );
+        }
+    }
+    Ok(0)
+}
+
+fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
+    let r = resolve_selection(ctx, id, profile)?.remove(0);
+    let points: Vec<_> = (0..r.hashes.len())
+        .map(|i| {
+            let cached = peek_cached(ctx, &r.hashes[i]);
+            json!({
+                "label": r.label(i),
+                "kind": r.experiment.points[i].spec.kind(),
+                "hash": r.hashes[i],
+                "cached": cached,
+                "path": ctx.cache.join("runs").join(format!("{}.h5", r.hashes[i])).display().to_string(),
+            })
+        })
+        .collect();
+    let cached = points.iter().filter(|p| p["cached"] == true).count();
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"id": id, "profile": profile, "cached": cached, "to_compute": points.len() - cached, "points": points})
+            )?
+        );
+    } else {
+        println!(
+            "{id} (profile {profile}): {cached} cached, {} to compute",
+            points.len() - cached
+        );
+        for p in &points {
+            println!(
+                "  {:<10} {:<22} {}  {}",
+                p["label"].as_str().unwrap_or(""),
+                p["kind"].as_str().unwrap_or(""),
+                p["hash"].as_str().unwrap_or(""),
+                if p["cached"] == true {
+                    "cached"
+                } else {
+                    "missing"
+                }
+            );
+        }
+    }
+    Ok(0)
+}
+
+fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str) -> Result<i32> {
+    let resolved = resolve_selection(ctx, id.unwrap_or("all"), profile)?;
+    let fresh = tempfile::tempdir()?;
+    let store = Store::open(if cached { &ctx.cache } else { fresh.path() })?;
+    let mut failures = 0;
+    for r in &resolved {
+        let id = &r.experiment.id;
+        if cached {
+            if let Some(h) = r.hashes.iter().find(|h| !store.is_cached(h)) {
+                println!(
+                    "{id}: FAIL: --cached, but result {h} is not in {}",
+                    ctx.cache.display()
+                );
+                failures += 1;
+                continue;
+            }
+        } else {
+            ensure(ctx, &store, r, false)?;
+        }
+        let obs = crate::observables::observables(r, &store)?;
+        let path = ctx.regression_file(id);
+        let expected = match RegressionFile::read(&path) {
+            Ok(f) => f,
+            Err(e) => {
+                println!("{id}: FAIL: {e:#}");
+                failures += 1;
+                continue;
+            }
+        };
+        if expected.profile != r.experiment.profile {
+            println!(
+                "{id}: FAIL: {} holds profile {:?}, checked profile is {profile:?}",
+                path.display(),
+                expected.profile
+            );
+            failures += 1;
+            continue;
+        }
+        let rows = regression::check(&expected, &obs);
+        regression::print_table(id, &rows);
+        let bad = rows.iter().filter(|r| !r.pass).count();
+        println!(
+            "{id}: {} of {} quantities pass{}",
+            rows.len() - bad,
+            rows.len(),
+            if cached {
+                " (cached results)"
+            } else {
+                " (recomputed in a fresh cache)"
+            }
+        );
+        if bad > 0 {
+            failures += 1;
+        }
+    }
+    println!(
+        "regression-check: {} passed, {failures} failed",
+        resolved.len() - failures
+    );
+    Ok(if failures > 0 { 1 } else { 0 })
+}
+
+fn bless(ctx: &Context, which: &str, profile: &str) -> Result<i32> {
+    let resolved = resolve_selection(ctx, which, profile)?;
+    let store = Store::open(&ctx.cache)?;
+    for r in &resolved {
+        ensure(ctx, &store, r, false)?;
+        let obs = crate::observables::observables(r, &store)?;
+        let path = ctx.regression_file(&r.experiment.id);
+        let previous = RegressionFile::read(&path).ok();
+        let b = &ctx.build;
+        let header = Header {
+            blessed_utc: store::provenance::now_utc(),
+            git_commit: b.git_commit.clone(),
+            git_dirty: b.git_dirty.clone(),
+            crate_version: b.crate_version.clone(),
+            rustc_version: b.rustc_version.clone(),
+            host: b.host.clone(),
+            result_hashes: r.hashes.clone(),
+        };
+        regression::bless(&r.experiment.id, profile, header, &obs, previous.as_ref())
+            .write(&path)?;
+        println!(
+            "{}: {} quantities → {}",
+            r.experiment.id,
+            obs.len(),
+            path.display()
+        );
+    }
+    Ok(0)
+}
+
+fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
+    let catalog = Catalog::load(&ctx.experiments)?;
+    let mut reachable = BTreeSet::new();
+    for m in &catalog.manifests {
+        for p in m.profiles() {
+            reachable.extend(resolve(m, &p)?.hashes);
+        }
+    }
+    if !ctx.cache.join("runs").is_dir() {
+        println!("gc: no cache at {}", ctx.cache.display());
+        return Ok(0);
+    }
+    let store = Store::open(&ctx.cache)?;
+    let orphans: Vec<String> = store
+        .hashes()?
+        .into_iter()
+        .filter(|h| !reachable.contains(h))
+        .collect();
+    let mut bytes = 0u64;
+    for h in &orphans {
+        let p = store.path_of(h);
+        let size = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+        bytes += size;
+        let what = store
+            .open_result(h)
+            .ok()
+            .map(|r| {
+                format!(
+                    "{} of {}",
+                    r.attr_str("kind").unwrap_or_default(),
+                    r.attr_str("experiment_id").unwrap_or_default()
+                )
+            })
+            .unwrap_or_else(|| "unreadable".into());
+        println!("unreachable {h} {:>10} bytes  {what}", size);
+    }
+    if dry_run || orphans.is_empty() {
+        println!(
+            "gc: {} unreachable result(s), {bytes} bytes{}",
+            orphans.len(),
+            if dry_run {
+                " (dry run: nothing removed)"
+            } else {
+                ""
+            }
+        );
+        return Ok(0);
+    }
+    for h in &orphans {
+        store.remove(h)?;
+    }
+    println!(
+        "gc: removed {} result(s), {bytes} bytes; {} reachable kept",
+        orphans.len(),
+        reachable.len()
+    );
+    Ok(0)
+}

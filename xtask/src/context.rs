@@ -1,0 +1,46 @@
+//! Where things live: the workspace, manifests, cache, figures and
+//! regression data, each overridable from the command line or environment.
+
+use std::path::{Path, PathBuf};
+use store::BuildInfo;
+
+/// Paths and process-wide facts shared by every command.
+#[derive(Clone, Debug)]
+pub struct Context {
+    pub root: PathBuf,
+    pub experiments: PathBuf,
+    pub cache: PathBuf,
+    pub figures: PathBuf,
+    pub regression: PathBuf,
+    pub build: BuildInfo,
+    pub quiet: bool,
+}
+
+/// The workspace this binary was built from (`xtask/..`).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+impl Context {
+    pub fn figure_stem(&self, id: &str, profile: &str) -> PathBuf {
+        if profile == spec::DEFAULT_PROFILE {
+            self.figures.join(id)
+        } else {
+            self.figures.join(profile).join(id)
+        }
+    }
+
+    pub fn regression_file(&self, id: &str) -> PathBuf {
+        self.regression.join(format!("{id}.json"))
+    }
+
+    /// Prints a status line on stderr unless `--quiet`.
+    pub fn say(&self, msg: impl AsRef<str>) {
+        if !self.quiet {
+            eprintln!("{}", msg.as_ref());
+        }
+    }
+}

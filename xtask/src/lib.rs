@@ -1,0 +1,13 @@
+//! The figure pipeline: manifests → content-hashed results → observables →
+//! figures and regression checks. `cli` is the command line; the other
+//! modules are the stages, usable from tests without a subprocess.
+
+pub mod catalog;
+pub mod cli;
+pub mod compute;
+pub mod context;
+pub mod observables;
+pub mod pipeline;
+pub mod progress;
+pub mod regression;
+pub mod render;

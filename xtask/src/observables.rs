@@ -1,0 +1,87 @@
+//! Summary observables of an experiment, read from its stored results: the
+//! numbers regression data guards. Each carries the tolerance it is blessed
+//! with by default, and the reason for it.
+
+use crate::pipeline::Resolved;
+use anyhow::Result;
+use spec::RunSpec;
+use store::Store;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observable {
+    pub name: String,
+    pub value: f64,
+    /// Default tolerances `|a − e| ≤ atol + rtol·|e|` for new regression data.
+    pub atol: f64,
+    pub rtol: f64,
+}
+
+fn obs(name: String, value: f64, atol: f64, rtol: f64) -> Observable {
+    Observable {
+        name,
+        value,
+        atol,
+        rtol,
+    }
+}
+
+pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
+    let mut out = vec![];
+    for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
+        let res = store.open_result(hash)?;
+        match &point.spec {
+            RunSpec::LinearStabilityMap { .. } => {
+                let psi = res.array_1d("onset_samples/psi")?;
+                let zc = res.array_1d("onset_samples/zeta_c")?;
+                let phi = res.array_1d("onset_samples/phi")?;
+                for k in 0..psi.len() {
+                    let tag = format!("psi={:+.4}deg", psi[k].to_degrees());
+                    // Brent converges to ~1e-12 relative on ζ_c; 1e-9 leaves room
+                    // for another libm's last-bit differences in cos.
+                    out.push(obs(format!("onset.zeta_c[{tag}]"), zc[k], 1e-14, 1e-9));
+                    // The minimum in φ is flat (ζ_c − ζ_c* ∝ δφ²), so φ* is only
+                    // determined to ~√ε: 1e-4 degree.
+                    out.push(obs(
+                        format!("onset.phi_star_deg[{tag}]"),
+                        phi[k].to_degrees(),
+                        1e-4,
+                        0.0,
+                    ));
+                }
+                let (shape, sigma) = res.array("sigma_max")?;
+                let cells = (shape[0] * shape[1]) as f64;
+                let unstable = sigma.iter().filter(|&&s| s > 0.0).count() as f64;
+                // A cell whose σ_max is within rounding of 0 may flip on another
+                // machine: allow two cells.
+                out.push(obs(
+                    "map.unstable_fraction".into(),
+                    unstable / cells,
+                    2.0 / cells,
+                    0.0,
+                ));
+            }
+            RunSpec::LinearSpectrum { .. } => {
+                let label = r.label(i);
+                out.push(obs(
+                    format!("{label}.sigma_peak"),
+                    res.attr_f64("peak_sigma")?,
+                    1e-10,
+                    1e-8,
+                ));
+                out.push(obs(
+                    format!("{label}.phi_peak_deg"),
+                    res.attr_f64("peak_phi")?.to_degrees(),
+                    1e-4,
+                    0.0,
+                ));
+                out.push(obs(
+                    format!("{label}.phi_star_deg"),
+                    res.attr_f64("phi_star_closed_form")?.to_degrees(),
+                    1e-9,
+                    0.0,
+                ));
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,261 @@
+//! Regression data (`tests/regression/<id>.json`): summary observables with
+//! per-quantity tolerances `|a − e| ≤ atol + rtol·|e|`, and the header saying
+//! where the expected numbers came from.
+
+use crate::observables::Observable;
+use anyhow::{Context as _, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Header {
+    pub blessed_utc: String,
+    pub git_commit: String,
+    pub git_dirty: String,
+    pub crate_version: String,
+    pub rustc_version: String,
+    pub host: String,
+    pub result_hashes: Vec<String>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Quantity {
+    pub name: String,
+    pub expected: f64,
+    pub atol: f64,
+    pub rtol: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RegressionFile {
+    pub experiment: String,
+    pub profile: String,
+    pub header: Header,
+    pub quantities: Vec<Quantity>,
+}
+
+impl RegressionFile {
+    pub fn read(path: &Path) -> Result<RegressionFile> {
+        let text = std::fs::read_to_string(path).with_context(|| {
+            format!(
+                "{}: cannot read regression data (create it with `cargo xtask bless <id>`)",
+                path.display()
+            )
+        })?;
+        serde_json::from_str(&text)
+            .with_context(|| format!("{}: not valid regression data", path.display()))
+    }
+
+    /// Writes atomically, keeping the tolerances of quantities already present
+    /// in `previous` (they may have been tuned by hand).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self)? + "\n";
+        let tmp = path.with_extension("json.partial");
+        if let Some(d) = path.parent() {
+            std::fs::create_dir_all(d)?;
+        }
+        std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
+        Ok(())
+    }
+}
+
+/// New regression data from observables, tolerances from `previous` where known.
+pub fn bless(
+    experiment: &str,
+    profile: &str,
+    header: Header,
+    obs: &[Observable],
+    previous: Option<&RegressionFile>,
+) -> RegressionFile {
+    let quantities = obs
+        .iter()
+        .map(|o| {
+            let prev = previous.and_then(|p| p.quantities.iter().find(|q| q.name == o.name));
+            Quantity {
+                name: o.name.clone(),
+                expected: o.value,
+                atol: prev.map_or(o.atol, |p| p.atol),
+                rtol: prev.map_or(o.rtol, |p| p.rtol),
+            }
+        })
+        .collect();
+    RegressionFile {
+        experiment: experiment.into(),
+        profile: profile.into(),
+        header,
+        quantities,
+    }
+}
+
+/// One row of a check.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub name: String,
+    pub expected: f64,
+    pub actual: Option<f64>,
+    pub abs_err: f64,
+    pub rel_err: f64,
+    pub tolerance: f64,
+    pub pass: bool,
+}
+
+/// Compares observables with expectations. A quantity missing on either side
+/// fails: a silently dropped observable is a regression too.
+pub fn check(expected: &RegressionFile, actual: &[Observable]) -> Vec<Row> {
+    let mut rows: Vec<Row> = expected
+        .quantities
+        .iter()
+        .map(|q| {
+            let a = actual.iter().find(|o| o.name == q.name).map(|o| o.value);
+            let tol = q.atol + q.rtol * q.expected.abs();
+            let (abs_err, rel_err, pass) = match a {
+                Some(v) => {
+                    let d = (v - q.expected).abs();
+                    (
+                        d,
+                        if q.expected != 0.0 {
+                            d / q.expected.abs()
+                        } else {
+                            d
+                        },
+                        d <= tol,
+                    )
+                }
+                None => (f64::NAN, f64::NAN, false),
+            };
+            Row {
+                name: q.name.clone(),
+                expected: q.expected,
+                actual: a,
+                abs_err,
+                rel_err,
+                tolerance: tol,
+                pass,
+            }
+        })
+        .collect();
+    for o in actual {
+        if !expected.quantities.iter().any(|q| q.name == o.name) {
+            rows.push(Row {
+                name: o.name.clone(),
+                expected: f64::NAN,
+                actual: Some(o.value),
+                abs_err: f64::NAN,
+                rel_err: f64::NAN,
+                tolerance: f64::NAN,
+                pass: false,
+            });
+        }
+    }
+    rows
+}
+
+pub fn print_table(id: &str, rows: &[Row]) {
+    let w = rows.iter().map(|r| r.name.len()).max().unwrap_or(8).max(8);
+    println!("{id}:");
+    println!(
+        "  {:w$}  {:>15}  {:>15}  {:>9}  {:>9}  {:>9}  result",
+        "quantity", "expected", "actual", "abs err", "rel err", "tol"
+    );
+    for r in rows {
+        let actual = r
+            .actual
+            .map_or("missing".to_string(), |a| format!("{a:.9e}"));
+        let expected = if r.expected.is_nan() {
+            "missing".to_string()
+        } else {
+            format!("{:.9e}", r.expected)
+        };
+        println!(
+            "  {:w$}  {:>15}  {:>15}  {:>9.2e}  {:>9.2e}  {:>9.2e}  {}",
+            r.name,
+            expected,
+            actual,
+            r.abs_err,
+            r.rel_err,
+            r.tolerance,
+            if r.pass { "pass" } else { "FAIL" }
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(q: Vec<Quantity>) -> RegressionFile {
+        let header = Header {
+            blessed_utc: String::new(),
+            git_commit: String::new(),
+            git_dirty: String::new(),
+            crate_version: String::new(),
+            rustc_version: String::new(),
+            host: String::new(),
+            result_hashes: vec![],
+        };
+        RegressionFile {
+            experiment: "x".into(),
+            profile: "quick".into(),
+            header,
+            quantities: q,
+        }
+    }
+
+    #[test]
+    fn tolerance_is_atol_plus_rtol_and_missing_quantities_fail() {
+        let f = file(vec![
+            Quantity {
+                name: "a".into(),
+                expected: 2.0,
+                atol: 0.1,
+                rtol: 0.05,
+            },
+            Quantity {
+                name: "b".into(),
+                expected: 1.0,
+                atol: 0.0,
+                rtol: 0.0,
+            },
+        ]);
+        let obs = |a: f64| {
+            vec![
+                Observable {
+                    name: "a".into(),
+                    value: a,
+                    atol: 0.0,
+                    rtol: 0.0,
+                },
+                Observable {
+                    name: "b".into(),
+                    value: 1.0,
+                    atol: 0.0,
+                    rtol: 0.0,
+                },
+            ]
+        };
+        assert!(check(&f, &obs(2.2)).iter().all(|r| r.pass)); // |0.2| ≤ 0.1 + 0.05·2
+        assert!(!check(&f, &obs(2.2001))[0].pass);
+        let only_a = vec![Observable {
+            name: "a".into(),
+            value: 2.0,
+            atol: 0.0,
+            rtol: 0.0,
+        }];
+        assert!(!check(&f, &only_a)[1].pass);
+        let extra = [
+            obs(2.0),
+            vec![Observable {
+                name: "c".into(),
+                value: 0.0,
+                atol: 0.0,
+                rtol: 0.0,
+            }],
+        ]
+        .concat();
+        assert!(!check(&f, &extra).last().unwrap().pass);
+    }
+}
