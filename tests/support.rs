@@ -1,1 +1,91 @@
+//! Helpers for the workspace tests: a scratch workspace (experiments, cache,
+//! figures in a temporary directory) and a runner for the CLI binary.
 
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The repository root.
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+impl Run {
+    pub fn ok(self) -> Run {
+        assert_eq!(self.code, 0, "command failed\nstdout:\n{}\nstderr:\n{}", self.stdout, self.stderr);
+        self
+    }
+}
+
+/// A temporary workspace: `experiments/`, `cache/`, `figures/` and, unless
+/// told otherwise, the repository's own regression data.
+pub struct Scratch {
+    pub dir: tempfile::TempDir,
+    pub regression: PathBuf,
+    bin: PathBuf,
+}
+
+/// `scratch!["fig1d….toml", …]`: a [`Scratch`] running this package's CLI
+/// binary (whose path only integration tests know at compile time).
+#[macro_export]
+macro_rules! scratch {
+    ($($m:expr),* $(,)?) => {
+        $crate::Scratch::new(env!("CARGO_BIN_EXE_active-shell"), &[$($m),*])
+    };
+}
+
+impl Scratch {
+    /// With copies of the named manifests from `experiments/`.
+    pub fn new(bin: &str, manifests: &[&str]) -> Scratch {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("experiments")).unwrap();
+        for m in manifests {
+            std::fs::copy(repo().join("experiments").join(m), dir.path().join("experiments").join(m)).unwrap();
+        }
+        Scratch { dir, regression: repo().join("tests").join("regression"), bin: PathBuf::from(bin) }
+    }
+
+    pub fn path(&self, rel: &str) -> PathBuf {
+        self.dir.path().join(rel)
+    }
+
+    pub fn manifest(&self, name: &str) -> PathBuf {
+        self.path("experiments").join(name)
+    }
+
+    /// Replaces `from` by `to` in a manifest; panics if `from` is absent.
+    pub fn edit(&self, name: &str, from: &str, to: &str) {
+        let p = self.manifest(name);
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(text.contains(from), "{name} has no {from:?}");
+        std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    }
+
+    pub fn cli(&self, args: &[&str]) -> Run {
+        self.cli_env(args, &[])
+    }
+
+    pub fn cli_env(&self, args: &[&str], env: &[(&str, &str)]) -> Run {
+        let mut cmd = Command::new(&self.bin);
+        cmd.arg("--experiments").arg(self.path("experiments"));
+        cmd.arg("--cache-dir").arg(self.path("cache"));
+        cmd.arg("--figures-dir").arg(self.path("figures"));
+        cmd.arg("--regression-dir").arg(&self.regression);
+        cmd.arg("--quiet");
+        cmd.args(args);
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        let out = cmd.output().expect("run the CLI");
+        Run {
+            code: out.status.code().unwrap_or(-1),
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        }
+    }
+}

@@ -3,6 +3,7 @@
 //! per-point validation.
 
 use crate::manifest::{FigureSection, Manifest};
+use crate::toml_errors::toml_error;
 use crate::{sweep, validate, ManifestError, RunSpec};
 use std::path::{Path, PathBuf};
 
@@ -54,8 +55,8 @@ pub fn load_manifest(path: &Path) -> Result<LoadedManifest, ManifestError> {
         file: path.to_path_buf(),
         source,
     })?;
-    let manifest: Manifest = toml::from_str(&text).map_err(|e| parse_error(path, e))?;
-    let raw: toml::Table = text.parse().map_err(|e| parse_error(path, e))?;
+    let manifest: Manifest = toml::from_str(&text).map_err(|e| toml_error(path, &text, e))?;
+    let raw: toml::Table = text.parse().map_err(|e| toml_error(path, &text, e))?;
     validate::check_id(path, &manifest.experiment.id)?;
     let loaded = LoadedManifest {
         path: path.to_path_buf(),
@@ -170,3 +171,4 @@ impl LoadedManifest {
         })
     }
 }
+

@@ -1,0 +1,47 @@
+//! The README's manifest reference documents every key of the schema. The
+//! keys are read from the schema itself: an unknown key makes serde list the
+//! ones it expects.
+
+use workspace_tests::repo;
+
+fn expected_keys(section_toml: &str) -> Vec<String> {
+    let err = toml::from_str::<spec::Manifest>(section_toml).unwrap_err().to_string();
+    let list = err.split("expected one of").nth(1).unwrap_or_else(|| panic!("no key list in: {err}"));
+    list.split('`').skip(1).step_by(2).map(String::from).collect()
+}
+
+#[test]
+fn readme_documents_every_manifest_key() {
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let head = "[experiment]\nid = \"x\"\n";
+    let mut missing = vec![];
+    let sections: Vec<(String, String)> = vec![
+        ("".into(), "zzz = 1\n".into()),
+        ("experiment".into(), "[experiment]\nid = \"x\"\nzzz = 1\n".into()),
+        ("model".into(), format!("{head}[model]\nzzz = 1\n")),
+        ("grid".into(), format!("{head}[grid]\nzzz = 1\n")),
+        ("time".into(), format!("{head}[time]\nzzz = 1\n")),
+        ("initial".into(), format!("{head}[initial]\nzzz = 1\n")),
+        ("linear".into(), format!("{head}[linear]\nzzz = 1\n")),
+        ("figure".into(), format!("{head}[figure]\nkind = \"growth-spectra\"\nzzz = 1\n")),
+        ("initial.modes[]".into(), format!("{head}[initial]\nmodes = [{{ zzz = 1 }}]\n")),
+        ("initial.noise".into(), format!("{head}[initial]\nnoise = {{ zzz = 1 }}\n")),
+        ("figure.markers[]".into(), format!("{head}[figure]\nkind = \"growth-spectra\"\nmarkers = [{{ zzz = 1 }}]\n")),
+    ];
+    for (section, src) in sections {
+        let keys = expected_keys(&src);
+        assert!(!keys.is_empty(), "{section}");
+        for k in keys {
+            let documented = if section.is_empty() { format!("`[{k}]`") } else { format!("`{section}.{k}`") };
+            if !readme.contains(&documented) {
+                missing.push(documented);
+            }
+        }
+    }
+    for key in spec::sweep::SWEEPABLE.iter().map(|s| s.0) {
+        if !readme.contains(&format!("`{key}`")) {
+            missing.push(format!("sweep axis `{key}`"));
+        }
+    }
+    assert!(missing.is_empty(), "README.md's manifest reference lacks: {}", missing.join(", "));
+}
