@@ -6,7 +6,10 @@ use workspace_tests::repo;
 
 fn expected_keys(section_toml: &str) -> Vec<String> {
     let err = toml::from_str::<spec::Manifest>(section_toml).unwrap_err().to_string();
-    let list = err.split("expected one of").nth(1).unwrap_or_else(|| panic!("no key list in: {err}"));
+    let list = err
+        .split("expected one of")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no key list in: {err}"));
     list.split('`').skip(1).step_by(2).map(String::from).collect()
 }
 
@@ -23,16 +26,32 @@ fn readme_documents_every_manifest_key() {
         ("time".into(), format!("{head}[time]\nzzz = 1\n")),
         ("initial".into(), format!("{head}[initial]\nzzz = 1\n")),
         ("linear".into(), format!("{head}[linear]\nzzz = 1\n")),
-        ("figure".into(), format!("{head}[figure]\nkind = \"growth-spectra\"\nzzz = 1\n")),
-        ("initial.modes[]".into(), format!("{head}[initial]\nmodes = [{{ zzz = 1 }}]\n")),
-        ("initial.noise".into(), format!("{head}[initial]\nnoise = {{ zzz = 1 }}\n")),
-        ("figure.markers[]".into(), format!("{head}[figure]\nkind = \"growth-spectra\"\nmarkers = [{{ zzz = 1 }}]\n")),
+        (
+            "figure".into(),
+            format!("{head}[figure]\nkind = \"growth-spectra\"\nzzz = 1\n"),
+        ),
+        (
+            "initial.modes[]".into(),
+            format!("{head}[initial]\nmodes = [{{ zzz = 1 }}]\n"),
+        ),
+        (
+            "initial.noise".into(),
+            format!("{head}[initial]\nnoise = {{ zzz = 1 }}\n"),
+        ),
+        (
+            "figure.markers[]".into(),
+            format!("{head}[figure]\nkind = \"growth-spectra\"\nmarkers = [{{ zzz = 1 }}]\n"),
+        ),
     ];
     for (section, src) in sections {
         let keys = expected_keys(&src);
         assert!(!keys.is_empty(), "{section}");
         for k in keys {
-            let documented = if section.is_empty() { format!("`[{k}]`") } else { format!("`{section}.{k}`") };
+            let documented = if section.is_empty() {
+                format!("`[{k}]`")
+            } else {
+                format!("`{section}.{k}`")
+            };
             if !readme.contains(&documented) {
                 missing.push(documented);
             }
@@ -43,5 +62,9 @@ fn readme_documents_every_manifest_key() {
             missing.push(format!("sweep axis `{key}`"));
         }
     }
-    assert!(missing.is_empty(), "README.md's manifest reference lacks: {}", missing.join(", "));
+    assert!(
+        missing.is_empty(),
+        "README.md's manifest reference lacks: {}",
+        missing.join(", ")
+    );
 }

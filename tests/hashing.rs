@@ -9,7 +9,10 @@ fn hashes_of(text: &str, profile: &str) -> Vec<String> {
     let p = dir.path().join("m.toml");
     std::fs::write(&p, text).unwrap();
     let e = load_manifest(&p).unwrap().resolve(profile).unwrap();
-    e.points.iter().map(|pt| store::content_hash(&pt.spec.hash_input())).collect()
+    e.points
+        .iter()
+        .map(|pt| store::content_hash(&pt.spec.hash_input()))
+        .collect()
 }
 
 const MAP: &str = r##"
@@ -88,8 +91,14 @@ fn display_settings_do_not_change_the_hash() {
     for (from, to) in [
         ("title = \"A map\"", "title = \"Another title\""),
         ("width = 1500", "width = 900\nheight = 700"),
-        ("stable_color = \"#d73027\"", "stable_color = \"#00ff00\"\nunstable_color = \"#000000\""),
-        ("[figure]", "[figure]\nmarkers = [{ label = \"A\", zeta = 0.01, psi_deg = 5.0 }]"),
+        (
+            "stable_color = \"#d73027\"",
+            "stable_color = \"#00ff00\"\nunstable_color = \"#000000\"",
+        ),
+        (
+            "[figure]",
+            "[figure]\nmarkers = [{ label = \"A\", zeta = 0.01, psi_deg = 5.0 }]",
+        ),
         ("id = \"map\"", "id = \"renamed\"\ndescription = \"x\"\nfigure = \"1d\""),
     ] {
         assert!(MAP.contains(from));
@@ -114,12 +123,24 @@ fn physics_and_numerics_change_the_hash() {
     let s = hashes_of(SPECTRUM, "quick");
     assert_ne!(hashes_of(&SPECTRUM.replace("zeta = 0.014", "zeta = 0.015"), "quick"), s);
     // Without h_prime, h' comes from model.h, R, nu: editing h recomputes.
-    assert_ne!(hashes_of(&SPECTRUM.replace("zeta = 0.014", "zeta = 0.014\nh = 1.1"), "quick"), s);
-    assert_ne!(hashes_of(&SPECTRUM.replace("zeta = 0.014", "zeta = 0.014\nR = 90.0"), "quick"), s);
-    assert_ne!(hashes_of(&SPECTRUM.replace("director_deg = 10.0", "director_deg = 11.0"), "quick"), s);
+    assert_ne!(
+        hashes_of(&SPECTRUM.replace("zeta = 0.014", "zeta = 0.014\nh = 1.1"), "quick"),
+        s
+    );
+    assert_ne!(
+        hashes_of(&SPECTRUM.replace("zeta = 0.014", "zeta = 0.014\nR = 90.0"), "quick"),
+        s
+    );
+    assert_ne!(
+        hashes_of(&SPECTRUM.replace("director_deg = 10.0", "director_deg = 11.0"), "quick"),
+        s
+    );
     // Parameters the task does not use still enter the hash only through
     // what they change: λ does not enter a linear spectrum (ζ is effective).
-    assert_eq!(hashes_of(&SPECTRUM.replace("zeta = 0.014", "zeta = 0.014\nlambda = 0.3"), "quick"), s);
+    assert_eq!(
+        hashes_of(&SPECTRUM.replace("zeta = 0.014", "zeta = 0.014\nlambda = 0.3"), "quick"),
+        s
+    );
 }
 
 #[test]

@@ -14,18 +14,40 @@ fn each_malformed_manifest_is_refused_clearly_and_writes_nothing() {
     for case in cases {
         let name = case.file_name().unwrap().to_str().unwrap().to_string();
         let text = std::fs::read_to_string(&case).unwrap();
-        let header = |tag: &str| text.lines().find_map(|l| l.strip_prefix(tag)).unwrap_or_else(|| panic!("{name}: no {tag} line")).trim().to_string();
+        let header = |tag: &str| {
+            text.lines()
+                .find_map(|l| l.strip_prefix(tag))
+                .unwrap_or_else(|| panic!("{name}: no {tag} line"))
+                .trim()
+                .to_string()
+        };
         let (key, expect) = (header("# expect-key:"), header("# expect:"));
         let s = scratch![];
         std::fs::write(s.manifest(&name), &text).unwrap();
-        for args in [&["reproduce-figure", "all"][..], &["list"][..], &["regression-check"][..]] {
+        for args in [
+            &["reproduce-figure", "all"][..],
+            &["list"][..],
+            &["regression-check"][..],
+        ] {
             let r = s.cli(args);
             assert_eq!(r.code, 2, "{name} {args:?}: exit {}\n{}", r.code, r.stderr);
             let first = r.stderr.lines().next().unwrap_or("");
-            assert!(first.starts_with("error: ") && first.contains(&name), "{name}: first line must name the file: {first}");
-            assert!(r.stderr.contains(&format!("key `{key}`")), "{name}: must name key `{key}`:\n{}", r.stderr);
+            assert!(
+                first.starts_with("error: ") && first.contains(&name),
+                "{name}: first line must name the file: {first}"
+            );
+            assert!(
+                r.stderr.contains(&format!("key `{key}`")),
+                "{name}: must name key `{key}`:\n{}",
+                r.stderr
+            );
             assert!(r.stderr.contains(&expect), "{name}: must say {expect:?}:\n{}", r.stderr);
-            assert_eq!(r.stderr.matches("error:").count(), 1, "{name}: one error, not a cascade:\n{}", r.stderr);
+            assert_eq!(
+                r.stderr.matches("error:").count(),
+                1,
+                "{name}: one error, not a cascade:\n{}",
+                r.stderr
+            );
             assert!(!s.path("cache").exists(), "{name}: a cache directory was created");
             assert!(!s.path("figures").exists(), "{name}: a figure directory was created");
         }
@@ -47,12 +69,24 @@ fn duplicate_ids_and_unknown_ids_are_errors() {
     std::fs::copy(s.manifest("fig1f-spectra.toml"), s.manifest("fig1f-copy.toml")).unwrap();
     let r = s.cli(&["list"]);
     assert_eq!(r.code, 2);
-    assert!(r.stderr.contains("fig1f-copy.toml") && r.stderr.contains("already the id of"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("fig1f-copy.toml") && r.stderr.contains("already the id of"),
+        "{}",
+        r.stderr
+    );
     std::fs::remove_file(s.manifest("fig1f-copy.toml")).unwrap();
     let r = s.cli(&["status", "fig9z"]);
     assert_eq!(r.code, 2);
-    assert!(r.stderr.contains("no experiment with id \"fig9z\"") && r.stderr.contains("fig1f"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("no experiment with id \"fig9z\"") && r.stderr.contains("fig1f"),
+        "{}",
+        r.stderr
+    );
     let r = s.cli(&["reproduce-figure", "fig1f", "--profile", "huge"]);
     assert_eq!(r.code, 2);
-    assert!(r.stderr.contains("profiles.huge") && r.stderr.contains("quick, paper"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("profiles.huge") && r.stderr.contains("quick, paper"),
+        "{}",
+        r.stderr
+    );
 }

@@ -25,8 +25,16 @@ fn contains(hay: &[u8], needle: &str) -> bool {
 fn reproduce_then_cache_then_edits_then_a_new_experiment() {
     let s = scratch![MAP, SPECTRA];
     let r = s.cli(&["reproduce-figure", "all"]).ok();
-    assert!(r.stdout.contains("fig1d: 1 result(s), 1 computed, 0 cached"), "{}", r.stdout);
-    assert!(r.stdout.contains("fig1f: 4 result(s), 4 computed, 0 cached"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("fig1d: 1 result(s), 1 computed, 0 cached"),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stdout.contains("fig1f: 4 result(s), 4 computed, 0 cached"),
+        "{}",
+        r.stdout
+    );
     let status = json(&s.cli(&["status", "fig1d", "--json"]).ok().stdout);
     let hash = status["points"][0]["hash"].as_str().unwrap().to_string();
     for id in ["fig1d", "fig1f"] {
@@ -38,18 +46,37 @@ fn reproduce_then_cache_then_edits_then_a_new_experiment() {
     }
     assert!(bytes(&s.path("figures/fig1d.png")).starts_with(b"\x89PNG"));
     assert!(contains(&bytes(&s.path("figures/fig1d.png")), &hash));
-    assert!(contains(&bytes(&s.path("figures/fig1d.svg")), &format!("<metadata id=\"provenance\">")));
+    assert!(contains(
+        &bytes(&s.path("figures/fig1d.svg")),
+        "<metadata id=\"provenance\">"
+    ));
     assert!(contains(&bytes(&s.path("figures/fig1d.svg")), &hash));
 
     // Again: everything from cache.
     let r = s.cli(&["reproduce-figure", "all"]).ok();
-    assert!(r.stdout.contains("fig1d: 1 result(s), 0 computed, 1 cached"), "{}", r.stdout);
-    assert!(r.stdout.contains("fig1f: 4 result(s), 0 computed, 4 cached"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("fig1d: 1 result(s), 0 computed, 1 cached"),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stdout.contains("fig1f: 4 result(s), 0 computed, 4 cached"),
+        "{}",
+        r.stdout
+    );
 
     // A new title re-draws without recomputing.
-    s.edit(MAP, "title = \"Fig. 1d: linear stability, extensile (ζ > 0)\"", "title = \"Retitled map\"");
+    s.edit(
+        MAP,
+        "title = \"Fig. 1d: linear stability, extensile (ζ > 0)\"",
+        "title = \"Retitled map\"",
+    );
     let r = s.cli(&["reproduce-figure", "fig1d"]).ok();
-    assert!(r.stdout.contains("0 computed, 1 cached") && r.stdout.contains("drawn"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("0 computed, 1 cached") && r.stdout.contains("drawn"),
+        "{}",
+        r.stdout
+    );
     assert!(contains(&bytes(&s.path("figures/fig1d.svg")), "Retitled map"));
 
     // Physics recomputes.
@@ -58,10 +85,17 @@ fn reproduce_then_cache_then_edits_then_a_new_experiment() {
     assert!(r.stdout.contains("1 computed, 0 cached"), "{}", r.stdout);
 
     // A new experiment is a new manifest: no code.
-    let text = std::fs::read_to_string(s.manifest(MAP)).unwrap().replace("id = \"fig1d\"", "id = \"fig1d-thick\"").replace("h_prime = 1.5e-5", "h_prime = 4.8e-5");
+    let text = std::fs::read_to_string(s.manifest(MAP))
+        .unwrap()
+        .replace("id = \"fig1d\"", "id = \"fig1d-thick\"")
+        .replace("h_prime = 1.5e-5", "h_prime = 4.8e-5");
     std::fs::write(s.manifest("fig1d-thick.toml"), text).unwrap();
     let r = s.cli(&["reproduce-figure", "fig1d-thick"]).ok();
-    assert!(r.stdout.contains("fig1d-thick: 1 result(s), 1 computed"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("fig1d-thick: 1 result(s), 1 computed"),
+        "{}",
+        r.stdout
+    );
     assert!(s.path("figures/fig1d-thick.png").is_file() && s.path("figures/fig1d-thick.svg").is_file());
     let st = json(&s.cli(&["status", "fig1d-thick", "--json"]).ok().stdout);
     let thick = ResultReader::open(Path::new(st["points"][0]["path"].as_str().unwrap())).unwrap();
@@ -74,23 +108,44 @@ fn reproduce_then_cache_then_edits_then_a_new_experiment() {
 
     // list / status report the cache honestly.
     let list = json(&s.cli(&["list", "--json"]).ok().stdout);
-    let ids: Vec<&str> = list.as_array().unwrap().iter().map(|e| e["id"].as_str().unwrap()).collect();
+    let ids: Vec<&str> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap())
+        .collect();
     assert_eq!(ids, ["fig1d", "fig1d-thick", "fig1f"]); // by manifest file name
     assert!(list.as_array().unwrap().iter().all(|e| e["status"] == "cached"));
     let paper = json(&s.cli(&["status", "fig1f", "--profile", "paper", "--json"]).ok().stdout);
-    assert_eq!((paper["cached"].as_u64(), paper["to_compute"].as_u64()), (Some(0), Some(4)));
+    assert_eq!(
+        (paper["cached"].as_u64(), paper["to_compute"].as_u64()),
+        (Some(0), Some(4))
+    );
 
     // gc: the result of the original h' = 1.2e-5 is no longer reachable.
     assert!(s.path(&format!("cache/runs/{hash}.h5")).is_file());
     let dry = s.cli(&["gc", "--dry-run"]).ok();
-    assert!(dry.stdout.contains(&hash) && dry.stdout.contains("nothing removed"), "{}", dry.stdout);
+    assert!(
+        dry.stdout.contains(&hash) && dry.stdout.contains("nothing removed"),
+        "{}",
+        dry.stdout
+    );
     assert!(s.path(&format!("cache/runs/{hash}.h5")).is_file());
     let gc = s.cli(&["gc"]).ok();
     assert!(gc.stdout.contains("removed 1 result(s)"), "{}", gc.stdout);
     assert!(!s.path(&format!("cache/runs/{hash}.h5")).exists());
     let r = s.cli(&["reproduce-figure", "all"]).ok();
-    assert!(!r.stdout.contains("1 computed") || r.stdout.matches("computed").count() == 3, "{}", r.stdout);
-    assert_eq!(r.stdout.matches(" 0 computed").count(), 3, "gc removed something reachable:\n{}", r.stdout);
+    assert!(
+        !r.stdout.contains("1 computed") || r.stdout.matches("computed").count() == 3,
+        "{}",
+        r.stdout
+    );
+    assert_eq!(
+        r.stdout.matches(" 0 computed").count(),
+        3,
+        "gc removed something reachable:\n{}",
+        r.stdout
+    );
 }
 
 #[test]
@@ -109,7 +164,12 @@ fn stored_map_matches_eq15_and_carries_provenance() {
     for i in 0..psi.len() {
         let exact = 4.0 * h.sqrt() * (2.0 * psi[i]).cos();
         if applies[i] > 0.5 {
-            assert!((zc[i] - exact).abs() <= 1e-6 * exact.abs(), "ψ={}: {} vs {exact}", psi[i], zc[i]);
+            assert!(
+                (zc[i] - exact).abs() <= 1e-6 * exact.abs(),
+                "ψ={}: {} vs {exact}",
+                psi[i],
+                zc[i]
+            );
             checked += 1;
         } else {
             // Circumferential modes: unstable at vanishing activity.
@@ -121,20 +181,38 @@ fn stored_map_matches_eq15_and_carries_provenance() {
     assert_eq!(shape, vec![psi.len(), r.array_1d("zeta_abs").unwrap().len()]);
     assert!(sigma.iter().all(|x| x.is_finite()));
     assert_eq!(r.attr_str("hash").unwrap(), hash);
-    assert_eq!(r.attr_str("manifest_text").unwrap(), std::fs::read_to_string(s.manifest(MAP)).unwrap());
+    assert_eq!(
+        r.attr_str("manifest_text").unwrap(),
+        std::fs::read_to_string(s.manifest(MAP)).unwrap()
+    );
     assert_eq!(r.attr_str("profile").unwrap(), "quick");
     assert_eq!(r.attr_str("kind").unwrap(), "linear-stability-map");
     let spec = json(&r.attr_str("resolved_spec").unwrap());
     assert_eq!(spec["spec"]["shell"]["h_prime"], 1.2e-5);
     assert_eq!(store::content_hash(&spec), hash, "the stored spec is what was hashed");
-    for a in ["git_commit", "git_dirty", "crate_version", "rustc_version", "host", "created_utc", "experiment_id", "manifest_path"] {
+    for a in [
+        "git_commit",
+        "git_dirty",
+        "crate_version",
+        "rustc_version",
+        "host",
+        "created_utc",
+        "experiment_id",
+        "manifest_path",
+    ] {
         assert!(!r.attr_str(a).unwrap().is_empty(), "{a}");
     }
     assert!(r.attr_str("rustc_version").unwrap().starts_with("rustc "));
     assert!(r.attr_f64("threads").unwrap() >= 1.0 && r.attr_f64("wall_time_s").unwrap() > 0.0);
     // No temporary files are left next to results.
-    let names: Vec<String> = std::fs::read_dir(s.path("cache/runs")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert!(names.iter().all(|n| n.ends_with(".h5") && !n.starts_with('.')), "{names:?}");
+    let names: Vec<String> = std::fs::read_dir(s.path("cache/runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| n.ends_with(".h5") && !n.starts_with('.')),
+        "{names:?}"
+    );
 }
 
 #[test]
@@ -142,14 +220,23 @@ fn results_do_not_depend_on_the_thread_count() {
     let mut per_threads = vec![];
     for t in ["1", "2"] {
         let s = scratch![MAP];
-        let out = s.cli(&["--threads", t, "run", s.manifest(MAP).to_str().unwrap(), "--json"]).ok();
+        let out = s
+            .cli(&["--threads", t, "run", s.manifest(MAP).to_str().unwrap(), "--json"])
+            .ok();
         let runs = json(&out.stdout);
         let r = ResultReader::open(Path::new(runs[0]["path"].as_str().unwrap())).unwrap();
         assert_eq!(r.attr_f64("threads").unwrap(), t.parse::<f64>().unwrap());
-        per_threads.push((r.array("sigma_max").unwrap(), r.array_1d("onset/zeta_c").unwrap(), r.array("phi_at_max").unwrap()));
+        per_threads.push((
+            r.array("sigma_max").unwrap(),
+            r.array_1d("onset/zeta_c").unwrap(),
+            r.array("phi_at_max").unwrap(),
+        ));
     }
     let (a, b) = (&per_threads[0], &per_threads[1]);
-    assert!(a.0 .1.iter().zip(&b.0 .1).all(|(x, y)| x.to_bits() == y.to_bits()), "σ_max differs between 1 and 2 threads");
+    assert!(
+        a.0 .1.iter().zip(&b.0 .1).all(|(x, y)| x.to_bits() == y.to_bits()),
+        "σ_max differs between 1 and 2 threads"
+    );
     assert!(a.1.iter().zip(&b.1).all(|(x, y)| x.to_bits() == y.to_bits()));
     assert!(a.2 .1.iter().zip(&b.2 .1).all(|(x, y)| x.to_bits() == y.to_bits()));
 }

@@ -6,24 +6,47 @@ use workspace_tests::scratch;
 
 #[test]
 fn committed_regression_data_passes_for_every_experiment() {
-    let s = scratch!["fig1d-stability-extensile.toml", "fig1e-stability-contractile.toml", "fig1f-spectra.toml"];
+    let s = scratch![
+        "fig1d-stability-extensile.toml",
+        "fig1e-stability-contractile.toml",
+        "fig1f-spectra.toml"
+    ];
     let r = s.cli(&["regression-check"]).ok();
-    assert!(r.stdout.contains("regression-check: 3 passed, 0 failed"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("regression-check: 3 passed, 0 failed"),
+        "{}",
+        r.stdout
+    );
     assert!(r.stdout.contains("recomputed in a fresh cache"));
-    assert!(!s.path("cache").exists(), "a fresh check must not touch the user's cache");
+    assert!(
+        !s.path("cache").exists(),
+        "a fresh check must not touch the user's cache"
+    );
 }
 
 #[test]
 fn a_perturbed_physics_parameter_fails_the_check() {
     let s = scratch!["fig1d-stability-extensile.toml", "fig1f-spectra.toml"];
-    s.edit("fig1d-stability-extensile.toml", "h_prime = 1.2e-5", "h_prime = 1.2001e-5");
+    s.edit(
+        "fig1d-stability-extensile.toml",
+        "h_prime = 1.2e-5",
+        "h_prime = 1.2001e-5",
+    );
     let r = s.cli(&["regression-check", "fig1d"]);
     assert_eq!(r.code, 1, "{}\n{}", r.stdout, r.stderr);
-    assert!(r.stdout.contains("FAIL") && r.stdout.contains("onset.zeta_c"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("FAIL") && r.stdout.contains("onset.zeta_c"),
+        "{}",
+        r.stdout
+    );
     s.edit("fig1f-spectra.toml", "zeta = [0.014,", "zeta = [0.0141,");
     let r = s.cli(&["regression-check", "fig1f"]);
     assert_eq!(r.code, 1, "{}", r.stdout);
-    assert!(r.stdout.contains("A.sigma_peak") && r.stdout.contains("FAIL"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("A.sigma_peak") && r.stdout.contains("FAIL"),
+        "{}",
+        r.stdout
+    );
 }
 
 #[test]
@@ -34,12 +57,17 @@ fn cached_mode_checks_the_cache_and_bless_round_trips() {
     assert_eq!(r.code, 1);
     assert!(r.stdout.contains("not in"), "{}", r.stdout);
     s.cli(&["bless", "fig1f"]).ok();
-    let blessed: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(s.path("regression/fig1f.json")).unwrap()).unwrap();
+    let blessed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(s.path("regression/fig1f.json")).unwrap()).unwrap();
     assert_eq!(blessed["quantities"].as_array().unwrap().len(), 12);
     for k in ["git_commit", "rustc_version", "host", "blessed_utc"] {
         assert!(blessed["header"][k].is_string(), "{k}");
     }
     assert_eq!(blessed["header"]["result_hashes"].as_array().unwrap().len(), 4);
     let r = s.cli(&["regression-check", "fig1f", "--cached"]).ok();
-    assert!(r.stdout.contains("12 of 12 quantities pass (cached results)"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("12 of 12 quantities pass (cached results)"),
+        "{}",
+        r.stdout
+    );
 }

@@ -17,7 +17,11 @@ pub struct Run {
 
 impl Run {
     pub fn ok(self) -> Run {
-        assert_eq!(self.code, 0, "command failed\nstdout:\n{}\nstderr:\n{}", self.stdout, self.stderr);
+        assert_eq!(
+            self.code, 0,
+            "command failed\nstdout:\n{}\nstderr:\n{}",
+            self.stdout, self.stderr
+        );
         self
     }
 }
@@ -45,9 +49,17 @@ impl Scratch {
         let dir = tempfile::tempdir().unwrap();
         std::fs::create_dir(dir.path().join("experiments")).unwrap();
         for m in manifests {
-            std::fs::copy(repo().join("experiments").join(m), dir.path().join("experiments").join(m)).unwrap();
+            std::fs::copy(
+                repo().join("experiments").join(m),
+                dir.path().join("experiments").join(m),
+            )
+            .unwrap();
         }
-        Scratch { dir, regression: repo().join("tests").join("regression"), bin: PathBuf::from(bin) }
+        Scratch {
+            dir,
+            regression: repo().join("tests").join("regression"),
+            bin: PathBuf::from(bin),
+        }
     }
 
     pub fn path(&self, rel: &str) -> PathBuf {

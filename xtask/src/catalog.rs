@@ -12,8 +12,8 @@ pub struct Catalog {
 
 impl Catalog {
     pub fn load(dir: &Path) -> Result<Catalog> {
-        let entries = std::fs::read_dir(dir)
-            .map_err(|e| anyhow::anyhow!("{}: cannot list experiments: {e}", dir.display()))?;
+        let entries =
+            std::fs::read_dir(dir).map_err(|e| anyhow::anyhow!("{}: cannot list experiments: {e}", dir.display()))?;
         let mut paths: Vec<_> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == "toml"))

@@ -25,23 +25,13 @@ struct Cli {
     #[arg(long, global = true, env = "ACTIVE_SHELL_CACHE", value_name = "DIR")]
     cache_dir: Option<PathBuf>,
     /// Directory of experiment manifests [default: <workspace>/experiments]
-    #[arg(
-        long,
-        global = true,
-        env = "ACTIVE_SHELL_EXPERIMENTS",
-        value_name = "DIR"
-    )]
+    #[arg(long, global = true, env = "ACTIVE_SHELL_EXPERIMENTS", value_name = "DIR")]
     experiments: Option<PathBuf>,
     /// Where figures are written [default: <workspace>/figures]
     #[arg(long, global = true, env = "ACTIVE_SHELL_FIGURES", value_name = "DIR")]
     figures_dir: Option<PathBuf>,
     /// Regression data [default: <workspace>/tests/regression]
-    #[arg(
-        long,
-        global = true,
-        env = "ACTIVE_SHELL_REGRESSION",
-        value_name = "DIR"
-    )]
+    #[arg(long, global = true, env = "ACTIVE_SHELL_REGRESSION", value_name = "DIR")]
     regression_dir: Option<PathBuf>,
     /// Worker threads [default: all cores]; results do not depend on it
     #[arg(long, global = true, env = "ACTIVE_SHELL_THREADS")]
@@ -145,15 +135,9 @@ where
 fn context(cli: &Cli) -> Context {
     let root = workspace_root();
     Context {
-        experiments: cli
-            .experiments
-            .clone()
-            .unwrap_or_else(|| root.join("experiments")),
+        experiments: cli.experiments.clone().unwrap_or_else(|| root.join("experiments")),
         cache: cli.cache_dir.clone().unwrap_or_else(|| root.join("cache")),
-        figures: cli
-            .figures_dir
-            .clone()
-            .unwrap_or_else(|| root.join("figures")),
+        figures: cli.figures_dir.clone().unwrap_or_else(|| root.join("figures")),
         regression: cli
             .regression_dir
             .clone()
@@ -169,17 +153,11 @@ fn run(cli: Cli) -> Result<i32> {
         if n == 0 {
             bail!("--threads: expected a positive integer, got 0");
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()?;
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
     }
     let ctx = context(&cli);
     match cli.command {
-        Command::ReproduceFigure {
-            which,
-            profile,
-            force,
-        } => reproduce(&ctx, &which, &profile, force),
+        Command::ReproduceFigure { which, profile, force } => reproduce(&ctx, &which, &profile, force),
         Command::Run {
             manifest,
             profile,
@@ -188,11 +166,7 @@ fn run(cli: Cli) -> Result<i32> {
         } => run_manifest(&ctx, &manifest, &profile, force, json),
         Command::List { profile, json } => list(&ctx, &profile, json),
         Command::Status { id, profile, json } => status(&ctx, &id, &profile, json),
-        Command::RegressionCheck {
-            id,
-            cached,
-            profile,
-        } => regression_check(&ctx, id.as_deref(), cached, &profile),
+        Command::RegressionCheck { id, cached, profile } => regression_check(&ctx, id.as_deref(), cached, &profile),
         Command::Bless { which, profile } => bless(&ctx, &which, &profile),
         Command::Gc { dry_run } => gc(&ctx, dry_run),
     }
@@ -209,10 +183,7 @@ fn resolve_selection(ctx: &Context, which: &str, profile: &str) -> Result<Vec<Re
 }
 
 fn summary(outcomes: &[Outcome]) -> (usize, usize) {
-    let computed = outcomes
-        .iter()
-        .filter(|o| o.status == Status::Computed)
-        .count();
+    let computed = outcomes.iter().filter(|o| o.status == Status::Computed).count();
     (computed, outcomes.len() - computed)
 }
 
@@ -227,28 +198,22 @@ fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i
         let (computed, cached) = summary(&outcomes);
         let t_draw = t0.elapsed().as_secs_f64() - t_compute;
         let figure = match &drawn {
-            Drawn::Drawn(png, svg) => format!(
-                "drawn in {t_draw:.2} s → {}, {}",
-                png.display(),
-                svg.display()
-            ),
+            Drawn::Drawn(png, svg) => format!("drawn in {t_draw:.2} s → {}, {}", png.display(), svg.display()),
             Drawn::UpToDate(png, svg) => {
                 format!("up to date → {}, {}", png.display(), svg.display())
             }
             Drawn::NoFigure => "no [figure] section".into(),
         };
-        println!("{}: {} result(s), {computed} computed, {cached} cached ({t_compute:.2} s); figure {figure}", r.experiment.id, outcomes.len());
+        println!(
+            "{}: {} result(s), {computed} computed, {cached} cached ({t_compute:.2} s); figure {figure}",
+            r.experiment.id,
+            outcomes.len()
+        );
     }
     Ok(0)
 }
 
-fn run_manifest(
-    ctx: &Context,
-    manifest: &Path,
-    profile: &str,
-    force: bool,
-    json: bool,
-) -> Result<i32> {
+fn run_manifest(ctx: &Context, manifest: &Path, profile: &str, force: bool, json: bool) -> Result<i32> {
     let m = spec::load_manifest(manifest)?;
     let r = resolve(&m, profile)?;
     let store = Store::open(&ctx.cache)?;
@@ -260,10 +225,7 @@ fn run_manifest(
             println!("{}", o.path.display());
         }
         let (computed, cached) = summary(&outcomes);
-        ctx.say(format!(
-            "{}: {computed} computed, {cached} cached",
-            r.experiment.id
-        ));
+        ctx.say(format!("{}: {computed} computed, {cached} cached", r.experiment.id));
     }
     Ok(0)
 }
@@ -300,10 +262,7 @@ fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!(
-            "{:<24} {:<6} {:>6}  {:<12} title",
-            "id", "panel", "points", "status"
-        );
+        println!("{:<24} {:<6} {:>6}  {:<12} title", "id", "panel", "points", "status");
         for r in &rows {
             println!(
                 "{:<24} {:<6} {:>6}  {:<12} {}",
@@ -351,11 +310,7 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
                 p["label"].as_str().unwrap_or(""),
                 p["kind"].as_str().unwrap_or(""),
                 p["hash"].as_str().unwrap_or(""),
-                if p["cached"] == true {
-                    "cached"
-                } else {
-                    "missing"
-                }
+                if p["cached"] == true { "cached" } else { "missing" }
             );
         }
     }
@@ -371,10 +326,7 @@ fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str
         let id = &r.experiment.id;
         if cached {
             if let Some(h) = r.hashes.iter().find(|h| !store.is_cached(h)) {
-                println!(
-                    "{id}: FAIL: --cached, but result {h} is not in {}",
-                    ctx.cache.display()
-                );
+                println!("{id}: FAIL: --cached, but result {h} is not in {}", ctx.cache.display());
                 failures += 1;
                 continue;
             }
@@ -442,14 +394,8 @@ fn bless(ctx: &Context, which: &str, profile: &str) -> Result<i32> {
             host: b.host.clone(),
             result_hashes: r.hashes.clone(),
         };
-        regression::bless(&r.experiment.id, profile, header, &obs, previous.as_ref())
-            .write(&path)?;
-        println!(
-            "{}: {} quantities → {}",
-            r.experiment.id,
-            obs.len(),
-            path.display()
-        );
+        regression::bless(&r.experiment.id, profile, header, &obs, previous.as_ref()).write(&path)?;
+        println!("{}: {} quantities → {}", r.experiment.id, obs.len(), path.display());
     }
     Ok(0)
 }
@@ -467,11 +413,7 @@ fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
         return Ok(0);
     }
     let store = Store::open(&ctx.cache)?;
-    let orphans: Vec<String> = store
-        .hashes()?
-        .into_iter()
-        .filter(|h| !reachable.contains(h))
-        .collect();
+    let orphans: Vec<String> = store.hashes()?.into_iter().filter(|h| !reachable.contains(h)).collect();
     let mut bytes = 0u64;
     for h in &orphans {
         let p = store.path_of(h);
@@ -494,11 +436,7 @@ fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
         println!(
             "gc: {} unreachable result(s), {bytes} bytes{}",
             orphans.len(),
-            if dry_run {
-                " (dry run: nothing removed)"
-            } else {
-                ""
-            }
+            if dry_run { " (dry run: nothing removed)" } else { "" }
         );
         return Ok(0);
     }

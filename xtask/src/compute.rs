@@ -22,12 +22,7 @@ fn geometry_name(g: Geometry) -> &'static str {
 }
 
 /// Computes `spec` and writes its datasets and descriptive attributes.
-pub fn compute(
-    spec: &RunSpec,
-    w: &ResultWriter,
-    label: &str,
-    quiet: bool,
-) -> Result<(), StoreError> {
+pub fn compute(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool) -> Result<(), StoreError> {
     match spec {
         RunSpec::LinearStabilityMap {
             shell,
@@ -46,20 +41,11 @@ pub fn compute(
                 "units",
                 "zeta/E, magnitude; the sign is the activity attribute",
             )?;
-            w.array_nd(
-                "sigma_max",
-                &[map.psi.len(), map.zeta_abs.len()],
-                &map.sigma_max,
-            )?;
+            w.array_nd("sigma_max", &[map.psi.len(), map.zeta_abs.len()], &map.sigma_max)?;
             w.attr_str("sigma_max", "units", "sigma*gamma*R^2/(h*E)")?;
-            w.array_nd(
-                "phi_at_max",
-                &[map.psi.len(), map.zeta_abs.len()],
-                &map.phi_at_max,
-            )?;
+            w.array_nd("phi_at_max", &[map.psi.len(), map.zeta_abs.len()], &map.phi_at_max)?;
             w.attr_str("phi_at_max", "units", "rad")?;
-            let col =
-                |f: fn(&linear::onset::Onset) -> f64| map.onset.iter().map(f).collect::<Vec<f64>>();
+            let col = |f: fn(&linear::onset::Onset) -> f64| map.onset.iter().map(f).collect::<Vec<f64>>();
             w.array_1d("onset/zeta_c", &col(|o| o.zeta_c))?;
             w.array_1d("onset/phi", &col(|o| o.phi))?;
             w.array_1d("onset/k", &col(|o| o.k))?;
@@ -71,29 +57,17 @@ pub fn compute(
                 .collect();
             w.array_1d("onset/closed_form_applies", &applies)?;
             let angles = onset_sample_angles(*activity);
-            let samples: Vec<_> = angles
-                .iter()
-                .map(|&p| modes.onset(shell, p, *activity))
-                .collect();
+            let samples: Vec<_> = angles.iter().map(|&p| modes.onset(shell, p, *activity)).collect();
             w.array_1d("onset_samples/psi", &angles)?;
             w.array_1d(
                 "onset_samples/zeta_c",
                 &samples.iter().map(|o| o.zeta_c).collect::<Vec<_>>(),
             )?;
-            w.array_1d(
-                "onset_samples/phi",
-                &samples.iter().map(|o| o.phi).collect::<Vec<_>>(),
-            )?;
-            w.array_1d(
-                "onset_samples/k",
-                &samples.iter().map(|o| o.k).collect::<Vec<_>>(),
-            )?;
+            w.array_1d("onset_samples/phi", &samples.iter().map(|o| o.phi).collect::<Vec<_>>())?;
+            w.array_1d("onset_samples/k", &samples.iter().map(|o| o.k).collect::<Vec<_>>())?;
             w.array_1d(
                 "onset_samples/closed_form",
-                &angles
-                    .iter()
-                    .map(|&p| shell.onset_closed_form(p))
-                    .collect::<Vec<_>>(),
+                &angles.iter().map(|&p| shell.onset_closed_form(p)).collect::<Vec<_>>(),
             )?;
             w.attr_str("/", "activity", activity_name(*activity))?;
             w.attr_str(

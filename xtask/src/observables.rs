@@ -53,12 +53,7 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                 let unstable = sigma.iter().filter(|&&s| s > 0.0).count() as f64;
                 // A cell whose σ_max is within rounding of 0 may flip on another
                 // machine: allow two cells.
-                out.push(obs(
-                    "map.unstable_fraction".into(),
-                    unstable / cells,
-                    2.0 / cells,
-                    0.0,
-                ));
+                out.push(obs("map.unstable_fraction".into(), unstable / cells, 2.0 / cells, 0.0));
             }
             RunSpec::LinearSpectrum { .. } => {
                 let label = r.label(i);

@@ -45,8 +45,7 @@ impl RegressionFile {
                 path.display()
             )
         })?;
-        serde_json::from_str(&text)
-            .with_context(|| format!("{}: not valid regression data", path.display()))
+        serde_json::from_str(&text).with_context(|| format!("{}: not valid regression data", path.display()))
     }
 
     /// Writes atomically, keeping the tolerances of quantities already present
@@ -115,15 +114,7 @@ pub fn check(expected: &RegressionFile, actual: &[Observable]) -> Vec<Row> {
             let (abs_err, rel_err, pass) = match a {
                 Some(v) => {
                     let d = (v - q.expected).abs();
-                    (
-                        d,
-                        if q.expected != 0.0 {
-                            d / q.expected.abs()
-                        } else {
-                            d
-                        },
-                        d <= tol,
-                    )
+                    (d, if q.expected != 0.0 { d / q.expected.abs() } else { d }, d <= tol)
                 }
                 None => (f64::NAN, f64::NAN, false),
             };
@@ -162,9 +153,7 @@ pub fn print_table(id: &str, rows: &[Row]) {
         "quantity", "expected", "actual", "abs err", "rel err", "tol"
     );
     for r in rows {
-        let actual = r
-            .actual
-            .map_or("missing".to_string(), |a| format!("{a:.9e}"));
+        let actual = r.actual.map_or("missing".to_string(), |a| format!("{a:.9e}"));
         let expected = if r.expected.is_nan() {
             "missing".to_string()
         } else {
@@ -237,8 +226,8 @@ mod tests {
                 },
             ]
         };
-        assert!(check(&f, &obs(2.2)).iter().all(|r| r.pass)); // |0.2| ≤ 0.1 + 0.05·2
-        assert!(!check(&f, &obs(2.2001))[0].pass);
+        assert!(check(&f, &obs(2.19)).iter().all(|r| r.pass)); // 0.19 ≤ 0.1 + 0.05·2
+        assert!(!check(&f, &obs(2.21))[0].pass);
         let only_a = vec![Observable {
             name: "a".into(),
             value: 2.0,

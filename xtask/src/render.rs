@@ -23,8 +23,7 @@ pub fn sci(x: f64) -> String {
         .chars()
         .map(|c| match c {
             '-' => '⁻',
-            d => ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹']
-                [d.to_digit(10).unwrap_or(0) as usize],
+            d => ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'][d.to_digit(10).unwrap_or(0) as usize],
         })
         .collect();
     let m = format!("{m:.3}");
@@ -84,10 +83,7 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
     let stem = ctx.figure_stem(&r.experiment.id, &r.experiment.profile);
     let key = figure_key(ctx, r);
     if !force && figures::output::up_to_date(&stem, &key) {
-        return Ok(Drawn::UpToDate(
-            stem.with_extension("png"),
-            stem.with_extension("svg"),
-        ));
+        return Ok(Drawn::UpToDate(stem.with_extension("png"), stem.with_extension("svg")));
     }
     let title = fig
         .title
@@ -136,17 +132,11 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
                     format!("h′ = {}, q₀ = {q0}", sci(shell.h_prime)),
                     format!(
                         "{} (ζ {} 0)",
-                        if sign > 0.0 {
-                            "extensile"
-                        } else {
-                            "contractile"
-                        },
+                        if sign > 0.0 { "extensile" } else { "contractile" },
                         if sign > 0.0 { ">" } else { "<" }
                     ),
                     match modes {
-                        linear::stability_map::Modes::Continuous => {
-                            "modes: continuum (k, φ)".into()
-                        }
+                        linear::stability_map::Modes::Continuous => "modes: continuum (k, φ)".into(),
                         linear::stability_map::Modes::Domain(d) => {
                             format!("modes: α = 2πm/Lz, Lz/R = {}", d.lz_over_r)
                         }
@@ -181,16 +171,8 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
                     })
                     .collect(),
                 simulations: vec![],
-                stable_color: fig
-                    .stable_color
-                    .as_deref()
-                    .and_then(parse_hex)
-                    .unwrap_or(STABLE),
-                unstable_color: fig
-                    .unstable_color
-                    .as_deref()
-                    .and_then(parse_hex)
-                    .unwrap_or(UNSTABLE),
+                stable_color: fig.stable_color.as_deref().and_then(parse_hex).unwrap_or(STABLE),
+                unstable_color: fig.unstable_color.as_deref().and_then(parse_hex).unwrap_or(UNSTABLE),
             };
             figures::save(&map, &stem, &meta)?
         }
@@ -199,31 +181,17 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
             let mut params = String::new();
             for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
                 let RunSpec::LinearSpectrum {
-                    shell,
-                    zeta,
-                    psi_deg,
-                    ..
+                    shell, zeta, psi_deg, ..
                 } = &point.spec
                 else {
-                    bail!(
-                        "{}: a growth-spectra figure needs spectrum results",
-                        r.experiment.id
-                    )
+                    bail!("{}: a growth-spectra figure needs spectrum results", r.experiment.id)
                 };
                 params = format!("h′ = {}, q₀ = {}", sci(shell.h_prime), q0_text(shell.q0));
                 let res = store.open_result(hash)?;
                 let zc = shell.onset_closed_form(psi_deg.to_radians());
                 curves.push(SpectrumCurve {
-                    label: format!(
-                        "{}: ζ = {zeta:+.4} ({:.2} ζc), ψ = {psi_deg}°",
-                        r.label(i),
-                        zeta / zc
-                    ),
-                    phi_deg: res
-                        .array_1d("phi")?
-                        .iter()
-                        .map(|p| p.to_degrees())
-                        .collect(),
+                    label: format!("{}: ζ = {zeta:+.4} ({:.2} ζc), ψ = {psi_deg}°", r.label(i), zeta / zc),
+                    phi_deg: res.array_1d("phi")?.iter().map(|p| p.to_degrees()).collect(),
                     sigma: res.array_1d("sigma_at_k_star")?,
                     phi_star_deg: res.attr_f64("phi_star_closed_form")?.to_degrees(),
                     peak_phi_deg: res.attr_f64("peak_phi")?.to_degrees(),

@@ -9,10 +9,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
     #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, source: std::io::Error },
     #[error("drawing {what}: {message}")]
     Draw { what: String, message: String },
 }
@@ -101,22 +98,19 @@ pub fn render_png(fig: &impl Drawing, meta: &FigureMeta) -> Result<Vec<u8>, Figu
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         for (k, v) in meta.pairs() {
-            enc.add_itxt_chunk(k.to_string(), v)
-                .map_err(|e| FigureError::Draw {
-                    what: "png text".into(),
-                    message: e.to_string(),
-                })?;
+            enc.add_itxt_chunk(k.to_string(), v).map_err(|e| FigureError::Draw {
+                what: "png text".into(),
+                message: e.to_string(),
+            })?;
         }
         let mut writer = enc.write_header().map_err(|e| FigureError::Draw {
             what: "png".into(),
             message: e.to_string(),
         })?;
-        writer
-            .write_image_data(&rgb)
-            .map_err(|e| FigureError::Draw {
-                what: "png".into(),
-                message: e.to_string(),
-            })?;
+        writer.write_image_data(&rgb).map_err(|e| FigureError::Draw {
+            what: "png".into(),
+            message: e.to_string(),
+        })?;
     }
     Ok(out)
 }
@@ -152,28 +146,20 @@ pub fn render_svg(fig: &impl Drawing, meta: &FigureMeta) -> Result<String, Figur
             what: "svg".into(),
             message: "no <svg> element".into(),
         })?;
-    svg.insert_str(
-        at,
-        &format!("\n<title>{}</title>\n{md}\n", xml_escape(&meta.title)),
-    );
+    svg.insert_str(at, &format!("\n<title>{}</title>\n{md}\n", xml_escape(&meta.title)));
     Ok(svg)
 }
 
 /// Whether `<stem>.png` and `<stem>.svg` both exist and carry `key`.
 pub fn up_to_date(stem: &Path, key: &str) -> bool {
     let has = |ext: &str| {
-        std::fs::read(stem.with_extension(ext))
-            .is_ok_and(|b| b.windows(key.len()).any(|w| w == key.as_bytes()))
+        std::fs::read(stem.with_extension(ext)).is_ok_and(|b| b.windows(key.len()).any(|w| w == key.as_bytes()))
     };
     !key.is_empty() && has("png") && has("svg")
 }
 
 /// Writes `<stem>.png` and `<stem>.svg`; returns both paths.
-pub fn save(
-    fig: &impl Drawing,
-    stem: &Path,
-    meta: &FigureMeta,
-) -> Result<(PathBuf, PathBuf), FigureError> {
+pub fn save(fig: &impl Drawing, stem: &Path, meta: &FigureMeta) -> Result<(PathBuf, PathBuf), FigureError> {
     let png_path = stem.with_extension("png");
     let svg_path = stem.with_extension("svg");
     write_atomic(&png_path, &render_png(fig, meta)?)?;

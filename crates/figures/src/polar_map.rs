@@ -151,11 +151,7 @@ impl Drawing for PolarMap {
                     j1 += 1;
                 }
                 let (r0, r1) = (j0 as f64 * dz, (j1 + 1) as f64 * dz);
-                let color = if state {
-                    self.unstable_color
-                } else {
-                    self.stable_color
-                };
+                let color = if state { self.unstable_color } else { self.stable_color };
                 let pts = vec![
                     polar(r0, a),
                     polar(r1, a),
@@ -174,9 +170,7 @@ impl Drawing for PolarMap {
         let step = ring_step(r_max);
         let mut r = step;
         while r <= r_max * (1.0 + 1e-9) {
-            let ring: Vec<(f64, f64)> = (0..=360)
-                .map(|d| polar(r, (d as f64).to_radians()))
-                .collect();
+            let ring: Vec<(f64, f64)> = (0..=360).map(|d| polar(r, (d as f64).to_radians())).collect();
             chart
                 .draw_series(std::iter::once(PathElement::new(ring, grid_style)))
                 .map_err(err)?;
@@ -200,14 +194,9 @@ impl Drawing for PolarMap {
                 )))
                 .map_err(err)?;
         }
-        let outline: Vec<(f64, f64)> = (0..=720)
-            .map(|d| polar(r_max, (d as f64 * 0.5).to_radians()))
-            .collect();
+        let outline: Vec<(f64, f64)> = (0..=720).map(|d| polar(r_max, (d as f64 * 0.5).to_radians())).collect();
         chart
-            .draw_series(std::iter::once(PathElement::new(
-                outline,
-                BLACK.stroke_width(2),
-            )))
+            .draw_series(std::iter::once(PathElement::new(outline, BLACK.stroke_width(2))))
             .map_err(err)?;
 
         // Onset curves.
@@ -220,12 +209,7 @@ impl Drawing for PolarMap {
         let closed = self.curve_segments(|k| self.onset_closed_form[k]);
         for seg in closed {
             chart
-                .draw_series(DashedLineSeries::new(
-                    seg,
-                    10,
-                    7,
-                    BLACK.stroke_width(sz.line),
-                ))
+                .draw_series(DashedLineSeries::new(seg, 10, 7, BLACK.stroke_width(sz.line)))
                 .map_err(err)?;
         }
 
@@ -240,10 +224,7 @@ impl Drawing for PolarMap {
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at(polar(r, label_dir))
-                        + Rectangle::new(
-                            [(-half_w, -half_h), (half_w, half_h)],
-                            WHITE.mix(0.9).filled(),
-                        )
+                        + Rectangle::new([(-half_w, -half_h), (half_w, half_h)], WHITE.mix(0.9).filled())
                         + Text::new(
                             txt,
                             (0, 0),
@@ -315,39 +296,20 @@ fn draw_side_panel<DB: DrawingBackend>(
     let swatch = |area: &DrawingArea<DB, Shift>, y: i32, c: RGBColor| {
         area.draw(&Rectangle::new([(x0, y - 9), (x0 + 30, y + 9)], c.filled()))
     };
-    area.draw(&Text::new(
-        "Legend",
-        (x0, y - line_h / 2),
-        (FONT, sz.label).into_font(),
-    ))?;
+    area.draw(&Text::new("Legend", (x0, y - line_h / 2), (FONT, sz.label).into_font()))?;
     y += line_h;
     swatch(area, y, map.stable_color)?;
-    area.draw(&Text::new(
-        "stable: max σ < 0",
-        (x0 + 40, y - 8),
-        font.clone(),
-    ))?;
+    area.draw(&Text::new("stable: max σ < 0", (x0 + 40, y - 8), font.clone()))?;
     y += line_h;
     swatch(area, y, map.unstable_color)?;
-    area.draw(&Text::new(
-        "unstable: max σ > 0",
-        (x0 + 40, y - 8),
-        font.clone(),
-    ))?;
+    area.draw(&Text::new("unstable: max σ > 0", (x0 + 40, y - 8), font.clone()))?;
     y += line_h;
     area.draw(&Rectangle::new(
         [(x0, y - 5), (x0 + 30, y + 5)],
         map.unstable_color.filled(),
     ))?;
-    area.draw(&PathElement::new(
-        vec![(x0, y), (x0 + 30, y)],
-        WHITE.stroke_width(4),
-    ))?;
-    area.draw(&Text::new(
-        "numerical onset",
-        (x0 + 40, y - 8),
-        font.clone(),
-    ))?;
+    area.draw(&PathElement::new(vec![(x0, y), (x0 + 30, y)], WHITE.stroke_width(4)))?;
+    area.draw(&Text::new("numerical onset", (x0 + 40, y - 8), font.clone()))?;
     y += line_h;
     for k in 0..3 {
         area.draw(&PathElement::new(
@@ -367,40 +329,19 @@ fn draw_side_panel<DB: DrawingBackend>(
                 + Circle::new((0, 0), 7, RGBColor(0xff, 0xd7, 0x00).filled())
                 + Circle::new((0, 0), 7, BLACK.stroke_width(2))),
         )?;
-        area.draw(&Text::new(
-            "points of Fig. 1f",
-            (x0 + 40, y - 8),
-            font.clone(),
-        ))?;
+        area.draw(&Text::new("points of Fig. 1f", (x0 + 40, y - 8), font.clone()))?;
         y += line_h;
     }
     if !map.simulations.is_empty() {
-        area.draw(
-            &(EmptyElement::at((x0 + 15, y)) + Circle::new((0, 0), 7, BLACK.stroke_width(2))),
-        )?;
-        area.draw(&Text::new(
-            "simulation: stable",
-            (x0 + 40, y - 8),
-            font.clone(),
-        ))?;
+        area.draw(&(EmptyElement::at((x0 + 15, y)) + Circle::new((0, 0), 7, BLACK.stroke_width(2))))?;
+        area.draw(&Text::new("simulation: stable", (x0 + 40, y - 8), font.clone()))?;
         y += line_h;
-        area.draw(
-            &(EmptyElement::at((x0 + 15, y))
-                + Rectangle::new([(-7, -7), (7, 7)], BLACK.stroke_width(2))),
-        )?;
-        area.draw(&Text::new(
-            "simulation: unstable",
-            (x0 + 40, y - 8),
-            font.clone(),
-        ))?;
+        area.draw(&(EmptyElement::at((x0 + 15, y)) + Rectangle::new([(-7, -7), (7, 7)], BLACK.stroke_width(2))))?;
+        area.draw(&Text::new("simulation: unstable", (x0 + 40, y - 8), font.clone()))?;
         y += line_h;
     }
     y += line_h / 2;
-    area.draw(&Text::new(
-        "Axes",
-        (x0, y - line_h / 2),
-        (FONT, sz.label).into_font(),
-    ))?;
+    area.draw(&Text::new("Axes", (x0, y - line_h / 2), (FONT, sz.label).into_font()))?;
     y += line_h / 2;
     for line in [
         "angle: director ψ to the axis",

@@ -107,20 +107,12 @@ impl Spectra {
         for (i, c) in self.curves.iter().enumerate() {
             let color = SERIES[i % SERIES.len()];
             let style = color.stroke_width(sz.line);
-            let pts: Vec<(f64, f64)> = c
-                .phi_deg
-                .iter()
-                .copied()
-                .zip(c.sigma.iter().copied())
-                .collect();
+            let pts: Vec<(f64, f64)> = c.phi_deg.iter().copied().zip(c.sigma.iter().copied()).collect();
             for (k, seg) in clip_to_band(&pts, y.0, y.1).into_iter().enumerate() {
-                let s = chart
-                    .draw_series(LineSeries::new(seg, style))
-                    .map_err(err)?;
+                let s = chart.draw_series(LineSeries::new(seg, style)).map_err(err)?;
                 if k == 0 {
-                    s.label(c.label.clone()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 30, y)], color.stroke_width(3))
-                    });
+                    s.label(c.label.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], color.stroke_width(3)));
                 }
             }
             chart

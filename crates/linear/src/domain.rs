@@ -66,9 +66,7 @@ impl Domain {
                 .map(|md| (s * shell.onset_of_mode(md.k, md.phi, psi), md))
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             match best {
-                Some((value, md)) if value * shell.q0 / shell.h_prime <= k_max * k_max => {
-                    return Some((s * value, md))
-                }
+                Some((value, md)) if value * shell.q0 / shell.h_prime <= k_max * k_max => return Some((s * value, md)),
                 Some((value, _)) => k_max = (value * shell.q0 / shell.h_prime).sqrt() + 1.0,
                 None if k_max > 1e4 => return None,
                 None => k_max *= 4.0,
@@ -137,10 +135,7 @@ mod tests {
             let psi = f64::to_radians(deg);
             let (zc, md) = paper_domain().onset(&shell, psi, act).unwrap();
             let exact = -shell.h_prime / (shell.q0 * (2.0 * psi).cos());
-            assert!(
-                (zc - exact).abs() <= 1e-12 * exact.abs(),
-                "{deg}: {zc} vs {exact}"
-            );
+            assert!((zc - exact).abs() <= 1e-12 * exact.abs(), "{deg}: {zc} vs {exact}");
             assert_eq!((md.m, md.n), (0, 1));
             // Just below threshold every mode decays; just above, one grows.
             let below = paper_domain().max_growth(&shell, zc * (1.0 - 1e-6), psi).0;
@@ -163,10 +158,7 @@ mod tests {
             let psi = f64::to_radians(deg);
             let (zc, _) = d.onset(&shell, psi, act).unwrap();
             let brute = brute_onset(&d, &shell, psi, act.sign());
-            assert!(
-                (zc - brute).abs() <= 1e-14 * brute.abs(),
-                "{deg}: {zc} vs {brute}"
-            );
+            assert!((zc - brute).abs() <= 1e-14 * brute.abs(), "{deg}: {zc} vs {brute}");
             let cont = onset_continuum(&shell, psi, act).zeta_c;
             assert!(
                 zc.abs() >= cont.abs() * (1.0 - 1e-12),

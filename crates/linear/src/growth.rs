@@ -72,8 +72,7 @@ impl Shell {
     #[inline]
     pub fn growth_rate(&self, k: f64, phi: f64, zeta: f64, psi: f64) -> f64 {
         let k2 = k * k;
-        -self.h_prime * k2 * k2 - self.stretching_cost(phi)
-            + self.q0 * zeta * k2 * (2.0 * (psi - phi)).cos()
+        -self.h_prime * k2 * k2 - self.stretching_cost(phi) + self.q0 * zeta * k2 * (2.0 * (psi - phi)).cos()
     }
 
     /// Maximum of eq. (11) over `k` at fixed `φ`, in closed form: `σ` is a
@@ -85,10 +84,7 @@ impl Shell {
         let a = self.q0 * zeta * (2.0 * (psi - phi)).cos();
         let c = self.stretching_cost(phi);
         if a > 0.0 {
-            (
-                a * a / (4.0 * self.h_prime) - c,
-                (a / (2.0 * self.h_prime)).sqrt(),
-            )
+            (a * a / (4.0 * self.h_prime) - c, (a / (2.0 * self.h_prime)).sqrt())
         } else {
             (-c, 0.0)
         }
@@ -107,8 +103,7 @@ impl Shell {
     #[inline]
     pub fn onset_of_mode(&self, k: f64, phi: f64, psi: f64) -> f64 {
         let k2 = k * k;
-        (self.h_prime * k2 * k2 + self.stretching_cost(phi))
-            / (self.q0 * k2 * (2.0 * (psi - phi)).cos())
+        (self.h_prime * k2 * k2 + self.stretching_cost(phi)) / (self.q0 * k2 * (2.0 * (psi - phi)).cos())
     }
 
     /// The closed-form onset of eq. (15) generalised to any `q₀`:
@@ -136,11 +131,7 @@ pub fn growth_rate_dimensional(p: &ModelParams, alpha: f64, n: f64, psi: f64, q0
     } else {
         0.0
     };
-    (-p.rigidity() * k2 * k2
-        - curvature
-        - n_zz * alpha * alpha
-        - 2.0 * n_zs * alpha * beta
-        - n_ss * beta * beta)
+    (-p.rigidity() * k2 * k2 - curvature - n_zz * alpha * alpha - 2.0 * n_zs * alpha * beta - n_ss * beta * beta)
         / p.gamma
 }
 
@@ -178,13 +169,7 @@ mod tests {
         };
         let q0 = 1.0 / 2f64.sqrt();
         let shell = Shell::cylinder(p.h_prime(), q0);
-        for &(alpha, n) in &[
-            (0.05, 0.0),
-            (0.0, 4.0),
-            (0.03, 3.0),
-            (0.11, -7.0),
-            (0.002, 25.0),
-        ] {
+        for &(alpha, n) in &[(0.05, 0.0), (0.0, 4.0), (0.03, 3.0), (0.11, -7.0), (0.002, 25.0)] {
             for &zeta in &[0.02, -0.013] {
                 for &psi in &[0.0, 0.4, -1.1, PI / 2.0] {
                     p.zeta = zeta * p.E;
@@ -193,10 +178,7 @@ mod tests {
                     let phi = n.atan2(alpha * p.R);
                     let s = shell.growth_rate(k, phi, zeta, psi);
                     let got = to_dimensionless_rate(&p, s_dim);
-                    assert!(
-                        (got - s).abs() <= 1e-12 * (1.0 + s.abs()),
-                        "{alpha} {n}: {got} vs {s}"
-                    );
+                    assert!((got - s).abs() <= 1e-12 * (1.0 + s.abs()), "{alpha} {n}: {got} vs {s}");
                 }
             }
         }

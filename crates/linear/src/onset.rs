@@ -94,17 +94,9 @@ mod tests {
                     "ψ={deg}: {} vs {exact}",
                     o.zeta_c
                 );
-                assert!(
-                    (o.phi - wrap_half_turn(2.0 * psi)).abs() < 1e-4,
-                    "ψ={deg}: φ={}",
-                    o.phi
-                );
+                assert!((o.phi - wrap_half_turn(2.0 * psi)).abs() < 1e-4, "ψ={deg}: φ={}", o.phi);
                 let k_star = shell.k_star(o.phi);
-                assert!(
-                    (o.k - k_star).abs() < 1e-4 * k_star,
-                    "k {} vs k* {k_star}",
-                    o.k
-                );
+                assert!((o.k - k_star).abs() < 1e-4 * k_star, "k {} vs k* {k_star}", o.k);
             }
         }
         // 4√h cos 2ψ spelled out once, independent of onset_closed_form.
@@ -125,10 +117,7 @@ mod tests {
                 "{deg}: {e:?} {c:?}"
             );
             if e.zeta_c.abs() > 1e-6 {
-                assert!(
-                    (wrap_half_turn(c.phi - e.phi)).abs() < 1e-6,
-                    "{deg}: {e:?} {c:?}"
-                );
+                assert!((wrap_half_turn(c.phi - e.phi)).abs() < 1e-6, "{deg}: {e:?} {c:?}");
             }
         }
     }

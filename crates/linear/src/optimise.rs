@@ -87,24 +87,14 @@ pub fn brent_minimise(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -
             }
         }
     }
-    Minimum {
-        x,
-        f: fx,
-        evaluations,
-    }
+    Minimum { x, f: fx, evaluations }
 }
 
 /// Scans `count` evenly spaced points of `[a, b]` (ends included), then
 /// refines the best with Brent inside its neighbouring cells. Robust for
 /// functions with one deep minimum and possibly several shallow ones, as long
 /// as the grid resolves the basin of the deepest.
-pub fn grid_then_brent(
-    mut f: impl FnMut(f64) -> f64,
-    a: f64,
-    b: f64,
-    count: usize,
-    tol: f64,
-) -> Minimum {
+pub fn grid_then_brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, count: usize, tol: f64) -> Minimum {
     assert!(count >= 3, "grid_then_brent needs at least 3 points");
     let step = (b - a) / (count - 1) as f64;
     let (mut best_i, mut best_f) = (0, f64::INFINITY);
@@ -138,12 +128,7 @@ mod tests {
 
     #[test]
     fn finds_the_minimum_of_a_shifted_quartic_and_a_cosine() {
-        let m = brent_minimise(
-            |x| (x - 0.3).powi(2) * (1.0 + (x - 0.3).powi(2)),
-            -2.0,
-            5.0,
-            1e-12,
-        );
+        let m = brent_minimise(|x| (x - 0.3).powi(2) * (1.0 + (x - 0.3).powi(2)), -2.0, 5.0, 1e-12);
         assert!((m.x - 0.3).abs() < 1e-7, "{m:?}");
         let m = brent_minimise(f64::cos, 2.0, 4.0, 1e-12);
         assert!((m.x - std::f64::consts::PI).abs() < 1e-7, "{m:?}");
@@ -153,8 +138,7 @@ mod tests {
     #[test]
     fn grid_picks_the_deepest_of_two_wells() {
         // Shallow well at −1, deep at 2.
-        let f =
-            |x: f64| -(-(x + 1.0).powi(2) * 20.0).exp() - 2.0 * (-(x - 2.0).powi(2) * 20.0).exp();
+        let f = |x: f64| -(-(x + 1.0).powi(2) * 20.0).exp() - 2.0 * (-(x - 2.0).powi(2) * 20.0).exp();
         let m = grid_then_brent(f, -3.0, 3.0, 61, 1e-12);
         assert!((m.x - 2.0).abs() < 1e-6, "{m:?}");
     }

@@ -114,10 +114,7 @@ pub fn stability_map(
     let rows: Vec<(Vec<(f64, f64)>, Onset)> = psi
         .par_iter()
         .map(|&p| {
-            let row = zeta_abs
-                .iter()
-                .map(|&z| modes.max_growth(shell, s * z, p))
-                .collect();
+            let row = zeta_abs.iter().map(|&z| modes.max_growth(shell, s * z, p)).collect();
             let onset = modes.onset(shell, p, activity);
             on_row();
             (row, onset)
@@ -171,31 +168,13 @@ mod tests {
             zeta_max: 0.03,
             zeta_count: 30,
         };
-        let ext = stability_map(
-            &shell,
-            Activity::Extensile,
-            &Modes::Continuous,
-            &grid,
-            &|| {},
-        );
-        let con = stability_map(
-            &shell,
-            Activity::Contractile,
-            &Modes::Continuous,
-            &grid,
-            &|| {},
-        );
+        let ext = stability_map(&shell, Activity::Extensile, &Modes::Continuous, &grid, &|| {});
+        let con = stability_map(&shell, Activity::Contractile, &Modes::Continuous, &grid, &|| {});
         let nz = grid.zeta_count;
         for (i, o) in ext.onset.iter().enumerate() {
             for (j, &z) in ext.zeta_abs.iter().enumerate() {
                 let unstable = ext.sigma_max[i * nz + j] > 0.0;
-                assert_eq!(
-                    unstable,
-                    z > o.zeta_c,
-                    "ψ={} |ζ|={z} onset={}",
-                    ext.psi[i],
-                    o.zeta_c
-                );
+                assert_eq!(unstable, z > o.zeta_c, "ψ={} |ζ|={z} onset={}", ext.psi[i], o.zeta_c);
                 // 72 cells of 5°: ψ + 90° is exactly 18 cells on.
                 let i2 = (i + 18) % grid.psi_count;
                 let (a, b) = (ext.sigma_max[i * nz + j], con.sigma_max[i2 * nz + j]);

@@ -6,10 +6,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ManifestError {
     #[error("{file}: cannot read: {source}")]
-    Io {
-        file: PathBuf,
-        source: std::io::Error,
-    },
+    Io { file: PathBuf, source: std::io::Error },
     /// A TOML syntax or schema error; the message carries line, column and key.
     #[error("{file}: {message}")]
     Parse { file: PathBuf, message: String },
@@ -31,11 +28,7 @@ fn profile_note(profile: &Option<String>) -> String {
 }
 
 impl ManifestError {
-    pub fn invalid(
-        file: &std::path::Path,
-        key: impl Into<String>,
-        message: impl Into<String>,
-    ) -> Self {
+    pub fn invalid(file: &std::path::Path, key: impl Into<String>, message: impl Into<String>) -> Self {
         ManifestError::Invalid {
             file: file.to_path_buf(),
             key: key.into(),

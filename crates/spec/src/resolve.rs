@@ -114,17 +114,12 @@ impl LoadedManifest {
                 return Err(ManifestError::invalid(
                     file,
                     format!("profiles.{profile}"),
-                    format!(
-                        "no such profile; this manifest has {}",
-                        self.profiles().join(", ")
-                    ),
+                    format!("no such profile; this manifest has {}", self.profiles().join(", ")),
                 ))
             }
         };
         let with_profile = |e: ManifestError| match e {
-            ManifestError::Invalid {
-                file, key, message, ..
-            } if overlaid => ManifestError::Invalid {
+            ManifestError::Invalid { file, key, message, .. } if overlaid => ManifestError::Invalid {
                 file,
                 key,
                 profile: Some(profile.to_string()),
@@ -145,9 +140,7 @@ impl LoadedManifest {
         for p in &points {
             let mut t = table.clone();
             sweep::apply(&mut t, p);
-            let m: Manifest = toml::Value::Table(t)
-                .try_into()
-                .map_err(|e| parse_error(file, e))?;
+            let m: Manifest = toml::Value::Table(t).try_into().map_err(|e| parse_error(file, e))?;
             let spec = validate::run_spec(file, &m).map_err(with_profile)?;
             figure = m.figure.clone();
             out.push(Point {
@@ -171,4 +164,3 @@ impl LoadedManifest {
         })
     }
 }
-

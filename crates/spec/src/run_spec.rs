@@ -36,9 +36,7 @@ impl RunSpec {
     /// Version of the code that turns this spec into numbers.
     pub fn numerics_version(&self) -> u32 {
         match self {
-            RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } => {
-                linear::NUMERICS_VERSION
-            }
+            RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } => linear::NUMERICS_VERSION,
         }
     }
 

@@ -104,10 +104,7 @@ fn numbers(file: &Path, key: &str, v: &toml::Value) -> Result<Vec<f64>, Manifest
                 match t.get(name) {
                     Some(toml::Value::Float(f)) => Ok(*f),
                     Some(toml::Value::Integer(i)) => Ok(*i as f64),
-                    Some(other) => Err(bad(format!(
-                        "`{name}` must be a number, got {}",
-                        other.type_str()
-                    ))),
+                    Some(other) => Err(bad(format!("`{name}` must be a number, got {}", other.type_str()))),
                     None => Err(bad(format!(
                         "a range needs `from`, `to` and `count`; `{name}` is missing"
                     ))),
@@ -125,11 +122,7 @@ fn numbers(file: &Path, key: &str, v: &toml::Value) -> Result<Vec<f64>, Manifest
                         other.type_str()
                     )))
                 }
-                None => {
-                    return Err(bad(
-                        "a range needs `from`, `to` and `count`; `count` is missing".into(),
-                    ))
-                }
+                None => return Err(bad("a range needs `from`, `to` and `count`; `count` is missing".into())),
             };
             if count == 1 {
                 return Ok(vec![from]);
@@ -171,23 +164,22 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
                         .map(|x| x.as_str().map(String::from))
                         .collect::<Option<Vec<_>>>()
                 });
-                labels = Some(list.ok_or_else(|| {
-                    ManifestError::invalid(file, "sweep.labels", "expected a list of strings")
-                })?);
+                labels = Some(
+                    list.ok_or_else(|| ManifestError::invalid(file, "sweep.labels", "expected a list of strings"))?,
+                );
             }
             _ => {
-                let &(name, section, kind) =
-                    SWEEPABLE.iter().find(|(n, _, _)| n == key).ok_or_else(|| {
-                        let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.0).collect();
-                        ManifestError::invalid(
-                            file,
-                            format!("sweep.{key}"),
-                            format!(
-                                "not a sweepable parameter; expected `mode`, `labels` or one of {}",
-                                names.join(", ")
-                            ),
-                        )
-                    })?;
+                let &(name, section, kind) = SWEEPABLE.iter().find(|(n, _, _)| n == key).ok_or_else(|| {
+                    let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.0).collect();
+                    ManifestError::invalid(
+                        file,
+                        format!("sweep.{key}"),
+                        format!(
+                            "not a sweepable parameter; expected `mode`, `labels` or one of {}",
+                            names.join(", ")
+                        ),
+                    )
+                })?;
                 let values = numbers(file, key, value)?;
                 if kind == ValueKind::Int {
                     if let Some(v) = values.iter().find(|v| v.fract() != 0.0) {
@@ -235,11 +227,7 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
             return Err(ManifestError::invalid(
                 file,
                 "sweep.labels",
-                format!(
-                    "expected {} labels (one per point), got {}",
-                    sweep.len(),
-                    l.len()
-                ),
+                format!("expected {} labels (one per point), got {}", sweep.len(), l.len()),
             ));
         }
     }
@@ -313,8 +301,7 @@ mod tests {
 
     #[test]
     fn product_is_row_major_and_ranges_are_inclusive() {
-        let s =
-            sweep("zeta = [1, 2]\ndirector_deg = { from = 0.0, to = 90.0, count = 3 }").unwrap();
+        let s = sweep("zeta = [1, 2]\ndirector_deg = { from = 0.0, to = 90.0, count = 3 }").unwrap();
         let pts = s.points();
         assert_eq!(pts.len(), 6);
         let flat: Vec<(f64, f64)> = pts.iter().map(|p| (p.values[0].3, p.values[1].3)).collect();
@@ -333,10 +320,7 @@ mod tests {
 
     #[test]
     fn zip_pairs_values_and_labels() {
-        let s = sweep(
-            "mode = \"zip\"\nlabels = [\"A\", \"B\"]\nzeta = [1, 2]\ndirector_deg = [10, 20]",
-        )
-        .unwrap();
+        let s = sweep("mode = \"zip\"\nlabels = [\"A\", \"B\"]\nzeta = [1, 2]\ndirector_deg = [10, 20]").unwrap();
         let p = s.points();
         assert_eq!(p[1].label.as_deref(), Some("B"));
         assert_eq!((p[1].values[0].3, p[1].values[1].3), (2.0, 20.0));
@@ -349,10 +333,7 @@ mod tests {
             ("zeta = []", "sweep.zeta"),
             ("colour = [1]", "sweep.colour"),
             ("nz = [10.5]", "sweep.nz"),
-            (
-                "mode = \"zip\"\nzeta = [1, 2]\nlambda = [1]",
-                "sweep.lambda",
-            ),
+            ("mode = \"zip\"\nzeta = [1, 2]\nlambda = [1]", "sweep.lambda"),
             ("labels = [\"A\"]\nzeta = [1, 2]", "sweep.labels"),
         ] {
             let e = sweep(src).unwrap_err();

@@ -10,7 +10,9 @@ fn is_bare_key(s: &str) -> bool {
 /// The last bare key on the left of an `=` that ends `lhs`.
 fn key_before_equals(lhs: &str) -> Option<&str> {
     let lhs = lhs.trim_end().strip_suffix('=')?.trim_end();
-    lhs.rsplit(|c: char| c == ',' || c == '{' || c.is_whitespace()).next().filter(|k| is_bare_key(k))
+    lhs.rsplit(|c: char| c == ',' || c == '{' || c.is_whitespace())
+        .next()
+        .filter(|k| is_bare_key(k))
 }
 
 /// The dotted key a TOML error points at, recovered from its span: the
@@ -64,8 +66,14 @@ pub fn toml_error(file: &Path, text: &str, e: toml::de::Error) -> ManifestError 
     let key = e.span().and_then(|sp| key_path_at(text, sp, e.message()));
     let message = e.to_string().trim_end().to_string();
     match key {
-        Some(k) => ManifestError::Parse { file: file.to_path_buf(), message: format!("key `{k}`: {}\n{message}", e.message()) },
-        None => ManifestError::Parse { file: file.to_path_buf(), message },
+        Some(k) => ManifestError::Parse {
+            file: file.to_path_buf(),
+            message: format!("key `{k}`: {}\n{message}", e.message()),
+        },
+        None => ManifestError::Parse {
+            file: file.to_path_buf(),
+            message,
+        },
     }
 }
 
@@ -81,10 +89,25 @@ mod tests {
     #[test]
     fn schema_errors_name_the_dotted_key() {
         let head = "[experiment]\nid = \"x\"\n";
-        assert_eq!(key_of(&format!("{head}[model]\ncolour = 1\n")).as_deref(), Some("model.colour"));
-        assert_eq!(key_of(&format!("{head}[model]\nzeta = \"a\"\n")).as_deref(), Some("model.zeta"));
-        assert_eq!(key_of(&format!("{head}[profiles.quick]\ngrid = {{ nz = 4, nzz = 10 }}\n")).as_deref(), Some("profiles.quick.grid.nzz"));
-        assert_eq!(key_of("[experiment]\ntitle = \"t\"\n").as_deref(), Some("experiment.id"));
-        assert_eq!(key_of(&format!("{head}[simulation]\nsteps = 1\n")).as_deref(), Some("simulation"));
+        assert_eq!(
+            key_of(&format!("{head}[model]\ncolour = 1\n")).as_deref(),
+            Some("model.colour")
+        );
+        assert_eq!(
+            key_of(&format!("{head}[model]\nzeta = \"a\"\n")).as_deref(),
+            Some("model.zeta")
+        );
+        assert_eq!(
+            key_of(&format!("{head}[profiles.quick]\ngrid = {{ nz = 4, nzz = 10 }}\n")).as_deref(),
+            Some("profiles.quick.grid.nzz")
+        );
+        assert_eq!(
+            key_of("[experiment]\ntitle = \"t\"\n").as_deref(),
+            Some("experiment.id")
+        );
+        assert_eq!(
+            key_of(&format!("{head}[simulation]\nsteps = 1\n")).as_deref(),
+            Some("simulation")
+        );
     }
 }

@@ -63,19 +63,14 @@ impl Check<'_> {
             Ok(v)
         } else {
             let list: Vec<String> = allowed.iter().map(|a| format!("\"{a}\"")).collect();
-            Err(self.err(
-                key,
-                format!("expected one of {}, got \"{v}\"", list.join(", ")),
-            ))
+            Err(self.err(key, format!("expected one of {}, got \"{v}\"", list.join(", "))))
         }
     }
 }
 
 /// `[experiment] id`: it names files, so it must be a plain file name.
 pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
-    let ok_chars = id
-        .chars()
-        .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+    let ok_chars = id.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
     if id.is_empty() || id.len() > 100 || !ok_chars || id.starts_with('.') || id.contains("..") {
         return Err(ManifestError::invalid(
             file,
@@ -89,16 +84,11 @@ pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
 fn model_params(c: &Check, m: &Manifest) -> Result<ModelParams, ManifestError> {
     let s = &m.model;
     let d = ModelParams::default();
-    let pos =
-        |k: &str, v: Option<f64>, def: f64| c.positive(&format!("model.{k}"), v.unwrap_or(def));
-    let nn =
-        |k: &str, v: Option<f64>, def: f64| c.non_negative(&format!("model.{k}"), v.unwrap_or(def));
+    let pos = |k: &str, v: Option<f64>, def: f64| c.positive(&format!("model.{k}"), v.unwrap_or(def));
+    let nn = |k: &str, v: Option<f64>, def: f64| c.non_negative(&format!("model.{k}"), v.unwrap_or(def));
     let nu = c.finite("model.nu", s.nu.unwrap_or(d.nu))?;
     if !(nu > -1.0 && nu < 0.5) {
-        return Err(c.err(
-            "model.nu",
-            format!("the Poisson ratio must lie in (-1, 0.5), got {nu}"),
-        ));
+        return Err(c.err("model.nu", format!("the Poisson ratio must lie in (-1, 0.5), got {nu}")));
     }
     let pressure = match &s.pressure {
         None => d.pressure,
@@ -134,11 +124,7 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
     c.count("grid.ns", g.ns.unwrap_or(614), 1)?;
     let lz = c.positive("grid.lz", g.lz.unwrap_or(614.0))?;
     let t = &m.time;
-    c.word(
-        "time.scheme",
-        t.scheme.as_deref().unwrap_or("fd2-euler"),
-        SCHEMES,
-    )?;
+    c.word("time.scheme", t.scheme.as_deref().unwrap_or("fd2-euler"), SCHEMES)?;
     let dt = c.positive("time.dt", t.dt.unwrap_or(0.05))?;
     let t_end = c.positive("time.t_end", t.t_end.unwrap_or(25_000.0))?;
     c.positive("time.save_every", t.save_every.unwrap_or(50.0))?;
@@ -147,10 +133,7 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
     }
     let i = &m.initial;
     let director = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
-    let q0 = c.positive(
-        "initial.q0",
-        i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2),
-    )?;
+    let q0 = c.positive("initial.q0", i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2))?;
     for (k, mode) in i.modes.iter().flatten().enumerate() {
         c.word(&format!("initial.modes[{k}].field"), &mode.field, FIELDS)?;
         c.finite(&format!("initial.modes[{k}].amplitude"), mode.amplitude)?;
@@ -170,12 +153,9 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     let (lz, director_deg, q0) = check_run_sections(c, m)?;
     let task = c.word(
         "linear.task",
-        l.task.as_deref().ok_or_else(|| {
-            c.err(
-                "linear.task",
-                "missing: expected \"stability-map\" or \"spectrum\"",
-            )
-        })?,
+        l.task
+            .as_deref()
+            .ok_or_else(|| c.err("linear.task", "missing: expected \"stability-map\" or \"spectrum\""))?,
         &["stability-map", "spectrum"],
     )?;
     let h_prime = match l.h_prime {
@@ -197,11 +177,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
         "cylinder" => Geometry::Cylinder,
         _ => Geometry::FlatPlate,
     };
-    let shell = Shell {
-        h_prime,
-        q0,
-        geometry,
-    };
+    let shell = Shell { h_prime, q0, geometry };
     let modes = match c.word(
         "linear.modes",
         l.modes.as_deref().unwrap_or("continuous"),
@@ -249,7 +225,10 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
                 ));
             }
             if geometry != Geometry::Cylinder {
-                return Err(c.err("linear.geometry", "σ(k*, φ) needs k* = cos φ / h'^¼, which exists on the cylinder only; expected \"cylinder\""));
+                return Err(c.err(
+                    "linear.geometry",
+                    "σ(k*, φ) needs k* = cos φ / h'^¼, which exists on the cylinder only; expected \"cylinder\"",
+                ));
             }
             Ok(RunSpec::LinearSpectrum {
                 shell,
@@ -276,8 +255,7 @@ pub fn run_spec(file: &Path, m: &Manifest) -> Result<RunSpec, ManifestError> {
 
 fn check_color(c: &Check, key: &str, v: &Option<String>) -> Result<(), ManifestError> {
     if let Some(s) = v {
-        let ok =
-            s.len() == 7 && s.starts_with('#') && s[1..].chars().all(|ch| ch.is_ascii_hexdigit());
+        let ok = s.len() == 7 && s.starts_with('#') && s[1..].chars().all(|ch| ch.is_ascii_hexdigit());
         if !ok {
             return Err(c.err(key, format!("expected a colour \"#rrggbb\", got {s:?}")));
         }
@@ -286,19 +264,12 @@ fn check_color(c: &Check, key: &str, v: &Option<String>) -> Result<(), ManifestE
 }
 
 /// Checks `[figure]` against what the points are.
-pub fn check_figure(
-    file: &Path,
-    f: &FigureSection,
-    specs: &[&RunSpec],
-) -> Result<(), ManifestError> {
+pub fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Result<(), ManifestError> {
     let c = Check { file };
     for (k, v) in [("figure.width", f.width), ("figure.height", f.height)] {
         if let Some(px) = v {
             if !(200..=8000).contains(&px) {
-                return Err(c.err(
-                    k,
-                    format!("expected a size in pixels between 200 and 8000, got {px}"),
-                ));
+                return Err(c.err(k, format!("expected a size in pixels between 200 and 8000, got {px}")));
             }
         }
     }
@@ -315,11 +286,7 @@ pub fn check_figure(
             }
         }
         FigureKind::GrowthSpectra => {
-            if specs.is_empty()
-                || specs.len() > 8
-                || specs
-                    .iter()
-                    .any(|s| !matches!(s, RunSpec::LinearSpectrum { .. }))
+            if specs.is_empty() || specs.len() > 8 || specs.iter().any(|s| !matches!(s, RunSpec::LinearSpectrum { .. }))
             {
                 return Err(c.err("figure.kind", format!("\"growth-spectra\" draws 1 to 8 linear spectrum results; this manifest resolves to {} point(s)", specs.len())));
             }

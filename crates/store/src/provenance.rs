@@ -18,12 +18,7 @@ pub struct BuildInfo {
 }
 
 fn git(dir: &Path, args: &[&str]) -> Option<String> {
-    let out = Command::new("git")
-        .arg("-C")
-        .arg(dir)
-        .args(args)
-        .output()
-        .ok()?;
+    let out = Command::new("git").arg("-C").arg(dir).args(args).output().ok()?;
     out.status
         .success()
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
@@ -43,10 +38,7 @@ impl BuildInfo {
     pub fn collect(workspace: &Path) -> BuildInfo {
         let commit = git(workspace, &["rev-parse", "HEAD"]);
         let dirty = match &commit {
-            Some(_) => match git(
-                workspace,
-                &["status", "--porcelain", "--untracked-files=no"],
-            ) {
+            Some(_) => match git(workspace, &["status", "--porcelain", "--untracked-files=no"]) {
                 Some(s) => (!s.is_empty()).to_string(),
                 None => "unknown".into(),
             },

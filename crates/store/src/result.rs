@@ -11,10 +11,7 @@ use std::str::FromStr;
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
     #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, source: std::io::Error },
     #[error("{path}: HDF5: {source}")]
     Hdf5 { path: PathBuf, source: hdf5::Error },
     #[error("{path}: {message}")]
@@ -42,9 +39,7 @@ pub struct Store {
 }
 
 fn is_hash(s: &str) -> bool {
-    s.len() == 64
-        && s.bytes()
-            .all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
+    s.len() == 64 && s.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
 }
 
 impl Store {
@@ -100,11 +95,7 @@ impl Store {
         let runs = self.root.join("runs");
         let mut out = Vec::new();
         for entry in std::fs::read_dir(&runs).map_err(io(&runs))? {
-            let name = entry
-                .map_err(io(&runs))?
-                .file_name()
-                .to_string_lossy()
-                .to_string();
+            let name = entry.map_err(io(&runs))?.file_name().to_string_lossy().to_string();
             if let Some(h) = name.strip_suffix(".h5") {
                 if is_hash(h) {
                     out.push(h.to_string());
@@ -253,11 +244,7 @@ impl ResultWriter<'_> {
 
     pub fn attr_f64(&self, object: &str, name: &str, value: f64) -> Result<(), StoreError> {
         let obj = self.object(object)?;
-        let a = obj
-            .new_attr::<f64>()
-            .shape(())
-            .create(name)
-            .map_err(h5(self.path))?;
+        let a = obj.new_attr::<f64>().shape(()).create(name).map_err(h5(self.path))?;
         a.write_scalar(&value).map_err(h5(self.path))
     }
 }
@@ -283,10 +270,7 @@ impl ResultReader {
 
     /// A dataset of any rank, flattened row-major, with its shape.
     pub fn array(&self, path: &str) -> Result<(Vec<usize>, Vec<f64>), StoreError> {
-        let ds = self
-            .file
-            .dataset(path.trim_matches('/'))
-            .map_err(h5(&self.path))?;
+        let ds = self.file.dataset(path.trim_matches('/')).map_err(h5(&self.path))?;
         let shape = ds.shape();
         let data = ds.read_raw::<f64>().map_err(h5(&self.path))?;
         Ok((shape, data))
@@ -366,15 +350,9 @@ mod tests {
         assert!(!store.is_cached(&hash));
         let pending = store.begin(&hash).unwrap();
         let big: Vec<f64> = (0..10_000).map(|i| i as f64 * 0.5).collect();
-        pending
-            .writer()
-            .array_nd("maps/sigma", &[100, 100], &big)
-            .unwrap();
+        pending.writer().array_nd("maps/sigma", &[100, 100], &big).unwrap();
         pending.writer().array_1d("psi", &[1.0, 2.0]).unwrap();
-        pending
-            .writer()
-            .attr_f64("psi", "unit_is_rad", 1.0)
-            .unwrap();
+        pending.writer().attr_f64("psi", "unit_is_rad", 1.0).unwrap();
         // Nothing under the final name before commit.
         assert!(!store.path_of(&hash).exists());
         assert!(store.hashes().unwrap().is_empty());
@@ -391,10 +369,7 @@ mod tests {
         assert_eq!(r.attr_f64("threads").unwrap(), 2.0);
         assert_eq!(store.hashes().unwrap(), vec![hash.clone()]);
         // Only the final file is left: the temporary name is gone.
-        assert_eq!(
-            std::fs::read_dir(dir.path().join("runs")).unwrap().count(),
-            1
-        );
+        assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 1);
     }
 
     #[test]
@@ -406,10 +381,7 @@ mod tests {
             let pending = store.begin(&hash).unwrap();
             pending.writer().array_1d("a", &[1.0]).unwrap();
         }
-        assert_eq!(
-            std::fs::read_dir(dir.path().join("runs")).unwrap().count(),
-            0
-        );
+        assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 0);
         assert!(!store.is_cached(&hash));
     }
 
