@@ -105,6 +105,15 @@ enum Command {
     },
 }
 
+/// Rust ignores SIGPIPE, so `xtask list | head` would panic on the closed
+/// pipe; a command-line tool should end quietly instead, as `cat` does.
+pub fn restore_sigpipe() {
+    // SAFETY: called first thing in `main`, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 /// Runs the command line; returns the process exit code.
 pub fn main() -> i32 {
     main_with(std::env::args_os())

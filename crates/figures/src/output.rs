@@ -72,45 +72,46 @@ fn xml_escape(s: &str) -> String {
         .replace("--", "&#45;&#45;")
 }
 
-/// Renders to an RGB buffer and encodes a PNG with `tEXt` chunks.
+fn draw_error(what: &str) -> impl Fn(String) -> FigureError + '_ {
+    move |message| FigureError::Draw {
+        what: what.to_string(),
+        message,
+    }
+}
+
+/// Background, the figure, and the flush: the same for every backend.
+fn paint<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &impl Drawing,
+    meta: &FigureMeta,
+) -> Result<(), FigureError> {
+    root.fill(&WHITE).map_err(|e| draw_error("background")(e.to_string()))?;
+    fig.draw(&root).map_err(draw_error(&meta.experiment_id))?;
+    root.present().map_err(|e| draw_error("present")(e.to_string()))
+}
+
+/// Renders to an RGB buffer and encodes a PNG with `iTXt` chunks.
 pub fn render_png(fig: &impl Drawing, meta: &FigureMeta) -> Result<Vec<u8>, FigureError> {
     crate::style::register_fonts();
     let (w, h) = fig.size();
     let mut rgb = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| FigureError::Draw {
-            what: "background".into(),
-            message: e.to_string(),
-        })?;
-        fig.draw(&root).map_err(|message| FigureError::Draw {
-            what: meta.experiment_id.clone(),
-            message,
-        })?;
-        root.present().map_err(|e| FigureError::Draw {
-            what: "present".into(),
-            message: e.to_string(),
-        })?;
-    }
+    paint(
+        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
+        fig,
+        meta,
+    )?;
+    let png_err = |e: png::EncodingError| draw_error("png")(e.to_string());
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         for (k, v) in meta.pairs() {
-            enc.add_itxt_chunk(k.to_string(), v).map_err(|e| FigureError::Draw {
-                what: "png text".into(),
-                message: e.to_string(),
-            })?;
+            enc.add_itxt_chunk(k.to_string(), v).map_err(png_err)?;
         }
-        let mut writer = enc.write_header().map_err(|e| FigureError::Draw {
-            what: "png".into(),
-            message: e.to_string(),
-        })?;
-        writer.write_image_data(&rgb).map_err(|e| FigureError::Draw {
-            what: "png".into(),
-            message: e.to_string(),
-        })?;
+        enc.write_header()
+            .and_then(|mut w| w.write_image_data(&rgb))
+            .map_err(png_err)?;
     }
     Ok(out)
 }
@@ -119,21 +120,11 @@ pub fn render_png(fig: &impl Drawing, meta: &FigureMeta) -> Result<Vec<u8>, Figu
 pub fn render_svg(fig: &impl Drawing, meta: &FigureMeta) -> Result<String, FigureError> {
     crate::style::register_fonts();
     let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, fig.size()).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| FigureError::Draw {
-            what: "background".into(),
-            message: e.to_string(),
-        })?;
-        fig.draw(&root).map_err(|message| FigureError::Draw {
-            what: meta.experiment_id.clone(),
-            message,
-        })?;
-        root.present().map_err(|e| FigureError::Draw {
-            what: "present".into(),
-            message: e.to_string(),
-        })?;
-    }
+    paint(
+        SVGBackend::with_string(&mut svg, fig.size()).into_drawing_area(),
+        fig,
+        meta,
+    )?;
     let mut md = String::from("<metadata id=\"provenance\">");
     for (k, v) in meta.pairs() {
         md.push_str(&format!("<entry key=\"{k}\">{}</entry>", xml_escape(&v)));

@@ -32,6 +32,19 @@ fn h5(path: &Path) -> impl FnOnce(hdf5::Error) -> StoreError + '_ {
     }
 }
 
+/// The dataset or group at `object` (`"/"` is the root group), where
+/// attributes live.
+fn location(file: &hdf5::File, path: &Path, object: &str) -> Result<hdf5::Location, StoreError> {
+    let p = object.trim_matches('/');
+    if p.is_empty() {
+        return Ok((***file).clone());
+    }
+    if let Ok(d) = file.dataset(p) {
+        return Ok((**d).clone());
+    }
+    Ok((*file.group(p).map_err(h5(path))?).clone())
+}
+
 /// A cache directory.
 #[derive(Clone, Debug)]
 pub struct Store {
@@ -186,14 +199,7 @@ impl ResultWriter<'_> {
     }
 
     fn object(&self, path: &str) -> Result<hdf5::Location, StoreError> {
-        let p = path.trim_matches('/');
-        if p.is_empty() {
-            return Ok((***self.file).clone());
-        }
-        if let Ok(d) = self.file.dataset(p) {
-            return Ok((**d).clone());
-        }
-        Ok((*self.file.group(p).map_err(h5(self.path))?).clone())
+        location(self.file, self.path, path)
     }
 
     /// A 1-D `f64` dataset.
@@ -288,14 +294,7 @@ impl ResultReader {
     }
 
     fn location(&self, object: &str) -> Result<hdf5::Location, StoreError> {
-        let p = object.trim_matches('/');
-        if p.is_empty() {
-            return Ok((**self.file).clone());
-        }
-        if let Ok(d) = self.file.dataset(p) {
-            return Ok((**d).clone());
-        }
-        Ok((*self.file.group(p).map_err(h5(&self.path))?).clone())
+        location(&self.file, &self.path, object)
     }
 
     pub fn attr_str_at(&self, object: &str, name: &str) -> Result<String, StoreError> {
