@@ -97,6 +97,12 @@ enum Command {
         #[arg(long, default_value = spec::DEFAULT_PROFILE)]
         profile: String,
     },
+    /// Solver speed against this machine's memory bandwidth (point-steps/s, STREAM triad)
+    Bench {
+        /// Fewer steps: a smoke test of the benchmark itself
+        #[arg(long)]
+        quick: bool,
+    },
     /// Remove cache entries that no manifest reaches under any profile, after listing them
     Gc {
         /// List only
@@ -178,6 +184,7 @@ fn run(cli: Cli) -> Result<i32> {
         Command::RegressionCheck { id, cached, profile } => regression_check(&ctx, id.as_deref(), cached, &profile),
         Command::Bless { which, profile } => bless(&ctx, &which, &profile),
         Command::Gc { dry_run } => gc(&ctx, dry_run),
+        Command::Bench { quick } => Ok(crate::bench::run(quick)),
     }
 }
 

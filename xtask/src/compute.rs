@@ -1,11 +1,16 @@
 //! Turning a run spec into stored numbers. The layout of each kind of result
 //! file is documented in the README ("Result files"); a test reads them back.
 
+use crate::context::Context;
+use crate::pipeline::{provenance, Resolved};
 use crate::progress;
+use anyhow::Result;
 use linear::stability_map::{closed_form_applies, onset_sample_angles, stability_map, Modes};
 use linear::{Activity, Geometry};
 use spec::RunSpec;
-use store::{ResultWriter, StoreError};
+use std::path::PathBuf;
+use std::time::Instant;
+use store::{ResultWriter, Store, StoreError};
 
 fn activity_name(a: Activity) -> &'static str {
     match a {
@@ -21,9 +26,28 @@ fn geometry_name(g: Geometry) -> &'static str {
     }
 }
 
-/// Computes `spec` and writes its datasets and descriptive attributes.
-pub fn compute(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool) -> Result<(), StoreError> {
+/// Computes point `i` of `r` into the store; returns the result file.
+pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash: &str) -> Result<PathBuf> {
+    let spec = &r.experiment.points[i].spec;
+    let label = r.label(i);
+    let t0 = Instant::now();
     match spec {
+        RunSpec::Simulation {
+            sim,
+            checkpoint_every_steps,
+        } => crate::simulate::simulate(ctx, store, r, i, sim, *checkpoint_every_steps),
+        _ => {
+            let pending = store.begin(hash)?;
+            compute_linear(spec, &pending.writer(), &label, ctx.quiet)?;
+            Ok(pending.commit(&provenance(ctx, r, i, t0.elapsed().as_secs_f64()))?)
+        }
+    }
+}
+
+/// Computes a linear-theory `spec` and writes its datasets and attributes.
+pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool) -> Result<(), StoreError> {
+    match spec {
+        RunSpec::Simulation { .. } => unreachable!("simulations go through simulate()"),
         RunSpec::LinearStabilityMap {
             shell,
             activity,

@@ -2,6 +2,7 @@
 //! figures and regression checks. `cli` is the command line; the other
 //! modules are the stages, usable from tests without a subprocess.
 
+pub mod bench;
 pub mod catalog;
 pub mod cli;
 pub mod compute;
@@ -11,3 +12,4 @@ pub mod pipeline;
 pub mod progress;
 pub mod regression;
 pub mod render;
+pub mod simulate;

@@ -55,6 +55,9 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                 // machine: allow two cells.
                 out.push(obs("map.unstable_fraction".into(), unstable / cells, 2.0 / cells, 0.0));
             }
+            // Observables of nonlinear runs (state labels, wavelengths, …)
+            // arrive with the analysis library of the nonlinear figures.
+            RunSpec::Simulation { .. } => {}
             RunSpec::LinearSpectrum { .. } => {
                 let label = r.label(i);
                 out.push(obs(

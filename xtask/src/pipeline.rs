@@ -34,6 +34,25 @@ impl Resolved {
     }
 }
 
+/// The provenance of point `i` of `r`, computed in `wall` seconds.
+pub fn provenance(ctx: &Context, r: &Resolved, i: usize, wall: f64) -> Provenance {
+    let spec = &r.experiment.points[i].spec;
+    Provenance {
+        hash: r.hashes[i].clone(),
+        kind: spec.kind().into(),
+        numerics_version: spec.numerics_version(),
+        resolved_spec: store::canonical_json(&spec.hash_input()),
+        experiment_id: r.experiment.id.clone(),
+        profile: r.experiment.profile.clone(),
+        manifest_path: r.experiment.manifest_path.display().to_string(),
+        manifest_text: r.experiment.manifest_text.clone(),
+        threads: rayon::current_num_threads(),
+        wall_time_s: wall,
+        created_utc: store::provenance::now_utc(),
+        build: ctx.build.clone(),
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Status {
@@ -70,25 +89,9 @@ pub fn ensure(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result
             continue;
         }
         let t0 = Instant::now();
-        let pending = store.begin(hash)?;
-        crate::compute::compute(&point.spec, &pending.writer(), &label, ctx.quiet)
+        let path = crate::compute::compute_point(ctx, store, r, i, hash)
             .with_context(|| format!("computing {label} ({hash})"))?;
         let wall = t0.elapsed().as_secs_f64();
-        let prov = Provenance {
-            hash: hash.clone(),
-            kind: point.spec.kind().into(),
-            numerics_version: point.spec.numerics_version(),
-            resolved_spec: store::canonical_json(&point.spec.hash_input()),
-            experiment_id: r.experiment.id.clone(),
-            profile: r.experiment.profile.clone(),
-            manifest_path: r.experiment.manifest_path.display().to_string(),
-            manifest_text: r.experiment.manifest_text.clone(),
-            threads: rayon::current_num_threads(),
-            wall_time_s: wall,
-            created_utc: store::provenance::now_utc(),
-            build: ctx.build.clone(),
-        };
-        let path = pending.commit(&prov)?;
         out.push(Outcome {
             label,
             kind: point.spec.kind().into(),

@@ -198,7 +198,11 @@ impl Drawing for PolarMap {
         let (x, y) = polar(r_max * 1.09, -std::f64::consts::FRAC_PI_4);
         let anchor = Pos::new(HPos::Left, VPos::Top);
         chart
-            .draw_series(std::iter::once(Text::new("|ζ|/E", (x, y), (FONT, sz.label).into_font().color(&BLACK).pos(anchor))))
+            .draw_series(std::iter::once(Text::new(
+                "|ζ|/E",
+                (x, y),
+                (FONT, sz.label).into_font().color(&BLACK).pos(anchor),
+            )))
             .map_err(err)?;
         let outline: Vec<(f64, f64)> = (0..=720).map(|d| polar(r_max, (d as f64 * 0.5).to_radians())).collect();
         chart

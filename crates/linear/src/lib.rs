@@ -6,6 +6,7 @@
 //! [`growth::growth_rate_dimensional`], which is eq. (10) in model units and is
 //! tested to reduce to the dimensionless form.
 
+pub mod discrete;
 pub mod domain;
 pub mod growth;
 pub mod onset;

@@ -82,6 +82,10 @@ pub struct TimeSection {
     pub dt: Option<f64>,
     pub t_end: Option<f64>,
     pub save_every: Option<f64>,
+    /// Series sampling interval; default `save_every/10`.
+    pub series_every: Option<f64>,
+    /// Extra checkpoints (one follows every frame anyway); not hashed.
+    pub checkpoint_every: Option<f64>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]

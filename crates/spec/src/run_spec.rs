@@ -23,6 +23,14 @@ pub enum RunSpec {
         psi_deg: f64,
         phi_count: usize,
     },
+    /// A nonlinear run of the shell model (MODEL.md §1–4).
+    Simulation {
+        #[serde(flatten)]
+        sim: Box<solver::SimSpec>,
+        /// How often to checkpoint: changes no number, so not hashed.
+        #[serde(skip)]
+        checkpoint_every_steps: Option<u64>,
+    },
 }
 
 impl RunSpec {
@@ -30,6 +38,7 @@ impl RunSpec {
         match self {
             RunSpec::LinearStabilityMap { .. } => "linear-stability-map",
             RunSpec::LinearSpectrum { .. } => "linear-spectrum",
+            RunSpec::Simulation { .. } => "simulation",
         }
     }
 
@@ -37,6 +46,7 @@ impl RunSpec {
     pub fn numerics_version(&self) -> u32 {
         match self {
             RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } => linear::NUMERICS_VERSION,
+            RunSpec::Simulation { .. } => solver::NUMERICS_VERSION,
         }
     }
 

@@ -11,8 +11,6 @@ use linear::{Activity, Geometry, Shell};
 use model::{ModelParams, Pressure};
 use std::path::Path;
 
-/// Time-stepping schemes the solver registry will offer.
-pub const SCHEMES: &[&str] = &["fd2-euler"];
 const FIELDS: &[&str] = &["u", "v", "w", "q1", "q2"];
 
 struct Check<'a> {
@@ -56,6 +54,21 @@ impl Check<'_> {
         } else {
             Err(self.err(key, format!("expected an integer >= {min}, got {v}")))
         }
+    }
+
+    /// Intervals are whole numbers of steps, so that frame times are exact.
+    fn multiple_of_dt(&self, key: &str, v: f64, dt: f64) -> Result<(), ManifestError> {
+        let steps = (v / dt).round();
+        if steps < 1.0 || (steps * dt - v).abs() > 1e-9 * v.abs() {
+            return Err(self.err(
+                key,
+                format!(
+                    "expected a whole multiple of time.dt = {dt}, got {v} ({} steps)",
+                    v / dt
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn word<'w>(&self, key: &str, v: &'w str, allowed: &[&str]) -> Result<&'w str, ManifestError> {
@@ -120,16 +133,25 @@ fn model_params(c: &Check, m: &Manifest) -> Result<ModelParams, ManifestError> {
 /// Checks `[grid]`, `[time]`, `[initial]`; returns `(lz, director_deg, q0)`.
 fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), ManifestError> {
     let g = &m.grid;
-    c.count("grid.nz", g.nz.unwrap_or(614), 1)?;
-    c.count("grid.ns", g.ns.unwrap_or(614), 1)?;
+    c.count("grid.nz", g.nz.unwrap_or(614), 4)?;
+    c.count("grid.ns", g.ns.unwrap_or(614), 4)?;
     let lz = c.positive("grid.lz", g.lz.unwrap_or(614.0))?;
     let t = &m.time;
-    c.word("time.scheme", t.scheme.as_deref().unwrap_or("fd2-euler"), SCHEMES)?;
+    let schemes: Vec<&str> = solver::SCHEMES.iter().map(|s| s.0).collect();
+    c.word("time.scheme", t.scheme.as_deref().unwrap_or("fd2-euler"), &schemes)?;
     let dt = c.positive("time.dt", t.dt.unwrap_or(0.05))?;
     let t_end = c.positive("time.t_end", t.t_end.unwrap_or(25_000.0))?;
-    c.positive("time.save_every", t.save_every.unwrap_or(50.0))?;
+    let save_every = c.positive("time.save_every", t.save_every.unwrap_or(50.0))?;
     if dt > t_end {
         return Err(c.err("time.dt", format!("the step {dt} exceeds t_end = {t_end}")));
+    }
+    c.multiple_of_dt("time.t_end", t_end, dt)?;
+    c.multiple_of_dt("time.save_every", save_every, dt)?;
+    if let Some(se) = t.series_every {
+        c.multiple_of_dt("time.series_every", c.positive("time.series_every", se)?, dt)?;
+    }
+    if let Some(ce) = t.checkpoint_every {
+        c.multiple_of_dt("time.checkpoint_every", c.positive("time.checkpoint_every", ce)?, dt)?;
     }
     let i = &m.initial;
     let director = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
@@ -240,16 +262,65 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     }
 }
 
-/// Builds the run spec of one point.
+fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
+    let model = model_params(c, m)?;
+    let (lz, director_deg, q0) = check_run_sections(c, m)?;
+    let (g, t, i) = (&m.grid, &m.time, &m.initial);
+    let dt = t.dt.unwrap_or(0.05);
+    let save_every = t.save_every.unwrap_or(50.0);
+    // Default: ten series samples per frame, at least one per step.
+    let series_every = t
+        .series_every
+        .unwrap_or_else(|| ((save_every / dt / 10.0).round().max(1.0)) * dt);
+    let grid = model::Grid::new(g.nz.unwrap_or(614) as usize, g.ns.unwrap_or(614) as usize, lz, model.R);
+    let initial = model::initial::Initial {
+        director_deg,
+        q0,
+        modes: i
+            .modes
+            .iter()
+            .flatten()
+            .map(|md| model::initial::Mode {
+                field: md.field.clone(),
+                amplitude: md.amplitude,
+                m: md.m,
+                n: md.n,
+                phase: md.phase,
+            })
+            .collect(),
+        noise: i.noise.as_ref().map(|n| model::initial::Noise {
+            fields: n.fields.clone(),
+            amplitude: n.amplitude,
+            seed: n.seed,
+        }),
+    };
+    let sim = solver::SimSpec {
+        model,
+        grid,
+        time: solver::TimeSpec {
+            scheme: t.scheme.clone().unwrap_or_else(|| "fd2-euler".into()),
+            dt,
+            t_end: t.t_end.unwrap_or(25_000.0),
+            save_every,
+            series_every,
+        },
+        initial,
+    };
+    let checkpoint_every_steps = t.checkpoint_every.map(|ce| solver::run::steps_of(ce, dt));
+    Ok(RunSpec::Simulation {
+        sim: Box::new(sim),
+        checkpoint_every_steps,
+    })
+}
+
+/// Builds the run spec of one point: a linear-stability result when the
+/// manifest has a `[linear]` section, else a simulation.
 pub fn run_spec(file: &Path, m: &Manifest) -> Result<RunSpec, ManifestError> {
     let c = Check { file };
     check_id(file, &m.experiment.id)?;
     match &m.linear {
         Some(l) => linear_spec(&c, m, l),
-        None => Err(c.err(
-            "linear",
-            "missing: this version computes linear-stability results only (a [linear] section); nonlinear runs arrive with the solver",
-        )),
+        None => simulation_spec(&c, m),
     }
 }
 

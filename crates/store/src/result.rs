@@ -83,6 +83,29 @@ impl Store {
     }
 
     pub fn begin(&self, hash: &str) -> Result<PendingResult, StoreError> {
+        self.begin_as(hash, self.path_of(hash))
+    }
+
+    /// Where a run of this hash keeps its checkpoints while in progress.
+    pub fn work_dir(&self, hash: &str) -> PathBuf {
+        self.root.join("runs").join(format!(".{hash}.work"))
+    }
+
+    /// The record of a failed attempt: never a cache hit.
+    pub fn failed_path(&self, hash: &str) -> PathBuf {
+        self.root.join("runs").join(format!("{hash}.failed.h5"))
+    }
+
+    /// The XDMF sidecar of a result with fields.
+    pub fn xdmf_path(&self, hash: &str) -> PathBuf {
+        self.root.join("runs").join(format!("{hash}.xmf"))
+    }
+
+    pub fn begin_failed(&self, hash: &str) -> Result<PendingResult, StoreError> {
+        self.begin_as(hash, self.failed_path(hash))
+    }
+
+    fn begin_as(&self, hash: &str, final_path: PathBuf) -> Result<PendingResult, StoreError> {
         assert!(is_hash(hash), "not a content hash: {hash:?}");
         let nanos = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
@@ -94,7 +117,7 @@ impl Store {
         let file = hdf5::File::create(&tmp).map_err(h5(&tmp))?;
         Ok(PendingResult {
             tmp,
-            final_path: self.path_of(hash),
+            final_path,
             file: Some(file),
         })
     }
@@ -234,6 +257,26 @@ impl ResultWriter<'_> {
         Ok(())
     }
 
+    /// A `[frames, rows, cols]` dataset written one frame at a time, chunked
+    /// by frame and compressed (shuffle, then deflate).
+    pub fn frames(&self, path: &str, frames: usize, rows: usize, cols: usize) -> Result<FrameWriter, StoreError> {
+        let (group, name) = self.parent_group(path)?;
+        let ds = group
+            .new_dataset::<f64>()
+            .chunk((1, rows, cols))
+            .shuffle()
+            .deflate(4)
+            .shape((frames, rows, cols))
+            .create(name.as_str())
+            .map_err(h5(self.path))?;
+        Ok(FrameWriter {
+            ds,
+            rows,
+            cols,
+            path: self.path.to_path_buf(),
+        })
+    }
+
     pub fn attr_str(&self, object: &str, name: &str, value: &str) -> Result<(), StoreError> {
         let v = VarLenUnicode::from_str(value).map_err(|e| StoreError::Format {
             path: self.path.to_path_buf(),
@@ -252,6 +295,24 @@ impl ResultWriter<'_> {
         let obj = self.object(object)?;
         let a = obj.new_attr::<f64>().shape(()).create(name).map_err(h5(self.path))?;
         a.write_scalar(&value).map_err(h5(self.path))
+    }
+}
+
+/// Writes frames of a 3-D dataset (see [`ResultWriter::frames`]).
+pub struct FrameWriter {
+    ds: hdf5::Dataset,
+    rows: usize,
+    cols: usize,
+    path: PathBuf,
+}
+
+impl FrameWriter {
+    pub fn write(&self, k: usize, data: &[f64]) -> Result<(), StoreError> {
+        let view =
+            ndarray::ArrayView3::from_shape((1, self.rows, self.cols), data).expect("frame of the dataset's shape");
+        self.ds
+            .write_slice(&view, ndarray::s![k..k + 1, .., ..])
+            .map_err(h5(&self.path))
     }
 }
 
@@ -280,6 +341,13 @@ impl ResultReader {
         let shape = ds.shape();
         let data = ds.read_raw::<f64>().map_err(h5(&self.path))?;
         Ok((shape, data))
+    }
+
+    /// Frame `k` of a `[frames, rows, cols]` dataset, row-major.
+    pub fn frame(&self, path: &str, k: usize) -> Result<Vec<f64>, StoreError> {
+        let ds = self.file.dataset(path.trim_matches('/')).map_err(h5(&self.path))?;
+        let a: ndarray::Array3<f64> = ds.read_slice(ndarray::s![k..k + 1, .., ..]).map_err(h5(&self.path))?;
+        Ok(a.iter().copied().collect())
     }
 
     pub fn array_1d(&self, path: &str) -> Result<Vec<f64>, StoreError> {

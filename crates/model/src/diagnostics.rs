@@ -1,0 +1,107 @@
+//! Discrete free energy, dissipation and summary statistics of a state
+//! (MODEL.md §3, "Discrete F"). The free energy is written out here
+//! independently of the right-hand side in [`crate::rhs`], so that the
+//! dissipation identity `dF/dt = −Σ(η u̇² + η v̇² + γ ẇ² + (2/Γ)(q̇1² + q̇2²)) dz ds`
+//! tests one against the other.
+//!
+//! Reductions sum rows in parallel and then the row sums in order, so the
+//! results do not depend on the thread count.
+
+use crate::{Coefficients, Fields, ModelParams};
+use rayon::prelude::*;
+
+fn sum_rows(nz: usize, row: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
+    let sums: Vec<f64> = (0..nz).into_par_iter().map(row).collect();
+    sums.iter().sum()
+}
+
+/// `F = Σ [½D(Δ_h w)² + ½N_el:ε − ½A(1 − ½TrQ²)TrQ² + L(|D⁺q1|² + |D⁺q2|²) + hλ Q:ε − p w] dz ds`
+/// with the `fd2` strains (central differences) and forward differences
+/// `D⁺` in the Frank term, whose gradient is the 5-point Laplacian.
+pub fn free_energy(f: &Fields, c: &Coefficients) -> f64 {
+    let g = f.grid;
+    let (nz, ns) = (g.nz, g.ns);
+    let (dz, ds) = (g.dz(), g.ds());
+    let at = |x: &[f64], i: usize, j: usize| x[(i % nz) * ns + (j % ns)];
+    sum_rows(nz, |i| {
+        let mut acc = 0.0;
+        for j in 0..ns {
+            let (ip, im, jp, jm) = (i + 1, i + nz - 1, j + 1, j + ns - 1);
+            let cz = |x: &[f64]| (at(x, ip, j) - at(x, im, j)) / (2.0 * dz);
+            let cs = |x: &[f64]| (at(x, i, jp) - at(x, i, jm)) / (2.0 * ds);
+            let (wz, ws, w) = (cz(&f.w), cs(&f.w), at(&f.w, i, j));
+            let ezz = cz(&f.u) + 0.5 * wz * wz;
+            let ess = cs(&f.v) - w * c.inv_r + 0.5 * ws * ws;
+            let ezs = 0.5 * (cs(&f.u) + cz(&f.v)) + 0.5 * wz * ws;
+            let elastic =
+                0.5 * (c.c * (ezz + c.nu * ess) * ezz + c.c * (ess + c.nu * ezz) * ess + 2.0 * c.g * ezs * ezs);
+            let lap = (at(&f.w, ip, j) + at(&f.w, im, j) - 2.0 * w) / (dz * dz)
+                + (at(&f.w, i, jp) + at(&f.w, i, jm) - 2.0 * w) / (ds * ds);
+            let (q1, q2) = (at(&f.q1, i, j), at(&f.q2, i, j));
+            let trq2 = 2.0 * (q1 * q1 + q2 * q2);
+            let fwd = |x: &[f64]| {
+                let (a, b) = ((at(x, ip, j) - at(x, i, j)) / dz, (at(x, i, jp) - at(x, i, j)) / ds);
+                a * a + b * b
+            };
+            acc += 0.5 * c.d * lap * lap + elastic - 0.5 * c.a * (1.0 - 0.5 * trq2) * trq2
+                + c.l * (fwd(&f.q1) + fwd(&f.q2))
+                + c.lambda_h * (q1 * (ezz - ess) + 2.0 * q2 * ezs)
+                - c.p * w;
+        }
+        acc
+    }) * g.cell_area()
+}
+
+/// `Σ(η u̇² + η v̇² + γ ẇ² + (2/Γ)(q̇1² + q̇2²)) dz ds` of the rates.
+pub fn dissipation(rates: &Fields, m: &ModelParams) -> f64 {
+    let g = rates.grid;
+    let ns = g.ns;
+    sum_rows(g.nz, |i| {
+        let r = i * ns..(i + 1) * ns;
+        let sq = |x: &[f64]| x[r.clone()].iter().map(|v| v * v).sum::<f64>();
+        m.eta * (sq(&rates.u) + sq(&rates.v)) + m.gamma * sq(&rates.w) + 2.0 / m.Gamma * (sq(&rates.q1) + sq(&rates.q2))
+    }) * g.cell_area()
+}
+
+/// Spatial means the run files record as series.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Summary {
+    pub w_mean: f64,
+    /// Root mean square of `w − ⟨w⟩`: the amplitude of the deformation pattern.
+    pub w_rms: f64,
+    pub q1_mean: f64,
+    pub q2_mean: f64,
+    /// Mean nematic orientation `ψ̄ = ½ atan2(⟨q2⟩, ⟨q1⟩)`.
+    pub psi_mean: f64,
+    /// `⟨Tr Q²⟩ = ⟨2(q1² + q2²)⟩`.
+    pub trq2_mean: f64,
+}
+
+pub fn summary(f: &Fields) -> Summary {
+    let g = f.grid;
+    let (nz, ns) = (g.nz, g.ns);
+    let n = g.len() as f64;
+    let mean = |x: &[f64]| sum_rows(nz, |i| x[i * ns..(i + 1) * ns].iter().sum()) / n;
+    let w_mean = mean(&f.w);
+    let var = sum_rows(nz, |i| {
+        f.w[i * ns..(i + 1) * ns]
+            .iter()
+            .map(|w| (w - w_mean) * (w - w_mean))
+            .sum()
+    }) / n;
+    let (q1_mean, q2_mean) = (mean(&f.q1), mean(&f.q2));
+    let trq2_mean =
+        2.0 * sum_rows(nz, |i| {
+            (i * ns..(i + 1) * ns)
+                .map(|k| f.q1[k] * f.q1[k] + f.q2[k] * f.q2[k])
+                .sum()
+        }) / n;
+    Summary {
+        w_mean,
+        w_rms: var.sqrt(),
+        q1_mean,
+        q2_mean,
+        psi_mean: 0.5 * q2_mean.atan2(q1_mean),
+        trq2_mean,
+    }
+}

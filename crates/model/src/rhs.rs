@@ -1,0 +1,523 @@
+//! The right-hand side of MODEL.md §3 in the paper's finite-difference
+//! semi-discretisation, which we call `fd2`:
+//!
+//! - every first derivative is the 2-point central difference
+//!   `D_z f = (f_{i+1} − f_{i−1})/(2dz)`, `D_s f = (f_{j+1} − f_{j−1})/(2ds)`:
+//!   in the strains (von Kármán terms included), in `div N`, and as the outer
+//!   derivative of the flux `N·∇w`;
+//! - `∇²` is the 5-point Laplacian `Δ_h`, and `∇⁴ = Δ_h Δ_h`;
+//!
+//! so that, with `ε_zz = D_z u + ½(D_z w)²`, `ε_ss = D_s v − w/R + ½(D_s w)²`,
+//! `ε_zs = ½(D_s u + D_z v) + ½ D_z w D_s w` and `N` of MODEL.md §2,
+//!
+//! ```text
+//! η u̇  = D_z N_zz + D_s N_zs
+//! η v̇  = D_z N_zs + D_s N_ss
+//! γ ẇ  = −D Δ_h Δ_h w + D_z(N_zz D_z w + N_zs D_s w) + D_s(N_zs D_z w + N_ss D_s w) + N_ss/R + p
+//! q̇1  = Γ [A(1 − 2|q|²) q1 + L Δ_h q1 − hλ ½(ε_zz − ε_ss)]
+//! q̇2  = Γ [A(1 − 2|q|²) q2 + L Δ_h q2 − hλ ε_zs]
+//! ```
+//!
+//! This is exactly the gradient flow of the discrete free energy of
+//! [`crate::diagnostics::free_energy`] when `ζ̃ = 0` (the central difference is
+//! antisymmetric, `D⁺ᵀD⁺ = −Δ_h`), which the tests check to 1e-8.
+//!
+//! Implementation: one fused sweep in strips of rows. Pass A computes, for
+//! the strip and one halo row on each side, the stress resultants, the flux
+//! `N·∇w` and `Δ_h w` into strip-sized scratch that stays in cache, and the
+//! nematic rates of the strip's rows; pass B differentiates them into the
+//! displacement rates. Main memory sees each field read once and each output
+//! written once. Strips run in parallel; every value is computed by the same
+//! arithmetic whatever the thread count, so results are bit-identical.
+
+use crate::{Fields, Grid, ModelParams};
+use rayon::prelude::*;
+use std::sync::Mutex;
+
+/// The constants of the equations, precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients {
+    /// Stretching stiffness `C = Eh/(1−ν²)`.
+    pub c: f64,
+    /// Shear stiffness `Eh/(1+ν)`.
+    pub g: f64,
+    pub nu: f64,
+    /// Flexural rigidity `D`.
+    pub d: f64,
+    /// `ζ h`, with `ζ` the effective activity.
+    pub zeta_h: f64,
+    /// `λ h`.
+    pub lambda_h: f64,
+    pub inv_r: f64,
+    /// Radial pressure `p` (already resolved if "balanced").
+    pub p: f64,
+    pub inv_eta: f64,
+    pub inv_gamma: f64,
+    pub big_gamma: f64,
+    pub a: f64,
+    pub l: f64,
+}
+
+impl Coefficients {
+    pub fn new(m: &ModelParams, pressure: f64) -> Coefficients {
+        Coefficients {
+            c: m.E * m.h / (1.0 - m.nu * m.nu),
+            g: m.E * m.h / (1.0 + m.nu),
+            nu: m.nu,
+            d: m.rigidity(),
+            zeta_h: m.zeta * m.h,
+            lambda_h: m.lambda * m.h,
+            inv_r: 1.0 / m.R,
+            p: pressure,
+            inv_eta: 1.0 / m.eta,
+            inv_gamma: 1.0 / m.gamma,
+            big_gamma: m.Gamma,
+            a: m.A,
+            l: m.L,
+        }
+    }
+}
+
+/// Receives the rates row by row. [`Rhs::apply`] calls `q_row` and
+/// `uvw_row` exactly once for every row index per application, possibly from
+/// several threads at once for different rows; an implementation may rely
+/// on that to write row `i` of shared outputs without locking. Each returns
+/// `false` if what it wrote is not acceptable (non-finite, out of range).
+pub trait Sink: Sync {
+    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool;
+    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool;
+}
+
+/// Rows of an array that different threads write disjointly (see [`Sink`]).
+#[derive(Clone, Copy)]
+pub struct SharedRows {
+    ptr: *mut f64,
+    rows: usize,
+    ns: usize,
+}
+
+// SAFETY: the pointer is only dereferenced through `row_mut`, whose contract
+// is that no two threads hold the same row at once.
+unsafe impl Send for SharedRows {}
+unsafe impl Sync for SharedRows {}
+
+impl SharedRows {
+    pub fn new(data: &mut [f64], ns: usize) -> SharedRows {
+        assert_eq!(data.len() % ns, 0);
+        SharedRows {
+            ptr: data.as_mut_ptr(),
+            rows: data.len() / ns,
+            ns,
+        }
+    }
+
+    /// # Safety
+    /// No other reference to row `i` may exist while the returned one lives,
+    /// and the array must outlive it; [`Sink`]'s contract provides both
+    /// inside [`Rhs::apply`].
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn row_mut(&self, i: usize) -> &mut [f64] {
+        assert!(i < self.rows);
+        std::slice::from_raw_parts_mut(self.ptr.add(i * self.ns), self.ns)
+    }
+}
+
+/// Writes rates into five arrays (`u, v, w, q1, q2` order).
+pub struct RateSink {
+    out: [SharedRows; 5],
+}
+
+impl RateSink {
+    pub fn new(rates: &mut Fields) -> RateSink {
+        let ns = rates.grid.ns;
+        RateSink {
+            out: [
+                SharedRows::new(&mut rates.u, ns),
+                SharedRows::new(&mut rates.v, ns),
+                SharedRows::new(&mut rates.w, ns),
+                SharedRows::new(&mut rates.q1, ns),
+                SharedRows::new(&mut rates.q2, ns),
+            ],
+        }
+    }
+}
+
+impl Sink for RateSink {
+    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool {
+        // SAFETY: Sink contract, one call per row.
+        unsafe {
+            self.out[3].row_mut(i).copy_from_slice(rq1);
+            self.out[4].row_mut(i).copy_from_slice(rq2);
+        }
+        rq1.iter().chain(rq2).all(|x| x.is_finite())
+    }
+    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool {
+        // SAFETY: Sink contract, one call per row.
+        unsafe {
+            self.out[0].row_mut(i).copy_from_slice(ru);
+            self.out[1].row_mut(i).copy_from_slice(rv);
+            self.out[2].row_mut(i).copy_from_slice(rw);
+        }
+        ru.iter().chain(rv).chain(rw).all(|x| x.is_finite())
+    }
+}
+
+/// Strip-sized scratch: pass-A results for `rows + 2` rows, and row buffers.
+struct Scratch {
+    nzz: Vec<f64>,
+    nss: Vec<f64>,
+    nzs: Vec<f64>,
+    fz: Vec<f64>,
+    fs: Vec<f64>,
+    lapw: Vec<f64>,
+    /// Row buffers of `½(ε_zz − ε_ss)` and `ε_zs`.
+    strain: [Vec<f64>; 2],
+    r: [Vec<f64>; 5],
+}
+
+/// The `fd2` right-hand side with its scratch, allocated once.
+pub struct Rhs {
+    pub grid: Grid,
+    pub coef: Coefficients,
+    strip_rows: usize,
+    scratch: Vec<Mutex<Scratch>>,
+}
+
+fn row_of(x: &[f64], r: usize, ns: usize) -> &[f64] {
+    &x[r * ns..(r + 1) * ns]
+}
+
+/// Rows `i−1`, `i`, `i+1` of an array.
+struct Rows3<'a> {
+    m: &'a [f64],
+    c: &'a [f64],
+    p: &'a [f64],
+}
+
+fn rows3(x: &[f64], m: usize, c: usize, p: usize, ns: usize) -> Rows3<'_> {
+    Rows3 {
+        m: row_of(x, m, ns),
+        c: row_of(x, c, ns),
+        p: row_of(x, p, ns),
+    }
+}
+
+/// Stencil weights of the grid.
+#[derive(Clone, Copy)]
+struct Stencil {
+    i2dz: f64,
+    i2ds: f64,
+    idz2: f64,
+    ids2: f64,
+}
+
+impl Stencil {
+    fn new(g: &Grid) -> Stencil {
+        let (dz, ds) = (g.dz(), g.ds());
+        Stencil {
+            i2dz: 0.5 / dz,
+            i2ds: 0.5 / ds,
+            idz2: 1.0 / (dz * dz),
+            ids2: 1.0 / (ds * ds),
+        }
+    }
+}
+
+/// Pass-A results at one point.
+struct StressPoint {
+    nzz: f64,
+    nss: f64,
+    nzs: f64,
+    fz: f64,
+    fs: f64,
+    lapw: f64,
+    /// `½(ε_zz − ε_ss)` and `ε_zs`, for the nematic coupling.
+    edev: f64,
+    ezs: f64,
+}
+
+/// Strains, stress resultants, flux and `Δ_h w` at one point, from
+/// neighbour values `[north (i+1), south (i−1), east (j+1), west (j−1)]`
+/// (and the centre, for `w`).
+#[inline(always)]
+fn stress_point(c: &Coefficients, k: &Stencil, u: [f64; 4], v: [f64; 4], w: [f64; 5], q1: f64, q2: f64) -> StressPoint {
+    let uz = (u[0] - u[1]) * k.i2dz;
+    let us = (u[2] - u[3]) * k.i2ds;
+    let vz = (v[0] - v[1]) * k.i2dz;
+    let vs = (v[2] - v[3]) * k.i2ds;
+    let wz = (w[0] - w[1]) * k.i2dz;
+    let ws = (w[2] - w[3]) * k.i2ds;
+    let w0 = w[4];
+    let ezz = uz + 0.5 * wz * wz;
+    let ess = vs - w0 * c.inv_r + 0.5 * ws * ws;
+    let ezs = 0.5 * (us + vz) + 0.5 * wz * ws;
+    let nzz = c.c * (ezz + c.nu * ess) - c.zeta_h * q1;
+    let nss = c.c * (ess + c.nu * ezz) + c.zeta_h * q1;
+    let nzs = c.g * ezs - c.zeta_h * q2;
+    StressPoint {
+        nzz,
+        nss,
+        nzs,
+        fz: nzz * wz + nzs * ws,
+        fs: nzs * wz + nss * ws,
+        lapw: (w[0] + w[1] - 2.0 * w0) * k.idz2 + (w[2] + w[3] - 2.0 * w0) * k.ids2,
+        edev: 0.5 * (ezz - ess),
+        ezs,
+    }
+}
+
+/// Nematic rates at one point from `[north, south, east, west, centre]`.
+#[inline(always)]
+fn nematic_point(c: &Coefficients, k: &Stencil, q1: [f64; 5], q2: [f64; 5], edev: f64, ezs: f64) -> (f64, f64) {
+    let (a, b) = (q1[4], q2[4]);
+    let lap1 = (q1[0] + q1[1] - 2.0 * a) * k.idz2 + (q1[2] + q1[3] - 2.0 * a) * k.ids2;
+    let lap2 = (q2[0] + q2[1] - 2.0 * b) * k.idz2 + (q2[2] + q2[3] - 2.0 * b) * k.ids2;
+    let bulk = c.a * (1.0 - 2.0 * (a * a + b * b));
+    (
+        c.big_gamma * (bulk * a + c.l * lap1 - c.lambda_h * edev),
+        c.big_gamma * (bulk * b + c.l * lap2 - c.lambda_h * ezs),
+    )
+}
+
+/// Displacement rates at one point from pass-A values.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // one stencil neighbourhood per input field
+fn displacement_point(
+    c: &Coefficients,
+    k: &Stencil,
+    nzz_ns: [f64; 2],
+    nss_ewc: [f64; 3],
+    nzs_nsew: [f64; 4],
+    fz_ns: [f64; 2],
+    fs_ew: [f64; 2],
+    lw: [f64; 5],
+) -> (f64, f64, f64) {
+    let ru = ((nzz_ns[0] - nzz_ns[1]) * k.i2dz + (nzs_nsew[2] - nzs_nsew[3]) * k.i2ds) * c.inv_eta;
+    let rv = ((nzs_nsew[0] - nzs_nsew[1]) * k.i2dz + (nss_ewc[0] - nss_ewc[1]) * k.i2ds) * c.inv_eta;
+    let bil = (lw[0] + lw[1] - 2.0 * lw[4]) * k.idz2 + (lw[2] + lw[3] - 2.0 * lw[4]) * k.ids2;
+    let div_flux = (fz_ns[0] - fz_ns[1]) * k.i2dz + (fs_ew[0] - fs_ew[1]) * k.i2ds;
+    let rw = (-c.d * bil + div_flux + nss_ewc[2] * c.inv_r + c.p) * c.inv_gamma;
+    (ru, rv, rw)
+}
+
+/// Rows per strip: 16 rows of six scratch arrays at `ns = 614` are 470 KB,
+/// inside a core's L2.
+const STRIP_ROWS: usize = 16;
+
+impl Rhs {
+    pub fn new(grid: Grid, coef: Coefficients) -> Rhs {
+        let strip_rows = STRIP_ROWS.min(grid.nz);
+        let strips = grid.nz.div_ceil(strip_rows);
+        let ns = grid.ns;
+        let scratch = (0..strips)
+            .map(|_| {
+                let halo = vec![0.0; (strip_rows + 2) * ns];
+                Mutex::new(Scratch {
+                    nzz: halo.clone(),
+                    nss: halo.clone(),
+                    nzs: halo.clone(),
+                    fz: halo.clone(),
+                    fs: halo.clone(),
+                    lapw: halo,
+                    strain: std::array::from_fn(|_| vec![0.0; ns]),
+                    r: std::array::from_fn(|_| vec![0.0; ns]),
+                })
+            })
+            .collect();
+        Rhs {
+            grid,
+            coef,
+            strip_rows,
+            scratch,
+        }
+    }
+
+    /// Evaluates the right-hand side at `f`, handing every row of rates to
+    /// `sink`. Returns `false` if any sink call did. Allocates nothing.
+    pub fn apply<S: Sink>(&self, f: &Fields, sink: &S) -> bool {
+        assert_eq!(f.grid, self.grid);
+        (0..self.scratch.len())
+            .into_par_iter()
+            .map(|k| {
+                let mut guard = self.scratch[k].lock().unwrap_or_else(|e| e.into_inner());
+                self.strip(k, f, &mut guard, sink)
+            })
+            .reduce(|| true, |a, b| a && b)
+    }
+
+    fn strip<S: Sink>(&self, k: usize, f: &Fields, sc: &mut Scratch, sink: &S) -> bool {
+        let nz = self.grid.nz;
+        let r0 = k * self.strip_rows;
+        let r1 = (r0 + self.strip_rows).min(nz);
+        let mut ok = true;
+        // Pass A over local rows a = 0 ..= rows+1, i.e. global r0−1 ..= r1.
+        for a in 0..(r1 - r0 + 2) {
+            let i = (r0 + nz + a - 1) % nz;
+            let own = a >= 1 && a <= r1 - r0;
+            self.pass_a_row(f, i, a, own, sc);
+            if own {
+                let [_, _, _, q1, q2] = &sc.r;
+                ok &= sink.q_row(i, q1, q2);
+            }
+        }
+        for i in r0..r1 {
+            self.pass_b_row(i - r0 + 1, sc);
+            let [u, v, w, _, _] = &sc.r;
+            ok &= sink.uvw_row(i, u, v, w);
+        }
+        ok
+    }
+
+    /// Stresses, flux, `Δ_h w` of global row `i` into local row `a`; the
+    /// nematic rates of the row into `sc.r[3..]` when `own`.
+    ///
+    /// Each loop runs over equal-length shifted slices (`west = x[j−1]`,
+    /// `east = x[j+1]`) so the compiler drops bounds checks and vectorises;
+    /// the two wrapped columns reuse the same point function.
+    fn pass_a_row<'a>(&self, f: &'a Fields, i: usize, a: usize, own: bool, sc: &mut Scratch) {
+        let g = &self.grid;
+        let c = self.coef;
+        let (nz, ns) = (g.nz, g.ns);
+        let (im, ip) = ((i + nz - 1) % nz, (i + 1) % nz);
+        let k = Stencil::new(g);
+        let rows = |x: &'a [f64]| rows3(x, im, i, ip, ns);
+        let (u, v, w) = (rows(&f.u), rows(&f.v), rows(&f.w));
+        let lo = a * ns;
+        let out = [
+            &mut sc.nzz[lo..lo + ns],
+            &mut sc.nss[lo..lo + ns],
+            &mut sc.nzs[lo..lo + ns],
+            &mut sc.fz[lo..lo + ns],
+            &mut sc.fs[lo..lo + ns],
+            &mut sc.lapw[lo..lo + ns],
+        ];
+        let (q1c, q2c) = (row_of(&f.q1, i, ns), row_of(&f.q2, i, ns));
+        let [edev, ezs_row] = &mut sc.strain;
+        let [o_zz, o_ss, o_zs, o_fz, o_fs, o_lw] = out;
+        let mut put = |j: usize, r: StressPoint| {
+            (o_zz[j], o_ss[j], o_zs[j], o_fz[j]) = (r.nzz, r.nss, r.nzs, r.fz);
+            (o_fs[j], o_lw[j], edev[j], ezs_row[j]) = (r.fs, r.lapw, r.edev, r.ezs);
+        };
+        let at = |j: usize, jm: usize, jp: usize| {
+            stress_point(
+                &c,
+                &k,
+                [u.p[j], u.m[j], u.c[jp], u.c[jm]],
+                [v.p[j], v.m[j], v.c[jp], v.c[jm]],
+                [w.p[j], w.m[j], w.c[jp], w.c[jm], w.c[j]],
+                q1c[j],
+                q2c[j],
+            )
+        };
+        put(0, at(0, ns - 1, 1));
+        put(ns - 1, at(ns - 1, ns - 2, 0));
+        let n = ns - 2;
+        let (up, um, ue, uw) = (&u.p[1..=n], &u.m[1..=n], &u.c[2..], &u.c[..n]);
+        let (vp, vm, ve, vw) = (&v.p[1..=n], &v.m[1..=n], &v.c[2..], &v.c[..n]);
+        let (wp, wm, we, ww, wc) = (&w.p[1..=n], &w.m[1..=n], &w.c[2..], &w.c[..n], &w.c[1..=n]);
+        let (q1, q2) = (&q1c[1..=n], &q2c[1..=n]);
+        let (a_zz, a_ss, a_zs) = (&mut o_zz[1..=n], &mut o_ss[1..=n], &mut o_zs[1..=n]);
+        let (a_fz, a_fs, a_lw) = (&mut o_fz[1..=n], &mut o_fs[1..=n], &mut o_lw[1..=n]);
+        let (a_ed, a_ez) = (&mut edev[1..=n], &mut ezs_row[1..=n]);
+        for j in 0..n {
+            let r = stress_point(
+                &c,
+                &k,
+                [up[j], um[j], ue[j], uw[j]],
+                [vp[j], vm[j], ve[j], vw[j]],
+                [wp[j], wm[j], we[j], ww[j], wc[j]],
+                q1[j],
+                q2[j],
+            );
+            (a_zz[j], a_ss[j], a_zs[j], a_fz[j]) = (r.nzz, r.nss, r.nzs, r.fz);
+            (a_fs[j], a_lw[j], a_ed[j], a_ez[j]) = (r.fs, r.lapw, r.edev, r.ezs);
+        }
+        if own {
+            let (q1r, q2r) = (rows(&f.q1), rows(&f.q2));
+            let [_, _, _, rq1, rq2] = &mut sc.r;
+            let nem = |j: usize, jm: usize, jp: usize, edev: f64, ezs: f64| {
+                nematic_point(
+                    &c,
+                    &k,
+                    [q1r.p[j], q1r.m[j], q1r.c[jp], q1r.c[jm], q1r.c[j]],
+                    [q2r.p[j], q2r.m[j], q2r.c[jp], q2r.c[jm], q2r.c[j]],
+                    edev,
+                    ezs,
+                )
+            };
+            (rq1[0], rq2[0]) = nem(0, ns - 1, 1, edev[0], ezs_row[0]);
+            (rq1[ns - 1], rq2[ns - 1]) = nem(ns - 1, ns - 2, 0, edev[ns - 1], ezs_row[ns - 1]);
+            let (ap, am, ae, aw, ac) = (&q1r.p[1..=n], &q1r.m[1..=n], &q1r.c[2..], &q1r.c[..n], &q1r.c[1..=n]);
+            let (bp, bm, be, bw, bc) = (&q2r.p[1..=n], &q2r.m[1..=n], &q2r.c[2..], &q2r.c[..n], &q2r.c[1..=n]);
+            let (ed, ez) = (&edev[1..=n], &ezs_row[1..=n]);
+            let (o1, o2) = (&mut rq1[1..=n], &mut rq2[1..=n]);
+            for j in 0..n {
+                (o1[j], o2[j]) = nematic_point(
+                    &c,
+                    &k,
+                    [ap[j], am[j], ae[j], aw[j], ac[j]],
+                    [bp[j], bm[j], be[j], bw[j], bc[j]],
+                    ed[j],
+                    ez[j],
+                );
+            }
+        }
+    }
+
+    /// Displacement rates of local row `a` (`1..=rows`) into `sc.r[..3]`.
+    fn pass_b_row(&self, a: usize, sc: &mut Scratch) {
+        let g = &self.grid;
+        let c = self.coef;
+        let ns = g.ns;
+        let k = Stencil::new(g);
+        let rows = |x| rows3(x, a - 1, a, a + 1, ns);
+        let (nzz, nss, nzs, fz, fs, lw) = (
+            rows(&sc.nzz),
+            rows(&sc.nss),
+            rows(&sc.nzs),
+            rows(&sc.fz),
+            rows(&sc.fs),
+            rows(&sc.lapw),
+        );
+        let [ru, rv, rw, _, _] = &mut sc.r;
+        let at = |j: usize, jm: usize, jp: usize| {
+            displacement_point(
+                &c,
+                &k,
+                [nzz.p[j], nzz.m[j]],
+                [nss.c[jp], nss.c[jm], nss.c[j]],
+                [nzs.p[j], nzs.m[j], nzs.c[jp], nzs.c[jm]],
+                [fz.p[j], fz.m[j]],
+                [fs.c[jp], fs.c[jm]],
+                [lw.p[j], lw.m[j], lw.c[jp], lw.c[jm], lw.c[j]],
+            )
+        };
+        (ru[0], rv[0], rw[0]) = at(0, ns - 1, 1);
+        (ru[ns - 1], rv[ns - 1], rw[ns - 1]) = at(ns - 1, ns - 2, 0);
+        let n = ns - 2;
+        let (zzp, zzm) = (&nzz.p[1..=n], &nzz.m[1..=n]);
+        let (sse, ssw, ssc) = (&nss.c[2..], &nss.c[..n], &nss.c[1..=n]);
+        let (zsp, zsm, zse, zsw) = (&nzs.p[1..=n], &nzs.m[1..=n], &nzs.c[2..], &nzs.c[..n]);
+        let (fzp, fzm) = (&fz.p[1..=n], &fz.m[1..=n]);
+        let (fse, fsw) = (&fs.c[2..], &fs.c[..n]);
+        let (lp, lm, le, lwst, lc) = (&lw.p[1..=n], &lw.m[1..=n], &lw.c[2..], &lw.c[..n], &lw.c[1..=n]);
+        let (ou, ov, ow) = (&mut ru[1..=n], &mut rv[1..=n], &mut rw[1..=n]);
+        for j in 0..n {
+            (ou[j], ov[j], ow[j]) = displacement_point(
+                &c,
+                &k,
+                [zzp[j], zzm[j]],
+                [sse[j], ssw[j], ssc[j]],
+                [zsp[j], zsm[j], zse[j], zsw[j]],
+                [fzp[j], fzm[j]],
+                [fse[j], fsw[j]],
+                [lp[j], lm[j], le[j], lwst[j], lc[j]],
+            );
+        }
+    }
+
+    /// The rates at `f` into `rates` (for diagnostics and multi-stage schemes).
+    pub fn rates(&self, f: &Fields, rates: &mut Fields) -> bool {
+        self.apply(f, &RateSink::new(rates))
+    }
+}

@@ -1,0 +1,18 @@
+//! Time integration of the `fd2` semi-discretisation of the model crate.
+//!
+//! Schemes sit in one registry ([`scheme::SCHEMES`]) behind the [`Scheme`]
+//! trait and are chosen by the manifest's `time.scheme`; tests loop over all
+//! of them. [`run::run`] drives a scheme from an initial state to `t_end`
+//! with field frames, series, checkpoints and blow-up detection, in a work
+//! directory that survives being killed at any moment.
+
+pub mod checkpoint;
+pub mod run;
+pub mod scheme;
+
+pub use run::{run, Control, Progress, RunError, SimSpec, TimeSpec};
+pub use scheme::{Scheme, SCHEMES};
+
+/// Bumped whenever a change can move the numbers of a simulation, so
+/// content hashes of cached runs change with it.
+pub const NUMERICS_VERSION: u32 = 1;

@@ -1,0 +1,190 @@
+//! Driving a scheme from the initial state to `t_end` (issue 3, items 3–4).
+//!
+//! Steps are counted, never accumulated: `t = step·dt`, so frame and series
+//! times are exact multiples of their intervals. Frames are saved at `t = 0`,
+//! every `save_every`, and at `t_end`; series rows every `series_every` and
+//! at `t_end`. A checkpoint follows every frame (and every
+//! `checkpoint_every` steps if asked), so a killed run resumes from its last
+//! frame at worst and ends bit-identical to an uninterrupted one.
+
+use crate::checkpoint::{WorkDir, WorkError};
+use crate::scheme::{by_name, BLOWUP_LIMIT};
+use model::diagnostics::{dissipation, free_energy, summary};
+use model::initial::Initial;
+use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};
+use serde::Serialize;
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TimeSpec {
+    pub scheme: String,
+    pub dt: f64,
+    pub t_end: f64,
+    pub save_every: f64,
+    pub series_every: f64,
+}
+
+/// Everything that determines a simulation's numbers.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimSpec {
+    pub model: ModelParams,
+    pub grid: Grid,
+    pub time: TimeSpec,
+    pub initial: Initial,
+}
+
+/// How a run is carried out, without effect on its numbers.
+#[derive(Clone, Debug, Default)]
+pub struct Control {
+    /// Extra checkpoints every this many steps (one follows every frame anyway).
+    pub checkpoint_every_steps: Option<u64>,
+    /// Identifies the run in its checkpoint (the content hash), so a work
+    /// directory is never resumed by another run.
+    pub run_key: String,
+}
+
+/// Called as the run advances.
+pub trait Progress {
+    fn started(&self, _step: u64, _n_steps: u64) {}
+    fn advanced(&self, step: u64, time: f64);
+}
+
+/// No progress reporting.
+pub struct Silent;
+impl Progress for Silent {
+    fn advanced(&self, _: u64, _: f64) {}
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Work(#[from] WorkError),
+    #[error("unknown scheme {0:?}")]
+    UnknownScheme(String),
+    #[error("blow-up at step {step} (t = {time}): {field} = {value} at grid point (i = {i}, j = {j}); the last good state is step {} (t = {})", step - 1, time - dt)]
+    BlowUp {
+        step: u64,
+        time: f64,
+        dt: f64,
+        field: &'static str,
+        i: usize,
+        j: usize,
+        value: f64,
+        last_good: Box<Fields>,
+    },
+}
+
+/// What a finished run left in its work directory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Finished {
+    pub steps: u64,
+    pub frames: u64,
+    pub series_rows: u64,
+    /// The step a checkpoint resumed from, if any.
+    pub resumed_from: Option<u64>,
+    /// The pressure actually applied (resolved from "balanced").
+    pub pressure: f64,
+}
+
+/// `interval / dt` as a whole number of steps (the manifest layer checks it is one).
+pub fn steps_of(interval: f64, dt: f64) -> u64 {
+    ((interval / dt).round() as u64).max(1)
+}
+
+/// `p` of MODEL.md §4: a number, or `−ζ h ⟨q1⟩/R` of the initial state.
+pub fn resolve_pressure(m: &ModelParams, initial: &Fields) -> f64 {
+    match m.pressure {
+        Pressure::Value(p) => p,
+        Pressure::Balanced => {
+            let q1_mean = initial.q1.iter().sum::<f64>() / initial.q1.len() as f64;
+            -m.zeta * m.h * q1_mean / m.R
+        }
+    }
+}
+
+/// One series row: time, F, dissipation, ⟨w⟩, rms w, ψ̄, ⟨Tr Q²⟩.
+pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields, time: f64) -> [f64; 7] {
+    rhs.rates(state, rates);
+    let s = summary(state);
+    [
+        time,
+        free_energy(state, &rhs.coef),
+        dissipation(rates, m),
+        s.w_mean,
+        s.w_rms,
+        s.psi_mean,
+        s.trq2_mean,
+    ]
+}
+
+pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Progress) -> Result<Finished, RunError> {
+    let grid = spec.grid;
+    let t = &spec.time;
+    let mut scheme = by_name(&t.scheme).ok_or_else(|| RunError::UnknownScheme(t.scheme.clone()))?;
+    let initial = spec.initial.build(grid);
+    let pressure = resolve_pressure(&spec.model, &initial);
+    let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
+    let n_steps = steps_of(t.t_end, t.dt);
+    let per_save = steps_of(t.save_every, t.dt);
+    let per_series = steps_of(t.series_every, t.dt);
+    let (mut state, mut step, mut frames, mut rows, resumed_from) =
+        match work.load_checkpoint(grid, &control.run_key)? {
+            Some(c) => {
+                work.rewind(c.frames, c.series_rows)?;
+                (c.state, c.step, c.frames, c.series_rows, Some(c.step))
+            }
+            None => {
+                work.reset()?;
+                (initial, 0, 0, 0, None)
+            }
+        };
+    let mut next = Fields::zeros(grid);
+    let mut rates = Fields::zeros(grid);
+    if step == 0 && frames == 0 {
+        work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, 0.0))?;
+        rows += 1;
+        work.write_frame(0, 0.0, &state)?;
+        frames += 1;
+    }
+    progress.started(step, n_steps);
+    let report_every = (n_steps / 1000).max(1);
+    while step < n_steps {
+        if scheme.step(&rhs, &mut state, &mut next, t.dt).is_err() {
+            let (field, i, j, value) = next.find_bad(BLOWUP_LIMIT).unwrap_or((Field::W, 0, 0, f64::NAN));
+            return Err(RunError::BlowUp {
+                step: step + 1,
+                time: (step + 1) as f64 * t.dt,
+                dt: t.dt,
+                field: field.name(),
+                i,
+                j,
+                value,
+                last_good: Box::new(state),
+            });
+        }
+        step += 1;
+        let time = step as f64 * t.dt;
+        let last = step == n_steps;
+        if step % per_series == 0 || last {
+            work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, time))?;
+            rows += 1;
+        }
+        let framed = step % per_save == 0 || last;
+        if framed {
+            work.write_frame(frames, time, &state)?;
+            frames += 1;
+        }
+        if framed || control.checkpoint_every_steps.is_some_and(|c| step % c == 0) {
+            work.save_checkpoint(&control.run_key, step, frames, rows, &state)?;
+        }
+        if step % report_every == 0 || last {
+            progress.advanced(step, time);
+        }
+    }
+    Ok(Finished {
+        steps: step,
+        frames,
+        series_rows: rows,
+        resumed_from,
+        pressure,
+    })
+}

@@ -1,0 +1,103 @@
+//! The scheme registry. A scheme advances the state by one step of its own
+//! choosing and says how far it went.
+
+use model::rhs::SharedRows;
+use model::{Fields, Rhs, Sink};
+
+/// Values beyond this magnitude (or non-finite) stop a run as a blow-up:
+/// displacements of 10⁸ model lengths or nematic order of 10⁸ are no
+/// physical state of the shell, and Euler instabilities cross it within a
+/// few steps of appearing.
+pub const BLOWUP_LIMIT: f64 = 1e8;
+
+/// Why a step was refused.
+#[derive(Debug)]
+pub struct StepFailure;
+
+pub trait Scheme: Send {
+    fn name(&self) -> &'static str;
+    /// Advances `state` by `dt`, using `next` as workspace. On failure
+    /// `state` still holds the last good state and `next` the bad one.
+    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure>;
+}
+
+/// Forward Euler on the fd2 right-hand side: the paper's scheme.
+pub struct Fd2Euler;
+
+struct EulerSink<'a> {
+    old: &'a Fields,
+    new: [SharedRows; 5],
+    dt: f64,
+}
+
+impl EulerSink<'_> {
+    fn write(&self, k: usize, i: usize, old: &[f64], r: &[f64]) -> bool {
+        let ns = self.old.grid.ns;
+        let o = &old[i * ns..(i + 1) * ns];
+        // SAFETY: the Sink contract gives this call exclusive use of row i.
+        let out = unsafe { self.new[k].row_mut(i) };
+        // `!(|x| ≤ limit)` is true for NaN, ±Inf and blow-ups alike in one
+        // comparison; an OR of comparisons vectorises, where a floating-point
+        // max or sum would be a serial chain.
+        let mut bad = 0u64;
+        for ((x, &a), &b) in out.iter_mut().zip(o).zip(r) {
+            *x = a + self.dt * b;
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
+            bad |= u64::from(out_of_range);
+        }
+        bad == 0
+    }
+}
+
+impl Sink for EulerSink<'_> {
+    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool {
+        self.write(3, i, &self.old.q1, rq1) & self.write(4, i, &self.old.q2, rq2)
+    }
+    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool {
+        self.write(0, i, &self.old.u, ru) & self.write(1, i, &self.old.v, rv) & self.write(2, i, &self.old.w, rw)
+    }
+}
+
+fn shared(f: &mut Fields) -> [SharedRows; 5] {
+    let ns = f.grid.ns;
+    [
+        SharedRows::new(&mut f.u, ns),
+        SharedRows::new(&mut f.v, ns),
+        SharedRows::new(&mut f.w, ns),
+        SharedRows::new(&mut f.q1, ns),
+        SharedRows::new(&mut f.q2, ns),
+    ]
+}
+
+impl Scheme for Fd2Euler {
+    fn name(&self) -> &'static str {
+        "fd2-euler"
+    }
+
+    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
+        let ok = rhs.apply(
+            state,
+            &EulerSink {
+                old: state,
+                new: shared(next),
+                dt,
+            },
+        );
+        if !ok {
+            return Err(StepFailure);
+        }
+        std::mem::swap(state, next);
+        Ok(())
+    }
+}
+
+/// Makes a fresh scheme.
+pub type Constructor = fn() -> Box<dyn Scheme>;
+
+/// Every scheme: `(time.scheme name, constructor)`.
+pub const SCHEMES: &[(&str, Constructor)] = &[("fd2-euler", || Box::new(Fd2Euler))];
+
+pub fn by_name(name: &str) -> Option<Box<dyn Scheme>> {
+    SCHEMES.iter().find(|(n, _)| *n == name).map(|(_, make)| make())
+}

@@ -1,0 +1,403 @@
+//! The solver checked against physics (issue 3, item 6; MODEL.md §7):
+//! growth rates against the exact discrete linearisation, the gradient-flow
+//! dissipation identity, symmetries, determinism and convergence. Every test
+//! loops over all registered schemes where the property holds for them.
+
+use linear::discrete::{euler_rate, leading_eigenvalue, operator, slaved_rate, Spacing, Symbols};
+use model::diagnostics::{dissipation, free_energy};
+use model::initial::{Initial, Mode};
+use model::{Coefficients, Fields, Grid, ModelParams, Pressure, Rhs};
+use solver::run::resolve_pressure;
+use solver::scheme::{by_name, Fd2Euler, Scheme};
+use std::f64::consts::{FRAC_1_SQRT_2, PI};
+
+fn mode(field: &str, amplitude: f64, m: i64, n: i64, phase: f64) -> Mode {
+    Mode {
+        field: field.into(),
+        amplitude,
+        m,
+        n,
+        phase,
+    }
+}
+
+struct Setup {
+    params: ModelParams,
+    grid: Grid,
+    initial: Initial,
+}
+
+impl Setup {
+    fn rhs(&self, f: &Fields) -> Rhs {
+        let mut p = self.params;
+        p.pressure = Pressure::Value(resolve_pressure(&self.params, f));
+        Rhs::new(self.grid, Coefficients::new(&p, resolve_pressure(&self.params, f)))
+    }
+}
+
+/// `|Σ w e^{−iθ}|` of mode (m, n).
+fn amplitude(f: &Fields, m: i64, n: i64) -> f64 {
+    let g = f.grid;
+    let (kz, ks) = (2.0 * PI * m as f64 / g.lz, n as f64 / g.radius);
+    let (mut re, mut im) = (0.0, 0.0);
+    for (i, z) in g.z().iter().enumerate() {
+        for (j, s) in g.s().iter().enumerate() {
+            let th = kz * z + ks * s;
+            re += f.w[i * g.ns + j] * th.cos();
+            im -= f.w[i * g.ns + j] * th.sin();
+        }
+    }
+    (re * re + im * im).sqrt()
+}
+
+fn advance(scheme: &mut dyn Scheme, rhs: &Rhs, f: &mut Fields, next: &mut Fields, dt: f64, steps: usize) {
+    for _ in 0..steps {
+        scheme.step(rhs, f, next, dt).expect("stable step");
+    }
+}
+
+#[test]
+fn single_mode_growth_equals_the_discrete_eigenvalue() {
+    // (ζ, ψ°, m, n): axial, circumferential and helical modes, extensile and
+    // contractile, ψ ∈ {0, 30, ±45, 60, 90}; balanced pressure, λ = 0.
+    let cases = [
+        (0.04, 0.0, 4, 0),
+        (-0.04, 90.0, 4, 0),
+        (-0.04, 0.0, 0, 39),
+        (0.04, 90.0, 0, 30),
+        (-0.04, -45.0, 2, 20),
+        (0.04, 30.0, 2, 30),
+        (-0.04, 60.0, 4, -23),
+        (0.04, 45.0, 3, 20),
+        (0.03, 10.0, 3, 5),
+    ];
+    let grid = Grid::new(64, 256, 64.0, 100.0);
+    let dt = 0.1;
+    for (zeta, psi_deg, m, n) in cases {
+        let params = ModelParams {
+            zeta,
+            lambda: 0.0,
+            pressure: Pressure::Balanced,
+            ..ModelParams::default()
+        };
+        let s = Setup {
+            params,
+            grid,
+            initial: Initial {
+                director_deg: psi_deg,
+                q0: FRAC_1_SQRT_2,
+                modes: vec![mode("w", 1e-8, m, n, 0.3)],
+                noise: None,
+            },
+        };
+        let mut f = s.initial.build(grid);
+        let rhs = s.rhs(&f);
+        let mut next = Fields::zeros(grid);
+        let mut scheme = Fd2Euler;
+        // Let the in-plane transients (rates ≲ −0.05) die out, then fit.
+        advance(&mut scheme, &rhs, &mut f, &mut next, dt, 4000);
+        let a1 = amplitude(&f, m, n);
+        advance(&mut scheme, &rhs, &mut f, &mut next, dt, 2000);
+        let a2 = amplitude(&f, m, n);
+        let measured = (a2 / a1).ln() / (2000.0 * dt);
+        let sp = Spacing {
+            dz: grid.dz(),
+            ds: grid.ds(),
+            lz: grid.lz,
+        };
+        let sym = Symbols::fd2(&sp, grid.radius, m, n);
+        let op = operator(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
+        let expected = euler_rate(&op, dt);
+        assert!(expected > 0.0, "case {zeta} {psi_deg} {m} {n} should grow");
+        let rel = (measured - expected).abs() / expected.abs();
+        assert!(
+            rel <= 1e-6,
+            "ζ={zeta} ψ={psi_deg} ({m},{n}): measured {measured:.12e}, I+dtM gives {expected:.12e} (rel {rel:.1e})"
+        );
+        // The Euler rate tends to the eigenvalue of M at O(dt).
+        let lambda = leading_eigenvalue(&op).re;
+        assert!(
+            (expected - lambda).abs() <= dt * lambda * lambda,
+            "{expected} vs {lambda}"
+        );
+        // MODEL.md §5 with the scheme's symbols (in-plane slaved, director frozen).
+        let slaved = slaved_rate(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
+        assert!(
+            (lambda - slaved).abs() <= 0.01 * slaved.abs(),
+            "§5 limit: {lambda} vs slaved {slaved}"
+        );
+    }
+}
+
+/// A smooth state with every field excited, near the ordered state.
+fn smooth_random_state(grid: Grid) -> Initial {
+    let mut modes = vec![];
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    };
+    for field in ["u", "v", "w", "q1", "q2"] {
+        for (m, n) in [(1, 0), (0, 1), (1, 1), (2, -1), (1, 3)] {
+            let amp = if field.starts_with('q') { 0.05 } else { 0.2 };
+            modes.push(mode(field, amp * rnd(), m, n, 6.0 * rnd()));
+        }
+    }
+    let _ = grid;
+    Initial {
+        director_deg: 20.0,
+        q0: FRAC_1_SQRT_2,
+        modes,
+        noise: None,
+    }
+}
+
+fn gradient_flow_params() -> ModelParams {
+    // ζ̃ = 0 ⇔ ζ = −λ (MODEL.md §3), p = 0.
+    ModelParams {
+        zeta: -0.05,
+        lambda: 0.05,
+        pressure: Pressure::Value(0.0),
+        ..ModelParams::default()
+    }
+}
+
+fn along(f: &Fields, r: &Fields, eps: f64) -> Fields {
+    let mut g = f.clone();
+    for fl in model::Field::ALL {
+        for (x, d) in g.get_mut(fl).iter_mut().zip(r.get(fl)) {
+            *x += eps * d;
+        }
+    }
+    g
+}
+
+#[test]
+fn gradient_flow_obeys_the_dissipation_identity() {
+    let grid = Grid::new(32, 48, 32.0, 8.0);
+    let params = gradient_flow_params();
+    let f = smooth_random_state(grid).build(grid);
+    let coef = Coefficients::new(&params, 0.0);
+    let rhs = Rhs::new(grid, coef);
+    let mut r = Fields::zeros(grid);
+    assert!(rhs.rates(&f, &mut r));
+    let diss = dissipation(&r, &params);
+    // dF/dt along the flow: central differences in ε, Richardson-extrapolated
+    // (error O(ε⁴)); F is computed by independent code.
+    let d =
+        |eps: f64| (free_energy(&along(&f, &r, eps), &coef) - free_energy(&along(&f, &r, -eps), &coef)) / (2.0 * eps);
+    let eps = 1e-3;
+    let dfdt = (4.0 * d(eps / 2.0) - d(eps)) / 3.0;
+    let rel = (dfdt + diss).abs() / diss;
+    assert!(diss > 0.0);
+    assert!(
+        rel <= 1e-8,
+        "dF/dt = {dfdt:.12e}, −dissipation = {:.12e}, rel {rel:.2e}",
+        -diss
+    );
+
+    // A sign error in a coupling term breaks the identity at O(1): flip λ in
+    // the dynamics only (ζ̃ ≠ 0 then) and the same check fails.
+    let mut wrong = params;
+    wrong.zeta = 0.05;
+    let rhs_w = Rhs::new(grid, Coefficients::new(&wrong, 0.0));
+    let mut rw = Fields::zeros(grid);
+    rhs_w.rates(&f, &mut rw);
+    let dw =
+        |eps: f64| (free_energy(&along(&f, &rw, eps), &coef) - free_energy(&along(&f, &rw, -eps), &coef)) / (2.0 * eps);
+    let wrong_rel =
+        ((4.0 * dw(eps / 2.0) - dw(eps)) / 3.0 + dissipation(&rw, &params)).abs() / dissipation(&rw, &params);
+    assert!(
+        wrong_rel > 1e-4,
+        "the identity should not hold off the gradient flow ({wrong_rel:e})"
+    );
+}
+
+#[test]
+fn gradient_flow_free_energy_never_increases() {
+    let grid = Grid::new(32, 48, 32.0, 8.0);
+    let params = gradient_flow_params();
+    for (name, make) in solver::SCHEMES {
+        let mut scheme = make();
+        let mut f = smooth_random_state(grid).build(grid);
+        let coef = Coefficients::new(&params, 0.0);
+        let rhs = Rhs::new(grid, coef);
+        let mut next = Fields::zeros(grid);
+        let mut last = free_energy(&f, &coef);
+        let first = last;
+        for step in 0..3000 {
+            scheme.step(&rhs, &mut f, &mut next, 0.02).unwrap();
+            let now = free_energy(&f, &coef);
+            assert!(
+                now <= last + 1e-13 * last.abs(),
+                "{name}: F rose at step {step}: {last} → {now}"
+            );
+            last = now;
+        }
+        assert!(last < first, "{name}: F should decrease");
+    }
+}
+
+fn shifted(f: &Fields, di: usize, dj: usize) -> Fields {
+    let g = f.grid;
+    let mut out = Fields::zeros(g);
+    for fl in model::Field::ALL {
+        let (src, dst) = (f.get(fl).to_vec(), out.get_mut(fl));
+        for i in 0..g.nz {
+            for j in 0..g.ns {
+                dst[((i + di) % g.nz) * g.ns + (j + dj) % g.ns] = src[i * g.ns + j];
+            }
+        }
+    }
+    out
+}
+
+fn mirrored(f: &Fields) -> Fields {
+    let g = f.grid;
+    let mut out = Fields::zeros(g);
+    for fl in model::Field::ALL {
+        let sign = if matches!(fl, model::Field::V | model::Field::Q2) {
+            -1.0
+        } else {
+            1.0
+        };
+        let (src, dst) = (f.get(fl).to_vec(), out.get_mut(fl));
+        for i in 0..g.nz {
+            for j in 0..g.ns {
+                dst[i * g.ns + (g.ns - j) % g.ns] = sign * src[i * g.ns + j];
+            }
+        }
+    }
+    out
+}
+
+fn evolve(params: &ModelParams, f0: &Fields, steps: usize) -> Fields {
+    let mut f = f0.clone();
+    let rhs = Rhs::new(f.grid, Coefficients::new(params, resolve_pressure(params, f0)));
+    let mut next = Fields::zeros(f.grid);
+    advance(&mut Fd2Euler, &rhs, &mut f, &mut next, 0.05, steps);
+    f
+}
+
+fn bits(f: &Fields) -> Vec<u64> {
+    model::Field::ALL
+        .iter()
+        .flat_map(|&fl| f.get(fl).iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+        .collect()
+}
+
+#[test]
+fn translations_and_the_mirror_commute_with_the_dynamics_exactly() {
+    let grid = Grid::new(24, 40, 24.0, 10.0);
+    let params = ModelParams {
+        zeta: -0.04,
+        lambda: -0.02,
+        pressure: Pressure::Value(0.001),
+        ..ModelParams::default()
+    };
+    let mut init = smooth_random_state(grid);
+    init.noise = Some(model::initial::Noise {
+        fields: vec!["w".into(), "q2".into()],
+        amplitude: 0.01,
+        seed: 3,
+    });
+    let f0 = init.build(grid);
+    let ref_end = evolve(&params, &f0, 300);
+    assert_eq!(
+        bits(&evolve(&params, &shifted(&f0, 5, 0), 300)),
+        bits(&shifted(&ref_end, 5, 0)),
+        "z translation"
+    );
+    assert_eq!(
+        bits(&evolve(&params, &shifted(&f0, 0, 7), 300)),
+        bits(&shifted(&ref_end, 0, 7)),
+        "s translation"
+    );
+    assert_eq!(
+        bits(&evolve(&params, &mirrored(&f0), 300)),
+        bits(&mirrored(&ref_end)),
+        "mirror s → −s, v → −v, q2 → −q2"
+    );
+}
+
+#[test]
+fn one_and_two_threads_give_bit_identical_fields() {
+    let grid = Grid::new(40, 36, 40.0, 9.0);
+    let params = ModelParams {
+        zeta: -0.04,
+        lambda: 0.01,
+        pressure: Pressure::Balanced,
+        ..ModelParams::default()
+    };
+    let mut init = smooth_random_state(grid);
+    init.noise = Some(model::initial::Noise {
+        fields: vec!["w".into(), "q1".into()],
+        amplitude: 1e-3,
+        seed: 7,
+    });
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| bits(&evolve(&params, &init.build(grid), 500)))
+    };
+    assert_eq!(run(1), run(2));
+    assert_eq!(run(2), run(3));
+}
+
+#[test]
+fn spatial_convergence_is_second_order() {
+    // A smooth solution on a small cylinder (R = 5) at three resolutions; the
+    // same dt everywhere so the time error is common to all three.
+    let params = ModelParams {
+        R: 5.0,
+        zeta: -0.04,
+        lambda: -0.02,
+        pressure: Pressure::Value(0.0),
+        ..ModelParams::default()
+    };
+    let init = Initial {
+        director_deg: 25.0,
+        q0: FRAC_1_SQRT_2,
+        modes: vec![
+            mode("w", 0.1, 1, 1, 0.2),
+            mode("u", 0.05, 1, 0, 1.0),
+            mode("q2", 0.05, 0, 1, 0.5),
+            mode("v", 0.05, 1, -1, 2.0),
+        ],
+        noise: None,
+    };
+    let solve = |n: usize| {
+        let grid = Grid::new(n, n, 2.0 * PI * 5.0, 5.0);
+        let f0 = init.build(grid);
+        let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
+        let mut f = f0;
+        let mut next = Fields::zeros(grid);
+        advance(&mut Fd2Euler, &rhs, &mut f, &mut next, 2.5e-3, 400);
+        f
+    };
+    let (a, b, c) = (solve(16), solve(32), solve(64));
+    // Differences at the coarse points (every 2nd / 4th point of the finer grids).
+    let diff = |x: &Fields, y: &Fields, stride: usize| {
+        let (g, h) = (x.grid, y.grid);
+        let mut m = 0.0f64;
+        for i in 0..g.nz {
+            for j in 0..g.ns {
+                m = m.max((x.w[i * g.ns + j] - y.w[i * stride * h.ns + j * stride]).abs());
+            }
+        }
+        m
+    };
+    let (e1, e2) = (diff(&a, &b, 2), diff(&b, &c, 2));
+    let order = (e1 / e2).log2();
+    assert!(
+        (order - 2.0).abs() < 0.15,
+        "observed order {order:.3} (errors {e1:.3e}, {e2:.3e})"
+    );
+}
+
+#[test]
+fn every_registered_scheme_is_constructible_by_name() {
+    for (name, _) in solver::SCHEMES {
+        assert_eq!(by_name(name).unwrap().name(), *name);
+    }
+    assert!(by_name("rk4").is_none());
+}

@@ -1,0 +1,233 @@
+//! Simulation runs through the CLI: the run-file layout, resuming after
+//! SIGKILL bit-identically (a real child process, killed twice), blow-ups
+//! recorded as failures, and what enters the hash.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+use store::ResultReader;
+use workspace_tests::scratch;
+
+fn manifest(t_end: f64, dt: f64, extra: &str) -> String {
+    format!(
+        "[experiment]\nid = \"sim\"\n\n[model]\nzeta = -0.04\nlambda = 0.01\n\n[grid]\nnz = 64\nns = 128\nlz = 64.0\n\n\
+         [time]\ndt = {dt}\nt_end = {t_end}\nsave_every = 50.0\n{extra}\n\n\
+         [initial]\ndirector_deg = 45.0\nnoise = {{ fields = [\"w\", \"q2\"], amplitude = 1e-3, seed = 11 }}\n"
+    )
+}
+
+fn json(s: &str) -> serde_json::Value {
+    serde_json::from_str(s).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
+}
+
+fn run_path(out: &str) -> PathBuf {
+    PathBuf::from(json(out)[0]["path"].as_str().unwrap())
+}
+
+/// Every dataset of a run file, as bit patterns.
+fn contents(p: &Path) -> Vec<(String, Vec<u64>)> {
+    let r = ResultReader::open(p).unwrap();
+    let mut names: Vec<String> = ["time", "grid/z", "grid/s"].iter().map(|s| s.to_string()).collect();
+    names.extend(["u", "v", "w", "q1", "q2"].iter().map(|f| format!("fields/{f}")));
+    names.extend(
+        [
+            "time",
+            "free_energy",
+            "dissipation",
+            "w_mean",
+            "w_rms",
+            "psi_mean",
+            "trq2_mean",
+        ]
+        .iter()
+        .map(|c| format!("series/{c}")),
+    );
+    names
+        .into_iter()
+        .map(|n| {
+            let d = r.array(&n).unwrap().1.iter().map(|x| x.to_bits()).collect();
+            (n, d)
+        })
+        .collect()
+}
+
+#[test]
+fn run_file_layout_and_xdmf_sidecar() {
+    let s = scratch![];
+    let m = s.path("sim.toml");
+    std::fs::write(&m, manifest(200.0, 0.1, "")).unwrap();
+    let out = s.cli(&["run", m.to_str().unwrap(), "--json"]).ok();
+    let path = run_path(&out.stdout);
+    let r = ResultReader::open(&path).unwrap();
+    // Frames at t = 0, every save_every, and t_end.
+    assert_eq!(r.array_1d("time").unwrap(), vec![0.0, 50.0, 100.0, 150.0, 200.0]);
+    for f in ["u", "v", "w", "q1", "q2"] {
+        assert_eq!(r.array(&format!("fields/{f}")).unwrap().0, vec![5, 64, 128], "{f}");
+    }
+    assert_eq!(r.array_1d("grid/z").unwrap().len(), 64);
+    assert_eq!(
+        r.array_1d("grid/s").unwrap()[1],
+        2.0 * std::f64::consts::PI * 100.0 / 128.0
+    );
+    // Initial frame: the uniform director at 45° (noise is on w and q2 only).
+    let q1 = r.frame("fields/q1", 0).unwrap();
+    assert!(q1
+        .iter()
+        .all(|&x| x == std::f64::consts::FRAC_1_SQRT_2 * 90f64.to_radians().cos()));
+    // Series every save_every/10 = 5, more often than frames.
+    let st = r.array_1d("series/time").unwrap();
+    assert_eq!(st.len(), 41);
+    assert_eq!((st[0], st[1], st[40]), (0.0, 5.0, 200.0));
+    for c in ["free_energy", "dissipation", "w_mean", "w_rms", "psi_mean", "trq2_mean"] {
+        let v = r.array_1d(&format!("series/{c}")).unwrap();
+        assert_eq!(v.len(), 41, "{c}");
+        assert!(v.iter().all(|x| x.is_finite()), "{c}");
+    }
+    let trq2 = r.array_1d("series/trq2_mean").unwrap();
+    assert!((trq2[0] - 1.0).abs() < 1e-5, "Tr Q² starts at 1: {}", trq2[0]);
+    assert_eq!(r.attr_str("kind").unwrap(), "simulation");
+    assert_eq!(r.attr_str("scheme").unwrap(), "fd2-euler");
+    assert_eq!(r.attr_f64("steps").unwrap(), 2000.0);
+    // XDMF: one grid per frame, pointing into this file's datasets.
+    let xmf = std::fs::read_to_string(path.with_extension("xmf")).unwrap();
+    let name = path.file_name().unwrap().to_str().unwrap();
+    assert_eq!(xmf.matches("GridType=\"Uniform\"").count(), 5);
+    assert!(xmf.contains(&format!("{name}:/fields/w")) && xmf.contains("<Time Value=\"200\"/>"));
+    // Threads do not change a bit, noise included.
+    let s2 = scratch![];
+    std::fs::write(s2.path("sim.toml"), manifest(200.0, 0.1, "")).unwrap();
+    let p2 = run_path(
+        &s2.cli(&["--threads", "1", "run", s2.path("sim.toml").to_str().unwrap(), "--json"])
+            .ok()
+            .stdout,
+    );
+    assert_eq!(contents(&path), contents(&p2));
+}
+
+#[test]
+fn a_run_killed_twice_resumes_and_ends_bit_identical() {
+    let text = manifest(2000.0, 0.1, "checkpoint_every = 5.0");
+    // Reference: uninterrupted.
+    let reference = scratch![];
+    std::fs::write(reference.path("sim.toml"), &text).unwrap();
+    let t0 = Instant::now();
+    let ref_path = run_path(
+        &reference
+            .cli(&["run", reference.path("sim.toml").to_str().unwrap(), "--json"])
+            .ok()
+            .stdout,
+    );
+    let full = t0.elapsed();
+    // Killed with SIGKILL at two moments, then run to the end.
+    let s = scratch![];
+    let m = s.path("sim.toml");
+    std::fs::write(&m, &text).unwrap();
+    let bin = env!("CARGO_BIN_EXE_active-shell");
+    let final_path = s.path("cache/runs").join(ref_path.file_name().unwrap());
+    for fraction in [0.3, 0.6] {
+        let mut child = Command::new(bin)
+            .args([
+                "--quiet",
+                "--cache-dir",
+                s.path("cache").to_str().unwrap(),
+                "run",
+                m.to_str().unwrap(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(full.mul_f64(fraction).max(Duration::from_millis(200)));
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        assert!(
+            !final_path.exists(),
+            "the run finished before it was killed; make it longer"
+        );
+        let names: Vec<String> = std::fs::read_dir(s.path("cache/runs"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(
+            names.iter().all(|n| n.starts_with('.')),
+            "only hidden work files may exist mid-run: {names:?}"
+        );
+    }
+    let out = s.cli_env(&["run", m.to_str().unwrap(), "--json"], &[]).ok();
+    assert_eq!(run_path(&out.stdout), final_path);
+    let r = ResultReader::open(&final_path).unwrap();
+    assert!(
+        r.attr_f64("resumed_from_step").unwrap() > 0.0,
+        "the last run should have resumed"
+    );
+    assert_eq!(
+        contents(&final_path),
+        contents(&ref_path),
+        "resumed run differs from the uninterrupted one"
+    );
+    assert!(
+        !s.path(&format!(
+            "cache/runs/.{}.work",
+            json(&out.stdout)[0]["hash"].as_str().unwrap()
+        ))
+        .exists(),
+        "work directory left behind"
+    );
+}
+
+#[test]
+fn a_blow_up_stops_the_run_names_the_point_and_is_not_cached() {
+    let s = scratch![];
+    let m = s.path("sim.toml");
+    // dt = 2 is far beyond the explicit stability limit (~0.3).
+    std::fs::write(&m, manifest(400.0, 2.0, "")).unwrap();
+    let r = s.cli(&["run", m.to_str().unwrap()]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("blow-up at step") && r.stderr.contains("grid point (i = "),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        ["u =", "v =", "w =", "q1 =", "q2 ="]
+            .iter()
+            .any(|f| r.stderr.contains(f)),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("recorded as failed"), "{}", r.stderr);
+    let runs: Vec<String> = std::fs::read_dir(s.path("cache/runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let failed: Vec<&String> = runs.iter().filter(|n| n.ends_with(".failed.h5")).collect();
+    assert_eq!(failed.len(), 1, "{runs:?}");
+    assert!(
+        !runs.iter().any(|n| n.ends_with(".h5") && !n.ends_with(".failed.h5")),
+        "a failed run must not be cached: {runs:?}"
+    );
+    let rec = ResultReader::open(&s.path("cache/runs").join(failed[0])).unwrap();
+    let step = rec.attr_f64("failed_step").unwrap();
+    assert!(step >= 1.0 && rec.attr_str("error").unwrap().contains("blow-up"));
+    let w = rec.frame("fields/w", 0).unwrap();
+    assert!(w.iter().all(|x| x.is_finite()), "the last good state must be finite");
+    assert_eq!(rec.array_1d("time").unwrap(), vec![(step - 1.0) * 2.0]);
+    // Asking again fails again, and still caches nothing.
+    assert_eq!(s.cli(&["run", m.to_str().unwrap()]).code, 2);
+}
+
+#[test]
+fn checkpoint_frequency_is_not_part_of_the_hash_but_dt_is() {
+    let hash = |text: String| {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("m.toml");
+        std::fs::write(&p, text).unwrap();
+        let e = spec::load_manifest(&p).unwrap().resolve("quick").unwrap();
+        store::content_hash(&e.points[0].spec.hash_input())
+    };
+    let base = hash(manifest(200.0, 0.1, ""));
+    assert_eq!(hash(manifest(200.0, 0.1, "checkpoint_every = 10.0")), base);
+    assert_ne!(hash(manifest(200.0, 0.05, "")), base);
+    assert_ne!(hash(manifest(200.0, 0.1, "series_every = 10.0")), base);
+    assert_ne!(hash(manifest(200.0, 0.1, "").replace("seed = 11", "seed = 12")), base);
+}

@@ -1,0 +1,125 @@
+//! `cargo xtask bench`: the solver's speed against this machine's memory
+//! bandwidth (issue 3, item 7), all in one run so the ratios are honest.
+//!
+//! A step must at least read and write the five fields, 80 bytes per point,
+//! so `80·N / triad bandwidth` is a floor no implementation can beat; the
+//! fraction of it reached says how much is left on the table.
+
+use model::initial::{Initial, Noise};
+use model::{Coefficients, Fields, Grid, ModelParams, Pressure, Rhs};
+use rayon::prelude::*;
+use solver::scheme::{Fd2Euler, Scheme};
+use std::time::Instant;
+
+/// Best-of-5 STREAM triad `a = b + s·c` bandwidth in bytes/s on `threads`
+/// (24 bytes per element, as STREAM counts).
+pub fn triad_bandwidth(threads: usize) -> f64 {
+    let n = 1 << 25;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    pool.install(|| {
+        let mut a = vec![0.0f64; n];
+        let b = vec![1.0f64; n];
+        let c = vec![2.0f64; n];
+        let chunk = n / (threads * 8);
+        let mut best = f64::INFINITY;
+        for _ in 0..6 {
+            let t0 = Instant::now();
+            a.par_chunks_mut(chunk)
+                .zip(b.par_chunks(chunk))
+                .zip(c.par_chunks(chunk))
+                .for_each(|((a, b), c)| {
+                    for ((x, y), z) in a.iter_mut().zip(b).zip(c) {
+                        *x = y + 3.0 * z;
+                    }
+                });
+            best = best.min(t0.elapsed().as_secs_f64());
+        }
+        std::hint::black_box(&a);
+        24.0 * n as f64 / best
+    })
+}
+
+/// A Fig. 2a-like state: MODEL.md §4 physics, ζ = −0.04, λ = 0.01, director
+/// at 45°, noise on w.
+fn state(nz: usize, ns: usize) -> (Rhs, Fields) {
+    let grid = Grid::new(nz, ns, nz as f64, 100.0);
+    let params = ModelParams {
+        zeta: -0.04,
+        lambda: 0.01,
+        pressure: Pressure::Value(0.0),
+        ..ModelParams::default()
+    };
+    let init = Initial {
+        director_deg: 45.0,
+        q0: std::f64::consts::FRAC_1_SQRT_2,
+        modes: vec![],
+        noise: Some(Noise {
+            fields: vec!["w".into()],
+            amplitude: 1e-3,
+            seed: 1,
+        }),
+    };
+    (Rhs::new(grid, Coefficients::new(&params, 0.0)), init.build(grid))
+}
+
+/// Seconds per fd2-euler step, best of three timed runs of `steps` steps.
+pub fn seconds_per_step(nz: usize, ns: usize, threads: usize, steps: usize) -> f64 {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    pool.install(|| {
+        let (rhs, mut f) = state(nz, ns);
+        let mut next = Fields::zeros(f.grid);
+        let mut scheme = Fd2Euler;
+        for _ in 0..steps / 10 + 1 {
+            scheme.step(&rhs, &mut f, &mut next, 0.05).expect("stable");
+        }
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                scheme.step(&rhs, &mut f, &mut next, 0.05).expect("stable");
+            }
+            best = best.min(t0.elapsed().as_secs_f64() / steps as f64);
+        }
+        best
+    })
+}
+
+pub fn run(quick: bool) -> i32 {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads: Vec<usize> = if cores >= 2 { vec![1, 2] } else { vec![1] };
+    println!("fd2-euler benchmark (one run, this machine: {cores} cores)");
+    let bw: Vec<(usize, f64)> = threads.iter().map(|&t| (t, triad_bandwidth(t))).collect();
+    for (t, b) in &bw {
+        println!("  STREAM-like triad, {t} thread(s): {:.1} GB/s", b / 1e9);
+    }
+    println!(
+        "  {:>9} {:>7} {:>11} {:>16} {:>15} {:>10}",
+        "grid", "threads", "ms/step", "point-steps/s", "floor ms/step", "of floor"
+    );
+    for &(nz, ns, steps) in &[
+        (614usize, 614usize, if quick { 20 } else { 200 }),
+        (256, 256, if quick { 100 } else { 1000 }),
+    ] {
+        for &(t, b) in &bw {
+            let s = seconds_per_step(nz, ns, t, steps);
+            let n = (nz * ns) as f64;
+            let floor = 80.0 * n / b;
+            println!(
+                "  {:>9} {:>7} {:>11.3} {:>16.3e} {:>15.3} {:>9.0}%",
+                format!("{nz}x{ns}"),
+                t,
+                s * 1e3,
+                n / s,
+                floor * 1e3,
+                100.0 * floor / s
+            );
+        }
+    }
+    0
+}
