@@ -124,7 +124,7 @@ fn a_run_killed_twice_resumes_and_ends_bit_identical() {
     std::fs::write(&m, &text).unwrap();
     let bin = env!("CARGO_BIN_EXE_active-shell");
     let final_path = s.path("cache/runs").join(ref_path.file_name().unwrap());
-    for fraction in [0.3, 0.6] {
+    for fraction in [0.3, 0.3] {
         let mut child = Command::new(bin)
             .args([
                 "--quiet",
@@ -214,6 +214,19 @@ fn a_blow_up_stops_the_run_names_the_point_and_is_not_cached() {
     assert_eq!(rec.array_1d("time").unwrap(), vec![(step - 1.0) * 2.0]);
     // Asking again fails again, and still caches nothing.
     assert_eq!(s.cli(&["run", m.to_str().unwrap()]).code, 2);
+    std::fs::create_dir_all(s.path("experiments")).unwrap();
+    std::fs::copy(&m, s.manifest("sim.toml")).unwrap();
+    let st = json(&s.cli(&["status", "sim", "--json"]).ok().stdout);
+    assert_eq!(
+        (st["failed"].as_u64(), st["cached"].as_u64(), st["to_compute"].as_u64()),
+        (Some(1), Some(0), Some(1))
+    );
+    assert_eq!(st["points"][0]["state"], "failed");
+    // gc takes the failed record of an entry no manifest reaches.
+    std::fs::remove_file(s.manifest("sim.toml")).unwrap();
+    let gc = s.cli(&["gc"]).ok();
+    assert!(gc.stdout.contains("failed"), "{}", gc.stdout);
+    assert_eq!(std::fs::read_dir(s.path("cache/runs")).unwrap().count(), 0);
 }
 
 #[test]

@@ -246,9 +246,16 @@ fn run_manifest(ctx: &Context, manifest: &Path, profile: &str, force: bool, json
     Ok(0)
 }
 
-/// The store without creating it: listing must not write.
+/// The state of an entry without creating the store: listing must not write.
+fn peek(ctx: &Context, hash: &str) -> store::EntryState {
+    if !ctx.cache.join("runs").is_dir() {
+        return store::EntryState::Missing;
+    }
+    Store::open(&ctx.cache).map_or(store::EntryState::Missing, |s| s.state_of(hash))
+}
+
 fn peek_cached(ctx: &Context, hash: &str) -> bool {
-    ctx.cache.join("runs").is_dir() && Store::open(&ctx.cache).is_ok_and(|s| s.is_cached(hash))
+    peek(ctx, hash) == store::EntryState::Cached
 }
 
 fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
@@ -297,23 +304,32 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
     let r = resolve_selection(ctx, id, profile)?.remove(0);
     let points: Vec<_> = (0..r.hashes.len())
         .map(|i| {
-            let cached = peek_cached(ctx, &r.hashes[i]);
+            let state = peek(ctx, &r.hashes[i]);
             json!({
                 "label": r.label(i),
                 "kind": r.experiment.points[i].spec.kind(),
                 "hash": r.hashes[i],
-                "cached": cached,
+                "cached": state == store::EntryState::Cached,
+                "state": state.name(),
                 "path": ctx.cache.join("runs").join(format!("{}.h5", r.hashes[i])).display().to_string(),
             })
         })
         .collect();
     let cached = points.iter().filter(|p| p["cached"] == true).count();
+    let count = |state: &str| points.iter().filter(|p| p["state"] == state).count();
     if json {
         println!(
             "{}",
-            serde_json::to_string_pretty(
-                &json!({"id": id, "profile": profile, "cached": cached, "to_compute": points.len() - cached, "points": points})
-            )?
+            serde_json::to_string_pretty(&json!({
+                "id": id,
+                "profile": profile,
+                "cached": cached,
+                "to_compute": points.len() - cached,
+                "failed": count("failed"),
+                "running": count("running"),
+                "interrupted": count("interrupted"),
+                "points": points,
+            }))?
         );
     } else {
         println!(
@@ -326,7 +342,7 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
                 p["label"].as_str().unwrap_or(""),
                 p["kind"].as_str().unwrap_or(""),
                 p["hash"].as_str().unwrap_or(""),
-                if p["cached"] == true { "cached" } else { "missing" }
+                p["state"].as_str().unwrap_or("")
             );
         }
     }
@@ -429,11 +445,20 @@ fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
         return Ok(0);
     }
     let store = Store::open(&ctx.cache)?;
-    let orphans: Vec<String> = store.hashes()?.into_iter().filter(|h| !reachable.contains(h)).collect();
+    // Everything of an unreachable hash goes: result, sidecar, failed
+    // record, an abandoned work directory; never a run in progress.
+    let orphans: Vec<String> = store
+        .entries()?
+        .into_iter()
+        .filter(|h| !reachable.contains(h) && store.state_of(h) != store::EntryState::Running)
+        .collect();
     let mut bytes = 0u64;
     for h in &orphans {
-        let p = store.path_of(h);
-        let size = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+        let size: u64 = [store.path_of(h), store.xdmf_path(h), store.failed_path(h)]
+            .iter()
+            .filter_map(|p| std::fs::metadata(p).ok())
+            .map(|m| m.len())
+            .sum();
         bytes += size;
         let what = store
             .open_result(h)
@@ -445,8 +470,11 @@ fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
                     r.attr_str("experiment_id").unwrap_or_default()
                 )
             })
-            .unwrap_or_else(|| "unreadable".into());
-        println!("unreachable {h} {:>10} bytes  {what}", size);
+            .unwrap_or_else(|| "no result file".into());
+        println!(
+            "unreachable {h} {size:>10} bytes  {} ({what})",
+            store.state_of(h).name()
+        );
     }
     if dry_run || orphans.is_empty() {
         println!(
@@ -457,7 +485,7 @@ fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
         return Ok(0);
     }
     for h in &orphans {
-        store.remove(h)?;
+        store.remove_all(h)?;
     }
     println!(
         "gc: removed {} result(s), {bytes} bytes; {} reachable kept",

@@ -9,4 +9,4 @@ pub mod result;
 
 pub use hash::{canonical_json, content_hash};
 pub use provenance::{BuildInfo, Provenance};
-pub use result::{PendingResult, ResultReader, ResultWriter, Store, StoreError};
+pub use result::{EntryState, PendingResult, ResultReader, ResultWriter, Store, StoreError};

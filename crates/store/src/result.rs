@@ -45,6 +45,41 @@ fn location(file: &hdf5::File, path: &Path, object: &str) -> Result<hdf5::Locati
     Ok((*file.group(p).map_err(h5(path))?).clone())
 }
 
+/// Where a result stands in the store.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EntryState {
+    Cached,
+    /// A process holds the work directory's lock now.
+    Running,
+    /// A work directory without a live process: the next attempt resumes it.
+    Interrupted,
+    /// The last attempt failed (`<hash>.failed.h5`).
+    Failed,
+    Missing,
+}
+
+impl EntryState {
+    pub fn name(self) -> &'static str {
+        match self {
+            EntryState::Cached => "cached",
+            EntryState::Running => "running",
+            EntryState::Interrupted => "interrupted",
+            EntryState::Failed => "failed",
+            EntryState::Missing => "missing",
+        }
+    }
+}
+
+/// Whether another process holds an exclusive `flock` on `path`.
+fn locked_elsewhere(path: &Path) -> bool {
+    use std::os::unix::io::AsRawFd;
+    let Ok(f) = std::fs::OpenOptions::new().read(true).open(path) else {
+        return false;
+    };
+    // SAFETY: flock on a descriptor we own; a lock we take is released when `f` closes.
+    unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_SH | libc::LOCK_NB) != 0 }
+}
+
 /// A cache directory.
 #[derive(Clone, Debug)]
 pub struct Store {
@@ -84,6 +119,61 @@ impl Store {
 
     pub fn begin(&self, hash: &str) -> Result<PendingResult, StoreError> {
         self.begin_as(hash, self.path_of(hash))
+    }
+
+    pub fn state_of(&self, hash: &str) -> EntryState {
+        if self.is_cached(hash) {
+            EntryState::Cached
+        } else if self.work_dir(hash).is_dir() {
+            if locked_elsewhere(&self.work_dir(hash).join("lock")) {
+                EntryState::Running
+            } else {
+                EntryState::Interrupted
+            }
+        } else if self.failed_path(hash).is_file() {
+            EntryState::Failed
+        } else {
+            EntryState::Missing
+        }
+    }
+
+    /// Removes a result and everything that belongs to it (sidecar, failed
+    /// record, an abandoned work directory); refuses while a run holds it.
+    pub fn remove_all(&self, hash: &str) -> Result<(), StoreError> {
+        if self.state_of(hash) == EntryState::Running {
+            return Err(StoreError::Format {
+                path: self.work_dir(hash),
+                message: "a run holds this entry".into(),
+            });
+        }
+        for p in [self.path_of(hash), self.xdmf_path(hash), self.failed_path(hash)] {
+            if p.exists() {
+                std::fs::remove_file(&p).map_err(io(&p))?;
+            }
+        }
+        let w = self.work_dir(hash);
+        if w.is_dir() {
+            std::fs::remove_dir_all(&w).map_err(io(&w))?;
+        }
+        Ok(())
+    }
+
+    /// Every hash with anything in the store (results, failures, work).
+    pub fn entries(&self) -> Result<Vec<String>, StoreError> {
+        let runs = self.root.join("runs");
+        let mut out = std::collections::BTreeSet::new();
+        for entry in std::fs::read_dir(&runs).map_err(io(&runs))? {
+            let name = entry.map_err(io(&runs))?.file_name().to_string_lossy().to_string();
+            let stem = name
+                .strip_suffix(".failed.h5")
+                .or_else(|| name.strip_suffix(".h5"))
+                .or_else(|| name.strip_suffix(".xmf"))
+                .or_else(|| name.strip_prefix('.').and_then(|n| n.strip_suffix(".work")));
+            if let Some(h) = stem.filter(|h| is_hash(h)) {
+                out.insert(h.to_string());
+            }
+        }
+        Ok(out.into_iter().collect())
     }
 
     /// Where a run of this hash keeps its checkpoints while in progress.
