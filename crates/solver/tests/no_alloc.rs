@@ -28,6 +28,9 @@ static GLOBAL: Counting = Counting;
 fn stepping_allocates_nothing() {
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        // rayon starts its workers lazily and each allocates its queues once
+        // on start; have every worker run before counting.
+        pool.broadcast(|_| ());
         pool.install(|| {
             let grid = Grid::new(48, 64, 48.0, 100.0);
             let params = ModelParams {
@@ -49,7 +52,6 @@ fn stepping_allocates_nothing() {
             let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
             let mut next = Fields::zeros(grid);
             let mut scheme = Fd2Euler;
-            // Warm up: rayon's workers start lazily.
             for _ in 0..10 {
                 scheme.step(&rhs, &mut f, &mut next, 0.05).unwrap();
             }

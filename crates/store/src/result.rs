@@ -45,6 +45,21 @@ fn location(file: &hdf5::File, path: &Path, object: &str) -> Result<hdf5::Locati
     Ok((*file.group(p).map_err(h5(path))?).clone())
 }
 
+/// Files are opened with the *strong* close degree: closing (or dropping)
+/// a file closes every object in it. Under HDF5's default (weak) degree a
+/// file whose last object outlives it stays open in the library, which
+/// identifies files by inode: a deleted file's inode reused by a new file
+/// would then be served from the stale entry.
+fn h5_open(path: &Path, create: bool) -> hdf5::Result<hdf5::File> {
+    let mut b = hdf5::File::with_options();
+    b.with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong));
+    if create {
+        b.create(path)
+    } else {
+        b.open(path)
+    }
+}
+
 /// Where a result stands in the store.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EntryState {
@@ -204,7 +219,7 @@ impl Store {
             .root
             .join("runs")
             .join(format!(".{hash}.{}.{nanos}.partial", std::process::id()));
-        let file = hdf5::File::create(&tmp).map_err(h5(&tmp))?;
+        let file = h5_open(&tmp, true).map_err(h5(&tmp))?;
         Ok(PendingResult {
             tmp,
             final_path,
@@ -414,7 +429,7 @@ pub struct ResultReader {
 
 impl ResultReader {
     pub fn open(path: &Path) -> Result<ResultReader, StoreError> {
-        let file = hdf5::File::open(path).map_err(h5(path))?;
+        let file = h5_open(path, false).map_err(h5(path))?;
         Ok(ResultReader {
             file,
             path: path.to_path_buf(),
