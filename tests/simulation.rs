@@ -9,9 +9,13 @@ use store::ResultReader;
 use workspace_tests::scratch;
 
 fn manifest(t_end: f64, dt: f64, extra: &str) -> String {
+    manifest_with(t_end, dt, extra, "fd2-euler")
+}
+
+fn manifest_with(t_end: f64, dt: f64, extra: &str, scheme: &str) -> String {
     format!(
         "[experiment]\nid = \"sim\"\n\n[model]\nzeta = -0.04\nlambda = 0.01\n\n[grid]\nnz = 64\nns = 128\nlz = 64.0\n\n\
-         [time]\ndt = {dt}\nt_end = {t_end}\nsave_every = 50.0\n{extra}\n\n\
+         [time]\nscheme = \"{scheme}\"\ndt = {dt}\nt_end = {t_end}\nsave_every = 50.0\n{extra}\n\n\
          [initial]\ndirector_deg = 45.0\nnoise = {{ fields = [\"w\", \"q2\"], amplitude = 1e-3, seed = 11 }}\n"
     )
 }
@@ -106,7 +110,21 @@ fn run_file_layout_and_xdmf_sidecar() {
 
 #[test]
 fn a_run_killed_twice_resumes_and_ends_bit_identical() {
-    let text = manifest(2000.0, 0.1, "checkpoint_every = 5.0");
+    killed_twice(&manifest(2000.0, 0.1, "checkpoint_every = 5.0"));
+}
+
+#[test]
+fn a_multistage_run_killed_twice_resumes_bit_identical_too() {
+    // A multi-stage scheme with state of its own (stage count from a
+    // stiffness estimate, rotating buffers) must resume identically too. The
+    // estimate comes from the initial state (`Scheme::prepare`), so a resumed
+    // run cannot pick another stage count; this test would not notice if it
+    // did, as long as the count happened to stay the same.
+    killed_twice(&manifest_with(4000.0, 0.5, "checkpoint_every = 5.0", "fd2-rkc2"));
+}
+
+fn killed_twice(text: &str) {
+    let text = text.to_string();
     // Reference: uninterrupted.
     let reference = scratch![];
     std::fs::write(reference.path("sim.toml"), &text).unwrap();

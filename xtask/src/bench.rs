@@ -8,7 +8,7 @@
 use model::initial::{Initial, Noise};
 use model::{Coefficients, Fields, Grid, ModelParams, Pressure, Rhs};
 use rayon::prelude::*;
-use solver::scheme::{Fd2Euler, Scheme};
+use solver::scheme::{by_name, Fd2Euler, Scheme};
 use std::time::Instant;
 
 /// Best-of-5 STREAM triad `a = b + s·c` bandwidth in bytes/s on `threads`
@@ -90,6 +90,25 @@ pub fn seconds_per_step(nz: usize, ns: usize, threads: usize, steps: usize) -> f
     })
 }
 
+/// Seconds per step of a registered scheme at `dt` (best of two timed
+/// segments of `steps`, after a first step that sets the scheme up) and the
+/// stage count where the scheme has one.
+fn scheme_step_time(name: &str, dt: f64, steps: usize) -> (f64, Option<usize>) {
+    let (rhs, mut f) = state(614, 614);
+    let mut next = Fields::zeros(f.grid);
+    let mut scheme = by_name(name).expect("registered scheme");
+    scheme.step(&rhs, &mut f, &mut next, dt).expect("stable");
+    let mut best = f64::INFINITY;
+    for _ in 0..2 {
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            scheme.step(&rhs, &mut f, &mut next, dt).expect("stable");
+        }
+        best = best.min(t0.elapsed().as_secs_f64() / steps as f64);
+    }
+    (best, scheme.stages())
+}
+
 pub fn run(quick: bool) -> i32 {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads: Vec<usize> = if cores >= 2 { vec![1, 2] } else { vec![1] };
@@ -121,5 +140,29 @@ pub fn run(quick: bool) -> i32 {
             );
         }
     }
+    let t_end = 25_000.0;
+    println!(
+        "  time to T = {t_end} at 614x614 on {} thread(s), Fig. 2a-like state (extrapolated from timed segments):",
+        threads.last().unwrap_or(&1)
+    );
+    for &(name, dt) in &[
+        ("fd2-euler", 0.05),
+        ("fd2-euler", 0.2),
+        ("fd2-rkc2", 1.0),
+        ("fd2-rkc2", 2.0),
+        ("fd2-rkc2", 5.0),
+    ] {
+        let steps = if quick { 3 } else { 30 };
+        let (per, stages) = scheme_step_time(name, dt, steps);
+        let n = (t_end / dt).round();
+        let stage_note = stages.map_or(String::new(), |s| format!(", {s} stages"));
+        println!(
+            "    {name:<10} dt = {dt:<5} {:>8.2} ms/step{stage_note:<12} {:>8} steps → {:>6.1} min",
+            per * 1e3,
+            n,
+            n * per / 60.0
+        );
+    }
+    println!("  (fd2-rkc2 is stability-limited here, not yet accuracy-validated at these steps: see issue 4)");
     0
 }

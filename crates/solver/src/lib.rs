@@ -7,6 +7,7 @@
 //! directory that survives being killed at any moment.
 
 pub mod checkpoint;
+pub mod rkc;
 pub mod run;
 pub mod scheme;
 

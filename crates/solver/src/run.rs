@@ -123,6 +123,7 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let initial = spec.initial.build(grid);
     let pressure = resolve_pressure(&spec.model, &initial);
     let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
+    scheme.prepare(&rhs, &initial, t.dt);
     let n_steps = steps_of(t.t_end, t.dt);
     let per_save = steps_of(t.save_every, t.dt);
     let per_series = steps_of(t.series_every, t.dt);

@@ -16,9 +16,19 @@ pub struct StepFailure;
 
 pub trait Scheme: Send {
     fn name(&self) -> &'static str;
+    /// Called once before stepping with the run's *initial* state (also
+    /// when a run resumes from a checkpoint), so that anything a scheme
+    /// derives from the state, such as a stiffness estimate, is the same
+    /// in an interrupted and an uninterrupted run.
+    fn prepare(&mut self, _rhs: &Rhs, _initial: &Fields, _dt: f64) {}
     /// Advances `state` by `dt`, using `next` as workspace. On failure
     /// `state` still holds the last good state and `next` the bad one.
     fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure>;
+    /// Right-hand-side evaluations per step, for multi-stage schemes (after
+    /// the first step, when it may depend on the state).
+    fn stages(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Forward Euler on the fd2 right-hand side: the paper's scheme.
@@ -96,7 +106,10 @@ impl Scheme for Fd2Euler {
 pub type Constructor = fn() -> Box<dyn Scheme>;
 
 /// Every scheme: `(time.scheme name, constructor)`.
-pub const SCHEMES: &[(&str, Constructor)] = &[("fd2-euler", || Box::new(Fd2Euler))];
+pub const SCHEMES: &[(&str, Constructor)] = &[
+    ("fd2-euler", || Box::new(Fd2Euler)),
+    ("fd2-rkc2", || Box::new(crate::rkc::Rkc2::default())),
+];
 
 pub fn by_name(name: &str) -> Option<Box<dyn Scheme>> {
     SCHEMES.iter().find(|(n, _)| *n == name).map(|(_, make)| make())

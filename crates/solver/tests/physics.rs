@@ -401,3 +401,158 @@ fn every_registered_scheme_is_constructible_by_name() {
     }
     assert!(by_name("rk4").is_none());
 }
+
+mod rkc2 {
+    use super::*;
+    use linear::discrete::operator;
+    use solver::rkc::nalgebra_free::C;
+    use solver::rkc::Rkc2;
+
+    #[test]
+    fn single_mode_growth_is_the_stability_polynomial_of_the_discrete_eigenvalues() {
+        // dt = 1 is 3× Euler's stability limit on this grid.
+        let grid = Grid::new(64, 256, 64.0, 100.0);
+        let dt = 1.0;
+        for (zeta, psi_deg, m, n) in [
+            (0.04, 0.0, 4, 0),
+            (-0.04, 0.0, 0, 39),
+            (-0.04, 60.0, 4, -23),
+            (0.04, 45.0, 3, 20),
+        ] {
+            let params = ModelParams {
+                zeta,
+                lambda: 0.0,
+                pressure: Pressure::Balanced,
+                ..ModelParams::default()
+            };
+            let s = Setup {
+                params,
+                grid,
+                initial: Initial {
+                    director_deg: psi_deg,
+                    q0: FRAC_1_SQRT_2,
+                    modes: vec![mode("w", 1e-8, m, n, 0.3)],
+                    noise: None,
+                },
+            };
+            let mut f = s.initial.build(grid);
+            let rhs = s.rhs(&f);
+            let mut next = Fields::zeros(grid);
+            let mut scheme = Rkc2::default();
+            advance(&mut scheme, &rhs, &mut f, &mut next, dt, 400);
+            let a1 = amplitude(&f, m, n);
+            advance(&mut scheme, &rhs, &mut f, &mut next, dt, 200);
+            let measured = (amplitude(&f, m, n) / a1).ln() / (200.0 * dt);
+            let coef = scheme.coefficients().unwrap();
+            assert!(coef.s >= 3, "stages {}", coef.s);
+            let sym = Symbols::fd2(
+                &Spacing {
+                    dz: grid.dz(),
+                    ds: grid.ds(),
+                    lz: grid.lz,
+                },
+                grid.radius,
+                m,
+                n,
+            );
+            let op = operator(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
+            let expected = op
+                .complex_eigenvalues()
+                .iter()
+                .map(|l| {
+                    coef.amplification(C {
+                        re: dt * l.re,
+                        im: dt * l.im,
+                    })
+                    .norm()
+                    .ln()
+                        / dt
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            let rel = (measured - expected).abs() / expected.abs();
+            assert!(
+                rel <= 1e-6,
+                "({m},{n}) ψ={psi_deg}: measured {measured:.12e}, R(dt·λ) gives {expected:.12e} ({rel:.1e})"
+            );
+            // Second order: the rate is the eigenvalue up to O(dt²).
+            let lambda = leading_eigenvalue(&op).re;
+            assert!(
+                (expected - lambda).abs() <= dt * dt * lambda.abs().powi(3),
+                "{expected} vs {lambda}"
+            );
+        }
+    }
+
+    fn smooth_problem() -> (Setup, f64) {
+        let grid = Grid::new(32, 48, 32.0, 8.0);
+        let params = ModelParams {
+            zeta: -0.04,
+            lambda: -0.02,
+            pressure: Pressure::Value(0.0),
+            ..ModelParams::default()
+        };
+        (
+            Setup {
+                params,
+                grid,
+                initial: smooth_random_state(grid),
+            },
+            8.0,
+        )
+    }
+
+    fn solve(scheme: &mut dyn Scheme, dt: f64) -> Fields {
+        let (s, t_end) = smooth_problem();
+        let mut f = s.initial.build(s.grid);
+        let rhs = s.rhs(&f);
+        let mut next = Fields::zeros(s.grid);
+        advance(scheme, &rhs, &mut f, &mut next, dt, (t_end / dt).round() as usize);
+        f
+    }
+
+    fn max_diff(a: &Fields, b: &Fields) -> f64 {
+        model::Field::ALL
+            .iter()
+            .flat_map(|&fl| a.get(fl).iter().zip(b.get(fl)).map(|(x, y)| (x - y).abs()))
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn temporal_order_is_two_over_three_halvings() {
+        // From dt = 0.4 the first halving is not yet asymptotic (order 1.4
+        // measured there: the stage count, and so the error constant, changes
+        // with dt); from 0.2 down it is.
+        let reference = solve(&mut Rkc2::default(), 0.0025);
+        let errors: Vec<f64> = [0.2, 0.1, 0.05, 0.025]
+            .iter()
+            .map(|&dt| max_diff(&solve(&mut Rkc2::default(), dt), &reference))
+            .collect();
+        for k in 0..3 {
+            let order = (errors[k] / errors[k + 1]).log2();
+            assert!(
+                (order - 2.0).abs() < 0.3,
+                "dt halving {k}: order {order:.2} (errors {errors:?})"
+            );
+        }
+    }
+
+    #[test]
+    fn agrees_with_fd2_euler_on_a_reduced_problem() {
+        // Both schemes solve the same semi-discrete system: Euler at a small
+        // step and RKC2 at a large one differ by their time errors only,
+        // O(dt_euler) + O(dt_rkc²) ≈ 1e-3 of the fields here.
+        let euler = solve(&mut Fd2Euler, 0.002);
+        let rkc = solve(&mut Rkc2::default(), 0.2);
+        let scale = model::Field::ALL
+            .iter()
+            .flat_map(|&fl| euler.get(fl).iter().map(|x| x.abs()))
+            .fold(0.0, f64::max);
+        let rel = max_diff(&euler, &rkc) / scale;
+        assert!(rel < 2e-3, "RKC2 (dt 0.2) vs Euler (dt 0.002): {rel:.2e}");
+        let finer = solve(&mut Fd2Euler, 0.001);
+        assert!(
+            max_diff(&euler, &finer) / scale < rel,
+            "the difference should be Euler's error, not a discrepancy"
+        );
+    }
+}

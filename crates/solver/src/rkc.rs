@@ -1,0 +1,374 @@
+//! `fd2-rkc2`: the damped second-order Runge–Kutta–Chebyshev method of
+//! Sommeijer, Shampine & Verwer (1998) on the same `fd2` right-hand side as
+//! `fd2-euler`, so it solves the same semi-discrete system. With `s` stages
+//! its stability interval on the negative real axis is `[−β(s), 0]`,
+//! `β ≈ 0.653 s²`, against Euler's `[−2, 0]`: the stiff, dissipative linear
+//! terms (bending, in-plane elasticity, Frank) no longer set the step.
+//!
+//! ```text
+//! Y0 = yₙ,  Y1 = Y0 + μ̃₁ h F(Y0),
+//! Yⱼ = (1 − μⱼ − νⱼ) Y0 + μⱼ Yⱼ₋₁ + νⱼ Yⱼ₋₂ + μ̃ⱼ h F(Yⱼ₋₁) + γ̃ⱼ h F(Y0),  yₙ₊₁ = Yₛ
+//! ```
+//!
+//! with `ε = 2/13`, `w₀ = 1 + ε/s²`, `w₁ = T′ₛ(w₀)/T″ₛ(w₀)`,
+//! `bⱼ = T″ⱼ(w₀)/T′ⱼ(w₀)²` (`b₀ = b₁ = b₂`), `aⱼ = 1 − bⱼTⱼ(w₀)`,
+//! `μ̃₁ = b₁w₁`, `μⱼ = 2bⱼw₀/bⱼ₋₁`, `νⱼ = −bⱼ/bⱼ₋₂`, `μ̃ⱼ = 2bⱼw₁/bⱼ₋₁`,
+//! `γ̃ⱼ = −aⱼ₋₁μ̃ⱼ`. The number of stages follows from the spectral radius of
+//! the Jacobian, estimated once per run by a power iteration on the actual
+//! right-hand side (fixed start vector and iteration count: deterministic).
+//! Each stage is one fused sweep: the kernel's rates go straight into the
+//! stage combination, with no full-size temporary.
+
+use crate::scheme::{Scheme, StepFailure, BLOWUP_LIMIT};
+use model::rhs::SharedRows;
+use model::{Field, Fields, Rhs, Sink};
+
+/// Damping parameter of the stability polynomial.
+const EPSILON: f64 = 2.0 / 13.0;
+/// Margin on the estimated spectral radius.
+const RHO_SAFETY: f64 = 1.2;
+
+/// `(T_j, T'_j, T''_j)(x)` for `j = 0..=s`.
+fn chebyshev(s: usize, x: f64) -> Vec<(f64, f64, f64)> {
+    let mut t = vec![(1.0, 0.0, 0.0), (x, 1.0, 0.0)];
+    for j in 2..=s {
+        let (a, da, dda) = t[j - 1];
+        let (b, db, ddb) = t[j - 2];
+        t.push((
+            2.0 * x * a - b,
+            2.0 * a + 2.0 * x * da - db,
+            4.0 * da + 2.0 * x * dda - ddb,
+        ));
+    }
+    t
+}
+
+/// Stage coefficients of the `s`-stage method.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coefficients {
+    pub s: usize,
+    pub mu_tilde_1: f64,
+    /// `(μⱼ, νⱼ, μ̃ⱼ, γ̃ⱼ)` for `j = 2..=s` (index `j − 2`).
+    pub stages: Vec<(f64, f64, f64, f64)>,
+    /// Real stability interval `β = (1 + w₀)/w₁`.
+    pub beta: f64,
+}
+
+impl Coefficients {
+    pub fn new(s: usize) -> Coefficients {
+        assert!(s >= 2, "RKC2 needs at least 2 stages");
+        let w0 = 1.0 + EPSILON / (s * s) as f64;
+        let t = chebyshev(s, w0);
+        let w1 = t[s].1 / t[s].2;
+        let b: Vec<f64> = (0..=s)
+            .map(|j| {
+                if j < 2 {
+                    t[2].2 / (t[2].1 * t[2].1)
+                } else {
+                    t[j].2 / (t[j].1 * t[j].1)
+                }
+            })
+            .collect();
+        let a: Vec<f64> = (0..=s).map(|j| 1.0 - b[j] * t[j].0).collect();
+        let stages = (2..=s)
+            .map(|j| {
+                let mu = 2.0 * b[j] * w0 / b[j - 1];
+                let nu = -b[j] / b[j - 2];
+                let mt = 2.0 * b[j] * w1 / b[j - 1];
+                (mu, nu, mt, -a[j - 1] * mt)
+            })
+            .collect();
+        Coefficients {
+            s,
+            mu_tilde_1: b[1] * w1,
+            stages,
+            beta: (1.0 + w0) / w1,
+        }
+    }
+
+    /// The fewest stages whose stability interval covers `dt·ρ`.
+    pub fn for_stiffness(dt_rho: f64) -> Coefficients {
+        let mut s = ((dt_rho / 0.653).sqrt().ceil() as usize).max(2);
+        while Coefficients::new(s).beta < dt_rho {
+            s += 1;
+        }
+        Coefficients::new(s)
+    }
+
+    /// The amplification `R(z)` of one step for `y′ = λy`, `z = hλ`, by the
+    /// method's own stage recurrence (so it is exactly what a run does to a
+    /// linear mode).
+    pub fn amplification(&self, z: nalgebra_free::C) -> nalgebra_free::C {
+        use nalgebra_free::C;
+        let y0 = C::ONE;
+        let f0 = z * y0;
+        let mut prev2 = y0;
+        let mut prev = y0 + f0 * self.mu_tilde_1;
+        for &(mu, nu, mt, gt) in &self.stages {
+            let next = y0 * (1.0 - mu - nu) + prev * mu + prev2 * nu + z * prev * mt + f0 * gt;
+            prev2 = prev;
+            prev = next;
+        }
+        prev
+    }
+}
+
+/// A minimal complex number, so the amplification needs no dependency.
+pub mod nalgebra_free {
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct C {
+        pub re: f64,
+        pub im: f64,
+    }
+    impl C {
+        pub const ONE: C = C { re: 1.0, im: 0.0 };
+        pub fn norm(self) -> f64 {
+            self.re.hypot(self.im)
+        }
+    }
+    impl std::ops::Add for C {
+        type Output = C;
+        fn add(self, o: C) -> C {
+            C {
+                re: self.re + o.re,
+                im: self.im + o.im,
+            }
+        }
+    }
+    impl std::ops::Mul for C {
+        type Output = C;
+        fn mul(self, o: C) -> C {
+            C {
+                re: self.re * o.re - self.im * o.im,
+                im: self.re * o.im + self.im * o.re,
+            }
+        }
+    }
+    impl std::ops::Mul<f64> for C {
+        type Output = C;
+        fn mul(self, k: f64) -> C {
+            C {
+                re: self.re * k,
+                im: self.im * k,
+            }
+        }
+    }
+}
+
+fn shared(f: &mut Fields) -> [SharedRows; 5] {
+    let ns = f.grid.ns;
+    [
+        SharedRows::new(&mut f.u, ns),
+        SharedRows::new(&mut f.v, ns),
+        SharedRows::new(&mut f.w, ns),
+        SharedRows::new(&mut f.q1, ns),
+        SharedRows::new(&mut f.q2, ns),
+    ]
+}
+
+/// Writes `Yⱼ = c0·Y0 + μ·Yⱼ₋₁ + ν·Yⱼ₋₂ + μ̃h·F(Yⱼ₋₁) + γ̃h·F0` row by row.
+struct StageSink<'a> {
+    y0: &'a Fields,
+    y1: &'a Fields,
+    y2: &'a Fields,
+    f0: &'a Fields,
+    out: [SharedRows; 5],
+    c: [f64; 5],
+}
+
+impl StageSink<'_> {
+    fn write(&self, k: usize, f: Field, i: usize, rate: &[f64]) -> bool {
+        let ns = self.y0.grid.ns;
+        let r = i * ns..(i + 1) * ns;
+        let (a, b, c, d) = (
+            &self.y0.get(f)[r.clone()],
+            &self.y1.get(f)[r.clone()],
+            &self.y2.get(f)[r.clone()],
+            &self.f0.get(f)[r],
+        );
+        // SAFETY: the Sink contract gives this call exclusive use of row i.
+        let out = unsafe { self.out[k].row_mut(i) };
+        let [c0, mu, nu, mth, gth] = self.c;
+        let mut bad = 0u64;
+        for j in 0..ns {
+            let x = c0 * a[j] + mu * b[j] + nu * c[j] + mth * rate[j] + gth * d[j];
+            out[j] = x;
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
+            bad |= u64::from(out_of_range);
+        }
+        bad == 0
+    }
+}
+
+impl Sink for StageSink<'_> {
+    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool {
+        self.write(3, Field::Q1, i, rq1) & self.write(4, Field::Q2, i, rq2)
+    }
+    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool {
+        self.write(0, Field::U, i, ru) & self.write(1, Field::V, i, rv) & self.write(2, Field::W, i, rw)
+    }
+}
+
+/// `out = a + k·b` over all fields.
+fn axpy(out: &mut Fields, a: &Fields, k: f64, b: &Fields) {
+    for f in Field::ALL {
+        for ((o, x), y) in out.get_mut(f).iter_mut().zip(a.get(f)).zip(b.get(f)) {
+            *o = x + k * y;
+        }
+    }
+}
+
+fn norm(f: &Fields) -> f64 {
+    Field::ALL
+        .iter()
+        .map(|&fl| f.get(fl).iter().map(|x| x * x).sum::<f64>())
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Spectral radius of the Jacobian of `rhs` at `y` by a nonlinear power
+/// iteration on difference quotients `(F(y + δv) − F(y))/δ`.
+pub fn spectral_radius(rhs: &Rhs, y: &Fields) -> f64 {
+    let g = y.grid;
+    let mut v = Fields::zeros(g);
+    // A fixed, rough start vector: every wavenumber present, no randomness.
+    for f in Field::ALL {
+        for (k, x) in v.get_mut(f).iter_mut().enumerate() {
+            *x = (((k * 7919 + f as usize * 104729) % 1013) as f64 / 1013.0) - 0.5;
+        }
+    }
+    let (mut fy, mut fp, mut yp) = (Fields::zeros(g), Fields::zeros(g), Fields::zeros(g));
+    rhs.rates(y, &mut fy);
+    let scale = norm(y).max(1.0) * 1e-7;
+    let mut rho = 0.0;
+    for _ in 0..60 {
+        let nv = norm(&v);
+        axpy(&mut yp, y, scale / nv, &v);
+        rhs.rates(&yp, &mut fp);
+        for f in Field::ALL {
+            for ((o, a), b) in v.get_mut(f).iter_mut().zip(fp.get(f)).zip(fy.get(f)) {
+                *o = (a - b) / (scale / nv);
+            }
+        }
+        rho = norm(&v) / nv;
+    }
+    rho
+}
+
+/// Fixed-step RKC2; stages chosen from the spectral radius of the initial
+/// state (see [`Scheme::prepare`]) and `dt`.
+#[derive(Default)]
+pub struct Rkc2 {
+    coef: Option<(f64, Coefficients)>,
+    /// Spectral radius (with margin) from `prepare`, or from the first
+    /// state stepped when the scheme is driven without it.
+    rho: Option<f64>,
+    /// `F(yₙ)` and three rotating stage buffers.
+    f0: Option<Fields>,
+    stage: Vec<Fields>,
+}
+
+impl Rkc2 {
+    /// The coefficients in use (after the first step).
+    pub fn coefficients(&self) -> Option<&Coefficients> {
+        self.coef.as_ref().map(|(_, c)| c)
+    }
+}
+
+impl Scheme for Rkc2 {
+    fn name(&self) -> &'static str {
+        "fd2-rkc2"
+    }
+
+    fn stages(&self) -> Option<usize> {
+        self.coefficients().map(|c| c.s)
+    }
+
+    fn prepare(&mut self, rhs: &Rhs, initial: &Fields, dt: f64) {
+        let rho = spectral_radius(rhs, initial) * RHO_SAFETY;
+        self.coef = Some((dt, Coefficients::for_stiffness(dt * rho)));
+        self.rho = Some(rho);
+        self.f0 = Some(Fields::zeros(initial.grid));
+        self.stage = (0..3).map(|_| Fields::zeros(initial.grid)).collect();
+    }
+
+    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
+        let stale =
+            self.coef.as_ref().is_none_or(|(h, _)| *h != dt) || self.f0.as_ref().is_none_or(|f| f.grid != state.grid);
+        if stale {
+            let rho = spectral_radius(rhs, state) * RHO_SAFETY;
+            self.coef = Some((dt, Coefficients::for_stiffness(dt * rho)));
+            self.f0 = Some(Fields::zeros(state.grid));
+            self.stage = (0..3).map(|_| Fields::zeros(state.grid)).collect();
+        }
+        let (_, c) = self.coef.as_ref().expect("set above");
+        let f0 = self.f0.as_mut().expect("set above");
+        if !rhs.rates(state, f0) {
+            next.clone_from(f0);
+            return Err(StepFailure);
+        }
+        let f0 = &*f0;
+        // Y1 = yₙ + μ̃₁ h F0.
+        axpy(&mut self.stage[0], state, c.mu_tilde_1 * dt, f0);
+        // Indices of Yⱼ₋₁, Yⱼ₋₂ (None: Y0 = yₙ itself) and the output buffer.
+        let (mut prev, mut prev2, mut out): (usize, Option<usize>, usize) = (0, None, 1);
+        for &(mu, nu, mt, gt) in &c.stages {
+            let target = shared(&mut self.stage[out]);
+            let y2 = match prev2 {
+                Some(k) => &self.stage[k],
+                None => &*state,
+            };
+            let sink = StageSink {
+                y0: state,
+                y1: &self.stage[prev],
+                y2,
+                f0,
+                out: target,
+                c: [1.0 - mu - nu, mu, nu, mt * dt, gt * dt],
+            };
+            if !rhs.apply(&self.stage[prev], &sink) {
+                next.clone_from(&self.stage[out]);
+                return Err(StepFailure);
+            }
+            let free = prev2.unwrap_or(3 - prev - out);
+            (prev2, prev, out) = (Some(prev), out, free);
+        }
+        std::mem::swap(state, &mut self.stage[prev]);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nalgebra_free::C;
+    use super::*;
+
+    #[test]
+    fn stability_interval_grows_like_0653_s_squared() {
+        for s in [2, 5, 10, 20, 40] {
+            let c = Coefficients::new(s);
+            let (beta, ratio) = (c.beta, c.beta / (s * s) as f64);
+            // β/s² rises from 0.49 (s = 2) towards its asymptote 0.653.
+            assert!(ratio > 0.45 && ratio < 0.66, "s = {s}: β = {beta}");
+            if s >= 20 {
+                assert!((ratio - 0.653).abs() < 0.01, "s = {s}: β/s² = {ratio}");
+            }
+            // |R| ≤ 1 on the whole interval, and R is second order at 0.
+            for k in 0..=400 {
+                let z = C {
+                    re: -beta * k as f64 / 400.0,
+                    im: 0.0,
+                };
+                assert!(c.amplification(z).norm() <= 1.0 + 1e-12, "s = {s}, z = {}", z.re);
+            }
+            let z = 1e-3;
+            let r = c.amplification(C { re: z, im: 0.0 }).re;
+            assert!(
+                (r - (1.0 + z + z * z / 2.0)).abs() < 1e-9 * 50.0,
+                "s = {s}: R(z) − e^z = {}",
+                r - z.exp()
+            );
+        }
+    }
+}
