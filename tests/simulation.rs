@@ -82,6 +82,11 @@ fn run_file_layout_and_xdmf_sidecar() {
     let st = r.array_1d("series/time").unwrap();
     assert_eq!(st.len(), 41);
     assert_eq!((st[0], st[1], st[40]), (0.0, 5.0, 200.0));
+    assert!(
+        r.array_1d("series/dt").unwrap().iter().all(|&d| d == 0.1),
+        "fixed step: dt history is constant"
+    );
+    assert_eq!(r.attr_f64("rejected_steps").unwrap(), 0.0);
     for c in ["free_energy", "dissipation", "w_mean", "w_rms", "psi_mean", "trq2_mean"] {
         let v = r.array_1d(&format!("series/{c}")).unwrap();
         assert_eq!(v.len(), 41, "{c}");
@@ -120,7 +125,18 @@ fn a_multistage_run_killed_twice_resumes_bit_identical_too() {
     // estimate comes from the initial state (`Scheme::prepare`), so a resumed
     // run cannot pick another stage count; this test would not notice if it
     // did, as long as the count happened to stay the same.
-    killed_twice(&manifest_with(4000.0, 0.5, "checkpoint_every = 5.0", "fd2-rkc2"));
+    killed_twice(&manifest_with(3000.0, 0.5, "checkpoint_every = 5.0", "fd2-rkc2"));
+}
+
+#[test]
+fn an_adaptive_run_killed_twice_resumes_bit_identical() {
+    // The checkpoint carries t, the next dt and the rejection count.
+    killed_twice(&manifest_with(
+        3000.0,
+        0.05,
+        "tolerance = 1e-6\ndt_max = 1.0\ncheckpoint_every = 5.0",
+        "fd2-rkc2",
+    ));
 }
 
 fn killed_twice(text: &str) {
@@ -135,14 +151,19 @@ fn killed_twice(text: &str) {
             .ok()
             .stdout,
     );
-    let full = t0.elapsed();
-    // Killed with SIGKILL at two moments, then run to the end.
+    let _ = t0;
+    // Killed with SIGKILL when a third and then two thirds of the frames
+    // exist (progress, not wall time, so machine load cannot make the run
+    // finish first), then run to the end.
     let s = scratch![];
     let m = s.path("sim.toml");
     std::fs::write(&m, &text).unwrap();
     let bin = env!("CARGO_BIN_EXE_active-shell");
     let final_path = s.path("cache/runs").join(ref_path.file_name().unwrap());
-    for fraction in [0.3, 0.3] {
+    let hash = ref_path.file_stem().unwrap().to_str().unwrap().to_string();
+    let frames_dir = s.path("cache/runs").join(format!(".{hash}.work")).join("frames");
+    let total = ResultReader::open(&ref_path).unwrap().array_1d("time").unwrap().len();
+    for target in [total / 3, 2 * total / 3] {
         let mut child = Command::new(bin)
             .args([
                 "--quiet",
@@ -155,7 +176,28 @@ fn killed_twice(text: &str) {
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        std::thread::sleep(full.mul_f64(fraction).max(Duration::from_millis(200)));
+        let started = Instant::now();
+        loop {
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "the run finished before frame {target} was seen"
+            );
+            let n = std::fs::read_dir(&frames_dir)
+                .map(|d| {
+                    d.filter_map(|e| e.ok())
+                        .filter(|e| e.path().extension().is_some_and(|x| x == "bin"))
+                        .count()
+                })
+                .unwrap_or(0);
+            if n >= target {
+                break;
+            }
+            assert!(
+                started.elapsed() < Duration::from_secs(300),
+                "no progress to frame {target}"
+            );
+            std::thread::sleep(Duration::from_millis(2));
+        }
         child.kill().unwrap(); // SIGKILL
         child.wait().unwrap();
         assert!(

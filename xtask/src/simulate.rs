@@ -86,7 +86,7 @@ fn write_common(w: &ResultWriter, sim: &SimSpec) -> Result<()> {
     Ok(())
 }
 
-fn write_series(w: &ResultWriter, rows: &[[f64; 7]]) -> Result<()> {
+fn write_series(w: &ResultWriter, rows: &[solver::checkpoint::SeriesRow]) -> Result<()> {
     for (c, name) in SERIES_COLUMNS.iter().enumerate() {
         let col: Vec<f64> = rows.iter().map(|r| r[c]).collect();
         w.array_1d(&format!("series/{name}"), &col)?;
@@ -127,6 +127,13 @@ fn write_run(w: &ResultWriter, sim: &SimSpec, work: &WorkDir, fin: &Finished) ->
     write_common(w, sim)?;
     write_series(w, &work.read_series()?)?;
     w.attr_f64("/", "steps", fin.steps as f64)?;
+    w.attr_f64("/", "rejected_steps", fin.rejected as f64)?;
+    w.attr_f64(
+        "/",
+        "rejected_fraction",
+        fin.rejected as f64 / (fin.steps + fin.rejected).max(1) as f64,
+    )?;
+    w.attr_f64("/", "tolerance", sim.time.tolerance.unwrap_or(-1.0))?;
     w.attr_f64("/", "pressure", fin.pressure)?;
     w.attr_f64("/", "resumed_from_step", fin.resumed_from.map_or(-1.0, |s| s as f64))?;
     Ok(())

@@ -20,10 +20,11 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"ASHCKPT1";
+const MAGIC: &[u8; 8] = b"ASHCKPT2";
 const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM1";
-/// Series columns: time, free energy, dissipation, ⟨w⟩, rms w, ψ̄, ⟨Tr Q²⟩.
-pub const SERIES_COLUMNS: [&str; 7] = [
+/// Series columns: time, free energy, dissipation, ⟨w⟩, rms w, ψ̄, ⟨Tr Q²⟩,
+/// and the step in use (the dt history of adaptive runs).
+pub const SERIES_COLUMNS: [&str; 8] = [
     "time",
     "free_energy",
     "dissipation",
@@ -31,7 +32,10 @@ pub const SERIES_COLUMNS: [&str; 7] = [
     "w_rms",
     "psi_mean",
     "trq2_mean",
+    "dt",
 ];
+/// One series row.
+pub type SeriesRow = [f64; 8];
 const ROW_BYTES: u64 = 8 * SERIES_COLUMNS.len() as u64;
 
 #[derive(Debug, thiserror::Error)]
@@ -57,11 +61,23 @@ pub struct WorkDir {
     _lock: File,
 }
 
-/// What a valid checkpoint holds.
-pub struct Checkpoint {
+/// Where a run stands, besides its state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Position {
+    /// Accepted steps.
     pub step: u64,
     pub frames: u64,
     pub series_rows: u64,
+    /// Rejected attempts (adaptive runs).
+    pub rejected: u64,
+    pub time: f64,
+    /// The step the next attempt will try.
+    pub dt: f64,
+}
+
+/// What a valid checkpoint holds.
+pub struct Checkpoint {
+    pub at: Position,
     pub state: Fields,
 }
 
@@ -165,7 +181,7 @@ impl WorkDir {
         };
         let body = unseal(&p, &bytes)?;
         let key = run_key.as_bytes();
-        let header = 8 + 8 + key.len() + 3 * 8 + 16;
+        let header = 8 + 8 + key.len() + 6 * 8;
         if body.len() != header + 40 * grid.len() || &body[..8] != MAGIC || &body[16..16 + key.len()] != key {
             return Err(WorkError::Corrupt {
                 path: p,
@@ -174,23 +190,22 @@ impl WorkDir {
         }
         let num = |at: usize| u64::from_le_bytes(body[at..at + 8].try_into().expect("8 bytes"));
         let base = 16 + key.len();
-        Ok(Some(Checkpoint {
+        let at = Position {
             step: num(base),
             frames: num(base + 8),
             series_rows: num(base + 16),
+            rejected: num(base + 24),
+            time: f64::from_bits(num(base + 32)),
+            dt: f64::from_bits(num(base + 40)),
+        };
+        Ok(Some(Checkpoint {
+            at,
             state: read_fields(&body[header..], grid),
         }))
     }
 
-    /// Writes a checkpoint after making the series durable up to `series_rows`.
-    pub fn save_checkpoint(
-        &self,
-        run_key: &str,
-        step: u64,
-        frames: u64,
-        series_rows: u64,
-        state: &Fields,
-    ) -> Result<(), WorkError> {
+    /// Writes a checkpoint after making the series durable up to `at.series_rows`.
+    pub fn save_checkpoint(&self, run_key: &str, at: &Position, state: &Fields) -> Result<(), WorkError> {
         let sp = self.series_path();
         if let Ok(f) = File::open(&sp) {
             f.sync_all().map_err(io(&sp))?;
@@ -199,10 +214,16 @@ impl WorkDir {
         b.extend_from_slice(MAGIC);
         b.extend_from_slice(&(run_key.len() as u64).to_le_bytes());
         b.extend_from_slice(run_key.as_bytes());
-        for x in [step, frames, series_rows] {
+        for x in [
+            at.step,
+            at.frames,
+            at.series_rows,
+            at.rejected,
+            at.time.to_bits(),
+            at.dt.to_bits(),
+        ] {
             b.extend_from_slice(&x.to_le_bytes());
         }
-        b.extend_from_slice(&[0u8; 16]);
         push_fields(&mut b, state);
         write_atomic(&self.checkpoint_path(), &sealed(b))
     }
@@ -229,7 +250,7 @@ impl WorkDir {
         Ok((t, read_fields(&body[16..], grid)))
     }
 
-    pub fn append_series(&self, row: &[f64; 7]) -> Result<(), WorkError> {
+    pub fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
         let p = self.series_path();
         let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(io(&p))?;
         let mut b = Vec::with_capacity(ROW_BYTES as usize);
@@ -239,7 +260,7 @@ impl WorkDir {
         f.write_all(&b).map_err(io(&p))
     }
 
-    pub fn read_series(&self) -> Result<Vec<[f64; 7]>, WorkError> {
+    pub fn read_series(&self) -> Result<Vec<SeriesRow>, WorkError> {
         let p = self.series_path();
         let mut bytes = vec![];
         if let Ok(mut f) = File::open(&p) {

@@ -267,6 +267,14 @@ pub struct Rkc2 {
     /// `F(yₙ)` and three rotating stage buffers.
     f0: Option<Fields>,
     stage: Vec<Fields>,
+    /// `F` at the candidate of an adaptive attempt; becomes `F(yₙ)` of the
+    /// next step when accepted (first same as last).
+    f1: Option<Fields>,
+    /// Whether `f0` holds `F(state)` already.
+    f0_valid: bool,
+    /// Coefficients by stage count, so adaptive steps allocate only when a
+    /// stage count first appears.
+    by_stages: Vec<Option<Coefficients>>,
 }
 
 impl Rkc2 {
@@ -290,21 +298,84 @@ impl Scheme for Rkc2 {
         self.coef = Some((dt, Coefficients::for_stiffness(dt * rho)));
         self.rho = Some(rho);
         self.f0 = Some(Fields::zeros(initial.grid));
+        self.f1 = Some(Fields::zeros(initial.grid));
+        self.f0_valid = false;
         self.stage = (0..3).map(|_| Fields::zeros(initial.grid)).collect();
     }
 
-    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
-        let stale =
-            self.coef.as_ref().is_none_or(|(h, _)| *h != dt) || self.f0.as_ref().is_none_or(|f| f.grid != state.grid);
-        if stale {
-            let rho = spectral_radius(rhs, state) * RHO_SAFETY;
-            self.coef = Some((dt, Coefficients::for_stiffness(dt * rho)));
-            self.f0 = Some(Fields::zeros(state.grid));
-            self.stage = (0..3).map(|_| Fields::zeros(state.grid)).collect();
+    fn order(&self) -> u32 {
+        2
+    }
+
+    fn attempt(
+        &mut self,
+        rhs: &Rhs,
+        state: &mut Fields,
+        next: &mut Fields,
+        dt: f64,
+        tol: f64,
+    ) -> Option<Result<f64, StepFailure>> {
+        if self.f0.as_ref().is_none_or(|f| f.grid != state.grid) {
+            self.prepare(rhs, state, dt);
         }
-        let (_, c) = self.coef.as_ref().expect("set above");
-        let f0 = self.f0.as_mut().expect("set above");
-        if !rhs.rates(state, f0) {
+        let rho = self.rho.expect("set by prepare");
+        let s = Coefficients::for_stiffness(dt * rho).s;
+        if self.by_stages.len() <= s {
+            self.by_stages.resize(s + 1, None);
+        }
+        let coef = self.by_stages[s].get_or_insert_with(|| Coefficients::new(s)).clone();
+        self.coef = Some((dt, coef));
+        let Ok(k) = self.stages_into(rhs, state, next, dt, !self.f0_valid) else {
+            return Some(Err(StepFailure));
+        };
+        // Error estimate of Sommeijer, Shampine & Verwer (1998):
+        // est = (12(yₙ − yₙ₊₁) + 6h(F(yₙ) + F(yₙ₊₁)))/15.
+        let f1 = self.f1.as_mut().expect("set by prepare");
+        if !rhs.rates(&self.stage[k], f1) {
+            next.clone_from(&self.stage[k]);
+            return Some(Err(StepFailure));
+        }
+        let err = weighted_error(state, &self.stage[k], self.f0.as_ref().expect("set"), f1, dt, tol);
+        if err <= 1.0 {
+            std::mem::swap(state, &mut self.stage[k]);
+            std::mem::swap(&mut self.f0, &mut self.f1);
+            self.f0_valid = true;
+        } else {
+            self.f0_valid = true; // F(yₙ) is still the state's
+        }
+        Some(Ok(err))
+    }
+
+    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
+        if self.f0.as_ref().is_none_or(|f| f.grid != state.grid) {
+            self.prepare(rhs, state, dt);
+        }
+        if self.coef.as_ref().is_none_or(|(h, _)| *h != dt) {
+            let rho = self.rho.expect("set by prepare");
+            self.coef = Some((dt, Coefficients::for_stiffness(dt * rho)));
+        }
+        let k = self.stages_into(rhs, state, next, dt, true)?;
+        std::mem::swap(state, &mut self.stage[k]);
+        self.f0_valid = false;
+        Ok(())
+    }
+}
+
+impl Rkc2 {
+    /// Runs the stages of one step of `dt` from `state` with the current
+    /// coefficients; returns the index of the stage buffer holding `yₙ₊₁`.
+    /// Recomputes `F(yₙ)` unless told it is current.
+    fn stages_into(
+        &mut self,
+        rhs: &Rhs,
+        state: &Fields,
+        next: &mut Fields,
+        dt: f64,
+        fresh_f0: bool,
+    ) -> Result<usize, StepFailure> {
+        let (_, c) = self.coef.as_ref().expect("set by the caller");
+        let f0 = self.f0.as_mut().expect("set by prepare");
+        if fresh_f0 && !rhs.rates(state, f0) {
             next.clone_from(f0);
             return Err(StepFailure);
         }
@@ -317,7 +388,7 @@ impl Scheme for Rkc2 {
             let target = shared(&mut self.stage[out]);
             let y2 = match prev2 {
                 Some(k) => &self.stage[k],
-                None => &*state,
+                None => state,
             };
             let sink = StageSink {
                 y0: state,
@@ -334,9 +405,38 @@ impl Scheme for Rkc2 {
             let free = prev2.unwrap_or(3 - prev - out);
             (prev2, prev, out) = (Some(prev), out, free);
         }
-        std::mem::swap(state, &mut self.stage[prev]);
-        Ok(())
+        Ok(prev)
     }
+}
+
+/// `sqrt(mean((est/(tol·(1 + max(|yₙ|, |yₙ₊₁|))))²))` over every value, summed
+/// by rows in order so the result does not depend on the thread count.
+fn weighted_error(y0: &Fields, y1: &Fields, f0: &Fields, f1: &Fields, dt: f64, tol: f64) -> f64 {
+    use rayon::prelude::*;
+    let g = y0.grid;
+    let ns = g.ns;
+    let rows: Vec<f64> = (0..g.nz)
+        .into_par_iter()
+        .map(|i| {
+            let mut acc = 0.0;
+            for f in Field::ALL {
+                let r = i * ns..(i + 1) * ns;
+                let (a, b, c, d) = (
+                    &y0.get(f)[r.clone()],
+                    &y1.get(f)[r.clone()],
+                    &f0.get(f)[r.clone()],
+                    &f1.get(f)[r],
+                );
+                for j in 0..ns {
+                    let est = (12.0 * (a[j] - b[j]) + 6.0 * dt * (c[j] + d[j])) / 15.0;
+                    let w = tol * (1.0 + a[j].abs().max(b[j].abs()));
+                    acc += (est / w) * (est / w);
+                }
+            }
+            acc
+        })
+        .collect();
+    (rows.iter().sum::<f64>() / (5 * g.len()) as f64).sqrt()
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 //! `checkpoint_every` steps if asked), so a killed run resumes from its last
 //! frame at worst and ends bit-identical to an uninterrupted one.
 
-use crate::checkpoint::{WorkDir, WorkError};
+use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
 use crate::scheme::{by_name, BLOWUP_LIMIT};
 use model::diagnostics::{dissipation, free_energy, summary};
 use model::initial::Initial;
@@ -17,10 +17,18 @@ use serde::Serialize;
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TimeSpec {
     pub scheme: String,
+    /// The step; with `tolerance`, the first step tried.
     pub dt: f64,
     pub t_end: f64,
     pub save_every: f64,
     pub series_every: f64,
+    /// Adaptive stepping: local error tolerance (absolute and relative).
+    /// Absent from the hash when absent, so fixed-step hashes are unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// Largest step an adaptive run may take.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt_max: Option<f64>,
 }
 
 /// Everything that determines a simulation's numbers.
@@ -77,6 +85,8 @@ pub enum RunError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Finished {
     pub steps: u64,
+    /// Rejected attempts (adaptive runs).
+    pub rejected: u64,
     pub frames: u64,
     pub series_rows: u64,
     /// The step a checkpoint resumed from, if any.
@@ -101,8 +111,8 @@ pub fn resolve_pressure(m: &ModelParams, initial: &Fields) -> f64 {
     }
 }
 
-/// One series row: time, F, dissipation, ⟨w⟩, rms w, ψ̄, ⟨Tr Q²⟩.
-pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields, time: f64) -> [f64; 7] {
+/// One series row: time, F, dissipation, ⟨w⟩, rms w, ψ̄, ⟨Tr Q²⟩, dt.
+pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields, time: f64, dt: f64) -> SeriesRow {
     rhs.rates(state, rates);
     let s = summary(state);
     [
@@ -113,7 +123,18 @@ pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields
         s.w_rms,
         s.psi_mean,
         s.trq2_mean,
+        dt,
     ]
+}
+
+/// Step-size controller: `dt·min(5, max(0.2, 0.8·err^(−1/(p+1))))`.
+pub fn next_dt(dt: f64, err: f64, order: u32) -> f64 {
+    let factor = if err > 0.0 {
+        0.8 * err.powf(-1.0 / (order as f64 + 1.0))
+    } else {
+        5.0
+    };
+    dt * factor.clamp(0.2, 5.0)
 }
 
 pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Progress) -> Result<Finished, RunError> {
@@ -125,66 +146,133 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
     scheme.prepare(&rhs, &initial, t.dt);
     let n_steps = steps_of(t.t_end, t.dt);
-    let per_save = steps_of(t.save_every, t.dt);
-    let per_series = steps_of(t.series_every, t.dt);
-    let (mut state, mut step, mut frames, mut rows, resumed_from) =
-        match work.load_checkpoint(grid, &control.run_key)? {
-            Some(c) => {
-                work.rewind(c.frames, c.series_rows)?;
-                (c.state, c.step, c.frames, c.series_rows, Some(c.step))
-            }
-            None => {
-                work.reset()?;
-                (initial, 0, 0, 0, None)
-            }
-        };
+    let (mut state, mut at, resumed_from) = match work.load_checkpoint(grid, &control.run_key)? {
+        Some(c) => {
+            work.rewind(c.at.frames, c.at.series_rows)?;
+            (c.state, c.at, Some(c.at.step))
+        }
+        None => {
+            work.reset()?;
+            (
+                initial,
+                Position {
+                    step: 0,
+                    frames: 0,
+                    series_rows: 0,
+                    rejected: 0,
+                    time: 0.0,
+                    dt: t.dt,
+                },
+                None,
+            )
+        }
+    };
     let mut next = Fields::zeros(grid);
     let mut rates = Fields::zeros(grid);
-    if step == 0 && frames == 0 {
-        work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, 0.0))?;
-        rows += 1;
+    if at.step == 0 && at.frames == 0 {
+        work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, 0.0, t.dt))?;
+        at.series_rows += 1;
         work.write_frame(0, 0.0, &state)?;
-        frames += 1;
+        at.frames += 1;
     }
-    progress.started(step, n_steps);
-    let report_every = (n_steps / 1000).max(1);
-    while step < n_steps {
-        if scheme.step(&rhs, &mut state, &mut next, t.dt).is_err() {
-            let (field, i, j, value) = next.find_bad(BLOWUP_LIMIT).unwrap_or((Field::W, 0, 0, f64::NAN));
-            return Err(RunError::BlowUp {
-                step: step + 1,
-                time: (step + 1) as f64 * t.dt,
-                dt: t.dt,
-                field: field.name(),
-                i,
-                j,
-                value,
-                last_good: Box::new(state),
-            });
+    let blow_up = |step: u64, time: f64, dt: f64, next: &Fields, state: Fields| {
+        let (field, i, j, value) = next.find_bad(BLOWUP_LIMIT).unwrap_or((Field::W, 0, 0, f64::NAN));
+        RunError::BlowUp {
+            step,
+            time,
+            dt,
+            field: field.name(),
+            i,
+            j,
+            value,
+            last_good: Box::new(state),
         }
-        step += 1;
-        let time = step as f64 * t.dt;
-        let last = step == n_steps;
-        if step % per_series == 0 || last {
-            work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, time))?;
-            rows += 1;
+    };
+    match t.tolerance {
+        None => {
+            // Fixed steps, counted: t = step·dt exactly.
+            let per_save = steps_of(t.save_every, t.dt);
+            let per_series = steps_of(t.series_every, t.dt);
+            progress.started(at.step, n_steps);
+            let report_every = (n_steps / 1000).max(1);
+            while at.step < n_steps {
+                if scheme.step(&rhs, &mut state, &mut next, t.dt).is_err() {
+                    return Err(blow_up(at.step + 1, (at.step + 1) as f64 * t.dt, t.dt, &next, state));
+                }
+                at.step += 1;
+                at.time = at.step as f64 * t.dt;
+                let last = at.step == n_steps;
+                if at.step % per_series == 0 || last {
+                    work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, at.time, t.dt))?;
+                    at.series_rows += 1;
+                }
+                let framed = at.step % per_save == 0 || last;
+                if framed {
+                    work.write_frame(at.frames, at.time, &state)?;
+                    at.frames += 1;
+                }
+                if framed || control.checkpoint_every_steps.is_some_and(|c| at.step % c == 0) {
+                    work.save_checkpoint(&control.run_key, &at, &state)?;
+                }
+                if at.step % report_every == 0 || last {
+                    progress.advanced(at.step, at.time);
+                }
+            }
         }
-        let framed = step % per_save == 0 || last;
-        if framed {
-            work.write_frame(frames, time, &state)?;
-            frames += 1;
-        }
-        if framed || control.checkpoint_every_steps.is_some_and(|c| step % c == 0) {
-            work.save_checkpoint(&control.run_key, step, frames, rows, &state)?;
-        }
-        if step % report_every == 0 || last {
-            progress.advanced(step, time);
+        Some(tol) => {
+            // Adaptive steps: each attempt is clipped so that output times
+            // (k·save_every, k·series_every, t_end) are hit exactly.
+            let dt_max = t.dt_max.unwrap_or(f64::INFINITY);
+            let order = scheme.order();
+            progress.started((at.time / t.t_end * 1e4) as u64, 10_000);
+            let checkpoint_interval = control.checkpoint_every_steps.map(|c| c as f64 * t.dt);
+            let mut last_checkpoint = at.time;
+            while at.time < t.t_end {
+                let next_frame = (at.frames as f64 * t.save_every).min(t.t_end);
+                let next_series = (at.series_rows as f64 * t.series_every).min(t.t_end);
+                let target = next_frame.min(next_series);
+                let h = at.dt.min(dt_max).min(target - at.time);
+                let clipped = h < at.dt.min(dt_max);
+                let err = match scheme.attempt(&rhs, &mut state, &mut next, h, tol) {
+                    None => return Err(RunError::UnknownScheme(format!("{} has no error estimate", t.scheme))),
+                    Some(Err(_)) => return Err(blow_up(at.step + 1, at.time + h, h, &next, state)),
+                    Some(Ok(e)) => e,
+                };
+                let proposal = next_dt(h, err, order).min(dt_max);
+                if err > 1.0 {
+                    at.rejected += 1;
+                    at.dt = proposal;
+                    continue;
+                }
+                at.step += 1;
+                at.time = if (at.time + h - target).abs() <= 1e-12 * target.max(1.0) {
+                    target
+                } else {
+                    at.time + h
+                };
+                at.dt = if clipped { at.dt.max(proposal) } else { proposal };
+                if at.time == next_series {
+                    work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, at.time, h))?;
+                    at.series_rows += 1;
+                }
+                let framed = at.time == next_frame;
+                if framed {
+                    work.write_frame(at.frames, at.time, &state)?;
+                    at.frames += 1;
+                }
+                if framed || checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c) {
+                    work.save_checkpoint(&control.run_key, &at, &state)?;
+                    last_checkpoint = at.time;
+                }
+                progress.advanced((at.time / t.t_end * 1e4) as u64, at.time);
+            }
         }
     }
     Ok(Finished {
-        steps: step,
-        frames,
-        series_rows: rows,
+        steps: at.step,
+        rejected: at.rejected,
+        frames: at.frames,
+        series_rows: at.series_rows,
         resumed_from,
         pressure,
     })

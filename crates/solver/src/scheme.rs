@@ -24,6 +24,24 @@ pub trait Scheme: Send {
     /// Advances `state` by `dt`, using `next` as workspace. On failure
     /// `state` still holds the last good state and `next` the bad one.
     fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure>;
+    /// An adaptive attempt of step `dt` with error tolerance `tol`: the
+    /// weighted RMS norm of the local error estimate (`≤ 1` means accepted,
+    /// and then `state` has advanced; otherwise it is unchanged). `None` for
+    /// schemes without an error estimate.
+    fn attempt(
+        &mut self,
+        _rhs: &Rhs,
+        _state: &mut Fields,
+        _next: &mut Fields,
+        _dt: f64,
+        _tol: f64,
+    ) -> Option<Result<f64, StepFailure>> {
+        None
+    }
+    /// Order of the method (the step controller's exponent is `1/(order + 1)`).
+    fn order(&self) -> u32 {
+        1
+    }
     /// Right-hand-side evaluations per step, for multi-stage schemes (after
     /// the first step, when it may depend on the state).
     fn stages(&self) -> Option<usize> {
@@ -110,6 +128,9 @@ pub const SCHEMES: &[(&str, Constructor)] = &[
     ("fd2-euler", || Box::new(Fd2Euler)),
     ("fd2-rkc2", || Box::new(crate::rkc::Rkc2::default())),
 ];
+
+/// Schemes with an error estimate, which accept `time.tolerance`.
+pub const ADAPTIVE: &[&str] = &["fd2-rkc2"];
 
 pub fn by_name(name: &str) -> Option<Box<dyn Scheme>> {
     SCHEMES.iter().find(|(n, _)| *n == name).map(|(_, make)| make())

@@ -556,3 +556,108 @@ mod rkc2 {
         );
     }
 }
+
+mod adaptive {
+    use super::*;
+    use solver::checkpoint::WorkDir;
+    use solver::run::{run, Control, Silent, SimSpec, TimeSpec};
+
+    fn spec(scheme: &str, dt: f64, tolerance: Option<f64>) -> SimSpec {
+        let grid = Grid::new(32, 48, 32.0, 8.0);
+        let model = ModelParams {
+            zeta: -0.04,
+            lambda: -0.02,
+            pressure: Pressure::Value(0.0),
+            ..ModelParams::default()
+        };
+        SimSpec {
+            model,
+            grid,
+            time: TimeSpec {
+                scheme: scheme.into(),
+                dt,
+                t_end: 40.0,
+                save_every: 20.0,
+                series_every: 2.0,
+                tolerance,
+                dt_max: None,
+            },
+            initial: smooth_random_state(grid),
+        }
+    }
+
+    /// The final frame and the run's report.
+    fn final_state(sp: &SimSpec) -> (Fields, solver::run::Finished, Vec<solver::checkpoint::SeriesRow>) {
+        let dir = tempfile::tempdir().unwrap();
+        let work = WorkDir::open(dir.path()).unwrap();
+        let fin = run(
+            sp,
+            &work,
+            &Control {
+                checkpoint_every_steps: None,
+                run_key: "t".into(),
+            },
+            &Silent,
+        )
+        .unwrap();
+        let (t, f) = work.read_frame(fin.frames - 1, sp.grid).unwrap();
+        assert_eq!(t, sp.time.t_end, "the last frame is at t_end exactly");
+        (f, fin, work.read_series().unwrap())
+    }
+
+    fn max_diff(a: &Fields, b: &Fields) -> f64 {
+        model::Field::ALL
+            .iter()
+            .flat_map(|&fl| a.get(fl).iter().zip(b.get(fl)).map(|(x, y)| (x - y).abs()))
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_tolerance_controls_the_error_against_a_fine_euler_reference() {
+        let (reference, _, _) = final_state(&spec("fd2-euler", 0.0005, None));
+        let mut errors = vec![];
+        for tol in [1e-3, 1e-5, 1e-7] {
+            let (f, fin, series) = final_state(&spec("fd2-rkc2", 0.01, Some(tol)));
+            errors.push(max_diff(&f, &reference));
+            // The dt history is in the series; steps grew past Euler's limit.
+            let dts: Vec<f64> = series.iter().map(|r| r[7]).collect();
+            assert!(dts.iter().skip(1).all(|&d| d > 0.0 && d <= 2.0 + 1e-12));
+            assert!(
+                fin.steps > 0 && (fin.rejected as f64) < 0.5 * fin.steps as f64,
+                "{fin:?}"
+            );
+        }
+        assert!(
+            errors[0] > errors[1] && errors[1] > errors[2],
+            "errors should fall with the tolerance: {errors:?}"
+        );
+        // Euler's own error at dt = 5e-4 is ~1e-6 here, which floors the last.
+        assert!(errors[1] < 1e-3, "{errors:?}");
+    }
+
+    #[test]
+    fn fixed_step_schemes_refuse_a_tolerance_and_adaptive_runs_are_thread_independent() {
+        let bits = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let (f, fin, series) = final_state(&spec("fd2-rkc2", 0.01, Some(1e-5)));
+                (
+                    super::bits(&f),
+                    fin.steps,
+                    fin.rejected,
+                    series.iter().map(|r| r[7].to_bits()).collect::<Vec<_>>(),
+                )
+            })
+        };
+        assert_eq!(bits(1), bits(2));
+        let dir = tempfile::tempdir().unwrap();
+        let work = WorkDir::open(dir.path()).unwrap();
+        let r = run(
+            &spec("fd2-euler", 0.01, Some(1e-5)),
+            &work,
+            &Control::default(),
+            &Silent,
+        );
+        assert!(r.is_err(), "fd2-euler has no error estimate");
+    }
+}

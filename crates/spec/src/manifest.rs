@@ -86,6 +86,10 @@ pub struct TimeSection {
     pub series_every: Option<f64>,
     /// Extra checkpoints (one follows every frame anyway); not hashed.
     pub checkpoint_every: Option<f64>,
+    /// Adaptive stepping: local error tolerance; `dt` is then the first step.
+    pub tolerance: Option<f64>,
+    /// Largest adaptive step.
+    pub dt_max: Option<f64>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]

@@ -145,13 +145,34 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
     if dt > t_end {
         return Err(c.err("time.dt", format!("the step {dt} exceeds t_end = {t_end}")));
     }
-    c.multiple_of_dt("time.t_end", t_end, dt)?;
-    c.multiple_of_dt("time.save_every", save_every, dt)?;
-    if let Some(se) = t.series_every {
-        c.multiple_of_dt("time.series_every", c.positive("time.series_every", se)?, dt)?;
-    }
-    if let Some(ce) = t.checkpoint_every {
-        c.multiple_of_dt("time.checkpoint_every", c.positive("time.checkpoint_every", ce)?, dt)?;
+    let scheme = t.scheme.as_deref().unwrap_or("fd2-euler");
+    if let Some(tol) = t.tolerance {
+        c.positive("time.tolerance", tol)?;
+        if !solver::scheme::ADAPTIVE.contains(&scheme) {
+            return Err(c.err(
+                "time.tolerance",
+                format!(
+                    "{scheme:?} has no error estimate; adaptive stepping needs one of {:?}",
+                    solver::scheme::ADAPTIVE
+                ),
+            ));
+        }
+        if let Some(m) = t.dt_max {
+            c.positive("time.dt_max", m)?;
+        }
+        // Adaptive runs land on output times themselves: no multiples needed.
+    } else {
+        if t.dt_max.is_some() {
+            return Err(c.err("time.dt_max", "only meaningful with time.tolerance (adaptive stepping)"));
+        }
+        c.multiple_of_dt("time.t_end", t_end, dt)?;
+        c.multiple_of_dt("time.save_every", save_every, dt)?;
+        if let Some(se) = t.series_every {
+            c.multiple_of_dt("time.series_every", c.positive("time.series_every", se)?, dt)?;
+        }
+        if let Some(ce) = t.checkpoint_every {
+            c.multiple_of_dt("time.checkpoint_every", c.positive("time.checkpoint_every", ce)?, dt)?;
+        }
     }
     let i = &m.initial;
     let director = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
@@ -303,6 +324,8 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
             t_end: t.t_end.unwrap_or(25_000.0),
             save_every,
             series_every,
+            tolerance: t.tolerance,
+            dt_max: t.dt_max,
         },
         initial,
     };
