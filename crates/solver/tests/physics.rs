@@ -661,3 +661,99 @@ mod adaptive {
         assert!(r.is_err(), "fd2-euler has no error estimate");
     }
 }
+
+mod nonlinear_equivalence {
+    use super::*;
+    use solver::checkpoint::WorkDir;
+    use solver::run::{run, Control, Silent, SimSpec, TimeSpec};
+
+    /// A Fig. 2a-like run (ζ = −0.04, λ = 0.01, director at 45°, noise on w)
+    /// on a reduced cylinder, through linear growth into nonlinear saturation.
+    fn spec(scheme: &str, dt: f64, tolerance: Option<f64>) -> SimSpec {
+        let grid = Grid::new(64, 256, 64.0, 100.0);
+        let model = ModelParams {
+            zeta: -0.04,
+            lambda: 0.01,
+            pressure: Pressure::Value(0.0),
+            ..ModelParams::default()
+        };
+        SimSpec {
+            model,
+            grid,
+            time: TimeSpec {
+                scheme: scheme.into(),
+                dt,
+                t_end: 6000.0,
+                save_every: 1500.0,
+                series_every: 50.0,
+                tolerance,
+                dt_max: None,
+            },
+            initial: Initial {
+                director_deg: 45.0,
+                q0: FRAC_1_SQRT_2,
+                modes: vec![],
+                noise: Some(model::initial::Noise {
+                    fields: vec!["w".into()],
+                    amplitude: 1e-3,
+                    seed: 1,
+                }),
+            },
+        }
+    }
+
+    fn frames_and_series(sp: &SimSpec) -> (Vec<Fields>, Vec<solver::checkpoint::SeriesRow>, u64) {
+        let dir = tempfile::tempdir().unwrap();
+        let work = WorkDir::open(dir.path()).unwrap();
+        let fin = run(
+            sp,
+            &work,
+            &Control {
+                checkpoint_every_steps: None,
+                run_key: "t".into(),
+            },
+            &Silent,
+        )
+        .unwrap();
+        let frames = (0..fin.frames)
+            .map(|k| work.read_frame(k, sp.grid).unwrap().1)
+            .collect();
+        (frames, work.read_series().unwrap(), fin.steps)
+    }
+
+    #[test]
+    fn adaptive_rkc2_reproduces_fd2_euler_into_the_nonlinear_regime() {
+        // Euler at its largest stable step (NOTES.md: dt = 0.2) against RKC2
+        // at tolerance 1e-5, which takes steps of ~50 here.
+        let (euler, es, _) = frames_and_series(&spec("fd2-euler", 0.2, None));
+        let (rkc, rs, steps) = frames_and_series(&spec("fd2-rkc2", 0.1, Some(1e-5)));
+        assert!(steps < 400, "RKC2 should need few steps: {steps}");
+        let w_rms_final = es.last().unwrap()[4];
+        assert!(
+            w_rms_final > 0.1,
+            "the run should reach the nonlinear regime (rms w = {w_rms_final})"
+        );
+        // Series: rms w and mean orientation at every sample.
+        for (a, b) in es.iter().zip(&rs) {
+            assert_eq!(a[0], b[0]);
+            assert!(
+                (a[4] - b[4]).abs() <= 5e-3 * a[4].abs() + 1e-9,
+                "t = {}: rms w {} vs {}",
+                a[0],
+                a[4],
+                b[4]
+            );
+            assert!((a[5] - b[5]).abs() <= 1e-4, "t = {}: ψ̄ {} vs {}", a[0], a[5], b[5]);
+        }
+        // Fields at every frame: relative to the largest |w|, 1e-2. Most of
+        // the difference is Euler's own O(dt = 0.2) error in the growth phase.
+        for (k, (a, b)) in euler.iter().zip(&rkc).enumerate() {
+            let scale = a.w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let diff = a.w.iter().zip(&b.w).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            assert!(
+                diff <= 1e-2 * scale,
+                "frame {k}: max |Δw| = {diff:.3e}, max |w| = {scale:.3e}"
+            );
+        }
+    }
+}
