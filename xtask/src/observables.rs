@@ -55,9 +55,39 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                 // machine: allow two cells.
                 out.push(obs("map.unstable_fraction".into(), unstable / cells, 2.0 / cells, 0.0));
             }
-            // Observables of nonlinear runs (state labels, wavelengths, …)
-            // arrive with the analysis library of the nonlinear figures.
-            RunSpec::Simulation { .. } => {}
+            // The state at t_end, from the series. Runs are bit-identical
+            // for any thread count; the tolerance allows another libm's last
+            // bits in the initial condition, amplified by the instability.
+            // State labels, wavelengths, … arrive with the analysis library.
+            RunSpec::Simulation { .. } => {
+                let label = r.label(i);
+                let last = |c: &str| -> Result<f64> {
+                    let v = res.array_1d(&format!("series/{c}"))?;
+                    Ok(*v.last().expect("a series has its t = 0 row"))
+                };
+                out.push(obs(format!("{label}.final.w_rms"), last("w_rms")?, 1e-12, 1e-6));
+                out.push(obs(format!("{label}.final.w_mean"), last("w_mean")?, 1e-12, 1e-6));
+                out.push(obs(
+                    format!("{label}.final.psi_mean_deg"),
+                    last("psi_mean")?.to_degrees(),
+                    1e-6,
+                    0.0,
+                ));
+                out.push(obs(format!("{label}.final.trq2_mean"), last("trq2_mean")?, 1e-12, 1e-9));
+                out.push(obs(
+                    format!("{label}.final.free_energy"),
+                    last("free_energy")?,
+                    1e-9,
+                    1e-9,
+                ));
+                out.push(obs(format!("{label}.steps"), res.attr_f64("steps")?, 0.0, 0.0));
+                out.push(obs(
+                    format!("{label}.rejected_steps"),
+                    res.attr_f64("rejected_steps")?,
+                    0.0,
+                    0.0,
+                ));
+            }
             RunSpec::LinearSpectrum { .. } => {
                 let label = r.label(i);
                 out.push(obs(

@@ -26,11 +26,13 @@ pub fn resolve(m: &LoadedManifest, profile: &str) -> Result<Resolved> {
 }
 
 impl Resolved {
+    /// The point's sweep label; else the id (one point) or `id#i`.
     pub fn label(&self, i: usize) -> String {
-        self.experiment.points[i]
-            .label
-            .clone()
-            .unwrap_or_else(|| format!("{}#{i}", self.experiment.id))
+        match &self.experiment.points[i].label {
+            Some(l) => l.clone(),
+            None if self.experiment.points.len() == 1 => self.experiment.id.clone(),
+            None => format!("{}#{i}", self.experiment.id),
+        }
     }
 }
 
