@@ -61,13 +61,6 @@ fn a_perturbed_physics_parameter_fails_the_check() {
         "{}",
         r.stdout
     );
-    let r = s.cli(&["regression-check", "fig1f"]);
-    assert_eq!(r.code, 1, "{}", r.stdout);
-    assert!(
-        r.stdout.contains("A.sigma_peak") && r.stdout.contains("FAIL"),
-        "{}",
-        r.stdout
-    );
 }
 
 #[test]

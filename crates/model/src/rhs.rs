@@ -122,6 +122,18 @@ impl SharedRows {
     }
 }
 
+/// The five fields of `f` as shared rows, in `u, v, w, q1, q2` order.
+pub fn shared_fields(f: &mut Fields) -> [SharedRows; 5] {
+    let ns = f.grid.ns;
+    [
+        SharedRows::new(&mut f.u, ns),
+        SharedRows::new(&mut f.v, ns),
+        SharedRows::new(&mut f.w, ns),
+        SharedRows::new(&mut f.q1, ns),
+        SharedRows::new(&mut f.q2, ns),
+    ]
+}
+
 /// Writes rates into five arrays (`u, v, w, q1, q2` order).
 pub struct RateSink {
     out: [SharedRows; 5],
@@ -129,15 +141,8 @@ pub struct RateSink {
 
 impl RateSink {
     pub fn new(rates: &mut Fields) -> RateSink {
-        let ns = rates.grid.ns;
         RateSink {
-            out: [
-                SharedRows::new(&mut rates.u, ns),
-                SharedRows::new(&mut rates.v, ns),
-                SharedRows::new(&mut rates.w, ns),
-                SharedRows::new(&mut rates.q1, ns),
-                SharedRows::new(&mut rates.q2, ns),
-            ],
+            out: shared_fields(rates),
         }
     }
 }

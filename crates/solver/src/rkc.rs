@@ -20,7 +20,7 @@
 //! stage combination, with no full-size temporary.
 
 use crate::scheme::{Scheme, StepFailure, BLOWUP_LIMIT};
-use model::rhs::SharedRows;
+use model::rhs::{shared_fields, SharedRows};
 use model::{Field, Fields, Rhs, Sink};
 
 /// Damping parameter of the stability polynomial.
@@ -153,17 +153,6 @@ pub mod nalgebra_free {
             }
         }
     }
-}
-
-fn shared(f: &mut Fields) -> [SharedRows; 5] {
-    let ns = f.grid.ns;
-    [
-        SharedRows::new(&mut f.u, ns),
-        SharedRows::new(&mut f.v, ns),
-        SharedRows::new(&mut f.w, ns),
-        SharedRows::new(&mut f.q1, ns),
-        SharedRows::new(&mut f.q2, ns),
-    ]
 }
 
 /// Writes `Yⱼ = c0·Y0 + μ·Yⱼ₋₁ + ν·Yⱼ₋₂ + μ̃h·F(Yⱼ₋₁) + γ̃h·F0` row by row.
@@ -385,7 +374,7 @@ impl Rkc2 {
         // Indices of Yⱼ₋₁, Yⱼ₋₂ (None: Y0 = yₙ itself) and the output buffer.
         let (mut prev, mut prev2, mut out): (usize, Option<usize>, usize) = (0, None, 1);
         for &(mu, nu, mt, gt) in &c.stages {
-            let target = shared(&mut self.stage[out]);
+            let target = shared_fields(&mut self.stage[out]);
             let y2 = match prev2 {
                 Some(k) => &self.stage[k],
                 None => state,

@@ -1,7 +1,7 @@
 //! The scheme registry. A scheme advances the state by one step of its own
 //! choosing and says how far it went.
 
-use model::rhs::SharedRows;
+use model::rhs::{shared_fields, SharedRows};
 use model::{Fields, Rhs, Sink};
 
 /// Values beyond this magnitude (or non-finite) stop a run as a blow-up:
@@ -87,17 +87,6 @@ impl Sink for EulerSink<'_> {
     }
 }
 
-fn shared(f: &mut Fields) -> [SharedRows; 5] {
-    let ns = f.grid.ns;
-    [
-        SharedRows::new(&mut f.u, ns),
-        SharedRows::new(&mut f.v, ns),
-        SharedRows::new(&mut f.w, ns),
-        SharedRows::new(&mut f.q1, ns),
-        SharedRows::new(&mut f.q2, ns),
-    ]
-}
-
 impl Scheme for Fd2Euler {
     fn name(&self) -> &'static str {
         "fd2-euler"
@@ -108,7 +97,7 @@ impl Scheme for Fd2Euler {
             state,
             &EulerSink {
                 old: state,
-                new: shared(next),
+                new: shared_fields(next),
                 dt,
             },
         );
