@@ -26,11 +26,18 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn stepping_allocates_nothing() {
-    for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        // rayon starts its workers lazily and each allocates its queues once
-        // on start; have every worker run before counting.
+    // Both pools live to the end: rayon workers allocate their queues when
+    // they start, and a dropped pool's workers free and push epoch garbage
+    // when they exit, asynchronously; neither may fall in a counted window.
+    let pools: Vec<(usize, rayon::ThreadPool)> = [1, 2]
+        .iter()
+        .map(|&t| (t, rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap()))
+        .collect();
+    for (_, pool) in &pools {
         pool.broadcast(|_| ());
+    }
+    for (threads, pool) in &pools {
+        let threads = *threads;
         pool.install(|| {
             let grid = Grid::new(48, 64, 48.0, 100.0);
             let params = ModelParams {
