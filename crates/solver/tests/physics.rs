@@ -636,6 +636,22 @@ mod adaptive {
     }
 
     #[test]
+    fn gradient_flow_energy_never_increases_at_the_steps_the_controller_takes() {
+        let mut sp = spec("fd2-rkc2", 0.01, Some(1e-5));
+        sp.model = gradient_flow_params();
+        sp.time.t_end = 400.0;
+        sp.time.series_every = 1.0;
+        let (_, fin, series) = final_state(&sp);
+        let f: Vec<f64> = series.iter().map(|r| r[1]).collect();
+        for (k, w) in f.windows(2).enumerate() {
+            assert!(w[1] <= w[0] + 1e-13 * w[0].abs(), "F rose at sample {k}: {} → {}", w[0], w[1]);
+        }
+        assert!(f.last() < f.first());
+        let dt_max = series.iter().map(|r| r[7]).fold(0.0, f64::max);
+        assert!(dt_max >= 1.0 - 1e-12, "the controller should reach the sampling interval (max dt {dt_max}, {} steps)", fin.steps);
+    }
+
+    #[test]
     fn fixed_step_schemes_refuse_a_tolerance_and_adaptive_runs_are_thread_independent() {
         let bits = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
