@@ -163,6 +163,47 @@ pub fn run(quick: bool) -> i32 {
             n * per / 60.0
         );
     }
-    println!("  (fd2-rkc2 is stability-limited here, not yet accuracy-validated at these steps: see issue 4)");
+    println!("  (fixed-step fd2-rkc2 is stability-limited here, not accuracy-validated at these steps)");
+    if !quick {
+        let (secs, steps, rejected) = adaptive_paper_run(t_end);
+        println!(
+            "    fd2-rkc2   tolerance 1e-5 (adaptive), measured end to end: {steps} steps, {rejected} rejected → {:.1} min",
+            secs / 60.0
+        );
+    }
     0
+}
+
+/// The Fig. 2a-like run on the paper's grid to `t_end`, adaptive fd2-rkc2 at
+/// tolerance 1e-5, in a temporary work directory; `(seconds, steps, rejected)`.
+fn adaptive_paper_run(t_end: f64) -> (f64, u64, u64) {
+    use solver::checkpoint::WorkDir;
+    use solver::run::{run, Control, Silent, SimSpec, TimeSpec};
+    let (rhs, _) = state(614, 614);
+    let init = Initial {
+        director_deg: 45.0,
+        q0: std::f64::consts::FRAC_1_SQRT_2,
+        modes: vec![],
+        noise: Some(Noise { fields: vec!["w".into()], amplitude: 1e-3, seed: 1 }),
+    };
+    let model = ModelParams { zeta: -0.04, lambda: 0.01, pressure: Pressure::Value(0.0), ..ModelParams::default() };
+    let spec = SimSpec {
+        model,
+        grid: rhs.grid,
+        time: TimeSpec {
+            scheme: "fd2-rkc2".into(),
+            dt: 0.1,
+            t_end,
+            save_every: t_end / 5.0,
+            series_every: 50.0,
+            tolerance: Some(1e-5),
+            dt_max: None,
+        },
+        initial: init,
+    };
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let work = WorkDir::open(dir.path()).expect("work directory");
+    let t0 = Instant::now();
+    let fin = run(&spec, &work, &Control::default(), &Silent).expect("the benchmark run");
+    (t0.elapsed().as_secs_f64(), fin.steps, fin.rejected)
 }
