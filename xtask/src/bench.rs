@@ -184,9 +184,18 @@ fn adaptive_paper_run(t_end: f64) -> (f64, u64, u64) {
         director_deg: 45.0,
         q0: std::f64::consts::FRAC_1_SQRT_2,
         modes: vec![],
-        noise: Some(Noise { fields: vec!["w".into()], amplitude: 1e-3, seed: 1 }),
+        noise: Some(Noise {
+            fields: vec!["w".into()],
+            amplitude: 1e-3,
+            seed: 1,
+        }),
     };
-    let model = ModelParams { zeta: -0.04, lambda: 0.01, pressure: Pressure::Value(0.0), ..ModelParams::default() };
+    let model = ModelParams {
+        zeta: -0.04,
+        lambda: 0.01,
+        pressure: Pressure::Value(0.0),
+        ..ModelParams::default()
+    };
     let spec = SimSpec {
         model,
         grid: rhs.grid,

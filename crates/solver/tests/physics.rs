@@ -644,11 +644,20 @@ mod adaptive {
         let (_, fin, series) = final_state(&sp);
         let f: Vec<f64> = series.iter().map(|r| r[1]).collect();
         for (k, w) in f.windows(2).enumerate() {
-            assert!(w[1] <= w[0] + 1e-13 * w[0].abs(), "F rose at sample {k}: {} → {}", w[0], w[1]);
+            assert!(
+                w[1] <= w[0] + 1e-13 * w[0].abs(),
+                "F rose at sample {k}: {} → {}",
+                w[0],
+                w[1]
+            );
         }
         assert!(f.last() < f.first());
         let dt_max = series.iter().map(|r| r[7]).fold(0.0, f64::max);
-        assert!(dt_max >= 1.0 - 1e-12, "the controller should reach the sampling interval (max dt {dt_max}, {} steps)", fin.steps);
+        assert!(
+            dt_max >= 1.0 - 1e-12,
+            "the controller should reach the sampling interval (max dt {dt_max}, {} steps)",
+            fin.steps
+        );
     }
 
     #[test]
