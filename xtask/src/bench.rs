@@ -42,10 +42,9 @@ pub fn triad_bandwidth(threads: usize) -> f64 {
     })
 }
 
-/// A Fig. 2a-like state: MODEL.md §4 physics, ζ = −0.04, λ = 0.01, director
-/// at 45°, noise on w.
-fn state(nz: usize, ns: usize) -> (Rhs, Fields) {
-    let grid = Grid::new(nz, ns, nz as f64, 100.0);
+/// Fig. 2a-like physics and initial state: MODEL.md §4, ζ = −0.04,
+/// λ = 0.01, p = 0, director at 45°, noise 1e-3 on w.
+fn fig2a_like() -> (ModelParams, Initial) {
     let params = ModelParams {
         zeta: -0.04,
         lambda: 0.01,
@@ -62,6 +61,13 @@ fn state(nz: usize, ns: usize) -> (Rhs, Fields) {
             seed: 1,
         }),
     };
+    (params, init)
+}
+
+/// The Fig. 2a-like state on an `nz × ns` grid (`Lz = nz`, `R = 100`).
+fn state(nz: usize, ns: usize) -> (Rhs, Fields) {
+    let grid = Grid::new(nz, ns, nz as f64, 100.0);
+    let (params, init) = fig2a_like();
     (Rhs::new(grid, Coefficients::new(&params, 0.0)), init.build(grid))
 }
 
@@ -179,26 +185,11 @@ pub fn run(quick: bool) -> i32 {
 fn adaptive_paper_run(t_end: f64) -> (f64, u64, u64) {
     use solver::checkpoint::WorkDir;
     use solver::run::{run, Control, Silent, SimSpec, TimeSpec};
-    let (rhs, _) = state(614, 614);
-    let init = Initial {
-        director_deg: 45.0,
-        q0: std::f64::consts::FRAC_1_SQRT_2,
-        modes: vec![],
-        noise: Some(Noise {
-            fields: vec!["w".into()],
-            amplitude: 1e-3,
-            seed: 1,
-        }),
-    };
-    let model = ModelParams {
-        zeta: -0.04,
-        lambda: 0.01,
-        pressure: Pressure::Value(0.0),
-        ..ModelParams::default()
-    };
+    let (model, init) = fig2a_like();
+    let grid = Grid::new(614, 614, 614.0, 100.0);
     let spec = SimSpec {
         model,
-        grid: rhs.grid,
+        grid,
         time: TimeSpec {
             scheme: "fd2-rkc2".into(),
             dt: 0.1,

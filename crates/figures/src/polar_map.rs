@@ -4,7 +4,7 @@
 //! points, and room for nonlinear-simulation markers (circle stable, square
 //! unstable) as in the paper.
 
-use crate::style::{Sizes, FONT};
+use crate::style::{draw_err as err, titled, Sizes, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -76,10 +76,6 @@ pub fn tick_label(x: f64) -> String {
     s.to_string()
 }
 
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
-}
-
 impl PolarMap {
     fn zeta_max(&self) -> f64 {
         let n = self.zeta_abs.len() as f64;
@@ -120,11 +116,7 @@ impl Drawing for PolarMap {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let sz = Sizes::for_width(self.width);
-        let root = root
-            .margin(sz.title / 2, 0, 0, 0)
-            .titled(&self.title, (FONT, sz.title))
-            .map_err(err)?;
+        let (root, sz) = titled(root, &self.title, self.width)?;
         let (w, _h) = root.dim_in_pixel();
         let (left, right) = root.split_horizontally((w as f64 * 0.70) as u32);
         let r_max = self.zeta_max();

@@ -3,7 +3,7 @@
 //! spectra, and a zoom on `σ ≈ 0` where near-threshold peaks are visible.
 
 use crate::polar_map::tick_label;
-use crate::style::{Sizes, FONT, SERIES};
+use crate::style::{draw_err as err, titled, Sizes, FONT, SERIES};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -63,10 +63,6 @@ pub fn clip_to_band(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>
     }
     out.retain(|s| s.len() > 1);
     out
-}
-
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
 }
 
 impl Spectra {
@@ -153,11 +149,7 @@ impl Drawing for Spectra {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let sz = Sizes::for_width(self.width);
-        let root = root
-            .margin(sz.title / 2, 0, 0, 0)
-            .titled(&self.title, (FONT, sz.title))
-            .map_err(err)?;
+        let (root, sz) = titled(root, &self.title, self.width)?;
         let (_, h) = root.dim_in_pixel();
         let (body, foot) = root.split_vertically(h - sz.tick * 3);
         let (top, bottom) = body.split_vertically((h as f64 * 0.52) as u32);

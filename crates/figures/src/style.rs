@@ -67,3 +67,23 @@ pub fn parse_hex(s: &str) -> Option<RGBColor> {
     let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
     Some(RGBColor(c(0)?, c(2)?, c(4)?))
 }
+
+/// A drawing error as the [`crate::Drawing`] trait reports it.
+pub fn draw_err<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// The figure's title on top of `root` (with room above it), the area below
+/// it and the sizes for a figure `width` pixels wide.
+pub fn titled<DB: plotters::prelude::DrawingBackend>(
+    root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    width: u32,
+) -> Result<(plotters::prelude::DrawingArea<DB, plotters::coord::Shift>, Sizes), String> {
+    let sz = Sizes::for_width(width);
+    let area = root
+        .margin(sz.title / 2, 0, 0, 0)
+        .titled(title, (FONT, sz.title))
+        .map_err(draw_err)?;
+    Ok((area, sz))
+}
