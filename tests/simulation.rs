@@ -42,9 +42,17 @@ fn contents(p: &Path) -> Vec<(String, Vec<u64>)> {
             "w_rms",
             "psi_mean",
             "trq2_mean",
+            "phi_w",
+            "w_anisotropy",
+            "mean_order",
         ]
         .iter()
         .map(|c| format!("series/{c}")),
+    );
+    names.extend(
+        ["q1_savg", "q2_savg", "w_savg", "q1_s0", "q2_s0", "w_s0"]
+            .iter()
+            .map(|l| format!("lines/{l}")),
     );
     names
         .into_iter()

@@ -62,9 +62,12 @@ enum Command {
         profile: String,
         #[arg(long)]
         force: bool,
-        /// A JSON array of {label, kind, hash, path, status, wall_time_s}
+        /// A JSON array of {label, kind, hash, path, status, wall_time_s[, analysis]}
         #[arg(long)]
         json: bool,
+        /// Classify each simulation (state, pattern, growth, period, wave speed)
+        #[arg(long)]
+        analyse: bool,
     },
     /// Experiments with their cache status
     List {
@@ -178,7 +181,8 @@ fn run(cli: Cli) -> Result<i32> {
             profile,
             force,
             json,
-        } => run_manifest(&ctx, &manifest, &profile, force, json),
+            analyse,
+        } => run_manifest(&ctx, &manifest, &profile, force, json, analyse),
         Command::List { profile, json } => list(&ctx, &profile, json),
         Command::Status { id, profile, json } => status(&ctx, &id, &profile, json),
         Command::RegressionCheck { id, cached, profile } => regression_check(&ctx, id.as_deref(), cached, &profile),
@@ -229,16 +233,38 @@ fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i
     Ok(0)
 }
 
-fn run_manifest(ctx: &Context, manifest: &Path, profile: &str, force: bool, json: bool) -> Result<i32> {
+fn run_manifest(ctx: &Context, manifest: &Path, profile: &str, force: bool, json: bool, analyse: bool) -> Result<i32> {
     let m = spec::load_manifest(manifest)?;
     let r = resolve(&m, profile)?;
     let store = Store::open(&ctx.cache)?;
     let outcomes = ensure(ctx, &store, &r, force)?;
+    let analyses = outcomes
+        .iter()
+        .map(|o| {
+            (analyse && o.kind == "simulation")
+                .then(|| crate::analyse::analyse(&store.open_result(&o.hash)?))
+                .transpose()
+        })
+        .collect::<Result<Vec<_>>>()?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&outcomes)?);
+        let rows: Vec<_> = outcomes
+            .iter()
+            .zip(&analyses)
+            .map(|(o, a)| {
+                let mut v = serde_json::to_value(o).expect("serialisable");
+                if let Some(a) = a {
+                    v["analysis"] = serde_json::to_value(a).expect("serialisable");
+                }
+                v
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        for o in &outcomes {
+        for (o, a) in outcomes.iter().zip(&analyses) {
             println!("{}", o.path.display());
+            if let Some(a) = a {
+                println!("  {}", crate::analyse::one_line(a));
+            }
         }
         let (computed, cached) = summary(&outcomes);
         ctx.say(format!("{}: {computed} computed, {cached} cached", r.experiment.id));

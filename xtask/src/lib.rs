@@ -2,6 +2,7 @@
 //! figures and regression checks. `cli` is the command line; the other
 //! modules are the stages, usable from tests without a subprocess.
 
+pub mod analyse;
 pub mod bench;
 pub mod catalog;
 pub mod cli;

@@ -80,6 +80,7 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                     1e-9,
                     1e-9,
                 ));
+                out.extend(analysis_observables(&label, &crate::analyse::analyse(&res)?));
                 out.push(obs(format!("{label}.steps"), res.attr_f64("steps")?, 0.0, 0.0));
                 out.push(obs(
                     format!("{label}.rejected_steps"),
@@ -112,4 +113,44 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
         }
     }
     Ok(out)
+}
+
+/// The classifier's outputs (issue 5, item 6). Labels and mode numbers are
+/// exact; derived numbers carry tolerances for another machine's last bits,
+/// amplified by the instability (the growth fit's window is discrete, so a
+/// borderline window could move by one sample: 1e-4 relative).
+fn analysis_observables(label: &str, a: &crate::analyse::RunAnalysis) -> Vec<Observable> {
+    let c = &a.classification;
+    let mut out = vec![obs(
+        format!("{label}.state_code[{}]", c.state.name()),
+        c.state.code() as f64,
+        0.0,
+        0.0,
+    )];
+    if let Some(p) = a.pattern.primary {
+        out.push(obs(format!("{label}.peak.m"), p.m as f64, 0.0, 0.0));
+        out.push(obs(format!("{label}.peak.n"), p.n as f64, 0.0, 0.0));
+        out.push(obs(format!("{label}.peak.wavelength"), p.wavelength, 0.0, 1e-12));
+        out.push(obs(format!("{label}.peak.phi_deg"), p.phi.to_degrees(), 1e-9, 0.0));
+        out.push(obs(format!("{label}.peak.weight"), p.weight, 1e-6, 0.0));
+    }
+    out.push(obs(
+        format!("{label}.final.phi_w_deg"),
+        a.phi_final.to_degrees(),
+        1e-5,
+        0.0,
+    ));
+    if let Some(g) = c.growth {
+        out.push(obs(format!("{label}.growth_rate"), g.rate, 1e-12, 1e-4));
+    }
+    if let Some(p) = c.period {
+        out.push(obs(format!("{label}.period"), p, 0.0, 1e-3));
+    }
+    if let Some(l) = c.lag {
+        out.push(obs(format!("{label}.lag"), l, 1e-3, 1e-3));
+    }
+    if let Some(w) = c.wave {
+        out.push(obs(format!("{label}.wave_speed"), w.speed, 1e-9, 1e-3));
+    }
+    out
 }

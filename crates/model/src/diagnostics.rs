@@ -105,3 +105,66 @@ pub fn summary(f: &Fields) -> Summary {
         trq2_mean,
     }
 }
+
+/// Orientation of the deformation pattern from the structure tensor
+/// `J = ⟨∇w ∇wᵀ⟩` (central differences), cheap enough to record at every
+/// series row, unlike a structure factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Texture {
+    /// Angle of J's principal axis with the cylinder axis, in (−π/2, π/2]:
+    /// for stripes `cos(α z + n s/R)` it is the wavevector angle
+    /// `φ = atan(n/(αR))` of MODEL.md §5.
+    pub phi: f64,
+    /// `(λ₁ − λ₂)/(λ₁ + λ₂)` of J: 1 for stripes, `|cos 2φ|` for two mirror
+    /// modes ±φ of equal weight (diamonds), 0 for no gradient at all.
+    pub anisotropy: f64,
+}
+
+pub fn deformation_texture(f: &Fields) -> Texture {
+    let g = f.grid;
+    let (nz, ns) = (g.nz, g.ns);
+    let (cz, cs) = (0.5 / g.dz(), 0.5 / g.ds());
+    let at = |i: usize, j: usize| f.w[(i % nz) * ns + (j % ns)];
+    let gradients = |i: usize, j: usize| {
+        let gz = (at(i + 1, j) - at(i + nz - 1, j)) * cz;
+        let gs = (at(i, j + 1) - at(i, j + ns - 1)) * cs;
+        (gz, gs)
+    };
+    let sum = |c: fn(f64, f64) -> f64| {
+        sum_rows(nz, |i| {
+            (0..ns)
+                .map(|j| {
+                    let (gz, gs) = gradients(i, j);
+                    c(gz, gs)
+                })
+                .sum()
+        })
+    };
+    let jzz = sum(|a, _| a * a);
+    let jss = sum(|_, b| b * b);
+    let jzs = sum(|a, b| a * b);
+    let trace = jzz + jss;
+    let dev = ((jzz - jss).powi(2) + 4.0 * jzs * jzs).sqrt();
+    Texture {
+        phi: 0.5 * (2.0 * jzs).atan2(jzz - jss),
+        anisotropy: if trace > 0.0 { dev / trace } else { 0.0 },
+    }
+}
+
+/// Lines along `z` recorded at every series row for kymographs (issue 5,
+/// Fig. 2d): `q1, q2, w` averaged over `s`, then `q1, q2, w` on the line
+/// `s = 0`, each `nz` long, in that order.
+pub const AXIAL_LINES: [&str; 6] = ["q1_savg", "q2_savg", "w_savg", "q1_s0", "q2_s0", "w_s0"];
+
+pub fn axial_lines(f: &Fields) -> Vec<f64> {
+    let g = f.grid;
+    let (nz, ns) = (g.nz, g.ns);
+    let mut out = Vec::with_capacity(AXIAL_LINES.len() * nz);
+    for x in [&f.q1, &f.q2, &f.w] {
+        out.extend((0..nz).map(|i| x[i * ns..(i + 1) * ns].iter().sum::<f64>() / ns as f64));
+    }
+    for x in [&f.q1, &f.q2, &f.w] {
+        out.extend((0..nz).map(|i| x[i * ns]));
+    }
+    out
+}

@@ -20,11 +20,15 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"ASHCKPT2";
+const MAGIC: &[u8; 8] = b"ASHCKPT3";
 const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM1";
-/// Series columns: time, free energy, dissipation, ⟨w⟩, rms w, ψ̄, ⟨Tr Q²⟩,
-/// and the step in use (the dt history of adaptive runs).
-pub const SERIES_COLUMNS: [&str; 8] = [
+/// Scalar series columns: time, free energy, dissipation, ⟨w⟩, rms w, ψ̄,
+/// ⟨Tr Q²⟩, the step in use (the dt history of adaptive runs), the
+/// deformation orientation φ̄ and anisotropy of ∇w's structure tensor, and
+/// the order of the mean nematic tensor `√2·|⟨Q⟩|` (1 for a uniform director,
+/// small for domains). Each row is followed by `model::diagnostics::AXIAL_LINES`
+/// (`nz` values each), the kymograph lines.
+pub const SERIES_COLUMNS: [&str; 11] = [
     "time",
     "free_energy",
     "dissipation",
@@ -33,10 +37,21 @@ pub const SERIES_COLUMNS: [&str; 8] = [
     "psi_mean",
     "trq2_mean",
     "dt",
+    "phi_w",
+    "w_anisotropy",
+    "mean_order",
 ];
-/// One series row.
-pub type SeriesRow = [f64; 8];
-const ROW_BYTES: u64 = 8 * SERIES_COLUMNS.len() as u64;
+/// One series row: the scalars, then the axial lines.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeriesRow {
+    pub scalars: [f64; SERIES_COLUMNS.len()],
+    pub lines: Vec<f64>,
+}
+
+/// Bytes of one stored row for a grid of `nz` axial points.
+fn row_bytes(nz: usize) -> u64 {
+    8 * (SERIES_COLUMNS.len() + model::diagnostics::AXIAL_LINES.len() * nz) as u64
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum WorkError {
@@ -250,33 +265,41 @@ impl WorkDir {
         Ok((t, read_fields(&body[16..], grid)))
     }
 
+    /// Appends one row in a single write (a torn row lies beyond the
+    /// checkpoint's count and is cut off on resume).
     pub fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
         let p = self.series_path();
         let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(io(&p))?;
-        let mut b = Vec::with_capacity(ROW_BYTES as usize);
-        for x in row {
+        let mut b = Vec::with_capacity(8 * (row.scalars.len() + row.lines.len()));
+        for x in row.scalars.iter().chain(&row.lines) {
             b.extend_from_slice(&x.to_le_bytes());
         }
         f.write_all(&b).map_err(io(&p))
     }
 
-    pub fn read_series(&self) -> Result<Vec<SeriesRow>, WorkError> {
+    /// The rows of a run on a grid with `nz` axial points.
+    pub fn read_series(&self, nz: usize) -> Result<Vec<SeriesRow>, WorkError> {
         let p = self.series_path();
         let mut bytes = vec![];
         if let Ok(mut f) = File::open(&p) {
             f.read_to_end(&mut bytes).map_err(io(&p))?;
         }
+        let num = |c: &[u8], k: usize| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+        let width = (row_bytes(nz) / 8) as usize;
         Ok(bytes
-            .chunks_exact(ROW_BYTES as usize)
-            .map(|c| std::array::from_fn(|k| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes"))))
+            .chunks_exact(8 * width)
+            .map(|c| SeriesRow {
+                scalars: std::array::from_fn(|k| num(c, k)),
+                lines: (SERIES_COLUMNS.len()..width).map(|k| num(c, k)).collect(),
+            })
             .collect())
     }
 
     /// Drops everything written after the checkpoint's counts.
-    pub fn rewind(&self, frames: u64, series_rows: u64) -> Result<(), WorkError> {
+    pub fn rewind(&self, frames: u64, series_rows: u64, nz: usize) -> Result<(), WorkError> {
         let sp = self.series_path();
         if let Ok(f) = OpenOptions::new().write(true).open(&sp) {
-            f.set_len(series_rows * ROW_BYTES).map_err(io(&sp))?;
+            f.set_len(series_rows * row_bytes(nz)).map_err(io(&sp))?;
             let mut f = f;
             f.seek(SeekFrom::End(0)).map_err(io(&sp))?;
         } else if series_rows > 0 {
@@ -304,6 +327,6 @@ impl WorkDir {
     pub fn reset(&self) -> Result<(), WorkError> {
         let _ = std::fs::remove_file(self.checkpoint_path());
         let _ = std::fs::remove_file(self.series_path());
-        self.rewind(0, 0)
+        self.rewind(0, 0, 0)
     }
 }

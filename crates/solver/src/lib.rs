@@ -15,5 +15,6 @@ pub use run::{run, Control, Progress, RunError, SimSpec, TimeSpec};
 pub use scheme::{Scheme, SCHEMES};
 
 /// Bumped whenever a change can move the numbers of a simulation, so
-/// content hashes of cached runs change with it.
-pub const NUMERICS_VERSION: u32 = 1;
+/// content hashes of cached runs change with it (2: series gained φ̄,
+/// anisotropy, mean order and the axial kymograph lines).
+pub const NUMERICS_VERSION: u32 = 2;

@@ -9,7 +9,7 @@
 
 use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
 use crate::scheme::{by_name, BLOWUP_LIMIT};
-use model::diagnostics::{dissipation, free_energy, summary};
+use model::diagnostics::{axial_lines, deformation_texture, dissipation, free_energy, summary};
 use model::initial::Initial;
 use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};
 use serde::Serialize;
@@ -111,20 +111,27 @@ pub fn resolve_pressure(m: &ModelParams, initial: &Fields) -> f64 {
     }
 }
 
-/// One series row: time, F, dissipation, ⟨w⟩, rms w, ψ̄, ⟨Tr Q²⟩, dt.
+/// One series row, in the order of [`crate::checkpoint::SERIES_COLUMNS`].
 pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields, time: f64, dt: f64) -> SeriesRow {
     rhs.rates(state, rates);
     let s = summary(state);
-    [
-        time,
-        free_energy(state, &rhs.coef),
-        dissipation(rates, m),
-        s.w_mean,
-        s.w_rms,
-        s.psi_mean,
-        s.trq2_mean,
-        dt,
-    ]
+    let tex = deformation_texture(state);
+    SeriesRow {
+        scalars: [
+            time,
+            free_energy(state, &rhs.coef),
+            dissipation(rates, m),
+            s.w_mean,
+            s.w_rms,
+            s.psi_mean,
+            s.trq2_mean,
+            dt,
+            tex.phi,
+            tex.anisotropy,
+            std::f64::consts::SQRT_2 * s.q1_mean.hypot(s.q2_mean),
+        ],
+        lines: axial_lines(state),
+    }
 }
 
 /// Step-size controller: `dt·min(5, max(0.2, 0.8·err^(−1/(p+1))))`.
@@ -148,7 +155,7 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let n_steps = steps_of(t.t_end, t.dt);
     let (mut state, mut at, resumed_from) = match work.load_checkpoint(grid, &control.run_key)? {
         Some(c) => {
-            work.rewind(c.at.frames, c.at.series_rows)?;
+            work.rewind(c.at.frames, c.at.series_rows, grid.nz)?;
             (c.state, c.at, Some(c.at.step))
         }
         None => {

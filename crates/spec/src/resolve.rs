@@ -9,8 +9,11 @@ use std::path::{Path, PathBuf};
 
 /// The profile used when none is named: small enough for CI and a first try.
 pub const DEFAULT_PROFILE: &str = "quick";
-/// Profiles every manifest accepts; an absent overlay means the base as written.
-pub const STANDARD_PROFILES: &[&str] = &["quick", "paper"];
+/// Profiles every manifest accepts; an absent overlay means the base as
+/// written. The base is the paper's configuration; simulation manifests
+/// overlay `paper` with the fast scheme and leave `paper-scheme` as the
+/// paper's own `fd2-euler` at `dt = 0.05`.
+pub const STANDARD_PROFILES: &[&str] = &["quick", "paper", "paper-scheme"];
 
 /// A parsed manifest with its source, kept for provenance.
 #[derive(Clone, Debug)]

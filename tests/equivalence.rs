@@ -1,0 +1,114 @@
+//! Issue 4, item 3: on a reduced problem where `fd2-euler` is affordable,
+//! adaptive `fd2-rkc2` reaches the same states as the paper's scheme at the
+//! three named points of Fig. 2 (`ζ = −0.04`; `λ = 0.01, −0.01, −0.05`):
+//! same classifier label, same dominant mode, and the same orientations,
+//! amplitude and growth rate to stated tolerances.
+//!
+//! The reduced problem is the quick profile's cylinder (64 × 256 points,
+//! `lz = 64`, `R = 100`) to `t = 6000`, director at 45°, noise 1e-3 on `w`;
+//! `fd2-euler` runs at `dt = 0.2`, its largest step stable over the run
+//! (NOTES.md), `fd2-rkc2` at the tolerance the `paper` profile uses.
+
+use serde_json::Value;
+use workspace_tests::scratch;
+
+const MANIFEST: &str = r#"
+[experiment]
+id = "equivalence"
+
+[model]
+zeta = -0.04
+pressure = 0.0
+
+[grid]
+nz = 64
+ns = 256
+lz = 64.0
+
+[time]
+scheme = "fd2-euler"
+dt = 0.2
+t_end = 6000.0
+save_every = 1500.0
+series_every = 50.0
+
+[initial]
+director_deg = 45.0
+noise = { fields = ["w"], amplitude = 1e-3, seed = 1 }
+
+[sweep]
+mode = "zip"
+labels = ["lambda=+0.01", "lambda=-0.01", "lambda=-0.05"]
+lambda = [0.01, -0.01, -0.05]
+
+[profiles.fast]
+time = { scheme = "fd2-rkc2", dt = 0.1, tolerance = 1e-5 }
+"#;
+
+fn analyses(out: &str) -> Vec<Value> {
+    let v: Value = serde_json::from_str(out).expect("JSON");
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|r| r["analysis"].clone())
+        .collect()
+}
+
+fn num(v: &Value, path: &[&str]) -> f64 {
+    let mut x = v;
+    for p in path {
+        x = &x[*p];
+    }
+    x.as_f64().unwrap_or_else(|| panic!("{path:?} missing in {v}"))
+}
+
+#[test]
+fn fast_scheme_reaches_the_paper_schemes_states_at_the_named_points() {
+    let s = scratch![];
+    let m = s.manifest("equivalence.toml");
+    std::fs::write(&m, MANIFEST).unwrap();
+    let euler = analyses(&s.cli(&["run", m.to_str().unwrap(), "--json", "--analyse"]).ok().stdout);
+    let fast = analyses(
+        &s.cli(&["run", m.to_str().unwrap(), "--json", "--analyse", "--profile", "fast"])
+            .ok()
+            .stdout,
+    );
+    assert_eq!(euler.len(), 3);
+    for (e, f) in euler.iter().zip(&fast) {
+        let ctx = format!("\nfd2-euler: {e}\nfd2-rkc2: {f}");
+        assert_eq!(e["classification"]["state"], f["classification"]["state"], "{ctx}");
+        // The dominant mode of the final structure factor: the same (m, n).
+        for k in ["m", "n"] {
+            assert_eq!(e["pattern"]["primary"][k], f["pattern"]["primary"][k], "{ctx}");
+        }
+        assert_eq!(e["pattern"]["kind"], f["pattern"]["kind"], "{ctx}");
+        // Orientations in degrees: measured differences are ≤ 0.05°.
+        for k in ["psi_final", "phi_final"] {
+            let d = (num(e, &[k]) - num(f, &[k])).to_degrees().abs();
+            assert!(d <= 0.5, "{k} differs by {d}°{ctx}");
+        }
+        // Amplitude: measured 3e-4 relative.
+        let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
+        assert!((we - wf).abs() <= 0.01 * we, "rms w {we} vs {wf}{ctx}");
+        // Growth rate of the linear phase, to within the fits' own errors.
+        let g = |v: &Value| {
+            (
+                num(v, &["classification", "growth", "rate"]),
+                num(v, &["classification", "growth", "stderr"]),
+            )
+        };
+        let ((re, se), (rf, sf)) = (g(e), g(f));
+        assert!(
+            (re - rf).abs() <= 0.02 * re.abs() + 3.0 * (se + sf),
+            "growth {re} ± {se} vs {rf} ± {sf}{ctx}"
+        );
+        // Period and wave speed: present in both or in neither.
+        for k in ["period", "wave"] {
+            assert_eq!(
+                e["classification"][k].is_null(),
+                f["classification"][k].is_null(),
+                "{k}{ctx}"
+            );
+        }
+    }
+}
