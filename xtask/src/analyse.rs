@@ -103,7 +103,7 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     })
 }
 
-/// `state (reason); pattern λ, φ; ψ̄, φ̄ at t_end`.
+/// `state (reason); pattern λ, φ; ⟨ψ⟩, ⟨φ⟩ at t_end`.
 pub fn one_line(a: &RunAnalysis) -> String {
     let c = &a.classification;
     let pk = match (a.pattern.primary, a.pattern.partner) {
@@ -123,7 +123,7 @@ pub fn one_line(a: &RunAnalysis) -> String {
         _ => "flat".into(),
     };
     format!(
-        "{} ({}); {pk}; t = {}: rms w = {:.3e}, ψ̄ = {:+.1}°, φ̄ = {:+.1}°",
+        "{} ({}); {pk}; t = {}: rms w = {:.3e}, ⟨ψ⟩ = {:+.1}°, ⟨φ⟩ = {:+.1}°",
         c.state.name(),
         c.reason,
         a.t_end,

@@ -207,14 +207,38 @@ fn summary(outcomes: &[Outcome]) -> (usize, usize) {
     (computed, outcomes.len() - computed)
 }
 
+/// The experiments a figure draws besides its own (`figure.simulations`),
+/// resolved under the same profile.
+fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Resolved>> {
+    let Some(id) = r.experiment.figure.as_ref().and_then(|f| f.simulations.as_ref()) else {
+        return Ok(vec![]);
+    };
+    let catalog = Catalog::load(&ctx.experiments)?;
+    match catalog.manifests.iter().find(|m| &m.manifest.experiment.id == id) {
+        Some(m) => Ok(vec![resolve(m, profile)?]),
+        None => bail!(
+            "{}: figure.simulations: no experiment with id {id:?} in {}",
+            r.experiment.manifest_path.display(),
+            ctx.experiments.display()
+        ),
+    }
+}
+
 fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i32> {
     let resolved = resolve_selection(ctx, which, profile)?;
+    let deps = resolved
+        .iter()
+        .map(|r| dependencies(ctx, r, profile))
+        .collect::<Result<Vec<_>>>()?;
     let store = Store::open(&ctx.cache)?;
-    for r in &resolved {
+    for (r, deps) in resolved.iter().zip(&deps) {
         let t0 = Instant::now();
-        let outcomes = ensure(ctx, &store, r, force)?;
+        let mut outcomes = ensure(ctx, &store, r, force)?;
+        for d in deps {
+            outcomes.extend(ensure(ctx, &store, d, force)?);
+        }
         let t_compute = t0.elapsed().as_secs_f64();
-        let drawn = crate::render::draw(ctx, &store, r, force)?;
+        let drawn = crate::render::draw(ctx, &store, r, deps, force)?;
         let (computed, cached) = summary(&outcomes);
         let t_draw = t0.elapsed().as_secs_f64() - t_compute;
         let figure = match &drawn {
@@ -343,6 +367,7 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
         .collect();
     let cached = points.iter().filter(|p| p["cached"] == true).count();
     let count = |state: &str| points.iter().filter(|p| p["state"] == state).count();
+    let cost = missing_cost(ctx, &r, &points);
     if json {
         println!(
             "{}",
@@ -354,6 +379,8 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
                 "failed": count("failed"),
                 "running": count("running"),
                 "interrupted": count("interrupted"),
+                "estimated_seconds": cost.as_ref().ok(),
+                "estimate_note": cost.as_ref().err(),
                 "points": points,
             }))?
         );
@@ -362,6 +389,13 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
             "{id} (profile {profile}): {cached} cached, {} to compute",
             points.len() - cached
         );
+        match &cost {
+            Ok(s) => println!(
+                "  estimated cost of what is missing: {} (from this cache's measured solver speed)",
+                duration(*s)
+            ),
+            Err(why) => println!("  estimated cost of what is missing: unknown ({why})"),
+        }
         for p in &points {
             println!(
                 "  {:<10} {:<22} {}  {}",
@@ -373,6 +407,52 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
         }
     }
     Ok(0)
+}
+
+fn duration(s: f64) -> String {
+    if s < 90.0 {
+        format!("{s:.0} s")
+    } else if s < 5400.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+/// Seconds the missing simulations of `r` would take at the solver speed
+/// measured in this cache (`speed.jsonl`), run as `ensure` would run them;
+/// linear results cost ~1 s and are not counted. `Err` says why there is
+/// no estimate.
+fn missing_cost(ctx: &Context, r: &Resolved, points: &[serde_json::Value]) -> std::result::Result<f64, String> {
+    let samples = crate::speed::samples(&ctx.cache);
+    let missing: Vec<usize> = (0..points.len()).filter(|&i| points[i]["cached"] != true).collect();
+    let together = crate::pipeline::runs_side_by_side(r, &missing);
+    let cores = rayon::current_num_threads();
+    let mut total = 0.0;
+    for &i in &missing {
+        if let spec::RunSpec::Simulation { sim, .. } = &r.experiment.points[i].spec {
+            let adaptive = sim.time.tolerance.is_some();
+            let threads = if together { 1 } else { cores };
+            let est = crate::speed::estimate(
+                &samples,
+                &sim.time.scheme,
+                adaptive,
+                sim.grid.len(),
+                sim.time.t_end,
+                threads,
+            )
+            .ok_or_else(|| {
+                format!(
+                    "no {} {} run measured in {} yet",
+                    if adaptive { "adaptive" } else { "fixed-step" },
+                    sim.time.scheme,
+                    ctx.cache.display()
+                )
+            })?;
+            total += if together { est / cores as f64 } else { est };
+        }
+    }
+    Ok(total)
 }
 
 fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str) -> Result<i32> {

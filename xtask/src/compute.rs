@@ -48,6 +48,28 @@ pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash:
 pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool) -> Result<(), StoreError> {
     match spec {
         RunSpec::Simulation { .. } => unreachable!("simulations go through simulate()"),
+        RunSpec::LinearMode {
+            shell,
+            zeta,
+            psi_deg,
+            alpha_prime,
+            n,
+        } => {
+            // Eq. (11) at k' = |(α', n)|, φ = atan(n/α'), and the mode's own onset (eq. 12).
+            let (k, phi) = (alpha_prime.hypot(*n as f64), (*n as f64).atan2(*alpha_prime));
+            let psi = psi_deg.to_radians();
+            w.attr_f64("/", "sigma", shell.growth_rate(k, phi, *zeta, psi))?;
+            w.attr_f64("/", "k_prime", k)?;
+            w.attr_f64("/", "phi", phi)?;
+            w.attr_f64("/", "zeta_c_of_mode", shell.onset_of_mode(k, phi, psi))?;
+            w.attr_f64("/", "zeta", *zeta)?;
+            w.attr_f64("/", "psi_deg", *psi_deg)?;
+            w.attr_f64("/", "alpha_prime", *alpha_prime)?;
+            w.attr_f64("/", "n", *n as f64)?;
+            w.attr_f64("/", "h_prime", shell.h_prime)?;
+            w.attr_f64("/", "q0", shell.q0)?;
+            w.attr_str("/", "geometry", geometry_name(shell.geometry))?;
+        }
         RunSpec::LinearStabilityMap {
             shell,
             activity,

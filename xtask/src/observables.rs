@@ -89,6 +89,17 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                     0.0,
                 ));
             }
+            RunSpec::LinearMode { .. } => {
+                let label = r.label(i);
+                // Closed-form arithmetic: only libm's last bits can move it.
+                out.push(obs(format!("{label}.sigma"), res.attr_f64("sigma")?, 1e-12, 1e-10));
+                out.push(obs(
+                    format!("{label}.zeta_c_of_mode"),
+                    res.attr_f64("zeta_c_of_mode")?,
+                    1e-14,
+                    1e-10,
+                ));
+            }
             RunSpec::LinearSpectrum { .. } => {
                 let label = r.label(i);
                 out.push(obs(

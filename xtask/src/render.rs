@@ -48,7 +48,7 @@ pub const FIGURE_CODE_VERSION: u32 = 1;
 /// Digest of everything a figure depends on. In a checkout with uncommitted
 /// changes the code itself may differ from any commit, so the key is unique
 /// per call and figures are always redrawn.
-pub fn figure_key(ctx: &Context, r: &Resolved) -> String {
+pub fn figure_key(ctx: &Context, r: &Resolved, deps: &[Resolved]) -> String {
     let labels: Vec<String> = (0..r.hashes.len()).map(|i| r.label(i)).collect();
     let code = if ctx.build.git_dirty == "false" {
         ctx.build.git_commit.clone()
@@ -57,6 +57,7 @@ pub fn figure_key(ctx: &Context, r: &Resolved) -> String {
     };
     store::content_hash(&serde_json::json!({
         "results": r.hashes,
+        "dependencies": deps.iter().map(|d| &d.hashes).collect::<Vec<_>>(),
         "labels": labels,
         "figure": r.experiment.figure,
         "title": r.experiment.title,
@@ -76,12 +77,14 @@ pub enum Drawn {
 
 /// Draws the experiment's figure unless the files on disk already carry
 /// its [`figure_key`] (`force` redraws regardless).
-pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<Drawn> {
+/// `deps` are the resolved experiments the figure draws besides its own
+/// (the simulation markers of a stability map).
+pub fn draw(ctx: &Context, store: &Store, r: &Resolved, deps: &[Resolved], force: bool) -> Result<Drawn> {
     let Some(fig) = &r.experiment.figure else {
         return Ok(Drawn::NoFigure);
     };
     let stem = ctx.figure_stem(&r.experiment.id, &r.experiment.profile);
-    let key = figure_key(ctx, r);
+    let key = figure_key(ctx, r, deps);
     if !force && figures::output::up_to_date(&stem, &key) {
         return Ok(Drawn::UpToDate(stem.with_extension("png"), stem.with_extension("svg")));
     }
@@ -126,6 +129,12 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
             let applies = res.array_1d("onset/closed_form_applies")?;
             let sign = activity.sign();
             let q0 = q0_text(shell.q0);
+            let psi_cells = res.array_1d("psi")?;
+            let markers = deps
+                .first()
+                .map(|d| crate::panels::markers(store, d, *activity, &psi_cells))
+                .transpose()?;
+            let footer = markers.as_ref().map(|m| m.notes.clone()).unwrap_or_default();
             let map = PolarMap {
                 title,
                 notes: vec![
@@ -145,8 +154,9 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
                     format!("profile: {}", r.experiment.profile),
                     format!("result: {}…", short[0]),
                 ],
+                footer,
                 width: fig.width.unwrap_or(1500),
-                height: fig.height.unwrap_or(1100),
+                height: fig.height.unwrap_or(if deps.is_empty() { 1100 } else { 1400 }),
                 psi: res.array_1d("psi")?,
                 zeta_abs: res.array_1d("zeta_abs")?,
                 unstable: sigma.iter().map(|&s| s > 0.0).collect(),
@@ -167,10 +177,11 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
                     .map(|m| LabelledPoint {
                         label: m.label.clone(),
                         zeta_abs: m.zeta.abs(),
-                        psi: m.psi_deg.to_radians(),
+                        psi: m.psi_deg.unwrap_or_default().to_radians(),
                     })
                     .collect(),
-                simulations: vec![],
+                simulations: markers.as_ref().map(|m| m.markers.clone()).unwrap_or_default(),
+                runs_boundary: markers.as_ref().map(|m| (m.boundary.clone(), m.boundary_label.clone())),
                 stable_color: fig.stable_color.as_deref().and_then(parse_hex).unwrap_or(STABLE),
                 unstable_color: fig.unstable_color.as_deref().and_then(parse_hex).unwrap_or(UNSTABLE),
             };
@@ -211,6 +222,15 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<D
             };
             figures::save(&spectra, &stem, &meta)?
         }
+        FigureKind::ModeRender => figures::save(&crate::panels::mode_render(store, r, fig, &title)?, &stem, &meta)?,
+        FigureKind::SurfaceRender => {
+            figures::save(&crate::panels::surface_render(store, r, fig, &title)?, &stem, &meta)?
+        }
+        FigureKind::OrientationSeries => {
+            figures::save(&crate::panels::orientation_series(store, r, fig, &title)?, &stem, &meta)?
+        }
+        FigureKind::Kymograph => figures::save(&crate::panels::kymograph(store, r, fig, &title)?, &stem, &meta)?,
+        FigureKind::StateDiagram => figures::save(&crate::panels::state_diagram(store, r, fig, &title)?, &stem, &meta)?,
     };
     Ok(Drawn::Drawn(paths.0, paths.1))
 }

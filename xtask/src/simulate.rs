@@ -213,6 +213,19 @@ pub fn simulate(
             if let Some(s) = fin.resumed_from {
                 ctx.say(format!("{}: resumed from the checkpoint at step {s}", r.label(i)));
             }
+            if fin.resumed_from.is_none() {
+                crate::speed::record(
+                    store.root(),
+                    &crate::speed::Sample {
+                        scheme: sim.time.scheme.clone(),
+                        adaptive: sim.time.tolerance.is_some(),
+                        points: sim.grid.len(),
+                        t_end: sim.time.t_end,
+                        wall_s: t0.elapsed().as_secs_f64(),
+                        threads: rayon::current_num_threads(),
+                    },
+                );
+            }
             let pending = store.begin(hash)?;
             write_run(&pending.writer(), sim, &work, &fin)?;
             let path = pending.commit(&provenance(ctx, r, i, t0.elapsed().as_secs_f64()))?;

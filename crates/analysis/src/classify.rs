@@ -11,10 +11,10 @@
 //!    orientation kymograph moved at least `travel_wavelengths` wavelengths
 //!    with a clean phase line (rms residual ≤ `max_phase_residual`) and
 //!    carries ≥ `min_wave_coherence` of the lines' power.
-//! 3. **oscillating** if the unwrapped `ψ̄(t)` or `φ̄(t)` oscillates
+//! 3. **oscillating** if the unwrapped `⟨ψ⟩(t)` or `⟨φ⟩(t)` oscillates
 //!    regularly (≥ 2 cycles, period CV ≤ 0.25) with amplitude ≥
 //!    `min_oscillation_amplitude`.
-//! 4. **stationary** if `ψ̄` and `φ̄` stay within `steady_angle` and rms `w`
+//! 4. **stationary** if `⟨ψ⟩` and `⟨φ⟩` stay within `steady_angle` and rms `w`
 //!    within `steady_amplitude` (relative): then **diamonds** or
 //!    **stripes** from the final structure factor ([`crate::spectrum::pattern`]).
 //! 5. otherwise **other** (drifting or irregular), with the reason.
@@ -92,7 +92,7 @@ impl Default for Thresholds {
 pub struct RunData<'a> {
     pub t: &'a [f64],
     pub w_rms: &'a [f64],
-    /// `ψ̄(t)` and the structure-tensor `φ̄(t)`, wrapped (they are unwrapped here).
+    /// `⟨ψ⟩(t)` and the structure-tensor `⟨φ⟩(t)`, wrapped (they are unwrapped here).
     pub psi_mean: &'a [f64],
     pub phi_w: &'a [f64],
     /// Kymographs of `w` and of the orientation along `z`.
@@ -102,16 +102,38 @@ pub struct RunData<'a> {
     pub pattern: &'a Pattern,
 }
 
+/// What kind of "other" a run is (display only; the state stays `Other`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum OtherKind {
+    /// `ψ̄` or `φ̄` drifts steadily (a slow bulk rotation, NOTES.md).
+    Drifting,
+    /// Orientations steady, amplitude still changing (growth, coarsening).
+    Evolving,
+    Irregular,
+}
+
+impl OtherKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            OtherKind::Drifting => "drifting orientation",
+            OtherKind::Evolving => "amplitude still evolving",
+            OtherKind::Irregular => "irregular",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Classification {
     pub state: State,
+    /// For `Other`: which kind.
+    pub other: Option<OtherKind>,
     pub reason: String,
     pub growth: Option<GrowthFit>,
     pub psi: Behaviour,
     pub phi: Behaviour,
     /// The better of the two kymographs' waves.
     pub wave: Option<WaveSpeed>,
-    /// Period and lag of `φ̄` behind `ψ̄` when oscillating.
+    /// Period and lag of `⟨φ⟩` behind `⟨ψ⟩` when oscillating.
     pub period: Option<f64>,
     pub lag: Option<f64>,
 }
@@ -143,6 +165,7 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         .max_by(|a, b| a.travelled_wavelengths.total_cmp(&b.travelled_wavelengths));
     let mut out = Classification {
         state: State::Other,
+        other: None,
         reason: String::new(),
         growth,
         psi: psi_b,
@@ -209,8 +232,17 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         }
         return out;
     }
+    let drifting = |b: &Behaviour| matches!(b, Behaviour::Drifting { .. });
+    out.other = Some(if drifting(&psi_b) || drifting(&phi_b) {
+        OtherKind::Drifting
+    } else if angles_steady {
+        OtherKind::Evolving
+    } else {
+        OtherKind::Irregular
+    });
     out.reason = format!(
-        "not steady: ψ̄ changes by {:.1}°, φ̄ by {:.1}°, rms w by {:.1} %",
+        "{}: ⟨ψ⟩ changes by {:.1}°, ⟨φ⟩ by {:.1}°, rms w by {:.1} %",
+        out.other.map_or("not steady", |k| k.name()),
         range(&psi).to_degrees(),
         range(&phi).to_degrees(),
         100.0 * range(w_tail) / w1.abs().max(f64::MIN_POSITIVE)

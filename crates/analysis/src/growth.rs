@@ -1,14 +1,18 @@
 //! Growth-rate fit: the slope of `ln A(t)` over an automatically chosen
 //! window where it is a straight line (the linear phase of MODEL.md §5).
 //!
-//! The window is the longest run of consecutive samples, at least
-//! `min_points` long, whose least-squares line leaves an rms residual of at
-//! most `max_rms_residual` in `ln A` (0.02: amplitudes within 2 % of an
-//! exponential). Only samples before `A` first exceeds
-//! `saturation_fraction` of its maximum are eligible, so the saturated,
-//! nonlinear plateau (also a straight line in `ln A`, of slope ≈ 0) is never
-//! mistaken for the linear phase; a decaying signal has its maximum at the
-//! start and keeps every sample. Ties go to the smaller residual.
+//! The window is a run of consecutive samples, at least `min_points` long,
+//! whose least-squares line leaves an rms residual of at most
+//! `max_rms_residual` in `ln A` (0.02: amplitudes within 2 % of an
+//! exponential); of those, the one that ends **latest**, then the longest,
+//! then the smallest residual. Latest, because from noise every mode starts
+//! at once and the quickly decaying ones dominate the early amplitude: the
+//! asymptotic linear regime — the fastest-growing or slowest-decaying mode,
+//! the one that decides stability — comes last. Only samples before `A`
+//! first exceeds `saturation_fraction` of its maximum are eligible, so the
+//! saturated, nonlinear plateau (also a straight line in `ln A`, of slope
+//! ≈ 0) is never mistaken for the linear phase; a decaying signal has its
+//! maximum at the start and keeps every sample.
 
 use serde::Serialize;
 
@@ -81,7 +85,7 @@ pub fn fit_growth(t: &[f64], amplitude: &[f64], s: &GrowthSettings) -> Option<Gr
         prefix(&|k| x[k] * y[k]),
         prefix(&|k| y[k] * y[k]),
     );
-    let mut best: Option<(usize, f64, GrowthFit)> = None;
+    let mut best: Option<(usize, usize, f64, GrowthFit)> = None;
     for a in 0..eligible {
         for b in (a + s.min_points.max(3))..=eligible {
             let n = (b - a) as f64;
@@ -94,11 +98,12 @@ pub fn fit_growth(t: &[f64], amplitude: &[f64], s: &GrowthSettings) -> Option<Gr
             let len = b - a;
             let better = match &best {
                 None => true,
-                Some((l, r, _)) => len > *l || (len == *l && rss < *r),
+                Some((e, l, r, _)) => b > *e || (b == *e && (len > *l || (len == *l && rss < *r))),
             };
             if better {
                 let stderr = (rss / (n - 2.0).max(1.0) / cxx).sqrt();
                 best = Some((
+                    b,
                     len,
                     rss,
                     GrowthFit {
@@ -113,5 +118,5 @@ pub fn fit_growth(t: &[f64], amplitude: &[f64], s: &GrowthSettings) -> Option<Gr
             }
         }
     }
-    best.map(|(_, _, f)| f)
+    best.map(|(_, _, _, f)| f)
 }

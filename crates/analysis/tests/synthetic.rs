@@ -120,6 +120,15 @@ fn growth_fit_finds_the_exponential_phase_before_saturation() {
     let d: Vec<f64> = t.iter().map(|&t| 2.0 * (-0.004 * t).exp()).collect();
     let f = fit_growth(&t, &d, &GrowthSettings::default()).expect("a fit");
     assert!((f.rate + 0.004).abs() < 1e-12 && f.points == t.len(), "{f:?}");
+    // From noise, a long decay of the fast modes hides a slow growth that
+    // only shows at the end: the asymptotic (latest) regime decides.
+    let t2: Vec<f64> = (0..200).map(|k| 100.0 * k as f64).collect();
+    let a2: Vec<f64> = t2
+        .iter()
+        .map(|&t| 1e-3 * (-1e-3 * t).exp() + 2e-10 * (3e-4 * t).exp())
+        .collect();
+    let f = fit_growth(&t2, &a2, &GrowthSettings::default()).expect("a fit");
+    assert!((f.rate - 3e-4).abs() < 3e-5 && f.t_end == *t2.last().unwrap(), "{f:?}");
     // Pure noise has no straight window.
     let noise: Vec<f64> = (0..300)
         .map(|k| 1.0 + 0.5 * ((k * 7919 % 101) as f64 / 101.0))

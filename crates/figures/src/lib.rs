@@ -3,9 +3,14 @@
 //! content hashes of the results they show. This crate only draws the data
 //! it is handed; it reads no files and knows no manifest.
 
+pub mod colormap;
+pub mod cylinder;
+pub mod heatmap;
 pub mod output;
 pub mod polar_map;
+pub mod series;
 pub mod spectra;
+pub mod state_diagram;
 pub mod style;
 
 pub use output::{save, Drawing, FigureError, FigureMeta};

@@ -26,6 +26,9 @@ pub struct SimulationMarker {
     pub unstable: bool,
 }
 
+/// The colour of the simulations' own onset curve.
+pub const RUNS_BOUNDARY: RGBColor = RGBColor(0xff, 0xa5, 0x00);
+
 #[derive(Clone, Debug)]
 pub struct PolarMap {
     pub title: String,
@@ -46,6 +49,11 @@ pub struct PolarMap {
     pub closed_form_label: String,
     pub points: Vec<LabelledPoint>,
     pub simulations: Vec<SimulationMarker>,
+    /// The onset the simulation markers are compared with (their own `q₀`,
+    /// `h′`; MODEL.md §5), per `ψ`, and its legend entry.
+    pub runs_boundary: Option<(Vec<Option<f64>>, String)>,
+    /// Lines under the plot (the markers' agreement with their theory).
+    pub footer: Vec<String>,
     pub stable_color: RGBColor,
     pub unstable_color: RGBColor,
 }
@@ -117,8 +125,22 @@ impl Drawing for PolarMap {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (root, sz) = titled(root, &self.title, self.width)?;
-        let (w, _h) = root.dim_in_pixel();
+        let (w, h) = root.dim_in_pixel();
         let (left, right) = root.split_horizontally((w as f64 * 0.70) as u32);
+        // Keep the polar plot round whatever the figure's aspect: a square
+        // at the top of the left part.
+        let side = left.dim_in_pixel().0.min(h);
+        let (left, below) = left.split_vertically(side);
+        let font = (FONT, sz.legend).into_font();
+        for (k, line) in self.footer.iter().enumerate() {
+            below
+                .draw(&Text::new(
+                    line.clone(),
+                    (sz.legend as i32 * 2, (k as u32 * (sz.legend + 8)) as i32),
+                    font.clone(),
+                ))
+                .map_err(err)?;
+        }
         let r_max = self.zeta_max();
         let lim = r_max * 1.16;
         let mut chart = ChartBuilder::on(&left)
@@ -213,6 +235,19 @@ impl Drawing for PolarMap {
             chart
                 .draw_series(DashedLineSeries::new(seg, 10, 7, BLACK.stroke_width(sz.line)))
                 .map_err(err)?;
+        }
+
+        if let Some((b, _)) = &self.runs_boundary {
+            for seg in self.curve_segments(|k| b[k]) {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        seg,
+                        4,
+                        5,
+                        RUNS_BOUNDARY.stroke_width(sz.line + 1),
+                    ))
+                    .map_err(err)?;
+            }
         }
 
         // Ring labels on white chips along ψ = −45°, which lies between the
@@ -332,6 +367,16 @@ fn draw_side_panel<DB: DrawingBackend>(
                 + Circle::new((0, 0), 7, BLACK.stroke_width(2))),
         )?;
         area.draw(&Text::new("points of Fig. 1f", (x0 + 40, y - 8), font.clone()))?;
+        y += line_h;
+    }
+    if let Some((_, label)) = &map.runs_boundary {
+        for k in 0..4 {
+            area.draw(&PathElement::new(
+                vec![(x0 + k * 8, y), (x0 + k * 8 + 4, y)],
+                RUNS_BOUNDARY.stroke_width(3),
+            ))?;
+        }
+        area.draw(&Text::new(label.clone(), (x0 + 40, y - 8), font.clone()))?;
         y += line_h;
     }
     if !map.simulations.is_empty() {

@@ -87,3 +87,17 @@ pub fn titled<DB: plotters::prelude::DrawingBackend>(
         .map_err(draw_err)?;
     Ok((area, sz))
 }
+
+/// An axis tick without float noise: `5000`, `0.25`, `1.5e-5`.
+pub fn tick(v: &f64) -> String {
+    let v = *v;
+    // Below 1e-12, a tick on a range of order 1e-2 is zero plus rounding.
+    if v.abs() < 1e-12 {
+        "0".into()
+    } else if v.abs() >= 1e5 || v.abs() < 1e-3 {
+        format!("{v:.1e}")
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}

@@ -139,6 +139,9 @@ pub struct LinearSection {
     pub psi_count: Option<i64>,
     /// Spectrum: samples of `φ` on `[−90°, 90°]`.
     pub phi_count: Option<i64>,
+    /// Mode: dimensionless axial wavenumber `α' = αR` and circumferential number `n`.
+    pub alpha_prime: Option<f64>,
+    pub n: Option<i64>,
 }
 
 /// An overlay: the same sections, every key optional, applied over the base.
@@ -168,6 +171,11 @@ pub struct FigureSection {
     /// Labelled `(ζ, ψ)` points drawn on a map.
     #[serde(default)]
     pub markers: Vec<MarkerSpec>,
+    /// Renders: the largest displayed displacement, as a fraction of `R`.
+    pub exaggeration: Option<f64>,
+    /// Stability maps: the id of an experiment of nonlinear runs whose
+    /// classified outcomes are drawn as markers.
+    pub simulations: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -177,6 +185,16 @@ pub enum FigureKind {
     PolarStabilityMap,
     /// Fig. 1f: `σ(k*, φ)` of the `spectrum` points of the sweep.
     GrowthSpectra,
+    /// Fig. 1a–c: a linear mode on the cylinder, with director glyphs.
+    ModeRender,
+    /// Fig. 2a: the final frame of a run on the cylinder, with director glyphs.
+    SurfaceRender,
+    /// Fig. 2b: `ψ̄(t)` and `φ̄(t)` of a run, with period and lag.
+    OrientationSeries,
+    /// Fig. 2d: kymograph of the nematic orientation along `z`.
+    Kymograph,
+    /// Fig. 2c: classified states of a `(λ, ζ)` sweep.
+    StateDiagram,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -184,5 +202,8 @@ pub enum FigureKind {
 pub struct MarkerSpec {
     pub label: String,
     pub zeta: f64,
-    pub psi_deg: f64,
+    /// Stability maps: the director angle of the point.
+    pub psi_deg: Option<f64>,
+    /// State diagrams: the coupling of the point.
+    pub lambda: Option<f64>,
 }

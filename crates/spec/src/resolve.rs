@@ -146,10 +146,17 @@ impl LoadedManifest {
             let m: Manifest = toml::Value::Table(t).try_into().map_err(|e| parse_error(file, e))?;
             let spec = validate::run_spec(file, &m).map_err(with_profile)?;
             figure = m.figure.clone();
-            out.push(Point {
-                label: p.label.clone(),
-                spec,
+            // Unlabelled sweep points are named by their axis values.
+            let label = p.label.clone().or_else(|| {
+                (!p.values.is_empty()).then(|| {
+                    p.values
+                        .iter()
+                        .map(|(key, _, _, v)| format!("{key}={v}"))
+                        .collect::<Vec<_>>()
+                        .join(",")
+                })
             });
+            out.push(Point { label, spec });
         }
         if let Some(f) = &figure {
             let specs: Vec<&RunSpec> = out.iter().map(|p| &p.spec).collect();

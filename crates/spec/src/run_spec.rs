@@ -23,6 +23,14 @@ pub enum RunSpec {
         psi_deg: f64,
         phi_count: usize,
     },
+    /// Fig. 1a–c: one mode `(α', n)` of eq. (11) at `(ζ, ψ)`.
+    LinearMode {
+        shell: Shell,
+        zeta: f64,
+        psi_deg: f64,
+        alpha_prime: f64,
+        n: i64,
+    },
     /// A nonlinear run of the shell model (MODEL.md §1–4).
     Simulation {
         #[serde(flatten)]
@@ -38,6 +46,7 @@ impl RunSpec {
         match self {
             RunSpec::LinearStabilityMap { .. } => "linear-stability-map",
             RunSpec::LinearSpectrum { .. } => "linear-spectrum",
+            RunSpec::LinearMode { .. } => "linear-mode",
             RunSpec::Simulation { .. } => "simulation",
         }
     }
@@ -45,7 +54,9 @@ impl RunSpec {
     /// Version of the code that turns this spec into numbers.
     pub fn numerics_version(&self) -> u32 {
         match self {
-            RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } => linear::NUMERICS_VERSION,
+            RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } | RunSpec::LinearMode { .. } => {
+                linear::NUMERICS_VERSION
+            }
             RunSpec::Simulation { .. } => solver::NUMERICS_VERSION,
         }
     }

@@ -196,10 +196,13 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     let (lz, director_deg, q0) = check_run_sections(c, m)?;
     let task = c.word(
         "linear.task",
-        l.task
-            .as_deref()
-            .ok_or_else(|| c.err("linear.task", "missing: expected \"stability-map\" or \"spectrum\""))?,
-        &["stability-map", "spectrum"],
+        l.task.as_deref().ok_or_else(|| {
+            c.err(
+                "linear.task",
+                "missing: expected \"stability-map\", \"spectrum\" or \"mode\"",
+            )
+        })?,
+        &["stability-map", "spectrum", "mode"],
     )?;
     let h_prime = match l.h_prime {
         Some(h) => {
@@ -235,7 +238,41 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     let zeta_count = c.count("linear.zeta_count", l.zeta_count.unwrap_or(120), 2)?;
     let psi_count = c.count("linear.psi_count", l.psi_count.unwrap_or(360), 8)?;
     let phi_count = c.count("linear.phi_count", l.phi_count.unwrap_or(721), 3)?;
+    if task != "mode" {
+        for (k, given) in [
+            ("linear.alpha_prime", l.alpha_prime.is_some()),
+            ("linear.n", l.n.is_some()),
+        ] {
+            if given {
+                return Err(c.err(k, "only meaningful with linear.task = \"mode\""));
+            }
+        }
+    }
     match task {
+        "mode" => {
+            let alpha_prime = l
+                .alpha_prime
+                .ok_or_else(|| c.err("linear.alpha_prime", "missing: a mode needs α' = αR ≥ 0"))?;
+            c.finite("linear.alpha_prime", alpha_prime)?;
+            if alpha_prime < 0.0 {
+                return Err(c.err(
+                    "linear.alpha_prime",
+                    format!("expected α' ≥ 0 (n carries the sign), got {alpha_prime}"),
+                ));
+            }
+            let n =
+                l.n.ok_or_else(|| c.err("linear.n", "missing: a mode needs an integer n"))?;
+            if alpha_prime == 0.0 && n == 0 {
+                return Err(c.err("linear.n", "α' = n = 0 is the uniform state, not a mode"));
+            }
+            Ok(RunSpec::LinearMode {
+                shell,
+                zeta: params.zeta / params.E,
+                psi_deg: director_deg,
+                alpha_prime,
+                n,
+            })
+        }
         "stability-map" => {
             let activity = match l.activity.as_deref() {
                 None => {
@@ -369,14 +406,73 @@ pub fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Resul
     }
     check_color(&c, "figure.stable_color", &f.stable_color)?;
     check_color(&c, "figure.unstable_color", &f.unstable_color)?;
+    if let Some(e) = f.exaggeration {
+        if !(e > 0.0 && e <= 0.5) {
+            return Err(c.err(
+                "figure.exaggeration",
+                format!("expected a fraction of R in (0, 0.5], got {e}"),
+            ));
+        }
+    }
+    if f.simulations.is_some() && f.kind != FigureKind::PolarStabilityMap {
+        return Err(c.err(
+            "figure.simulations",
+            "only a polar-stability-map draws simulation markers",
+        ));
+    }
     for (i, mk) in f.markers.iter().enumerate() {
         c.finite(&format!("figure.markers[{i}].zeta"), mk.zeta)?;
-        c.finite(&format!("figure.markers[{i}].psi_deg"), mk.psi_deg)?;
+        let (needed, other) = match f.kind {
+            FigureKind::StateDiagram => (("lambda", mk.lambda), ("psi_deg", mk.psi_deg)),
+            _ => (("psi_deg", mk.psi_deg), ("lambda", mk.lambda)),
+        };
+        match needed.1 {
+            Some(v) => c.finite(&format!("figure.markers[{i}].{}", needed.0), v).map(|_| ())?,
+            None => {
+                return Err(c.err(
+                    &format!("figure.markers[{i}].{}", needed.0),
+                    "missing: a marker on this figure kind needs it",
+                ))
+            }
+        }
+        if other.1.is_some() {
+            return Err(c.err(
+                &format!("figure.markers[{i}].{}", other.0),
+                "not a coordinate of this figure kind",
+            ));
+        }
     }
     match f.kind {
         FigureKind::PolarStabilityMap => {
             if specs.len() != 1 || !matches!(specs[0], RunSpec::LinearStabilityMap { .. }) {
                 return Err(c.err("figure.kind", format!("\"polar-stability-map\" draws one linear stability-map result; this manifest resolves to {} point(s) of kind {}", specs.len(), specs.first().map_or("none", |s| s.kind()))));
+            }
+        }
+        FigureKind::ModeRender => {
+            if specs.len() != 1 || !matches!(specs[0], RunSpec::LinearMode { .. }) {
+                return Err(c.err("figure.kind", format!("\"mode-render\" draws one linear mode (linear.task = \"mode\"); this manifest resolves to {} point(s)", specs.len())));
+            }
+        }
+        FigureKind::SurfaceRender | FigureKind::OrientationSeries | FigureKind::Kymograph => {
+            if specs.len() != 1 || !matches!(specs[0], RunSpec::Simulation { .. }) {
+                return Err(c.err(
+                    "figure.kind",
+                    format!(
+                        "this figure kind draws one simulation; this manifest resolves to {} point(s)",
+                        specs.len()
+                    ),
+                ));
+            }
+        }
+        FigureKind::StateDiagram => {
+            if specs.len() < 2 || specs.iter().any(|s| !matches!(s, RunSpec::Simulation { .. })) {
+                return Err(c.err(
+                    "figure.kind",
+                    format!(
+                        "\"state-diagram\" draws a sweep of simulations; this manifest resolves to {} point(s)",
+                        specs.len()
+                    ),
+                ));
             }
         }
         FigureKind::GrowthSpectra => {
