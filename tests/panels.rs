@@ -26,7 +26,10 @@ fn assert_drawn(dir: &Path, id: &str, title: &str) {
     let png = std::fs::read(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
     assert_eq!(&png[1..4], b"PNG", "{id}");
     let svg = std::fs::read_to_string(&svg).unwrap();
-    assert!(svg.contains("<svg") && svg.contains(title), "{id}: the SVG lacks its title {title:?}");
+    assert!(
+        svg.contains("<svg") && svg.contains(title),
+        "{id}: the SVG lacks its title {title:?}"
+    );
 }
 
 #[test]
@@ -68,7 +71,13 @@ fn every_new_figure_kind_is_drawn_from_its_manifest() {
 fn series_bits(p: &Path) -> Vec<u64> {
     let r = ResultReader::open(p).unwrap();
     let mut out = vec![];
-    for n in ["series/w_rms", "series/psi_mean", "series/phi_w", "lines/q2_s0", "fields/w"] {
+    for n in [
+        "series/w_rms",
+        "series/psi_mean",
+        "series/phi_w",
+        "lines/q2_s0",
+        "fields/w",
+    ] {
         out.extend(r.array(n).unwrap().1.iter().map(|x| x.to_bits()));
     }
     out
@@ -82,7 +91,9 @@ fn a_sweep_side_by_side_equals_the_sweep_one_run_at_a_time() {
         let s = scratch![];
         let m = s.manifest("sweep.toml");
         std::fs::write(&m, &text).unwrap();
-        let out = s.cli(&["--threads", threads, "run", m.to_str().unwrap(), "--json"]).ok();
+        let out = s
+            .cli(&["--threads", threads, "run", m.to_str().unwrap(), "--json"])
+            .ok();
         let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
         let bits: Vec<Vec<u64>> = v
             .as_array()
@@ -93,7 +104,10 @@ fn a_sweep_side_by_side_equals_the_sweep_one_run_at_a_time() {
                 series_bits(Path::new(o["path"].as_str().unwrap()))
             })
             .collect();
-        assert_eq!(v[0]["label"], "lambda=-0.05", "unlabelled sweep points are named by their values");
+        assert_eq!(
+            v[0]["label"], "lambda=-0.05",
+            "unlabelled sweep points are named by their values"
+        );
         // The measured speed is recorded, and status turns it into an estimate.
         s.cli(&["run", m.to_str().unwrap()]).ok();
         let ledger = std::fs::read_to_string(s.path("cache/speed.jsonl")).unwrap();
@@ -108,10 +122,19 @@ fn status_estimates_the_cost_of_missing_runs_from_measured_speed() {
     let s = scratch![];
     std::fs::write(s.manifest("one.toml"), sim("one", "", "")).unwrap();
     let r = s.cli(&["status", "one"]).ok();
-    assert!(r.stdout.contains("estimated cost of what is missing: unknown (no adaptive fd2-rkc2 run measured"), "{}", r.stdout);
+    assert!(
+        r.stdout
+            .contains("estimated cost of what is missing: unknown (no adaptive fd2-rkc2 run measured"),
+        "{}",
+        r.stdout
+    );
     s.cli(&["reproduce-figure", "one"]).ok();
     // Another run of the same scheme, twice as long: estimated from the first.
-    std::fs::write(s.manifest("two.toml"), sim("two", "", "").replace("t_end = 400.0", "t_end = 800.0")).unwrap();
+    std::fs::write(
+        s.manifest("two.toml"),
+        sim("two", "", "").replace("t_end = 400.0", "t_end = 800.0"),
+    )
+    .unwrap();
     let r = s.cli(&["status", "two", "--json"]).ok();
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     let est = v["estimated_seconds"].as_f64().unwrap_or_else(|| panic!("{v}"));
@@ -120,7 +143,10 @@ fn status_estimates_the_cost_of_missing_runs_from_measured_speed() {
     // Core-seconds per point and time unit, times twice the time, over the cores.
     let expected = 2.0 * measured["wall_s"].as_f64().unwrap() * measured["threads"].as_f64().unwrap();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
-    assert!((est - expected / threads).abs() <= 1e-9 * expected, "{est} vs {expected}/{threads}");
+    assert!(
+        (est - expected / threads).abs() <= 1e-9 * expected,
+        "{est} vs {expected}/{threads}"
+    );
 }
 
 #[test]
@@ -149,5 +175,8 @@ fn map_markers_come_from_a_referenced_experiment_and_a_bad_reference_is_an_error
     .unwrap();
     s.cli(&["reproduce-figure", "map"]).ok();
     let svg = std::fs::read_to_string(s.path("figures/map.svg")).unwrap();
-    assert!(svg.contains("Simulation markers (marks)"), "the markers' note is missing");
+    assert!(
+        svg.contains("Simulation markers (marks)"),
+        "the markers' note is missing"
+    );
 }

@@ -21,9 +21,16 @@ fn contains(hay: &[u8], needle: &str) -> bool {
     hay.windows(needle.len()).any(|w| w == needle.as_bytes())
 }
 
+/// These tests are about the linear pipeline; the map's simulation markers
+/// (another experiment's 15 runs) are tested in `panels.rs`.
+fn without_markers(s: &workspace_tests::Scratch) {
+    s.edit(MAP, "simulations = \"fig1d-markers\"", "");
+}
+
 #[test]
 fn reproduce_then_cache_then_edits_then_a_new_experiment() {
     let s = scratch![MAP, SPECTRA];
+    without_markers(&s);
     let r = s.cli(&["reproduce-figure", "all"]).ok();
     assert!(
         r.stdout.contains("fig1d: 1 result(s), 1 computed, 0 cached"),
@@ -151,6 +158,7 @@ fn reproduce_then_cache_then_edits_then_a_new_experiment() {
 #[test]
 fn stored_map_matches_eq15_and_carries_provenance() {
     let s = scratch![MAP];
+    without_markers(&s);
     s.cli(&["reproduce-figure", "fig1d"]).ok();
     let st = json(&s.cli(&["status", "fig1d", "--json"]).ok().stdout);
     let path = st["points"][0]["path"].as_str().unwrap().to_string();

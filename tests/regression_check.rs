@@ -49,12 +49,12 @@ fn a_perturbed_physics_parameter_fails_the_check() {
     );
     // A simulation: λ changed by 1e-4.
     std::fs::copy(
-        workspace_tests::repo().join("experiments/fig2a-like-run.toml"),
-        s.manifest("fig2a-like-run.toml"),
+        workspace_tests::repo().join("experiments/fig2a-surface.toml"),
+        s.manifest("fig2a-surface.toml"),
     )
     .unwrap();
-    s.edit("fig2a-like-run.toml", "lambda = 0.01", "lambda = 0.0101");
-    let r = s.cli(&["regression-check", "fig2a-like"]);
+    s.edit("fig2a-surface.toml", "lambda = 0.01", "lambda = 0.0101");
+    let r = s.cli(&["regression-check", "fig2a-surface"]);
     assert_eq!(r.code, 1, "{}", r.stdout);
     assert!(
         r.stdout.contains("final.w_rms") && r.stdout.contains("FAIL"),

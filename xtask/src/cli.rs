@@ -43,6 +43,12 @@ struct Cli {
     command: Command,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Executor {
+    Local,
+    Slurm,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Compute what is missing and draw figures/<id>.png and .svg
@@ -54,6 +60,44 @@ enum Command {
         /// Recompute even cached results
         #[arg(long)]
         force: bool,
+        /// Where missing runs are computed: here, or as a Slurm job array
+        #[arg(long, value_enum, default_value = "local")]
+        executor: Executor,
+        /// Slurm: runs per array task
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        chunk: u64,
+        /// Slurm: extra sbatch arguments, e.g. "--partition=short --cpus-per-task=4"
+        #[arg(long, allow_hyphen_values = true, value_name = "ARGS")]
+        sbatch_args: Option<String>,
+        /// Slurm: wait for the job to end, then draw the figure
+        #[arg(long)]
+        wait: bool,
+    },
+    /// Write the runs still missing (hash, manifest, profile, spec) to <cache>/plans/<id>-<profile>.json
+    Plan {
+        /// Experiment id, or `all`
+        which: String,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+        /// Print the plan itself instead of its path
+        #[arg(long)]
+        json: bool,
+    },
+    /// Compute runs by hash (what a Slurm array task runs): hashes from a plan, or found in the experiments
+    RunHash {
+        /// Hashes to compute [default with --task-index: that task's share of the plan]
+        hashes: Vec<String>,
+        /// The plan the hashes come from
+        #[arg(long)]
+        plan: Option<PathBuf>,
+        /// Run the plan's runs task-index·chunk … task-index·chunk + chunk − 1
+        #[arg(long, requires = "plan")]
+        task_index: Option<usize>,
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        chunk: u64,
+        /// Without --plan: the profile to look the hashes up under
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
     },
     /// Run (or find in the cache) every point of a manifest anywhere on disk; print the result files
     Run {
@@ -175,7 +219,40 @@ fn run(cli: Cli) -> Result<i32> {
     }
     let ctx = context(&cli);
     match cli.command {
-        Command::ReproduceFigure { which, profile, force } => reproduce(&ctx, &which, &profile, force),
+        Command::ReproduceFigure {
+            which,
+            profile,
+            force,
+            executor: Executor::Local,
+            ..
+        } => reproduce(&ctx, &which, &profile, force),
+        Command::ReproduceFigure {
+            which,
+            profile,
+            force,
+            executor: Executor::Slurm,
+            chunk,
+            sbatch_args,
+            wait,
+        } => {
+            if force {
+                bail!("--force with --executor slurm: remove the results first (`gc`), or run locally");
+            }
+            let args: Vec<String> = sbatch_args
+                .unwrap_or_default()
+                .split_whitespace()
+                .map(str::to_string)
+                .collect();
+            reproduce_slurm(&ctx, &which, &profile, chunk as usize, &args, wait)
+        }
+        Command::Plan { which, profile, json } => plan_cmd(&ctx, &which, &profile, json),
+        Command::RunHash {
+            hashes,
+            plan,
+            task_index,
+            chunk,
+            profile,
+        } => run_hash_cmd(&ctx, &hashes, plan.as_deref(), task_index, chunk as usize, &profile),
         Command::Run {
             manifest,
             profile,
@@ -207,6 +284,183 @@ fn summary(outcomes: &[Outcome]) -> (usize, usize) {
     (computed, outcomes.len() - computed)
 }
 
+/// The selection with the experiments its figures depend on, resolved.
+fn resolve_with_dependencies(ctx: &Context, which: &str, profile: &str) -> Result<(Vec<Resolved>, Vec<Vec<Resolved>>)> {
+    let resolved = resolve_selection(ctx, which, profile)?;
+    let deps = resolved
+        .iter()
+        .map(|r| dependencies(ctx, r, profile))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((resolved, deps))
+}
+
+fn plan_cmd(ctx: &Context, which: &str, profile: &str, json: bool) -> Result<i32> {
+    let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
+    let store = Store::open(&ctx.cache)?;
+    let mut batch: Vec<&Resolved> = resolved.iter().collect();
+    batch.extend(deps.iter().flatten());
+    let p = crate::plan::plan(&store, which, profile, &batch);
+    let path = crate::plan::write(ctx, &p)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&p)?);
+    } else {
+        println!("{}", path.display());
+        ctx.say(format!("{}: {} run(s) missing", p.name(), p.runs.len()));
+    }
+    Ok(0)
+}
+
+/// Finds `hash` among the points of every experiment under `profile`.
+fn find_planned(ctx: &Context, hash: &str, profile: &str) -> Result<crate::plan::PlannedRun> {
+    let catalog = Catalog::load(&ctx.experiments)?;
+    for m in &catalog.manifests {
+        let r = resolve(m, profile)?;
+        let store = Store::open(&ctx.cache)?;
+        let all = crate::plan::plan(&store, "lookup", profile, &[&r]);
+        if let Some(run) = all.runs.into_iter().find(|p| p.hash == hash) {
+            return Ok(run);
+        }
+        if r.hashes.iter().any(|h| h == hash) {
+            // Cached already: a run that will report so.
+            let i = r.hashes.iter().position(|h| h == hash).expect("present");
+            return Ok(crate::plan::PlannedRun {
+                hash: hash.into(),
+                experiment: r.experiment.id.clone(),
+                label: r.label(i),
+                kind: r.experiment.points[i].spec.kind().into(),
+                manifest_path: r.experiment.manifest_path.clone(),
+                profile: profile.into(),
+                point: i,
+                spec: r.experiment.points[i].spec.hash_input(),
+            });
+        }
+    }
+    bail!(
+        "no point of any experiment in {} hashes to {hash} under profile {profile:?}",
+        ctx.experiments.display()
+    )
+}
+
+fn run_hash_cmd(
+    ctx: &Context,
+    hashes: &[String],
+    plan: Option<&Path>,
+    task: Option<usize>,
+    chunk: usize,
+    profile: &str,
+) -> Result<i32> {
+    let store = Store::open(&ctx.cache)?;
+    let runs: Vec<crate::plan::PlannedRun> = match (plan, task) {
+        (Some(p), Some(t)) => {
+            let plan = crate::plan::read(p)?;
+            crate::slurm::task_runs(&plan, t, chunk).to_vec()
+        }
+        (Some(p), None) => {
+            let plan = crate::plan::read(p)?;
+            hashes
+                .iter()
+                .map(|h| {
+                    plan.runs
+                        .iter()
+                        .find(|r| &r.hash == h)
+                        .cloned()
+                        .ok_or_else(|| anyhow::anyhow!("{}: no run with hash {h}", p.display()))
+                })
+                .collect::<Result<_>>()?
+        }
+        (None, _) => hashes
+            .iter()
+            .map(|h| find_planned(ctx, h, profile))
+            .collect::<Result<_>>()?,
+    };
+    if runs.is_empty() {
+        bail!("run-hash: nothing to run (give hashes, or --plan with --task-index)");
+    }
+    let mut failed = 0;
+    for run in &runs {
+        match crate::slurm::run_hash(ctx, &store, run) {
+            Ok(o) => println!(
+                "{} {}: {}",
+                run.hash,
+                run.label,
+                if o == crate::slurm::RunOutcome::Computed {
+                    "computed"
+                } else {
+                    "already cached"
+                }
+            ),
+            Err(e) => {
+                failed += 1;
+                eprintln!("error: {e:#}");
+            }
+        }
+    }
+    Ok(if failed > 0 { 1 } else { 0 })
+}
+
+fn reproduce_slurm(
+    ctx: &Context,
+    which: &str,
+    profile: &str,
+    chunk: usize,
+    sbatch_args: &[String],
+    wait: bool,
+) -> Result<i32> {
+    let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
+    let store = Store::open(&ctx.cache)?;
+    let mut batch: Vec<&Resolved> = resolved.iter().collect();
+    batch.extend(deps.iter().flatten());
+    let p = crate::plan::plan(&store, which, profile, &batch);
+    if p.runs.is_empty() {
+        ctx.say(format!("{}: nothing missing; drawing from the cache", p.name()));
+        return reproduce(ctx, which, profile, false);
+    }
+    if let Some(last) = crate::slurm::last_submission(ctx, &p.name()) {
+        let queued = crate::slurm::queued_tasks(&last.job_id).unwrap_or_default();
+        if !queued.is_empty() && p.runs.iter().any(|r| last.hashes.contains(&r.hash)) {
+            println!(
+                "{}: job {} still has {} task(s) queued or running; not submitting again (`status {which}` to follow)",
+                p.name(),
+                last.job_id,
+                queued.len()
+            );
+            return Ok(0);
+        }
+    }
+    let path = crate::plan::write(ctx, &p)?;
+    let (sub, ok) = crate::slurm::submit(ctx, &p, &path, chunk, sbatch_args, wait)?;
+    let tasks = p.runs.len().div_ceil(chunk);
+    let logs = crate::slurm::dir(ctx, &p.name()).join("logs");
+    println!(
+        "{}: submitted job {} ({tasks} task(s) for {} run(s)); logs in {}",
+        p.name(),
+        sub.job_id,
+        p.runs.len(),
+        logs.display()
+    );
+    if ok.is_none() {
+        println!("run the same command again when it has ended (or add --wait) to draw; `status {which}` to follow");
+        return Ok(0);
+    }
+    let still = crate::plan::plan(&store, which, profile, &batch);
+    if still.runs.is_empty() {
+        return reproduce(ctx, which, profile, false);
+    }
+    let prog = crate::slurm::progress(ctx, &store, &p.name(), &sub);
+    println!(
+        "{}: {} of {} run(s) failed; see {}; submitting again runs only those",
+        p.name(),
+        still.runs.len(),
+        p.runs.len(),
+        prog.failed_logs
+            .iter()
+            .map(|l| l.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(1)
+}
+
 /// The experiments a figure draws besides its own (`figure.simulations`),
 /// resolved under the same profile.
 fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Resolved>> {
@@ -225,22 +479,26 @@ fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Resolv
 }
 
 fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i32> {
-    let resolved = resolve_selection(ctx, which, profile)?;
-    let deps = resolved
-        .iter()
-        .map(|r| dependencies(ctx, r, profile))
-        .collect::<Result<Vec<_>>>()?;
+    let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
     let store = Store::open(&ctx.cache)?;
-    for (r, deps) in resolved.iter().zip(&deps) {
+    // Everything missing, from every experiment and dependency, in one batch
+    // (small runs side by side across experiments).
+    let t0 = Instant::now();
+    let mut batch: Vec<&Resolved> = resolved.iter().collect();
+    batch.extend(deps.iter().flatten());
+    let all = crate::pipeline::ensure_all(ctx, &store, &batch, force)?;
+    let t_batch = t0.elapsed().as_secs_f64();
+    let mut dep_outcomes = all[resolved.len()..].iter();
+    for ((r, deps), own) in resolved.iter().zip(&deps).zip(&all) {
         let t0 = Instant::now();
-        let mut outcomes = ensure(ctx, &store, r, force)?;
-        for d in deps {
-            outcomes.extend(ensure(ctx, &store, d, force)?);
+        let mut outcomes = own.clone();
+        for _ in deps {
+            outcomes.extend(dep_outcomes.next().expect("one per dependency").iter().cloned());
         }
-        let t_compute = t0.elapsed().as_secs_f64();
+        let t_compute: f64 = outcomes.iter().map(|o| o.wall_time_s).sum();
         let drawn = crate::render::draw(ctx, &store, r, deps, force)?;
         let (computed, cached) = summary(&outcomes);
-        let t_draw = t0.elapsed().as_secs_f64() - t_compute;
+        let t_draw = t0.elapsed().as_secs_f64();
         let figure = match &drawn {
             Drawn::Drawn(png, svg) => format!("drawn in {t_draw:.2} s → {}, {}", png.display(), svg.display()),
             Drawn::UpToDate(png, svg) => {
@@ -249,11 +507,12 @@ fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i
             Drawn::NoFigure => "no [figure] section".into(),
         };
         println!(
-            "{}: {} result(s), {computed} computed, {cached} cached ({t_compute:.2} s); figure {figure}",
+            "{}: {} result(s), {computed} computed, {cached} cached ({t_compute:.2} s of runs); figure {figure}",
             r.experiment.id,
             outcomes.len()
         );
     }
+    ctx.say(format!("computing took {t_batch:.1} s of wall time in all"));
     Ok(0)
 }
 
@@ -368,6 +627,11 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
     let cached = points.iter().filter(|p| p["cached"] == true).count();
     let count = |state: &str| points.iter().filter(|p| p["state"] == state).count();
     let cost = missing_cost(ctx, &r, &points);
+    let name = format!("{id}-{profile}");
+    let slurm = crate::slurm::last_submission(ctx, &name).and_then(|sub| {
+        let store = Store::open(&ctx.cache).ok()?;
+        Some(crate::slurm::progress(ctx, &store, &name, &sub))
+    });
     if json {
         println!(
             "{}",
@@ -381,6 +645,7 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
                 "interrupted": count("interrupted"),
                 "estimated_seconds": cost.as_ref().ok(),
                 "estimate_note": cost.as_ref().err(),
+                "slurm": slurm,
                 "points": points,
             }))?
         );
@@ -395,6 +660,24 @@ fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
                 duration(*s)
             ),
             Err(why) => println!("  estimated cost of what is missing: unknown ({why})"),
+        }
+        if let Some(p) = &slurm {
+            println!(
+                "  slurm job {}: {} done, {} running, {} pending, {} failed{}",
+                p.job_id,
+                p.done,
+                p.running,
+                p.pending,
+                p.failed,
+                if p.squeue_available {
+                    ""
+                } else {
+                    " (squeue unavailable: queued tasks count as failed)"
+                }
+            );
+            for l in &p.failed_logs {
+                println!("    failed task log: {}", l.display());
+            }
         }
         for p in &points {
             println!(

@@ -80,7 +80,16 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                     1e-9,
                     1e-9,
                 ));
-                out.extend(analysis_observables(&label, &crate::analyse::analyse(&res)?));
+                let a = crate::analyse::analyse(&res)?;
+                // The Fig. 1d/1e marker of this run: exact.
+                let unstable = crate::panels::run_is_unstable(&a, &res.array_1d("series/w_rms")?);
+                out.push(obs(
+                    format!("{label}.unstable"),
+                    f64::from(u8::from(unstable)),
+                    0.0,
+                    0.0,
+                ));
+                out.extend(analysis_observables(&label, &a));
                 out.push(obs(format!("{label}.steps"), res.attr_f64("steps")?, 0.0, 0.0));
                 out.push(obs(
                     format!("{label}.rejected_steps"),

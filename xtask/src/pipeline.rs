@@ -80,11 +80,15 @@ pub struct Outcome {
 /// threads.
 pub const SIDE_BY_SIDE_MAX_POINTS: usize = 1 << 17;
 
-/// Whether the missing points of a sweep would run side by side.
+/// Whether these missing points would run side by side.
 pub fn runs_side_by_side(r: &Resolved, missing: &[usize]) -> bool {
-    missing.len() > 1
-        && rayon::current_num_threads() > 1
-        && missing.iter().all(|&i| is_small(&r.experiment.points[i].spec))
+    side_by_side(missing.iter().map(|&i| &r.experiment.points[i].spec))
+}
+
+fn side_by_side<'a>(specs: impl ExactSizeIterator<Item = &'a spec::RunSpec>) -> bool {
+    let n = specs.len();
+    let mut specs = specs;
+    n > 1 && rayon::current_num_threads() > 1 && specs.all(is_small)
 }
 
 fn is_small(spec: &spec::RunSpec) -> bool {
@@ -95,34 +99,51 @@ fn is_small(spec: &spec::RunSpec) -> bool {
 }
 
 /// Makes every point of `r` present in `store`, computing the missing ones
-/// (all of them with `force`). Several small missing points are computed
-/// side by side ([`SIDE_BY_SIDE_MAX_POINTS`]); a failure of one does not
-/// stop the others, and the first error is returned once all have ended.
+/// (all of them with `force`); see [`ensure_all`].
 pub fn ensure(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result<Vec<Outcome>> {
-    // Each missing hash once: two points with one spec share a result.
-    let mut missing: Vec<usize> = vec![];
-    for i in 0..r.hashes.len() {
-        if (force || !store.is_cached(&r.hashes[i])) && !missing.iter().any(|&j| r.hashes[j] == r.hashes[i]) {
-            missing.push(i);
+    Ok(ensure_all(ctx, store, &[r], force)?.remove(0))
+}
+
+type Computed = Result<(PathBuf, f64)>;
+
+/// Makes every point of several experiments present, computing each missing
+/// hash once (experiments and sweep points share results). Several small
+/// missing points are computed side by side ([`SIDE_BY_SIDE_MAX_POINTS`]);
+/// a failure of one does not stop the others, and the first error is
+/// returned once all have ended. Larger points go one after another, and
+/// the first failure stops the batch (what was computed stays cached).
+pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -> Result<Vec<Vec<Outcome>>> {
+    // (experiment, point) of each missing hash, once.
+    let mut missing: Vec<(usize, usize)> = vec![];
+    for (e, r) in rs.iter().enumerate() {
+        for (i, h) in r.hashes.iter().enumerate() {
+            if (force || !store.is_cached(h)) && !missing.iter().any(|&(f, j)| rs[f].hashes[j] == *h) {
+                missing.push((e, i));
+            }
         }
     }
     let cores = rayon::current_num_threads();
-    let side_by_side = runs_side_by_side(r, &missing);
-    let compute = |i: usize, ctx: &Context| -> Result<(PathBuf, f64)> {
-        let hash = &r.hashes[i];
+    let together = side_by_side(missing.iter().map(|&(e, i)| &rs[e].experiment.points[i].spec));
+    let compute = |(e, i): (usize, usize), ctx: &Context| -> Computed {
+        let (r, hash) = (rs[e], &rs[e].hashes[i]);
         let t0 = Instant::now();
         let path = crate::compute::compute_point(ctx, store, r, i, hash)
             .with_context(|| format!("computing {} ({hash})", r.label(i)))?;
         Ok((path, t0.elapsed().as_secs_f64()))
     };
-    let mut done: Vec<Option<Result<(PathBuf, f64)>>> = (0..r.hashes.len()).map(|_| None).collect();
-    if side_by_side {
-        // One bar for the sweep instead of interleaved per-run bars.
+    let mut done: std::collections::HashMap<String, Computed> = std::collections::HashMap::new();
+    if together {
+        // One bar for the batch instead of interleaved per-run bars.
         let quiet_ctx = Context {
             quiet: true,
             ..ctx.clone()
         };
-        let bar = crate::progress::bar(missing.len() as u64, &format!("{} runs", r.experiment.id), ctx.quiet);
+        let what = if rs.len() == 1 {
+            rs[0].experiment.id.clone()
+        } else {
+            format!("{} experiments", rs.len())
+        };
+        let bar = crate::progress::bar(missing.len() as u64, &format!("{what}: runs"), ctx.quiet);
         let next = std::sync::atomic::AtomicUsize::new(0);
         let results = std::sync::Mutex::new(Vec::new());
         std::thread::scope(|scope| {
@@ -131,48 +152,63 @@ pub fn ensure(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result
                     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build();
                     loop {
                         let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                        let Some(&i) = missing.get(k) else { break };
+                        let Some(&point) = missing.get(k) else { break };
                         let res = match &pool {
-                            Ok(p) => p.install(|| compute(i, &quiet_ctx)),
+                            Ok(p) => p.install(|| compute(point, &quiet_ctx)),
                             Err(e) => Err(anyhow::anyhow!("a one-thread pool: {e}")),
                         };
                         bar.inc(1);
-                        results.lock().expect("no panics while held").push((i, res));
+                        results.lock().expect("no panics while held").push((point, res));
                     }
                 });
             }
         });
         bar.finish_and_clear();
-        for (i, res) in results.into_inner().expect("threads joined") {
-            done[i] = Some(res);
+        for ((e, i), res) in results.into_inner().expect("threads joined") {
+            done.insert(rs[e].hashes[i].clone(), res);
         }
     } else {
-        for &i in &missing {
-            let res = compute(i, ctx);
+        for &point in &missing {
+            let res = compute(point, ctx);
             let failed = res.is_err();
-            done[i] = Some(res);
+            done.insert(rs[point.0].hashes[point.1].clone(), res);
             if failed {
                 break;
             }
         }
     }
-    let mut out = Vec::with_capacity(r.hashes.len());
-    for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
-        let (path, status, wall) = match done[i].take() {
-            None if !missing.iter().any(|&j| r.hashes[j] == *hash) => (store.path_of(hash), Status::Cached, 0.0),
-            None if !missing.contains(&i) => (store.path_of(hash), Status::Computed, 0.0),
-            None => continue,
-            Some(Ok((p, w))) => (p, Status::Computed, w),
-            Some(Err(e)) => return Err(e),
-        };
-        out.push(Outcome {
-            label: r.label(i),
-            kind: point.spec.kind().into(),
-            hash: hash.clone(),
-            path,
-            status,
-            wall_time_s: wall,
-        });
+    // The first error, in the order of the experiments and their points.
+    for &(e, i) in &missing {
+        if let Some(Err(_)) = done.get(&rs[e].hashes[i]) {
+            if let Some(Err(err)) = done.remove(&rs[e].hashes[i]) {
+                return Err(err);
+            }
+        }
     }
-    Ok(out)
+    let mut all = Vec::with_capacity(rs.len());
+    for (e, r) in rs.iter().enumerate() {
+        let mut out = Vec::with_capacity(r.hashes.len());
+        for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
+            let first = missing.iter().position(|&(f, j)| rs[f].hashes[j] == *hash);
+            let (path, status, wall) = match (first, done.get(hash)) {
+                (None, _) => (store.path_of(hash), Status::Cached, 0.0),
+                // The point that computed it carries the wall time; others share.
+                (Some(k), Some(Ok((p, w)))) => {
+                    (p.clone(), Status::Computed, if missing[k] == (e, i) { *w } else { 0.0 })
+                }
+                // Not reached: the batch stopped at an earlier failure.
+                (Some(_), _) => continue,
+            };
+            out.push(Outcome {
+                label: r.label(i),
+                kind: point.spec.kind().into(),
+                hash: hash.clone(),
+                path,
+                status,
+                wall_time_s: wall,
+            });
+        }
+        all.push(out);
+    }
+    Ok(all)
 }

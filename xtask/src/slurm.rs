@@ -1,0 +1,239 @@
+//! The Slurm executor (issue 6): a plan of missing runs becomes one
+//! `sbatch --array` job whose tasks each execute `chunk` runs through
+//! `run-hash`. Slurm does the scheduling; nothing of ours runs in between.
+//!
+//! Files, all next to the cache (which the nodes share):
+//!
+//! ```text
+//! <cache>/plans/<name>.json                 the plan (name = <selection>-<profile>)
+//! <cache>/slurm/<name>/xtask                 the binary the tasks run (a copy, so a rebuild cannot change a running sweep)
+//! <cache>/slurm/<name>/job.sh                the batch script
+//! <cache>/slurm/<name>/submissions.jsonl     one line per submission: job id, chunk, hashes
+//! <cache>/slurm/<name>/logs/task-<job>_<i>.log
+//! ```
+//!
+//! Every result is written under a temporary name and renamed; a hash is
+//! computed under an exclusive `flock` of `<cache>/runs/.<hash>.lock`, so two
+//! tasks (or a task and a local run) never compute one hash at once: the
+//! second fails, says why, and a resubmission picks up what is still missing.
+
+use crate::context::Context;
+use crate::plan::{Plan, PlannedRun};
+use anyhow::{bail, Context as _, Result};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::os::unix::io::AsRawFd;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use store::Store;
+
+pub fn dir(ctx: &Context, name: &str) -> PathBuf {
+    ctx.cache.join("slurm").join(name)
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Submission {
+    pub job_id: String,
+    pub chunk: usize,
+    pub hashes: Vec<String>,
+    pub submitted_utc: String,
+    pub plan: PathBuf,
+}
+
+/// What `run-hash` did with one hash.
+#[derive(Debug, PartialEq)]
+pub enum RunOutcome {
+    AlreadyCached,
+    Computed,
+}
+
+/// Computes one planned run into the store, under the hash's lock.
+pub fn run_hash(ctx: &Context, store: &Store, run: &PlannedRun) -> Result<RunOutcome> {
+    if store.is_cached(&run.hash) {
+        return Ok(RunOutcome::AlreadyCached);
+    }
+    let r = crate::plan::resolve_run(run)?;
+    let lock_path = store.root().join("runs").join(format!(".{}.lock", run.hash));
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock_path)
+        .with_context(|| format!("opening {}", lock_path.display()))?;
+    // SAFETY: flock on a descriptor we own.
+    if unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+        bail!(
+            "{} ({}): another process is computing this hash ({} is locked); not computing it twice",
+            run.label,
+            run.hash,
+            lock_path.display()
+        );
+    }
+    if store.is_cached(&run.hash) {
+        return Ok(RunOutcome::AlreadyCached);
+    }
+    crate::compute::compute_point(ctx, store, &r, run.point, &run.hash)
+        .with_context(|| format!("computing {} ({})", run.label, run.hash))?;
+    drop(lock);
+    let _ = std::fs::remove_file(&lock_path);
+    Ok(RunOutcome::Computed)
+}
+
+/// The runs of array task `index` with `chunk` runs per task.
+pub fn task_runs(plan: &Plan, index: usize, chunk: usize) -> &[PlannedRun] {
+    let start = (index * chunk).min(plan.runs.len());
+    let end = (start + chunk).min(plan.runs.len());
+    &plan.runs[start..end]
+}
+
+fn shell_quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
+/// Writes the batch script, copies the binary, submits the array and
+/// records the submission. With `wait`, blocks until the job has ended
+/// (`sbatch --wait`) and returns whether every task succeeded.
+pub fn submit(
+    ctx: &Context,
+    plan: &Plan,
+    plan_path: &Path,
+    chunk: usize,
+    sbatch_args: &[String],
+    wait: bool,
+) -> Result<(Submission, Option<bool>)> {
+    let name = plan.name();
+    let d = dir(ctx, &name);
+    let logs = d.join("logs");
+    std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
+    let exe = std::env::current_exe().context("locating this binary")?;
+    let bin = d.join("xtask");
+    let tmp = d.join(format!(".xtask.{}", std::process::id()));
+    std::fs::copy(&exe, &tmp).with_context(|| format!("copying {} to {}", exe.display(), tmp.display()))?;
+    std::fs::rename(&tmp, &bin)?;
+    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let script = format!(
+        "#!/bin/sh\n\
+         # Written by `xtask reproduce-figure --executor slurm`: task i runs the plan's\n\
+         # runs i·chunk … i·chunk + chunk − 1 through `run-hash`.\n\
+         #SBATCH --job-name=active-shell-{name}\n\
+         #SBATCH --output={logs}/task-%A_%a.log\n\
+         exec {bin} --cache-dir {cache} --experiments {exp} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --quiet \\\n\
+         \x20   run-hash --plan {plan} --task-index \"$SLURM_ARRAY_TASK_ID\" --chunk {chunk}\n",
+        logs = abs(&logs).display(),
+        bin = shell_quote(&abs(&bin).display().to_string()),
+        cache = shell_quote(&abs(&ctx.cache).display().to_string()),
+        exp = shell_quote(&abs(&ctx.experiments).display().to_string()),
+        plan = shell_quote(&abs(plan_path).display().to_string()),
+    );
+    let job = d.join("job.sh");
+    std::fs::write(&job, script).with_context(|| format!("writing {}", job.display()))?;
+    let tasks = plan.runs.len().div_ceil(chunk);
+    let mut cmd = Command::new("sbatch");
+    cmd.arg("--parsable").arg(format!("--array=0-{}", tasks - 1));
+    if wait {
+        cmd.arg("--wait");
+    }
+    cmd.args(sbatch_args).arg(&job);
+    let child = cmd
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::inherit())
+        .spawn()
+        .context("running sbatch (is Slurm installed and on PATH?)")?;
+    let out = child.wait_with_output().context("waiting for sbatch")?;
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let job_id = stdout
+        .lines()
+        .find_map(|l| {
+            l.split(';')
+                .next()
+                .filter(|s| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit()))
+        })
+        .map(str::to_string);
+    let Some(job_id) = job_id else {
+        bail!("sbatch did not submit the job (exit {:?}): {stdout}", out.status.code());
+    };
+    let sub = Submission {
+        job_id,
+        chunk,
+        hashes: plan.runs.iter().map(|r| r.hash.clone()).collect(),
+        submitted_utc: store::provenance::now_utc(),
+        plan: plan_path.to_path_buf(),
+    };
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(d.join("submissions.jsonl"))?;
+    f.write_all(format!("{}\n", serde_json::to_string(&sub)?).as_bytes())?;
+    Ok((sub, wait.then(|| out.status.success())))
+}
+
+pub fn last_submission(ctx: &Context, name: &str) -> Option<Submission> {
+    std::fs::read_to_string(dir(ctx, name).join("submissions.jsonl"))
+        .ok()?
+        .lines()
+        .rev()
+        .find_map(|l| serde_json::from_str(l).ok())
+}
+
+/// States of the job's array tasks still known to Slurm, by task index
+/// (`squeue`; finished tasks are absent). `None` if squeue cannot be run.
+pub fn queued_tasks(job_id: &str) -> Option<std::collections::HashMap<usize, String>> {
+    let out = Command::new("squeue")
+        .args(["-h", "-r", "-j", job_id, "-o", "%K %T"])
+        .output()
+        .ok()?;
+    // squeue exits non-zero for a job it no longer knows: nothing queued.
+    let text = String::from_utf8_lossy(&out.stdout);
+    Some(
+        text.lines()
+            .filter_map(|l| {
+                let mut it = l.split_whitespace();
+                Some((it.next()?.parse().ok()?, it.next()?.to_string()))
+            })
+            .collect(),
+    )
+}
+
+/// Done / running / pending / failed counts of a submission's runs.
+#[derive(Debug, Default, Serialize, PartialEq)]
+pub struct Progress {
+    pub job_id: String,
+    pub done: usize,
+    pub running: usize,
+    pub pending: usize,
+    pub failed: usize,
+    /// Log files of tasks with a failed run.
+    pub failed_logs: Vec<PathBuf>,
+    pub squeue_available: bool,
+}
+
+pub fn progress(ctx: &Context, store: &Store, name: &str, sub: &Submission) -> Progress {
+    let queued = queued_tasks(&sub.job_id);
+    let mut p = Progress {
+        job_id: sub.job_id.clone(),
+        squeue_available: queued.is_some(),
+        ..Default::default()
+    };
+    let queued = queued.unwrap_or_default();
+    for (k, h) in sub.hashes.iter().enumerate() {
+        let task = k / sub.chunk.max(1);
+        if store.is_cached(h) {
+            p.done += 1;
+            continue;
+        }
+        match queued.get(&task).map(String::as_str) {
+            Some("RUNNING") | Some("COMPLETING") => p.running += 1,
+            Some(_) => p.pending += 1,
+            None => {
+                p.failed += 1;
+                let log = dir(ctx, name)
+                    .join("logs")
+                    .join(format!("task-{}_{task}.log", sub.job_id));
+                if !p.failed_logs.contains(&log) {
+                    p.failed_logs.push(log);
+                }
+            }
+        }
+    }
+    p
+}
