@@ -1,13 +1,15 @@
 # The README's commands. Run as root on Debian; `deps` installs what is missing.
 CARGO ?= cargo
 APT_PACKAGES := libhdf5-dev pkg-config
+# The Slurm tests' local cluster (tests/slurm/start-local-slurm.sh).
+TEST_APT_PACKAGES := slurm-wlm munge procps
 
-.PHONY: figures test lint deps toolchain clean
+.PHONY: figures test lint deps deps-test toolchain clean
 
 figures: deps
 	$(CARGO) xtask reproduce-figure all
 
-test: deps
+test: deps deps-test
 	$(CARGO) test --workspace
 	$(CARGO) xtask regression-check
 
@@ -22,6 +24,18 @@ deps:
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
 	fi
 	@command -v $(CARGO) >/dev/null || { echo "cargo not found: install Rust stable (https://rustup.rs)"; exit 1; }
+
+# Only as root (a user's machine may lack sudo; the Slurm tests then skip,
+# saying why).
+deps-test:
+	@if [ "$$(id -u)" = 0 ]; then \
+	  missing=""; for p in $(TEST_APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	  if [ -n "$$missing" ]; then \
+	    echo "installing Debian packages for the Slurm tests:$$missing"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing \
+	      || echo "could not install$$missing: the Slurm tests will skip"; \
+	  fi; \
+	fi
 
 toolchain:
 	@for c in rustfmt clippy; do rustup component list --installed 2>/dev/null | grep -q "^$$c" || rustup component add $$c; done

@@ -11,17 +11,17 @@ skip() {
     exit 77
 }
 
-[ "$(id -u)" = 0 ] || skip "needs root to run slurmctld/slurmd (uid $(id -u))"
-
-if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1; then
-    command -v apt-get >/dev/null 2>&1 || skip "slurm-wlm is not installed and there is no apt-get"
-    DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends slurm-wlm munge >/tmp/slurm-apt.log 2>&1 \
-        || skip "apt-get install slurm-wlm munge failed (see /tmp/slurm-apt.log)"
-fi
-
-# Already up?
+# Already up (here, or a real cluster this machine submits to)?
 if sinfo -h -o %t 2>/dev/null | grep -Eq '^(idle|mix|alloc)'; then
     exit 0
+fi
+
+[ "$(id -u)" = 0 ] || skip "needs root to run slurmctld/slurmd (uid $(id -u))"
+
+if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1 || ! command -v pgrep >/dev/null 2>&1; then
+    command -v apt-get >/dev/null 2>&1 || skip "slurm-wlm is not installed and there is no apt-get"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends slurm-wlm munge procps >/tmp/slurm-apt.log 2>&1 \
+        || skip "apt-get install slurm-wlm munge failed (see /tmp/slurm-apt.log)"
 fi
 
 host=$(hostname -s)
