@@ -194,6 +194,40 @@ mod tests {
         }
     }
 
+    /// serde_json's default float parser may be one ulp off; with
+    /// `float_roundtrip` a blessed value reads back bit for bit, so an
+    /// exact quantity can be checked exactly.
+    #[test]
+    fn blessed_values_read_back_bit_exact() {
+        let values = [
+            0.9333457104230195,
+            2.491775754e-3 + 1e-19,
+            1.0 / 3.0,
+            -2.416797062e4,
+            5e-324,
+            f64::MAX,
+        ];
+        let f = file(
+            values
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| Quantity {
+                    name: format!("q{k}"),
+                    expected: v,
+                    atol: 0.0,
+                    rtol: 0.0,
+                })
+                .collect(),
+        );
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("x.json");
+        f.write(&p).unwrap();
+        let back = RegressionFile::read(&p).unwrap();
+        for (q, v) in back.quantities.iter().zip(values) {
+            assert_eq!(q.expected.to_bits(), v.to_bits(), "{}", q.name);
+        }
+    }
+
     #[test]
     fn tolerance_is_atol_plus_rtol_and_missing_quantities_fail() {
         let f = file(vec![

@@ -6,7 +6,7 @@
 //! are short segments drawn on the quads facing the viewer.
 
 use crate::colormap::{colour_bar, diverging, nice_ceiling};
-use crate::style::{draw_err as err, titled, FONT};
+use crate::style::{draw_err as err, framed};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -106,11 +106,8 @@ impl Drawing for CylinderRender {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        root.fill(&WHITE).map_err(err)?;
-        let (area, sz) = titled(root, &self.title, self.width)?;
-        let note_h = (self.notes.len() as u32 + 1) * (sz.legend + 6);
-        let (w, h) = area.dim_in_pixel();
-        let (body, foot) = area.split_vertically(h.saturating_sub(note_h));
+        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
+        let (w, _) = body.dim_in_pixel();
         let bar_w = (w / 6).max(140);
         let (scene, bar) = body.split_horizontally(w - bar_w);
         let (nz, ns) = (self.nz, self.ns);
@@ -193,15 +190,6 @@ impl Drawing for CylinderRender {
             &self.colour_label,
             &sz,
         )?;
-        let font = (FONT, sz.legend).into_font();
-        for (k, line) in self.notes.iter().enumerate() {
-            foot.draw(&Text::new(
-                line.clone(),
-                (sz.legend as i32, (k as u32 * (sz.legend + 6)) as i32),
-                font.clone(),
-            ))
-            .map_err(err)?;
-        }
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! colour bar; angles use a cyclic map since they are defined modulo π.
 
 use crate::colormap::colour_bar;
-use crate::style::{draw_err as err, tick, titled, FONT};
+use crate::style::{cartesian, draw_err as err, framed};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -32,32 +32,13 @@ impl Drawing for Heatmap {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        root.fill(&WHITE).map_err(err)?;
-        let (area, sz) = titled(root, &self.title, self.width)?;
-        let note_h = (self.notes.len() as u32 + 1) * (sz.legend + 6);
-        let (w, h) = area.dim_in_pixel();
-        let (body, foot) = area.split_vertically(h.saturating_sub(note_h));
+        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
+        let (w, _) = body.dim_in_pixel();
         let (plot, bar) = body.split_horizontally(w - (w / 8).max(110));
         let (nx, ny) = (self.x_edges.len() - 1, self.y_edges.len() - 1);
         let (x0, x1) = (self.x_edges[0], self.x_edges[nx]);
         let (y0, y1) = (self.y_edges[0], self.y_edges[ny]);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(sz.tick)
-            .x_label_area_size(sz.label * 3)
-            .y_label_area_size(sz.label * 4)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .label_style((FONT, sz.tick))
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .axis_desc_style((FONT, sz.label))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(&plot, x0..x1, y0..y1, (&self.x_label, &self.y_label), false, &sz)?;
         let map = self.map;
         chart
             .draw_series((0..ny).flat_map(|r| {
@@ -82,15 +63,6 @@ impl Drawing for Heatmap {
             &self.colour_label,
             &sz,
         )?;
-        let font = (FONT, sz.legend).into_font();
-        for (k, line) in self.notes.iter().enumerate() {
-            foot.draw(&Text::new(
-                line.clone(),
-                (sz.legend as i32, (k as u32 * (sz.legend + 6)) as i32),
-                font.clone(),
-            ))
-            .map_err(err)?;
-        }
         Ok(())
     }
 }

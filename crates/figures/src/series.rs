@@ -1,7 +1,7 @@
 //! Time series on one axis (Fig. 2b: `ψ̄(t)` and `φ̄(t)`), with a legend and
 //! lines of notes (measured period and lag) under the plot.
 
-use crate::style::{draw_err as err, tick, titled, FONT, SERIES};
+use crate::style::{cartesian, draw_err as err, framed, FONT, SERIES};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -44,31 +44,18 @@ impl Drawing for TimeSeries {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        root.fill(&WHITE).map_err(err)?;
-        let (area, sz) = titled(root, &self.title, self.width)?;
-        let note_h = (self.notes.len() as u32 + 1) * (sz.legend + 6);
-        let (_, h) = area.dim_in_pixel();
-        let (plot, foot) = area.split_vertically(h.saturating_sub(note_h));
+        let (plot, sz) = framed(root, &self.title, &self.notes, self.width)?;
         let (x0, x1) = range(&self.curves, |p| p.0);
         let (y0, y1) = range(&self.curves, |p| p.1);
         let pad = 0.05 * (y1 - y0);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(sz.tick)
-            .x_label_area_size(sz.label * 3)
-            .y_label_area_size(sz.label * 4)
-            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .label_style((FONT, sz.tick))
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .axis_desc_style((FONT, sz.label))
-            .light_line_style(RGBColor(0xee, 0xee, 0xee))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(
+            &plot,
+            x0..x1,
+            (y0 - pad)..(y1 + pad),
+            (&self.x_label, &self.y_label),
+            true,
+            &sz,
+        )?;
         for (k, c) in self.curves.iter().enumerate() {
             let col = SERIES[k % SERIES.len()];
             chart
@@ -85,15 +72,6 @@ impl Drawing for TimeSeries {
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(err)?;
-        let font = (FONT, sz.legend).into_font();
-        for (k, line) in self.notes.iter().enumerate() {
-            foot.draw(&Text::new(
-                line.clone(),
-                (sz.legend as i32, (k as u32 * (sz.legend + 6)) as i32),
-                font.clone(),
-            ))
-            .map_err(err)?;
-        }
         Ok(())
     }
 }

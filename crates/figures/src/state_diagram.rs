@@ -1,7 +1,7 @@
 //! Fig. 2c: the classified state of every run of a `(λ, ζ)` sweep as a
 //! coloured square, with a legend of all states and the named points ringed.
 
-use crate::style::{draw_err as err, tick, titled, FONT};
+use crate::style::{cartesian, draw_err as err, framed, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -53,31 +53,12 @@ impl Drawing for StateDiagram {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        root.fill(&WHITE).map_err(err)?;
-        let (area, sz) = titled(root, &self.title, self.width)?;
-        let note_h = (self.notes.len() as u32 + 1) * (sz.legend + 6);
-        let (w, h) = area.dim_in_pixel();
-        let (body, foot) = area.split_vertically(h.saturating_sub(note_h));
+        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
+        let (w, _) = body.dim_in_pixel();
         let (plot, legend) = body.split_horizontally(w - (w * 3 / 10).max(200));
         let (x0, x1) = span(self.points.iter().map(|p| p.x));
         let (y0, y1) = span(self.points.iter().map(|p| p.y));
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(sz.tick)
-            .x_label_area_size(sz.label * 3)
-            .y_label_area_size(sz.label * 4)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .label_style((FONT, sz.tick))
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .axis_desc_style((FONT, sz.label))
-            .light_line_style(RGBColor(0xee, 0xee, 0xee))
-            .draw()
-            .map_err(err)?;
+        let mut chart = cartesian(&plot, x0..x1, y0..y1, (&self.x_label, &self.y_label), true, &sz)?;
         let half = (sz.label as i32).max(10);
         for p in &self.points {
             let col = STATE_COLOURS[p.state % STATE_COLOURS.len()];
@@ -116,14 +97,6 @@ impl Drawing for StateDiagram {
             legend
                 .draw(&Text::new(text, (20 + sz.legend as i32, y), font.clone()))
                 .map_err(err)?;
-        }
-        for (k, line) in self.notes.iter().enumerate() {
-            foot.draw(&Text::new(
-                line.clone(),
-                (sz.legend as i32, (k as u32 * (sz.legend + 6)) as i32),
-                font.clone(),
-            ))
-            .map_err(err)?;
         }
         Ok(())
     }

@@ -101,3 +101,67 @@ pub fn tick(v: &f64) -> String {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     }
 }
+
+/// A white figure with the title on top and `notes`, one per line, at the
+/// bottom; returns the area between them and the sizes.
+pub fn framed<DB: plotters::prelude::DrawingBackend>(
+    root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    notes: &[String],
+    width: u32,
+) -> Result<(plotters::prelude::DrawingArea<DB, plotters::coord::Shift>, Sizes), String> {
+    use plotters::prelude::*;
+    root.fill(&WHITE).map_err(draw_err)?;
+    let (area, sz) = titled(root, title, width)?;
+    let line_h = sz.legend + 6;
+    let (_, h) = area.dim_in_pixel();
+    let (body, foot) = area.split_vertically(h.saturating_sub((notes.len() as u32 + 1) * line_h));
+    let font = (FONT, sz.legend).into_font();
+    for (k, line) in notes.iter().enumerate() {
+        foot.draw(&Text::new(
+            line.clone(),
+            (sz.legend as i32, (k as u32 * line_h) as i32),
+            font.clone(),
+        ))
+        .map_err(draw_err)?;
+    }
+    Ok((body, sz))
+}
+
+type Chart<'a, DB> = plotters::prelude::ChartContext<
+    'a,
+    DB,
+    plotters::prelude::Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A cartesian chart on `area` with labelled axes in the house style
+/// (ticks without float noise; a light grid unless `grid` is false).
+pub fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
+    area: &'a plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    (x_label, y_label): (&str, &str),
+    grid: bool,
+    sz: &Sizes,
+) -> Result<Chart<'a, DB>, String> {
+    use plotters::prelude::*;
+    let mut chart = ChartBuilder::on(area)
+        .margin(sz.tick)
+        .x_label_area_size(sz.label * 3)
+        .y_label_area_size(sz.label * 4)
+        .build_cartesian_2d(x, y)
+        .map_err(draw_err)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, sz.tick))
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .axis_desc_style((FONT, sz.label))
+        .light_line_style(RGBColor(0xee, 0xee, 0xee));
+    if !grid {
+        mesh.disable_mesh();
+    }
+    mesh.draw().map_err(draw_err)?;
+    Ok(chart)
+}
