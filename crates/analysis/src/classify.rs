@@ -2,10 +2,12 @@
 //! stationary diamonds, oscillating, travelling wave, or other.
 //!
 //! Decision order, each step with the thresholds of [`Thresholds`]:
-//! 1. **stable** if the pattern did not grow: the fitted growth rate of
-//!    rms `w` is negative by more than two standard errors, or (no fit) the
-//!    final rms `w` is not above the initial one — unless rms `w` ended more
-//!    than twice its initial value.
+//! 1. **stable** if the perturbation dies away: rms `w` ends no higher than
+//!    it started and is still decaying over the analysed window (the last
+//!    `analysed_fraction`) by more than `still_decaying` (relative). A seeded
+//!    pattern that shrinks to a finite, steady amplitude is therefore not
+//!    stable. The growth fit (reported; it decides the Fig. 1d/1e markers) is
+//!    not used here: from noise its window can end before the decay does.
 //! 2. Only the last `analysed_fraction` of the series is used from here on.
 //!    **travelling wave** if the strongest axial mode of the `w` or
 //!    orientation kymograph moved at least `travel_wavelengths` wavelengths
@@ -72,6 +74,7 @@ pub struct Thresholds {
     pub min_oscillation_amplitude: f64,
     pub steady_angle: f64,
     pub steady_amplitude: f64,
+    pub still_decaying: f64,
 }
 
 impl Default for Thresholds {
@@ -84,6 +87,7 @@ impl Default for Thresholds {
             min_oscillation_amplitude: 2f64.to_radians(),
             steady_angle: 3f64.to_radians(),
             steady_amplitude: 0.05,
+            still_decaying: 0.05,
         }
     }
 }
@@ -174,16 +178,18 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         period: None,
         lag: None,
     };
-    let decays = match growth {
-        Some(g) => g.rate + 2.0 * g.stderr < 0.0,
-        None => w1 <= w0,
-    };
-    if decays && w1 <= 2.0 * w0 {
+    let w_window = d.w_rms[start];
+    if w1 <= w0 && w1 < (1.0 - th.still_decaying) * w_window {
         out.state = State::Stable;
-        out.reason = match growth {
-            Some(g) => format!("rms w decays at {:.3e} ± {:.1e} per time", g.rate, g.stderr),
-            None => format!("rms w did not grow ({w0:.3e} → {w1:.3e})"),
-        };
+        out.reason = format!(
+            "rms w fell from {w0:.3e} to {w1:.3e}, {:.0} % over the last {:.0} %{}",
+            100.0 * (1.0 - w1 / w_window),
+            100.0 * th.analysed_fraction,
+            growth.map_or(String::new(), |g| format!(
+                "; fitted rate {:.3e} ± {:.1e}",
+                g.rate, g.stderr
+            ))
+        );
         return out;
     }
     let travelling = waves.iter().flatten().find(|w| {

@@ -277,6 +277,10 @@ fn classifier_names_each_state_from_its_signature() {
     let mut s = Synthetic::new();
     s.w_rms = s.t.iter().map(|&t| 1e-3 * (-0.002 * t).exp()).collect();
     assert_eq!(s.classify(), State::Stable);
+    // A seeded pattern that shrinks to a finite steady amplitude is alive.
+    let mut s = Synthetic::new();
+    s.w_rms = s.t.iter().map(|&t| 0.2 + 0.1 * (-0.002 * t).exp()).collect();
+    assert_eq!(s.classify(), State::StationaryStripes);
 
     let mut s = Synthetic::new();
     let p = plane();
