@@ -11,9 +11,23 @@ skip() {
     exit 77
 }
 
+# A job must actually run, not just be accepted: a node that registers but
+# never starts jobs would leave `sbatch --wait` blocked for ever.
+probe() {
+    dir=$(mktemp -d)
+    printf '#!/bin/sh\ntrue\n' >"$dir/probe.sh"
+    if timeout 120 sbatch --wait --time=1 --job-name=probe -o /dev/null "$dir/probe.sh" >/dev/null 2>&1; then
+        rm -rf "$dir"
+        exit 0
+    fi
+    scancel --name=probe >/dev/null 2>&1
+    rm -rf "$dir"
+    skip "the cluster accepted a probe job but did not run it within 120 s (see /var/log/slurm)"
+}
+
 # Already up (here, or a real cluster this machine submits to)?
 if sinfo -h -o %t 2>/dev/null | grep -Eq '^(idle|mix|alloc)'; then
-    exit 0
+    probe
 fi
 
 [ "$(id -u)" = 0 ] || skip "needs root to run slurmctld/slurmd (uid $(id -u))"
@@ -74,7 +88,7 @@ i=0
 while [ $i -lt 60 ]; do
     state=$(sinfo -h -o %t 2>/dev/null | head -n1)
     case "$state" in
-        idle*|mix*|alloc*) exit 0 ;;
+        idle*|mix*|alloc*) probe ;;
         down*|drain*) scontrol update nodename="$host" state=resume >/dev/null 2>&1 ;;
     esac
     sleep 1
