@@ -16,6 +16,7 @@ pub struct RunAnalysis {
     /// Structure-factor pattern of the final frame.
     pub pattern: Pattern,
     pub t_end: f64,
+    pub w_rms_initial: f64,
     pub w_rms_final: f64,
     pub psi_final: f64,
     pub phi_final: f64,
@@ -42,8 +43,7 @@ pub fn series(res: &ResultReader) -> Result<Series> {
     })
 }
 
-/// A kymograph of the line `line` (one of `model::diagnostics::AXIAL_LINES`)
-/// or, with `orientation = Some(("q1_s0", "q2_s0"))`, of the director angle.
+/// A kymograph of the line `line` (one of `model::diagnostics::AXIAL_LINES`).
 pub fn kymograph(res: &ResultReader, s: &Series, line: &str) -> Result<Kymograph> {
     let (shape, values) = res.array(&format!("lines/{line}"))?;
     anyhow::ensure!(shape == [s.t.len(), s.nz], "lines/{line}: shape {shape:?}");
@@ -55,6 +55,7 @@ pub fn kymograph(res: &ResultReader, s: &Series, line: &str) -> Result<Kymograph
     })
 }
 
+/// The director-angle kymograph from the `q1_<at>`, `q2_<at>` lines.
 pub fn orientation_lines(res: &ResultReader, s: &Series, at: &str) -> Result<Kymograph> {
     let (_, q1) = res.array(&format!("lines/q1_{at}"))?;
     let (_, q2) = res.array(&format!("lines/q2_{at}"))?;
@@ -97,6 +98,7 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
         classification: c,
         pattern: pat,
         t_end: s.t[last],
+        w_rms_initial: s.w_rms[0],
         w_rms_final: s.w_rms[last],
         psi_final: s.psi_mean[last],
         phi_final: s.phi_w[last],

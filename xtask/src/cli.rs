@@ -294,11 +294,15 @@ fn resolve_with_dependencies(ctx: &Context, which: &str, profile: &str) -> Resul
     Ok((resolved, deps))
 }
 
+/// The selection followed by its dependencies, as one batch.
+fn with_dependencies<'a>(resolved: &'a [Resolved], deps: &'a [Vec<Resolved>]) -> Vec<&'a Resolved> {
+    resolved.iter().chain(deps.iter().flatten()).collect()
+}
+
 fn plan_cmd(ctx: &Context, which: &str, profile: &str, json: bool) -> Result<i32> {
     let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
     let store = Store::open(&ctx.cache)?;
-    let mut batch: Vec<&Resolved> = resolved.iter().collect();
-    batch.extend(deps.iter().flatten());
+    let batch = with_dependencies(&resolved, &deps);
     let p = crate::plan::plan(&store, which, profile, &batch);
     let path = crate::plan::write(ctx, &p)?;
     if json {
@@ -311,28 +315,14 @@ fn plan_cmd(ctx: &Context, which: &str, profile: &str, json: bool) -> Result<i32
 }
 
 /// Finds `hash` among the points of every experiment under `profile`.
+/// Finds `hash` among the points of every experiment under `profile`
+/// (cached or not: `run-hash` then reports it cached).
 fn find_planned(ctx: &Context, hash: &str, profile: &str) -> Result<crate::plan::PlannedRun> {
     let catalog = Catalog::load(&ctx.experiments)?;
     for m in &catalog.manifests {
         let r = resolve(m, profile)?;
-        let store = Store::open(&ctx.cache)?;
-        let all = crate::plan::plan(&store, "lookup", profile, &[&r]);
-        if let Some(run) = all.runs.into_iter().find(|p| p.hash == hash) {
-            return Ok(run);
-        }
-        if r.hashes.iter().any(|h| h == hash) {
-            // Cached already: a run that will report so.
-            let i = r.hashes.iter().position(|h| h == hash).expect("present");
-            return Ok(crate::plan::PlannedRun {
-                hash: hash.into(),
-                experiment: r.experiment.id.clone(),
-                label: r.label(i),
-                kind: r.experiment.points[i].spec.kind().into(),
-                manifest_path: r.experiment.manifest_path.clone(),
-                profile: profile.into(),
-                point: i,
-                spec: r.experiment.points[i].spec.hash_input(),
-            });
+        if let Some(i) = r.hashes.iter().position(|h| h == hash) {
+            return Ok(crate::plan::planned_run(&r, i));
         }
     }
     bail!(
@@ -408,8 +398,7 @@ fn reproduce_slurm(
 ) -> Result<i32> {
     let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
     let store = Store::open(&ctx.cache)?;
-    let mut batch: Vec<&Resolved> = resolved.iter().collect();
-    batch.extend(deps.iter().flatten());
+    let batch = with_dependencies(&resolved, &deps);
     let p = crate::plan::plan(&store, which, profile, &batch);
     if p.runs.is_empty() {
         ctx.say(format!("{}: nothing missing; drawing from the cache", p.name()));
@@ -484,8 +473,7 @@ fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i
     // Everything missing, from every experiment and dependency, in one batch
     // (small runs side by side across experiments).
     let t0 = Instant::now();
-    let mut batch: Vec<&Resolved> = resolved.iter().collect();
-    batch.extend(deps.iter().flatten());
+    let batch = with_dependencies(&resolved, &deps);
     let all = crate::pipeline::ensure_all(ctx, &store, &batch, force)?;
     let t_batch = t0.elapsed().as_secs_f64();
     let mut dep_outcomes = all[resolved.len()..].iter();

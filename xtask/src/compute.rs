@@ -44,6 +44,13 @@ pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash:
     }
 }
 
+/// The shell of eq. (11) as root attributes of a linear result.
+fn write_shell(w: &ResultWriter, shell: &linear::Shell) -> Result<(), StoreError> {
+    w.attr_f64("/", "h_prime", shell.h_prime)?;
+    w.attr_f64("/", "q0", shell.q0)?;
+    w.attr_str("/", "geometry", geometry_name(shell.geometry))
+}
+
 /// Computes a linear-theory `spec` and writes its datasets and attributes.
 pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool) -> Result<(), StoreError> {
     match spec {
@@ -66,9 +73,7 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             w.attr_f64("/", "psi_deg", *psi_deg)?;
             w.attr_f64("/", "alpha_prime", *alpha_prime)?;
             w.attr_f64("/", "n", *n as f64)?;
-            w.attr_f64("/", "h_prime", shell.h_prime)?;
-            w.attr_f64("/", "q0", shell.q0)?;
-            w.attr_str("/", "geometry", geometry_name(shell.geometry))?;
+            write_shell(w, shell)?;
         }
         RunSpec::LinearStabilityMap {
             shell,
@@ -127,9 +132,7 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             if let Modes::Domain(d) = modes {
                 w.attr_f64("/", "lz_over_R", d.lz_over_r)?;
             }
-            w.attr_f64("/", "h_prime", shell.h_prime)?;
-            w.attr_f64("/", "q0", shell.q0)?;
-            w.attr_str("/", "geometry", geometry_name(shell.geometry))?;
+            write_shell(w, shell)?;
         }
         RunSpec::LinearSpectrum {
             shell,
@@ -148,9 +151,7 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             w.attr_f64("/", "peak_phi", s.peak_phi)?;
             w.attr_f64("/", "peak_sigma", s.peak_sigma)?;
             w.attr_f64("/", "phi_star_closed_form", s.phi_star_closed_form)?;
-            w.attr_f64("/", "h_prime", shell.h_prime)?;
-            w.attr_f64("/", "q0", shell.q0)?;
-            w.attr_str("/", "geometry", geometry_name(shell.geometry))?;
+            write_shell(w, shell)?;
         }
     }
     Ok(())

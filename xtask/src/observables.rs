@@ -82,7 +82,7 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                 ));
                 let a = crate::analyse::analyse(&res)?;
                 // The Fig. 1d/1e marker of this run: exact.
-                let unstable = crate::panels::run_is_unstable(&a, &res.array_1d("series/w_rms")?);
+                let unstable = crate::panels::run_is_unstable(&a);
                 out.push(obs(
                     format!("{label}.unstable"),
                     f64::from(u8::from(unstable)),

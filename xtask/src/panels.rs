@@ -133,7 +133,7 @@ pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &
                 "ζ = {}, λ = {}, p = {}; grid {} × {}, Lz = {}, R = {}; profile {}",
                 sim.model.zeta,
                 sim.model.lambda,
-                crate::panels::pressure_text(sim),
+                pressure_text(sim),
                 g.nz,
                 g.ns,
                 g.lz,
@@ -356,10 +356,10 @@ pub struct Markers {
 
 /// A run counts as unstable when its fitted growth rate of rms `w` is
 /// positive (or, with no linear window, when rms `w` grew).
-pub fn run_is_unstable(a: &crate::analyse::RunAnalysis, w_rms: &[f64]) -> bool {
+pub fn run_is_unstable(a: &crate::analyse::RunAnalysis) -> bool {
     match a.classification.growth {
         Some(g) => g.rate > 0.0,
-        None => w_rms.last() > w_rms.first(),
+        None => a.w_rms_final > a.w_rms_initial,
     }
 }
 
@@ -368,7 +368,7 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
     let (mut agree, mut total) = (0, 0);
     let mut shell = None;
     let mut disagreements = vec![];
-    for (i, (p, h)) in d.experiment.points.iter().zip(&d.hashes).enumerate() {
+    for (p, h) in d.experiment.points.iter().zip(&d.hashes) {
         let RunSpec::Simulation { sim, .. } = &p.spec else {
             bail!("{}: simulation markers come from simulations", d.experiment.id)
         };
@@ -378,7 +378,7 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
         }
         let res = store.open_result(h)?;
         let a = analyse(&res)?;
-        let unstable = run_is_unstable(&a, &series(&res)?.w_rms);
+        let unstable = run_is_unstable(&a);
         let sh = Shell::cylinder(sim.model.h_prime(), sim.initial.q0);
         shell = Some(sh);
         let psi = sim.initial.director_deg.to_radians();
@@ -393,7 +393,6 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
         if predicted == unstable {
             agree += 1;
         } else {
-            let _ = i;
             disagreements.push(format!(
                 "ζ = {zeta}, ψ = {}°: σ = {sigma:.1e}, σT = {:.2}",
                 sim.initial.director_deg,

@@ -178,12 +178,13 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
         }
     }
     // The first error, in the order of the experiments and their points.
-    for &(e, i) in &missing {
-        if let Some(Err(_)) = done.get(&rs[e].hashes[i]) {
-            if let Some(Err(err)) = done.remove(&rs[e].hashes[i]) {
-                return Err(err);
-            }
-        }
+    let failed = missing
+        .iter()
+        .map(|&(e, i)| &rs[e].hashes[i])
+        .find(|h| matches!(done.get(*h), Some(Err(_))))
+        .cloned();
+    if let Some(Some(Err(err))) = failed.map(|h| done.remove(&h)) {
+        return Err(err);
     }
     let mut all = Vec::with_capacity(rs.len());
     for (e, r) in rs.iter().enumerate() {

@@ -46,24 +46,30 @@ impl Plan {
     }
 }
 
+/// Point `i` of `r` as a planned run.
+pub fn planned_run(r: &Resolved, i: usize) -> PlannedRun {
+    let spec = &r.experiment.points[i].spec;
+    PlannedRun {
+        hash: r.hashes[i].clone(),
+        experiment: r.experiment.id.clone(),
+        label: r.label(i),
+        kind: spec.kind().into(),
+        manifest_path: r.experiment.manifest_path.clone(),
+        profile: r.experiment.profile.clone(),
+        point: i,
+        spec: spec.hash_input(),
+    }
+}
+
 /// The missing runs of `rs` (each hash once, in order), as a plan.
 pub fn plan(store: &Store, selection: &str, profile: &str, rs: &[&Resolved]) -> Plan {
     let mut runs: Vec<PlannedRun> = vec![];
     for r in rs {
-        for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
+        for (i, hash) in r.hashes.iter().enumerate() {
             if store.is_cached(hash) || runs.iter().any(|p| &p.hash == hash) {
                 continue;
             }
-            runs.push(PlannedRun {
-                hash: hash.clone(),
-                experiment: r.experiment.id.clone(),
-                label: r.label(i),
-                kind: point.spec.kind().into(),
-                manifest_path: r.experiment.manifest_path.clone(),
-                profile: r.experiment.profile.clone(),
-                point: i,
-                spec: point.spec.hash_input(),
-            });
+            runs.push(planned_run(r, i));
         }
     }
     Plan {

@@ -130,19 +130,19 @@ pub fn deformation_texture(f: &Fields) -> Texture {
         let gs = (at(i, j + 1) - at(i, j + ns - 1)) * cs;
         (gz, gs)
     };
-    let sum = |c: fn(f64, f64) -> f64| {
-        sum_rows(nz, |i| {
-            (0..ns)
-                .map(|j| {
-                    let (gz, gs) = gradients(i, j);
-                    c(gz, gs)
-                })
-                .sum()
+    // One pass over the gradients: per-row sums of the three components,
+    // then the rows in order (thread-count independent, as `sum_rows`).
+    let rows: Vec<[f64; 3]> = (0..nz)
+        .into_par_iter()
+        .map(|i| {
+            (0..ns).fold([0.0; 3], |[zz, ss, zs], j| {
+                let (gz, gs) = gradients(i, j);
+                [zz + gz * gz, ss + gs * gs, zs + gz * gs]
+            })
         })
-    };
-    let jzz = sum(|a, _| a * a);
-    let jss = sum(|_, b| b * b);
-    let jzs = sum(|a, b| a * b);
+        .collect();
+    let total = |k: usize| rows.iter().map(|r| r[k]).sum::<f64>();
+    let (jzz, jss, jzs) = (total(0), total(1), total(2));
     let trace = jzz + jss;
     let dev = ((jzz - jss).powi(2) + 4.0 * jzs * jzs).sqrt();
     Texture {
