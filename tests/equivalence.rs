@@ -82,14 +82,17 @@ fn fast_scheme_reaches_the_paper_schemes_states_at_the_named_points() {
             assert_eq!(e["pattern"]["primary"][k], f["pattern"]["primary"][k], "{ctx}");
         }
         assert_eq!(e["pattern"]["kind"], f["pattern"]["kind"], "{ctx}");
-        // Orientations in degrees: measured differences are ≤ 0.05°.
+        // Tolerances are about twice the measured agreement, which is
+        // fd2-euler's own O(dt) error at dt = 0.2: the final orientations
+        // differ by ≤ 0.0027°, rms w by ≤ 3.0e-4 relative. Checked to fail
+        // when fd2-rkc2 is broken mildly: with its first-stage coefficient
+        // μ̃₁ off by 2 % the differences become 0.0106° and 1.3e-3.
         for k in ["psi_final", "phi_final"] {
             let d = (num(e, &[k]) - num(f, &[k])).to_degrees().abs();
-            assert!(d <= 0.5, "{k} differs by {d}°{ctx}");
+            assert!(d <= 0.006, "{k} differs by {d}°{ctx}");
         }
-        // Amplitude: measured 3e-4 relative.
         let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
-        assert!((we - wf).abs() <= 0.01 * we, "rms w {we} vs {wf}{ctx}");
+        assert!((we - wf).abs() <= 6e-4 * we, "rms w {we} vs {wf}{ctx}");
         // Growth rate of the linear phase, to within the fits' own errors.
         let g = |v: &Value| {
             (
