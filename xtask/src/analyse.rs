@@ -1,20 +1,27 @@
 //! A run file → its classification and the observables the Fig. 2 panels
 //! and regression data use, through the pure functions of the `analysis`
-//! crate.
+//! crate. Model parameters come from the file's own resolved spec, never
+//! from a manifest.
 
-use analysis::classify::{classify, Classification, RunData, Thresholds};
-use analysis::kymograph::{orientation_kymograph, Kymograph};
-use analysis::spectrum::{pattern, structure_factor, Pattern, PatternThresholds};
+use analysis::classify::{classify, Classification, LineKind, RunData, Thresholds};
+use analysis::kymograph::{director_kymograph, orientation_kymograph, ComplexKymograph, Kymograph};
+use analysis::local::{mirror_modes, LocalThresholds};
+use analysis::orientation::defects;
+use analysis::spectrum::{pattern, structure_factor, Band, Pattern, PatternThresholds};
 use analysis::Plane;
 use anyhow::{Context, Result};
+use model::ModelParams;
 use serde::Serialize;
 use store::ResultReader;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RunAnalysis {
     pub classification: Classification,
-    /// Structure-factor pattern of the final frame.
+    /// Band-limited structure-factor pattern of the final frame.
     pub pattern: Pattern,
+    pub band: Band,
+    /// Share of the final frame's variance inside the band.
+    pub band_fraction: f64,
     pub t_end: f64,
     pub w_rms_initial: f64,
     pub w_rms_final: f64,
@@ -28,8 +35,27 @@ pub struct Series {
     pub w_rms: Vec<f64>,
     pub psi_mean: Vec<f64>,
     pub phi_w: Vec<f64>,
-    pub lz: f64,
-    pub nz: usize,
+    pub uniformity: Vec<f64>,
+    pub plane: Plane,
+}
+
+/// `[model]` of a run, from its `resolved_spec` attribute.
+pub fn model_params(res: &ResultReader) -> Result<ModelParams> {
+    let spec: serde_json::Value = serde_json::from_str(&res.attr_str("resolved_spec")?)?;
+    let model = spec
+        .pointer("/spec/model")
+        .cloned()
+        .context("resolved_spec has no spec.model")?;
+    Ok(serde_json::from_value(model)?)
+}
+
+pub fn plane(res: &ResultReader) -> Result<Plane> {
+    Ok(Plane {
+        nz: res.attr_f64("nz")? as usize,
+        ns: res.attr_f64("ns")? as usize,
+        lz: res.attr_f64("lz")?,
+        ls: 2.0 * std::f64::consts::PI * res.attr_f64("model_R")?,
+    })
 }
 
 pub fn series(res: &ResultReader) -> Result<Series> {
@@ -38,58 +64,125 @@ pub fn series(res: &ResultReader) -> Result<Series> {
         w_rms: res.array_1d("series/w_rms")?,
         psi_mean: res.array_1d("series/psi_mean")?,
         phi_w: res.array_1d("series/phi_w")?,
-        lz: res.attr_f64("lz")?,
-        nz: res.attr_f64("nz")? as usize,
+        uniformity: res.array_1d("series/uniformity")?,
+        plane: plane(res)?,
     })
 }
 
-/// A kymograph of the line `line` (one of `model::diagnostics::AXIAL_LINES`).
-pub fn kymograph(res: &ResultReader, s: &Series, line: &str) -> Result<Kymograph> {
-    let (shape, values) = res.array(&format!("lines/{line}"))?;
-    anyhow::ensure!(shape == [s.t.len(), s.nz], "lines/{line}: shape {shape:?}");
+/// Length and points of lines along `z` (`along_z`) or `s`.
+fn line_shape(s: &Series, along_z: bool) -> (f64, usize) {
+    if along_z {
+        (s.plane.lz, s.plane.nz)
+    } else {
+        (s.plane.ls, s.plane.ns)
+    }
+}
+
+fn line_values(res: &ResultReader, s: &Series, name: &str, along_z: bool) -> Result<Vec<f64>> {
+    let (shape, values) = res.array(&format!("lines/{name}"))?;
+    let n = line_shape(s, along_z).1;
+    anyhow::ensure!(shape == [s.t.len(), n], "lines/{name}: shape {shape:?}");
+    Ok(values)
+}
+
+/// A real kymograph of the line `name` (one of `model::diagnostics::LINES`).
+pub fn kymograph(res: &ResultReader, s: &Series, name: &str, along_z: bool) -> Result<Kymograph> {
+    let (length, n) = line_shape(s, along_z);
     Ok(Kymograph {
         t: s.t.clone(),
-        lz: s.lz,
-        nz: s.nz,
-        values,
+        length,
+        n,
+        values: line_values(res, s, name, along_z)?,
     })
 }
 
-/// The director-angle kymograph from the `q1_<at>`, `q2_<at>` lines.
-pub fn orientation_lines(res: &ResultReader, s: &Series, at: &str) -> Result<Kymograph> {
-    let (_, q1) = res.array(&format!("lines/q1_{at}"))?;
-    let (_, q2) = res.array(&format!("lines/q2_{at}"))?;
-    Ok(orientation_kymograph(&s.t, s.lz, s.nz, &q1, &q2))
+/// The director angle along the `q1_<at>`, `q2_<at>` lines (for display).
+pub fn orientation_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<Kymograph> {
+    let (length, n) = line_shape(s, along_z);
+    let q1 = line_values(res, s, &format!("q1_{at}"), along_z)?;
+    let q2 = line_values(res, s, &format!("q2_{at}"), along_z)?;
+    Ok(orientation_kymograph(&s.t, length, n, &q1, &q2))
 }
 
-/// The final frame's plane and `w`.
-pub fn final_w(res: &ResultReader) -> Result<(Plane, Vec<f64>)> {
-    let frames = res.array_1d("time")?.len();
-    let plane = Plane {
-        nz: res.attr_f64("nz")? as usize,
-        ns: res.attr_f64("ns")? as usize,
-        lz: res.attr_f64("lz")?,
-        ls: 2.0 * std::f64::consts::PI * res.attr_f64("model_R")?,
+/// `e^{2iψ}` along the `q1_<at>`, `q2_<at>` lines.
+pub fn director_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<ComplexKymograph> {
+    let (length, n) = line_shape(s, along_z);
+    let q1 = line_values(res, s, &format!("q1_{at}"), along_z)?;
+    let q2 = line_values(res, s, &format!("q2_{at}"), along_z)?;
+    Ok(director_kymograph(&s.t, length, n, &q1, &q2))
+}
+
+/// Frame `k` of a field (negative: from the end).
+pub fn frame(res: &ResultReader, field: &str, k: isize) -> Result<Vec<f64>> {
+    let frames = res.array_1d("time")?.len() as isize;
+    let k = if k < 0 { frames + k } else { k };
+    Ok(res.frame(&format!("fields/{field}"), k.clamp(0, frames - 1) as usize)?)
+}
+
+/// `‖Δ(w − ⟨w⟩)‖ / ‖w − ⟨w⟩‖ / Δt` between the last two frames.
+fn change_rate(res: &ResultReader) -> Result<Option<f64>> {
+    let times = res.array_1d("time")?;
+    if times.len() < 2 {
+        return Ok(None);
+    }
+    let n = times.len();
+    let dt = times[n - 1] - times[n - 2];
+    let centred = |w: Vec<f64>| {
+        let m = w.iter().sum::<f64>() / w.len() as f64;
+        w.into_iter().map(move |x| x - m)
     };
-    Ok((plane, res.frame("fields/w", frames - 1)?))
+    let (a, b): (Vec<f64>, Vec<f64>) = (
+        centred(frame(res, "w", -2)?).collect(),
+        centred(frame(res, "w", -1)?).collect(),
+    );
+    let diff = a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+    let norm = b.iter().map(|y| y * y).sum::<f64>().sqrt();
+    Ok((norm > 0.0 && dt > 0.0).then(|| diff / norm / dt))
 }
 
 pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     let ctx = || format!("analysing {}", res.path().display());
     let s = series(res).with_context(ctx)?;
-    let (plane, w) = final_w(res).with_context(ctx)?;
-    let pat = pattern(&structure_factor(plane, &w), &PatternThresholds::default());
-    let w_lines = kymograph(res, &s, "w_s0").with_context(ctx)?;
-    let psi_lines = orientation_lines(res, &s, "s0").with_context(ctx)?;
+    let params = model_params(res).with_context(ctx)?;
+    let band = Band::around_classical(params.classical_wavelength());
+    let (w, q1, q2) = (
+        frame(res, "w", -1).with_context(ctx)?,
+        frame(res, "q1", -1).with_context(ctx)?,
+        frame(res, "q2", -1).with_context(ctx)?,
+    );
+    let sf = structure_factor(s.plane, &w);
+    let limited = sf.band_limited(band);
+    let band_fraction = if sf.total() > 0.0 {
+        limited.total() / sf.total()
+    } else {
+        0.0
+    };
+    let pat = pattern(&limited, &PatternThresholds::default());
+    let local = match (pat.primary, pat.partner) {
+        (Some(a), Some(b)) => Some(mirror_modes(s.plane, &w, &a, &b, &LocalThresholds::default())),
+        _ => None,
+    };
+    let director_z = director_lines(res, &s, "s0", true).with_context(ctx)?;
+    let director_s = director_lines(res, &s, "z0", false).with_context(ctx)?;
+    let w_z = kymograph(res, &s, "w_s0", true).with_context(ctx)?.to_complex();
+    let w_s = kymograph(res, &s, "w_z0", false).with_context(ctx)?.to_complex();
     let c = classify(
         &RunData {
             t: &s.t,
             w_rms: &s.w_rms,
             psi_mean: &s.psi_mean,
             phi_w: &s.phi_w,
-            w_lines: &w_lines,
-            psi_lines: &psi_lines,
+            uniformity: &s.uniformity,
+            lines: vec![
+                (LineKind::DirectorAlongZ, &director_z),
+                (LineKind::DirectorAlongS, &director_s),
+                (LineKind::WAlongZ, &w_z),
+                (LineKind::WAlongS, &w_s),
+            ],
             pattern: &pat,
+            local,
+            defects: defects(s.plane.nz, s.plane.ns, &q1, &q2),
+            change_rate: change_rate(res).with_context(ctx)?,
         },
         &Thresholds::default(),
     );
@@ -97,6 +190,8 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     Ok(RunAnalysis {
         classification: c,
         pattern: pat,
+        band,
+        band_fraction,
         t_end: s.t[last],
         w_rms_initial: s.w_rms[0],
         w_rms_final: s.w_rms[last],
@@ -105,19 +200,23 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     })
 }
 
-/// `state (reason); pattern λ, φ; ⟨ψ⟩, ⟨φ⟩ at t_end`.
+/// `state (reason); pattern λ, φ; ⟨ψ⟩, ⟨φ⟩, A at t_end`.
 pub fn one_line(a: &RunAnalysis) -> String {
     let c = &a.classification;
     let pk = match (a.pattern.primary, a.pattern.partner) {
         (Some(p), Some(q)) => format!(
-            "peaks λ = {:.1} at φ = {:+.1}° and λ = {:.1} at φ = {:+.1}°",
+            "peaks λ = {:.1} at φ = {:+.1}° and λ = {:.1} at φ = {:+.1}°{}",
             p.wavelength,
             p.phi.to_degrees(),
             q.wavelength,
-            q.phi.to_degrees()
+            q.phi.to_degrees(),
+            c.local.map_or(String::new(), |l| format!(
+                " (two-mode windows {:.0} %)",
+                100.0 * l.two_mode_fraction
+            ))
         ),
         (Some(p), None) => format!(
-            "peak λ = {:.1} at φ = {:+.1}° ({:.0} % of variance)",
+            "peak λ = {:.1} at φ = {:+.1}° ({:.0} % of the band's variance)",
             p.wavelength,
             p.phi.to_degrees(),
             100.0 * p.weight
@@ -125,12 +224,76 @@ pub fn one_line(a: &RunAnalysis) -> String {
         _ => "flat".into(),
     };
     format!(
-        "{} ({}); {pk}; t = {}: rms w = {:.3e}, ⟨ψ⟩ = {:+.1}°, ⟨φ⟩ = {:+.1}°",
+        "{} ({}); {pk}; t = {}: rms w = {:.3e}, ⟨ψ⟩ = {:+.1}°, ⟨φ⟩ = {:+.1}°, A = {:.2}, defects {}",
         c.state.name(),
         c.reason,
         a.t_end,
         a.w_rms_final,
         a.psi_final.to_degrees(),
-        a.phi_final.to_degrees()
+        a.phi_final.to_degrees(),
+        c.uniformity_final,
+        c.defects.total()
     )
+}
+
+/// The pattern of one saved frame.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct FrameReading {
+    pub t: f64,
+    /// Band-limited pattern kind, and the two-mode fraction when it has a
+    /// mirror pair.
+    pub kind: analysis::spectrum::PatternKind,
+    pub two_mode_fraction: Option<f64>,
+    pub primary: Option<analysis::spectrum::Peak>,
+}
+
+impl FrameReading {
+    /// Diamonds in the classifier's sense (global pair, both modes locally).
+    pub fn diamonds(&self) -> bool {
+        self.two_mode_fraction
+            .is_some_and(|f| f >= Thresholds::default().min_two_mode_fraction)
+    }
+}
+
+/// The pattern of every `every`-th saved frame (and the last): when rings,
+/// cells and diamonds appear (issue 10, item 1).
+pub fn timeline(res: &ResultReader, every: usize) -> Result<Vec<FrameReading>> {
+    let times = res.array_1d("time")?;
+    let p = plane(res)?;
+    let band = Band::around_classical(model_params(res)?.classical_wavelength());
+    let n = times.len();
+    let mut frames: Vec<usize> = (0..n).step_by(every.max(1)).collect();
+    if frames.last() != Some(&(n - 1)) {
+        frames.push(n - 1);
+    }
+    frames
+        .into_iter()
+        .map(|k| {
+            let w = res.frame("fields/w", k)?;
+            let pat = pattern(
+                &structure_factor(p, &w).band_limited(band),
+                &PatternThresholds::default(),
+            );
+            let two = match (pat.primary, pat.partner) {
+                (Some(a), Some(b)) => Some(mirror_modes(p, &w, &a, &b, &LocalThresholds::default()).two_mode_fraction),
+                _ => None,
+            };
+            Ok(FrameReading {
+                t: times[k],
+                kind: pat.kind,
+                two_mode_fraction: two,
+                primary: pat.primary,
+            })
+        })
+        .collect()
+}
+
+/// The time from which every reading of `timeline` shows diamonds.
+pub fn diamonds_since(timeline: &[FrameReading]) -> Option<f64> {
+    let first_not = timeline.iter().rposition(|r| !r.diamonds());
+    match first_not {
+        None => timeline.first().map(|r| r.t),
+        Some(k) if k + 1 < timeline.len() => Some(timeline[k + 1].t),
+        Some(_) => None,
+    }
 }

@@ -54,6 +54,7 @@ fn fig2a_like() -> (ModelParams, Initial) {
     let init = Initial {
         director_deg: 45.0,
         q0: std::f64::consts::FRAC_1_SQRT_2,
+        disorder: None,
         modes: vec![],
         noise: Some(Noise {
             fields: vec!["w".into()],

@@ -150,6 +150,35 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// Animate a simulation's saved frames: w and the director side by side, time-stamped (MP4 through ffmpeg when present, else animated PNG)
+    Movie {
+        /// Experiment id, or the path of a manifest anywhere on disk
+        experiment: String,
+        /// The sweep point, by its label [default: the only point]
+        #[arg(long)]
+        point: Option<String>,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+        /// Frames per second
+        #[arg(long, default_value_t = 12, value_parser = clap::value_parser!(u32).range(1..=60))]
+        fps: u32,
+        /// Output file [default: <figures>/[<profile>/]<id>[-<point>].mp4 or .png]
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write an animated PNG even when ffmpeg is present
+        #[arg(long)]
+        apng: bool,
+    },
+    /// Write a compact copy of a simulation result for the classifier's tests: the series and lines thinned to every K-th row, the last two frames
+    Fixture {
+        /// A simulation result file (cache/runs/<hash>.h5)
+        result: PathBuf,
+        /// Where to write the copy
+        out: PathBuf,
+        /// Keep every K-th series row (and the last)
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+        every: u64,
+    },
     /// Remove cache entries that no manifest reaches under any profile, after listing them
     Gc {
         /// List only
@@ -266,6 +295,19 @@ fn run(cli: Cli) -> Result<i32> {
         Command::Bless { which, profile } => bless(&ctx, &which, &profile),
         Command::Gc { dry_run } => gc(&ctx, dry_run),
         Command::Bench { quick } => Ok(crate::bench::run(quick)),
+        Command::Movie {
+            experiment,
+            point,
+            profile,
+            fps,
+            out,
+            apng,
+        } => movie(&ctx, &experiment, point.as_deref(), &profile, fps, out, apng),
+        Command::Fixture { result, out, every } => {
+            crate::fixture::export(&result, &out, every as usize, &workspace_root())?;
+            ctx.say(format!("{} → {}", result.display(), out.display()));
+            Ok(0)
+        }
     }
 }
 
@@ -540,6 +582,99 @@ fn run_manifest(ctx: &Context, manifest: &Path, profile: &str, force: bool, json
         let (computed, cached) = summary(&outcomes);
         ctx.say(format!("{}: {computed} computed, {cached} cached", r.experiment.id));
     }
+    Ok(0)
+}
+
+/// `cargo xtask movie`: computes the point's run if it is missing, then
+/// writes the animation.
+fn movie(
+    ctx: &Context,
+    experiment: &str,
+    point: Option<&str>,
+    profile: &str,
+    fps: u32,
+    out: Option<PathBuf>,
+    apng: bool,
+) -> Result<i32> {
+    let m = if experiment.ends_with(".toml") {
+        spec::load_manifest(Path::new(experiment))?
+    } else {
+        let catalog = Catalog::load(&ctx.experiments)?;
+        let mut sel = catalog.select(experiment)?;
+        anyhow::ensure!(sel.len() == 1, "movie: name one experiment, not {experiment:?}");
+        sel.remove(0).clone()
+    };
+    let r = resolve(&m, profile)?;
+    let labels: Vec<String> = (0..r.hashes.len()).map(|i| r.label(i)).collect();
+    let i = match point {
+        Some(p) => labels.iter().position(|l| l == p).ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: no point labelled {p:?}; the points are {}",
+                r.experiment.id,
+                labels.join(", ")
+            )
+        })?,
+        None if r.hashes.len() == 1 => 0,
+        None => anyhow::bail!(
+            "{}: a sweep of {} points; choose one with --point (one of {})",
+            r.experiment.id,
+            r.hashes.len(),
+            labels.join(", ")
+        ),
+    };
+    let spec::RunSpec::Simulation { sim, .. } = &r.experiment.points[i].spec else {
+        anyhow::bail!("{}: point {} is not a simulation", r.experiment.id, labels[i]);
+    };
+    let one = Resolved {
+        experiment: spec::Experiment {
+            points: vec![r.experiment.points[i].clone()],
+            ..r.experiment.clone()
+        },
+        hashes: vec![r.hashes[i].clone()],
+    };
+    let store = Store::open(&ctx.cache)?;
+    ensure(ctx, &store, &one, false)?;
+    let format = if apng {
+        crate::movie::Format::Apng
+    } else {
+        crate::movie::available_format()
+    };
+    let stem = match point {
+        Some(p) => format!(
+            "{}-{}",
+            r.experiment.id,
+            p.replace(|c: char| !c.is_ascii_alphanumeric() && c != '-' && c != '.', "_")
+        ),
+        None => r.experiment.id.clone(),
+    };
+    let out = out.unwrap_or_else(|| ctx.figure_stem(&stem, profile).with_extension(format.extension()));
+    let res = store.open_result(&r.hashes[i])?;
+    let a = crate::analyse::analyse(&res)?;
+    let text = crate::movie::MovieText {
+        title: {
+            let title = r.experiment.title.clone().unwrap_or_else(|| r.experiment.id.clone());
+            if labels[i] == r.experiment.id {
+                title
+            } else {
+                format!("{title} ({})", labels[i])
+            }
+        },
+        notes: vec![
+            crate::panels::run_line(sim, profile),
+            format!(
+                "classified at the end: {} ({})",
+                a.classification.state.name(),
+                a.classification.reason
+            ),
+        ],
+        comment: format!(
+            "active-shell {} commit {}; experiment {} point {} profile {profile}; result {}",
+            ctx.build.crate_version, ctx.build.git_commit, r.experiment.id, labels[i], r.hashes[i]
+        ),
+    };
+    let n = crate::movie::write(&res, &text, &out, format, fps, ctx.quiet)?;
+    println!("{}", out.display());
+    ctx.say(format!("{}: {n} frames at {fps} fps → {}", labels[i], out.display()));
     Ok(0)
 }
 

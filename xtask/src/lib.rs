@@ -8,6 +8,8 @@ pub mod catalog;
 pub mod cli;
 pub mod compute;
 pub mod context;
+pub mod fixture;
+pub mod movie;
 pub mod observables;
 pub mod panels;
 pub mod pipeline;

@@ -170,7 +170,7 @@ fn analysis_observables(label: &str, a: &crate::analyse::RunAnalysis) -> Vec<Obs
         out.push(obs(format!("{label}.lag"), l, 1e-3, 1e-3));
     }
     if let Some(w) = c.wave {
-        out.push(obs(format!("{label}.wave_speed"), w.speed, 1e-9, 1e-3));
+        out.push(obs(format!("{label}.wave_speed"), w.wave.speed(), 1e-9, 1e-3));
     }
     out
 }

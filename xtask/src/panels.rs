@@ -4,18 +4,20 @@
 //! classifier's reading of them, so a figure never claims a state the
 //! classifier did not find.
 
-use crate::analyse::{analyse, orientation_lines, series};
+use crate::analyse::{analyse, diamonds_since, orientation_lines, series, timeline};
 use crate::pipeline::Resolved;
 use crate::render::sci;
-use analysis::classify::{OtherKind, State};
-use analysis::orientation::unwrap_nematic;
+use analysis::classify::{LineKind, OtherKind, State};
+use analysis::kymograph::Kymograph;
+use analysis::orientation::{nematic_difference, wrap_half_turn};
 use anyhow::{bail, Result};
 use figures::colormap::cyclic_half_turn;
 use figures::cylinder::CylinderRender;
-use figures::heatmap::Heatmap;
+use figures::heatmap::{HeatPanel, Heatmap};
 use figures::polar_map::SimulationMarker;
-use figures::series::{Curve, TimeSeries};
-use figures::state_diagram::{StateDiagram, StatePoint};
+use figures::series::{Curve, Mark, TimeSeries};
+use figures::state_diagram::{StateCell, StateDiagram};
+use figures::style::{DEFORMATION_ORANGE, NEMATIC_GREEN};
 use linear::domain::Domain;
 use linear::{Activity, Shell};
 use spec::{FigureSection, RunSpec};
@@ -98,7 +100,46 @@ pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str
     })
 }
 
-/// Fig. 2a: the final frame on the cylinder, `w − ⟨w⟩` exaggerated.
+/// Parameters and start of a run, for the notes under a Fig. 2 panel.
+pub fn run_line(sim: &solver::SimSpec, profile: &str) -> String {
+    run_text(sim, profile, true)
+}
+
+/// [`run_line`], optionally without the seed (for an ensemble).
+fn run_text(sim: &solver::SimSpec, profile: &str, with_seed: bool) -> String {
+    let g = sim.grid;
+    let seed = |s: u64| {
+        if with_seed {
+            format!(", seed {s}")
+        } else {
+            String::new()
+        }
+    };
+    let start = match &sim.initial.disorder {
+        Some(d) => format!("disordered start (q1, q2 in ±{}{})", d.amplitude, seed(d.seed)),
+        None => format!("director {}°", sim.initial.director_deg),
+    };
+    format!(
+        "ζ = {}, λ = {}, p = {}; {start}; grid {} × {}, Lz = {}, R = {}; {} to t = {}; profile {profile}",
+        signed(sim.model.zeta),
+        signed(sim.model.lambda),
+        pressure_text(sim),
+        g.nz,
+        g.ns,
+        g.lz,
+        g.radius,
+        sim.time.scheme,
+        sim.time.t_end
+    )
+}
+
+/// A number with a proper minus sign.
+fn signed(x: f64) -> String {
+    format!("{x}").replace('-', "−")
+}
+
+/// Fig. 2a: the final frame on the cylinder, `w − ⟨w⟩` exaggerated, with
+/// the pattern's peaks and when the diamonds formed.
 pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<CylinderRender> {
     let (sim, hash) = one_simulation(r)?;
     let res = store.open_result(hash)?;
@@ -125,27 +166,45 @@ pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &
     let amp = colour.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
     let eps = fig.exaggeration.unwrap_or(DEFAULT_EXAGGERATION);
     let c = &a.classification;
+    let frames = res.array_1d("time")?.len();
+    let tl = timeline(&res, frames.div_ceil(25).max(1))?;
+    let peaks = match (a.pattern.primary, a.pattern.partner) {
+        (Some(p), Some(q)) => format!(
+            "mirror modes φ = {:+.1}° (λ = {:.1}) and {:+.1}° (λ = {:.1}){}",
+            p.phi.to_degrees(),
+            p.wavelength,
+            q.phi.to_degrees(),
+            q.wavelength,
+            c.local.map_or(String::new(), |l| format!(
+                "; windows of 3.5 wavelengths holding both: {:.0} % of the pair's power",
+                100.0 * l.two_mode_fraction
+            ))
+        ),
+        (Some(p), None) => format!(
+            "one mode φ = {:+.1}° (λ = {:.1}, {:.0} % of the band's variance)",
+            p.phi.to_degrees(),
+            p.wavelength,
+            100.0 * p.weight
+        ),
+        _ => "flat".into(),
+    };
+    let onset = match diamonds_since(&tl) {
+        Some(t) => format!("diamonds in every frame checked since t = {t}"),
+        None => "no diamonds at the end".into(),
+    };
     Ok(CylinderRender {
         title: title.to_string(),
         notes: vec![
-            format!("t = {}; classified: {} ({})", a.t_end, c.state.name(), c.reason),
+            format!("t = {}: {} ({})", a.t_end, c.state.name(), c.reason),
+            format!("{peaks}; {onset}"),
+            run_line(sim, &r.experiment.profile),
             format!(
-                "ζ = {}, λ = {}, p = {}; grid {} × {}, Lz = {}, R = {}; profile {}",
-                sim.model.zeta,
-                sim.model.lambda,
-                pressure_text(sim),
-                g.nz,
-                g.ns,
-                g.lz,
-                g.radius,
-                r.experiment.profile
-            ),
-            format!(
-                "w − ⟨w⟩ (⟨w⟩ = {mean:.3}) exaggerated: max |w − ⟨w⟩| = {amp:.3} drawn as {eps} R; glyphs: director"
+                "w − ⟨w⟩ (⟨w⟩ = {mean:.3}) exaggerated: max |w − ⟨w⟩| = {amp:.3} drawn as {eps} R; glyphs: director (A = {:.2})",
+                c.uniformity_final
             ),
         ],
         width: fig.width.unwrap_or(1600),
-        height: fig.height.unwrap_or(950),
+        height: fig.height.unwrap_or(1000),
         nz,
         ns,
         length: g.lz / g.radius,
@@ -161,186 +220,310 @@ pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &
 pub fn pressure_text(sim: &solver::SimSpec) -> String {
     match sim.model.pressure {
         model::Pressure::Balanced => "balanced".into(),
-        model::Pressure::Value(p) => format!("{p}"),
+        model::Pressure::Value(p) => signed(p),
     }
 }
 
-/// Fig. 2b: `⟨ψ⟩(t)` and `⟨φ⟩(t)`, unwrapped, in degrees.
+/// Fig. 2b: `ψ̄(t)` and `φ̄(t)` wrapped to (−90°, 90°] as the paper plots a
+/// nematic angle (green circles, orange triangles), with period and lag.
 pub fn orientation_series(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<TimeSeries> {
     let (sim, hash) = one_simulation(r)?;
     let res = store.open_result(hash)?;
     let s = series(&res)?;
     let a = analyse(&res)?;
     let c = &a.classification;
-    let psi = unwrap_nematic(&s.psi_mean);
-    let phi = unwrap_nematic(&s.phi_w);
-    let deg = |t: &[f64], v: &[f64]| t.iter().zip(v).map(|(a, b)| (*a, b.to_degrees())).collect();
-    let measured = match (c.state, c.period, c.lag) {
-        (State::Oscillating, Some(p), Some(l)) => format!(
-            "oscillating: period {p:.0}, ⟨φ⟩ lags ⟨ψ⟩ by {l:.0} ({:.0}°)",
-            360.0 * l / p
-        ),
-        _ => format!("no oscillation found: classified {} ({})", c.state.name(), c.reason),
+    // At most ~450 markers per curve: one every `k` rows.
+    let k = stride(s.t.len(), 450);
+    let deg = |v: &[f64]| {
+        s.t.iter()
+            .zip(v)
+            .step_by(k)
+            .map(|(t, a)| (*t, wrap_half_turn(*a).to_degrees()))
+            .collect()
     };
+    let measured = match (c.state, c.oscillation, c.lag, c.rotation) {
+        (State::Oscillating, Some(o), Some(l), _) => format!(
+            "oscillating about {:+.1}°: period {:.0}, amplitude {:.1}°, ⟨φ⟩ lags ⟨ψ⟩ by {l:.0} ({:.0}° of phase), {} whole cycles",
+            o.mean.to_degrees(),
+            o.period,
+            o.amplitude.to_degrees(),
+            360.0 * l / o.period,
+            o.cycles
+        ),
+        (State::Rotating, _, _, Some(rot)) => format!(
+            "rotating: ⟨ψ⟩ {:+.1}° per 10⁴ (half-turn {:.0}), ⟨φ⟩ {:+.1}° per 10⁴{}",
+            rot.rate.to_degrees() * 1e4,
+            rot.half_turn_period,
+            rot.phi_rate.to_degrees() * 1e4,
+            rot.lag.map_or(String::new(), |l| format!(", ⟨φ⟩'s jerks {l:+.0} after ⟨ψ⟩'s"))
+        ),
+        _ => format!("no oscillation found: {} ({})", c.state.name(), c.reason),
+    };
+    let left = s
+        .psi_mean
+        .iter()
+        .position(|p| nematic_difference(*p, s.psi_mean[0]).abs() > 5f64.to_radians())
+        .map_or("⟨ψ⟩ never leaves its start by 5°".into(), |i| {
+            format!("⟨ψ⟩ leaves its start by 5° at t = {}", s.t[i])
+        });
     Ok(TimeSeries {
         title: title.to_string(),
-        x_label: "t (model units)".into(),
-        y_label: "angle (degrees, unwrapped)".into(),
+        x_label: "t A Γ".into(),
+        y_label: "angle (degrees, modulo 180)".into(),
         notes: vec![
             measured,
-            format!(
-                "ζ = {}, λ = {}; grid {} × {}, Lz = {}; {}; profile {}",
-                sim.model.zeta,
-                sim.model.lambda,
-                sim.grid.nz,
-                sim.grid.ns,
-                sim.grid.lz,
-                sim.time.scheme,
-                r.experiment.profile
-            ),
-            "⟨φ⟩: principal axis of the structure tensor ⟨∇w ∇wᵀ⟩ (wavevector angle of stripes)".into(),
+            format!("{left}; A = {:.2} at the end", c.uniformity_final),
+            run_line(sim, &r.experiment.profile),
+            "⟨φ⟩: principal axis of the structure tensor ⟨∇w ∇wᵀ⟩ (the wavevector angle of stripes)".into(),
         ],
-        width: fig.width.unwrap_or(1400),
+        width: fig.width.unwrap_or(1500),
         height: fig.height.unwrap_or(900),
         curves: vec![
             Curve {
-                label: "⟨ψ⟩ nematic: ½ atan2(⟨q2⟩, ⟨q1⟩)".into(),
-                points: deg(&s.t, &psi),
+                label: "⟨ψ⟩ nematic, ½ atan2(⟨q2⟩, ⟨q1⟩)".into(),
+                points: deg(&s.psi_mean),
+                mark: Mark::Circles,
+                colour: Some(NEMATIC_GREEN),
             },
             Curve {
                 label: "⟨φ⟩ deformation".into(),
-                points: deg(&s.t, &phi),
+                points: deg(&s.phi_w),
+                mark: Mark::Triangles,
+                colour: Some(DEFORMATION_ORANGE),
             },
         ],
+        y_range: Some((-90.0, 90.0, vec![-90.0, -45.0, 0.0, 45.0, 90.0])),
     })
 }
 
-/// Fig. 2d: the director angle on the line `s = 0` against `z/R` and `tAΓ`.
+/// One kymograph panel: `ψ` along a line, at most 300 × 400 cells.
+fn kymograph_panel(k: &Kymograph, t0: f64, dt: f64, scale: f64, x_label: &str, subtitle: String) -> HeatPanel {
+    let (nt, n) = (k.nt(), k.n);
+    let (st, sx) = (stride(nt, 300), stride(n, 400));
+    let (rows, cols) = (nt / st, n / sx);
+    let mut values = Vec::with_capacity(rows * cols);
+    for i in 0..rows {
+        for j in 0..cols {
+            values.push(k.values[i * st * n + j * sx].to_degrees());
+        }
+    }
+    let dx = k.length / n as f64;
+    HeatPanel {
+        subtitle,
+        x_label: x_label.into(),
+        x_edges: (0..=cols).map(|j| (j * sx) as f64 * dx / scale).collect(),
+        y_edges: (0..=rows).map(|i| t0 + (i * st) as f64 * dt - 0.5 * dt).collect(),
+        values,
+    }
+}
+
+fn wave_text(c: &analysis::classify::Classification, line: LineKind) -> String {
+    match c.waves.iter().find(|w| w.line == line) {
+        Some(w) => {
+            let v = w.wave;
+            format!(
+                "{}: mode {:+} (wavelength {:.0}) c = {}, moved {:.1} wavelengths{}",
+                line.name(),
+                v.dominant.mode,
+                v.wavelength,
+                crate::render::sci(v.speed()),
+                v.dominant.travelled_wavelengths,
+                if v.travelling {
+                    ""
+                } else {
+                    " (±m move oppositely: a standing modulation)"
+                }
+            )
+        }
+        None => format!("{}: no mode", line.name()),
+    }
+}
+
+/// Fig. 2d: the director angle along `z` (line `s = 0`) and along `s` (line
+/// `z = 0`) against `tAΓ`, with the wave each carries.
 pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<Heatmap> {
     let (sim, hash) = one_simulation(r)?;
     let res = store.open_result(hash)?;
     let s = series(&res)?;
     let a = analyse(&res)?;
-    let k = orientation_lines(&res, &s, "s0")?;
-    let (nt, nz) = (k.nt(), k.nz);
-    let (st, sz) = (stride(nt, 300), stride(nz, 400));
-    let (rows, cols) = (nt / st, nz / sz);
-    let mut values = Vec::with_capacity(rows * cols);
-    for i in 0..rows {
-        for j in 0..cols {
-            values.push(k.values[i * st * nz + j * sz].to_degrees());
-        }
-    }
     let at = sim.model.A * sim.model.Gamma;
-    let dz = sim.grid.lz / nz as f64;
-    let x_edges = (0..=cols).map(|j| (j * sz) as f64 * dz / sim.grid.radius).collect();
-    let dt = if nt > 1 { s.t[1] - s.t[0] } else { 1.0 };
-    let y_edges = (0..=rows)
-        .map(|i| (s.t[0] + (i * st) as f64 * dt - 0.5 * dt) * at)
-        .collect();
+    let dt = if s.t.len() > 1 { s.t[1] - s.t[0] } else { 1.0 };
     let c = &a.classification;
-    let wave = match c.wave {
-        Some(w) => format!(
-            "strongest axial mode {} (wavelength {:.1}): phase speed {:.2e}, moved {:.2} wavelengths (last half)",
-            w.mode, w.wavelength, w.speed, w.travelled_wavelengths
+    let rr = sim.grid.radius;
+    let along_z = orientation_lines(&res, &s, "s0", true)?;
+    let along_s = orientation_lines(&res, &s, "z0", false)?;
+    let scaled = |k: Kymograph| Kymograph {
+        t: k.t.iter().map(|t| t * at).collect(),
+        ..k
+    };
+    let (kz, ks) = (scaled(along_z), scaled(along_s));
+    let t0 = kz.t[0];
+    let travelling = match (c.state, c.wave) {
+        (State::TravellingWave, Some(w)) => format!(
+            "travelling wave: {}, c = {:+.2e} per unit time",
+            w.line.name(),
+            w.wave.speed()
         ),
-        None => "no axial mode".into(),
+        _ => "no travelling wave of the director in the last half".into(),
     };
     Ok(Heatmap {
         title: title.to_string(),
-        x_label: "z / R".into(),
         y_label: "t A Γ".into(),
         colour_label: "ψ (degrees, cyclic)".into(),
         notes: vec![
-            format!("classified: {} ({})", c.state.name(), c.reason),
-            wave,
+            format!("{} ({}); {travelling}", c.state.name(), c.reason),
             format!(
-                "ζ = {}, λ = {}; line s = 0; grid {} × {}, Lz = {}; profile {}",
-                sim.model.zeta, sim.model.lambda, sim.grid.nz, sim.grid.ns, sim.grid.lz, r.experiment.profile
+                "last half — {}; {}",
+                wave_text(c, LineKind::DirectorAlongZ),
+                wave_text(c, LineKind::DirectorAlongS)
+            ),
+            format!(
+                "{}; {}",
+                wave_text(c, LineKind::WAlongZ),
+                wave_text(c, LineKind::WAlongS)
+            ),
+            run_line(sim, &r.experiment.profile),
+        ],
+        width: fig.width.unwrap_or(1600),
+        height: fig.height.unwrap_or(1200),
+        panels: vec![
+            kymograph_panel(
+                &kz,
+                t0,
+                dt * at,
+                rr,
+                "z / R (line s = 0)",
+                "director along z (line s = 0)".into(),
+            ),
+            kymograph_panel(
+                &ks,
+                t0,
+                dt * at,
+                rr,
+                "s / R (line z = 0)",
+                "director along s (line z = 0)".into(),
             ),
         ],
-        width: fig.width.unwrap_or(1300),
-        height: fig.height.unwrap_or(1000),
-        x_edges,
-        y_edges,
-        values,
         range: (-90.0, 90.0),
         ticks: vec![-90.0, -45.0, 0.0, 45.0, 90.0],
         map: |d| cyclic_half_turn(d.to_radians()),
     })
 }
 
-/// The state diagram's categories: the five named states, then "other"
+/// The state diagram's categories: the seven named states, then "other"
 /// split by kind (drifting, evolving, irregular).
 fn category_names() -> Vec<String> {
-    let mut v: Vec<String> = State::ALL[..5].iter().map(|s| s.name().to_string()).collect();
-    for k in [OtherKind::Drifting, OtherKind::Evolving, OtherKind::Irregular] {
-        v.push(format!("other: {}", k.name()));
-    }
+    let mut v: Vec<String> = State::ALL[..7].iter().map(|s| s.name().to_string()).collect();
+    // The kinds of [`OtherKind`], in its order.
+    v.extend(["other: drifting", "other: evolving", "other: irregular"].map(String::from));
     v
 }
 
 fn display_category(c: &analysis::classify::Classification) -> usize {
     match (c.state, c.other) {
-        (State::Other, Some(OtherKind::Drifting)) => 5,
-        (State::Other, Some(OtherKind::Evolving)) => 6,
-        (State::Other, _) => 7,
+        (State::Other, Some(OtherKind::Drifting)) => 7,
+        (State::Other, Some(OtherKind::Evolving)) => 8,
+        (State::Other, _) => 9,
         (s, _) => s.code(),
     }
 }
 
-/// Fig. 2c: every run of the sweep at `(λ, ζ)`, coloured by its state.
+/// Fig. 2c: the runs of a `(λ, ζ)` sweep (several seeds per point), each
+/// cell split by the fraction of its runs in each state; the paper's named
+/// points ringed, with what the paper shows there against what the runs do.
 pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<StateDiagram> {
-    let mut points = vec![];
-    let mut counts = [0usize; 8];
+    let names = category_names();
+    let mut cells: Vec<StateCell> = vec![];
+    let mut sim0 = None;
     for (p, h) in r.experiment.points.iter().zip(&r.hashes) {
         let RunSpec::Simulation { sim, .. } = &p.spec else {
             bail!("{}: a state diagram draws simulations", r.experiment.id)
         };
+        sim0.get_or_insert(sim);
         let a = analyse(&store.open_result(h)?)?;
-        let state = display_category(&a.classification);
-        counts[state] += 1;
-        let (x, y) = (sim.model.lambda, sim.model.zeta);
-        let name = fig
-            .markers
+        let (x, y) = (sim.model.lambda / sim.model.E, sim.model.zeta / sim.model.E);
+        let k = match cells
             .iter()
-            .find(|m| m.lambda.is_some_and(|l| (l - x).abs() < 1e-12) && (m.zeta - y).abs() < 1e-12)
-            .map(|m| m.label.clone());
-        points.push(StatePoint { x, y, state, name });
+            .position(|c| (c.x - x).abs() < 1e-12 && (c.y - y).abs() < 1e-12)
+        {
+            Some(k) => k,
+            None => {
+                cells.push(StateCell {
+                    x,
+                    y,
+                    counts: vec![0; names.len()],
+                    name: None,
+                });
+                cells.len() - 1
+            }
+        };
+        cells[k].counts[display_category(&a.classification)] += 1;
     }
-    let sim0 = match &r.experiment.points[0].spec {
-        RunSpec::Simulation { sim, .. } => sim,
-        _ => unreachable!("checked above"),
-    };
-    let names = category_names();
-    let summary: Vec<String> = names
-        .iter()
-        .zip(counts)
-        .filter(|(_, n)| *n > 0)
-        .map(|(s, n)| format!("{n} {s}"))
-        .collect();
+    let mut comparisons = vec![];
+    for m in &fig.markers {
+        let Some(l) = m.lambda else { continue };
+        let Some(cell) = cells
+            .iter_mut()
+            .find(|c| (c.x - l).abs() < 1e-12 && (c.y - m.zeta).abs() < 1e-12)
+        else {
+            comparisons.push(format!("{}: no run at λ = {l}, ζ = {}", m.label, m.zeta));
+            continue;
+        };
+        cell.name = Some(m.label.clone());
+        let total: usize = cell.counts.iter().sum();
+        let found: Vec<String> = cell
+            .counts
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(k, n)| format!("{n}/{total} {}", names[k]))
+            .collect();
+        let verdict = match &m.paper {
+            Some(paper) => {
+                let agree = names.iter().position(|n| n == paper).map_or(0, |k| cell.counts[k]);
+                format!(
+                    "paper: {paper}; {} — {}",
+                    found.join(", "),
+                    match agree {
+                        0 => "differs".to_string(),
+                        n if n == total => "agrees".to_string(),
+                        n => format!("agrees in {n} of {total}"),
+                    }
+                )
+            }
+            None => found.join(", "),
+        };
+        comparisons.push(format!(
+            "{} (λ = {}, ζ = {}): {verdict}",
+            m.label,
+            signed(l),
+            signed(m.zeta)
+        ));
+    }
+    let sim0 = sim0.ok_or_else(|| anyhow::anyhow!("{}: no runs", r.experiment.id))?;
+    let seeds = r.experiment.points.len() / cells.len().max(1);
+    let mut notes = vec![
+        format!(
+            "{} cells × {seeds} runs (seeds); {}",
+            cells.len(),
+            run_text(sim0, &r.experiment.profile, false)
+                .split("; ")
+                .skip(1)
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
+        "states from the classifier (README, \"State classifier\"); boxed: the paper's named points".into(),
+    ];
+    notes.extend(comparisons);
     Ok(StateDiagram {
         title: title.to_string(),
         x_label: "λ / E (strain–nematic coupling)".into(),
         y_label: "ζ / E (effective activity)".into(),
         state_names: names,
-        notes: vec![
-            format!("{} runs: {}", points.len(), summary.join(", ")),
-            format!(
-                "grid {} × {}, Lz = {}, t_end = {}, director {}°; {}; profile {}",
-                sim0.grid.nz,
-                sim0.grid.ns,
-                sim0.grid.lz,
-                sim0.time.t_end,
-                sim0.initial.director_deg,
-                sim0.time.scheme,
-                r.experiment.profile
-            ),
-            "states from the classifier (README, \"State classifier\"); ringed: the paper's named points".into(),
-        ],
-        width: fig.width.unwrap_or(1400),
-        height: fig.height.unwrap_or(1000),
-        points,
+        notes,
+        width: fig.width.unwrap_or(1500),
+        height: fig.height.unwrap_or(1100),
+        cells,
     })
 }
 

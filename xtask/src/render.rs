@@ -11,10 +11,13 @@ use spec::{FigureKind, RunSpec};
 use std::path::PathBuf;
 use store::Store;
 
-/// `1.2e-5` as `1.2×10⁻⁵`.
+/// `1.2e-5` as `1.2×10⁻⁵`, `−0.5` with a proper minus sign.
 pub fn sci(x: f64) -> String {
     if x == 0.0 || (1e-2..1e3).contains(&x.abs()) {
-        return format!("{x}");
+        // Four significant digits, no float noise.
+        let digits = 3 - x.abs().log10().floor() as i32;
+        let scale = 10f64.powi(digits.max(0));
+        return format!("{}", (x * scale).round() / scale).replace('-', "−");
     }
     let e = x.abs().log10().floor() as i32;
     let m = x / 10f64.powi(e);
@@ -27,7 +30,7 @@ pub fn sci(x: f64) -> String {
         })
         .collect();
     let m = format!("{m:.3}");
-    let m = m.trim_end_matches('0').trim_end_matches('.');
+    let m = m.trim_end_matches('0').trim_end_matches('.').replace('-', "−");
     format!("{m}×10{sup}")
 }
 

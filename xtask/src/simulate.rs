@@ -8,7 +8,7 @@ use crate::context::Context;
 use crate::pipeline::{provenance, Resolved};
 use anyhow::{Context as _, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use model::diagnostics::AXIAL_LINES;
+use model::diagnostics::{line_offsets, LINES};
 use model::{Field, Fields};
 use solver::checkpoint::{WorkDir, SERIES_COLUMNS};
 use solver::run::{Finished, RunError};
@@ -87,20 +87,17 @@ fn write_common(w: &ResultWriter, sim: &SimSpec) -> Result<()> {
     Ok(())
 }
 
-/// `/series/<column>` [n_rows] and `/lines/<line>` [n_rows, nz]: the
-/// kymograph lines along `z` at the series times.
-fn write_series(w: &ResultWriter, rows: &[solver::checkpoint::SeriesRow], nz: usize) -> Result<()> {
+/// `/series/<column>` [n_rows] and `/lines/<line>` [n_rows, nz or ns]: the
+/// kymograph lines along `z` and along `s` at the series times.
+fn write_series(w: &ResultWriter, rows: &[solver::checkpoint::SeriesRow], grid: model::Grid) -> Result<()> {
     for (c, name) in SERIES_COLUMNS.iter().enumerate() {
         let col: Vec<f64> = rows.iter().map(|r| r.scalars[c]).collect();
         w.array_1d(&format!("series/{name}"), &col)?;
     }
-    for (l, name) in AXIAL_LINES.iter().enumerate() {
-        let data: Vec<f64> = rows
-            .iter()
-            .flat_map(|r| &r.lines[l * nz..(l + 1) * nz])
-            .copied()
-            .collect();
-        w.array_nd(&format!("lines/{name}"), &[rows.len(), nz], &data)?;
+    for ((name, axis), at) in LINES.iter().zip(line_offsets(grid)) {
+        let len = axis.len(grid);
+        let data: Vec<f64> = rows.iter().flat_map(|r| &r.lines[at..at + len]).copied().collect();
+        w.array_nd(&format!("lines/{name}"), &[rows.len(), len], &data)?;
     }
     Ok(())
 }
@@ -136,7 +133,7 @@ fn write_run(w: &ResultWriter, sim: &SimSpec, work: &WorkDir, fin: &Finished) ->
     }
     w.array_1d("time", &times)?;
     write_common(w, sim)?;
-    write_series(w, &work.read_series(g.nz)?, g.nz)?;
+    write_series(w, &work.read_series(g)?, g)?;
     w.attr_f64("/", "steps", fin.steps as f64)?;
     w.attr_f64("/", "rejected_steps", fin.rejected as f64)?;
     w.attr_f64(
@@ -254,7 +251,7 @@ pub fn simulate(
                 let w = pending.writer();
                 write_fields(&w, &[(time - dt, (**last_good).clone())])?;
                 write_common(&w, sim)?;
-                write_series(&w, &work.read_series(sim.grid.nz)?, sim.grid.nz)?;
+                write_series(&w, &work.read_series(sim.grid)?, sim.grid)?;
                 w.attr_str("/", "error", &err.to_string())?;
                 for (k, v) in [
                     ("failed_step", step as f64),

@@ -33,6 +33,18 @@ pub fn forward_1d(data: &[f64]) -> Vec<Complex64> {
     x
 }
 
+/// Forward 1D DFT, unnormalised, of every row of `n` values (one plan).
+pub fn forward_rows(n: usize, data: &[Complex64]) -> Vec<Vec<Complex64>> {
+    let fft = FftPlanner::new().plan_fft_forward(n);
+    data.chunks_exact(n)
+        .map(|row| {
+            let mut x = row.to_vec();
+            fft.process(&mut x);
+            x
+        })
+        .collect()
+}
+
 /// The signed frequency index of DFT bin `k` of `n`: `0, 1, …, −1`.
 pub fn signed_index(k: usize, n: usize) -> i64 {
     if k <= n / 2 {

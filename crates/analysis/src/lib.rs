@@ -12,6 +12,7 @@ pub mod classify;
 pub mod fft;
 pub mod growth;
 pub mod kymograph;
+pub mod local;
 pub mod orientation;
 pub mod spectrum;
 pub mod temporal;

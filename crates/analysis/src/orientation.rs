@@ -51,3 +51,55 @@ pub fn wrap_half_turn(a: f64) -> f64 {
 pub fn nematic_difference(a: f64, b: f64) -> f64 {
     wrap_half_turn(a - b)
 }
+
+/// Director uniformity `A = |⟨Q⟩| / ⟨|Q|⟩` (issue 10): 1 for a uniform
+/// director whatever its degree of order, small for a mosaic of domains; 0
+/// where `Q` vanishes everywhere.
+pub fn uniformity(q1: &[f64], q2: &[f64]) -> f64 {
+    let n = q1.len() as f64;
+    let (m1, m2) = (q1.iter().sum::<f64>() / n, q2.iter().sum::<f64>() / n);
+    let norm = q1.iter().zip(q2).map(|(a, b)| a.hypot(*b)).sum::<f64>() / n;
+    if norm > 0.0 {
+        m1.hypot(m2) / norm
+    } else {
+        0.0
+    }
+}
+
+/// Disclinations of a director field on the periodic `[nz, ns]` grid.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Defects {
+    /// Plaquettes of winding `+½` and `−½`.
+    pub plus_half: usize,
+    pub minus_half: usize,
+}
+
+impl Defects {
+    pub fn total(&self) -> usize {
+        self.plus_half + self.minus_half
+    }
+}
+
+/// Counts ±½ disclinations: the director angle `ψ` (defined modulo π) summed
+/// around every plaquette of four neighbouring points, each step taken as
+/// the smallest difference modulo π, winds by `2π · k` with `k ∈ {0, ±½}`;
+/// summed over all plaquettes of a torus, the windings cancel.
+pub fn defects(nz: usize, ns: usize, q1: &[f64], q2: &[f64]) -> Defects {
+    assert_eq!(q1.len(), nz * ns, "field of {nz}×{ns} expected");
+    let psi = director_angles(q1, q2);
+    let at = |i: usize, j: usize| psi[(i % nz) * ns + (j % ns)];
+    let mut d = Defects::default();
+    for i in 0..nz {
+        for j in 0..ns {
+            let loop_ = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+            let winding: f64 = (0..4).map(|k| nematic_difference(loop_[(k + 1) % 4], loop_[k])).sum();
+            let k = (winding / PI).round() as i64;
+            match k {
+                1 => d.plus_half += 1,
+                -1 => d.minus_half += 1,
+                _ => {}
+            }
+        }
+    }
+    d
+}

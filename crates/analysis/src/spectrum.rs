@@ -50,11 +50,17 @@ pub enum PatternKind {
 /// "State classifier").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PatternThresholds {
-    /// The mirror pair must carry at least this fraction of the primary's weight.
+    /// The mirror family (the power in a sector around the partner peak) must
+    /// carry at least this fraction of the primary family's power …
     pub partner_weight_ratio: f64,
-    /// … lie within this angle of `−φ₁` (radians) …
+    /// … lie within this angle of `−φ₁` (radians): a lattice distorted by
+    /// the domain's quantised modes (on the quick domain `(3, −7)` with
+    /// `(2, 7)`: −30° and +41°) is still a mirror pair …
     pub mirror_tolerance: f64,
-    /// … and have a wavelength within this relative difference.
+    /// … with both modes at least this far from 0° and 90° (an axial or
+    /// circumferential mode is its own mirror) …
+    pub min_mode_angle: f64,
+    /// … and a wavelength within this relative difference.
     pub wavelength_tolerance: f64,
 }
 
@@ -62,9 +68,18 @@ impl Default for PatternThresholds {
     fn default() -> Self {
         PatternThresholds {
             partner_weight_ratio: 0.3,
-            mirror_tolerance: 8f64.to_radians(),
-            wavelength_tolerance: 0.15,
+            mirror_tolerance: 15f64.to_radians(),
+            min_mode_angle: 8f64.to_radians(),
+            wavelength_tolerance: 0.3,
         }
+    }
+}
+
+impl PatternThresholds {
+    /// Whether a mode can have a distinct mirror image.
+    pub fn oblique(&self, phi: f64) -> bool {
+        let a = phi.abs();
+        a >= self.min_mode_angle && a <= std::f64::consts::FRAC_PI_2 - self.min_mode_angle
     }
 }
 
@@ -75,6 +90,34 @@ pub struct Pattern {
     pub primary: Option<Peak>,
     /// The mirror partner of a diamond pattern.
     pub partner: Option<Peak>,
+}
+
+/// The wavelengths a deformation pattern can have (issue 10): long waves at
+/// the scale of the domain (the mean shape relaxing, director domains) are
+/// not a pattern, yet can hold most of the variance, so peaks are looked
+/// for inside a band.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Band {
+    pub min_wavelength: f64,
+    pub max_wavelength: f64,
+}
+
+impl Band {
+    /// `[¼, 2½] ×` the classical axisymmetric buckling wavelength of the
+    /// cylinder, `λc = 2π √(Rh) / (12(1 − ν²))^¼` (34.6 at the paper's
+    /// `R = 100, h = 1, ν = 0.3`): the helices (16), rings (22) and diamond
+    /// cells (46–57) of NOTES.md lie inside, domain-scale `w` (138–628)
+    /// outside.
+    pub fn around_classical(classical_wavelength: f64) -> Band {
+        Band {
+            min_wavelength: 0.25 * classical_wavelength,
+            max_wavelength: 2.5 * classical_wavelength,
+        }
+    }
+
+    pub fn contains(&self, wavelength: f64) -> bool {
+        (self.min_wavelength..=self.max_wavelength).contains(&wavelength)
+    }
 }
 
 pub fn structure_factor(plane: Plane, w: &[f64]) -> StructureFactor {
@@ -97,6 +140,68 @@ impl StructureFactor {
 
     pub fn total(&self) -> f64 {
         self.power.iter().sum()
+    }
+
+    /// Wavelength of DFT bin `(i, j)`; infinite for `k = 0`.
+    fn wavelength(&self, i: usize, j: usize) -> f64 {
+        let p = self.plane;
+        let kz = 2.0 * PI * signed_index(i, p.nz) as f64 / p.lz;
+        let ks = 2.0 * PI * signed_index(j, p.ns) as f64 / p.ls;
+        2.0 * PI / kz.hypot(ks)
+    }
+
+    /// Share of the total power in the bins whose wavevector angle lies
+    /// within `half_angle` of `phi` (modulo π, so `k` and `−k` both count)
+    /// and whose wavelength is within `relative` of `wavelength`: the weight
+    /// of a whole family of modes, however the discrete spectrum splits it
+    /// into local maxima.
+    pub fn sector(&self, phi: f64, wavelength: f64, half_angle: f64, relative: f64) -> f64 {
+        let total = self.total();
+        if total <= 0.0 {
+            return 0.0;
+        }
+        let p = self.plane;
+        let mut sum = 0.0;
+        for i in 0..p.nz {
+            let kz = 2.0 * PI * signed_index(i, p.nz) as f64 / p.lz;
+            for j in 0..p.ns {
+                let v = self.power[i * p.ns + j];
+                if v == 0.0 {
+                    continue;
+                }
+                let ks = 2.0 * PI * signed_index(j, p.ns) as f64 / p.ls;
+                let k = kz.hypot(ks);
+                if k == 0.0 {
+                    continue;
+                }
+                let near = nematic_difference(ks.atan2(kz), phi).abs() <= half_angle
+                    && (2.0 * PI / k - wavelength).abs() <= relative * wavelength;
+                if near {
+                    sum += v;
+                }
+            }
+        }
+        sum / total
+    }
+
+    /// The same structure factor with every bin outside `band` set to zero.
+    pub fn band_limited(&self, band: Band) -> StructureFactor {
+        let ns = self.plane.ns;
+        StructureFactor {
+            plane: self.plane,
+            power: self
+                .power
+                .iter()
+                .enumerate()
+                .map(|(k, &p)| {
+                    if band.contains(self.wavelength(k / ns, k % ns)) {
+                        p
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+        }
     }
 
     fn peak_at(&self, i: usize, j: usize, total: f64) -> Peak {
@@ -175,14 +280,24 @@ pub fn pattern(sf: &StructureFactor, th: &PatternThresholds) -> Pattern {
             partner: None,
         };
     };
+    // The mirror family's weight against the primary's, each summed over a
+    // sector around its peak (half the angle between them at most, so the
+    // sectors never overlap).
     let partner = peaks[1..]
         .iter()
-        .filter(|p| p.weight >= th.partner_weight_ratio * primary.weight)
+        .filter(|p| th.oblique(primary.phi) && th.oblique(p.phi))
         .filter(|p| nematic_difference(p.phi, -primary.phi).abs() <= th.mirror_tolerance)
-        // A mode at φ ≈ 0 or 90° is its own mirror: two of them are not diamonds.
-        .filter(|p| nematic_difference(p.phi, primary.phi).abs() > 2.0 * th.mirror_tolerance)
-        .find(|p| (p.wavelength - primary.wavelength).abs() <= th.wavelength_tolerance * primary.wavelength)
-        .copied();
+        .find(|p| {
+            (p.wavelength - primary.wavelength).abs() <= th.wavelength_tolerance * primary.wavelength.max(p.wavelength)
+        })
+        .copied()
+        .filter(|p| {
+            let half = th
+                .mirror_tolerance
+                .min(0.5 * nematic_difference(p.phi, primary.phi).abs());
+            let family = |k: &Peak| sf.sector(k.phi, k.wavelength, half, th.wavelength_tolerance);
+            family(p) >= th.partner_weight_ratio * family(&primary)
+        });
     Pattern {
         kind: if partner.is_some() {
             PatternKind::Diamonds

@@ -1,12 +1,16 @@
 //! Every analysis function on synthetic fields and series with a known answer.
 
-use analysis::classify::{classify, RunData, State, Thresholds};
+use analysis::classify::{classify, Classification, LineKind, RunData, State, Thresholds};
 use analysis::growth::{fit_growth, GrowthSettings};
-use analysis::kymograph::{orientation_kymograph, wave_speed, Kymograph};
-use analysis::orientation::{mean_director_angle, nematic_difference, unwrap_nematic, wrap_half_turn};
-use analysis::spectrum::{pattern, structure_factor, Pattern, PatternKind, PatternThresholds};
-use analysis::temporal::{behaviour, oscillation, phase_lag, Behaviour};
+use analysis::kymograph::{director_kymograph, orientation_kymograph, wave, ComplexKymograph};
+use analysis::local::{mirror_modes, LocalModes, LocalThresholds};
+use analysis::orientation::{
+    defects, mean_director_angle, nematic_difference, uniformity, unwrap_nematic, wrap_half_turn, Defects,
+};
+use analysis::spectrum::{pattern, structure_factor, Band, Pattern, PatternKind, PatternThresholds};
+use analysis::temporal::{behaviour, cross_lag, oscillation, oscillation_about_mean, phase_lag, rotation, Behaviour};
 use analysis::Plane;
+use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
 
 const R: f64 = 100.0;
@@ -88,6 +92,13 @@ fn two_mirror_pairs_are_diamonds_and_other_pairs_are_not() {
     assert_eq!(diamonds.kind, PatternKind::Diamonds);
     let partner = diamonds.partner.expect("a partner");
     assert_eq!((partner.m, partner.n), (3, -5));
+    // A lattice distorted by the quantised axial modes of a short domain
+    // ((3, 5) at +23°, (2, −5) at −32.5°, wavelengths 49 and 67) is still a
+    // mirror pair; one much further from the mirror angle is not.
+    let distorted = pattern(&structure_factor(p, &modes(p, &[(0.1, 3, 5), (0.09, 2, -5)])), &th);
+    assert_eq!(distorted.kind, PatternKind::Diamonds);
+    let skewed = pattern(&structure_factor(p, &modes(p, &[(0.1, 3, 5), (0.09, 1, -5)])), &th);
+    assert_eq!(skewed.kind, PatternKind::Stripes);
     // Too weak a mirror: stripes.
     let weak = pattern(&structure_factor(p, &modes(p, &[(0.1, 3, 5), (0.03, 3, -5)])), &th);
     assert_eq!(weak.kind, PatternKind::Stripes);
@@ -166,106 +177,330 @@ fn oscillation_period_amplitude_and_lag() {
     assert!(oscillation(&t, &short, 2, 0.25).is_none());
 }
 
-fn travelling_kymograph(speed: f64, mode: usize, nz: usize, lz: f64, t: &[f64]) -> Kymograph {
-    let k = 2.0 * PI * mode as f64 / lz;
-    let mut values = vec![];
-    for &ti in t {
-        values.extend((0..nz).map(|i| (k * (i as f64 * lz / nz as f64 - speed * ti)).cos()));
-    }
-    Kymograph {
-        t: t.to_vec(),
-        lz,
-        nz,
-        values,
+#[test]
+fn the_band_keeps_pattern_wavelengths_and_drops_domain_scale_ones() {
+    let p = plane();
+    // A domain-scale wave (n = 1: wavelength 2πR = 628) with four times the
+    // variance of a pattern mode (wavelength ≈ 30).
+    let w = modes(p, &[(0.2, 0, 1), (0.1, 3, 5)]);
+    let sf = structure_factor(p, &w);
+    let th = PatternThresholds::default();
+    assert_eq!(pattern(&sf, &th).primary.map(|k| (k.m, k.n)), Some((0, 1)));
+    let band = Band::around_classical(34.56);
+    let limited = sf.band_limited(band);
+    let pk = pattern(&limited, &th).primary.expect("a peak in the band");
+    assert_eq!((pk.m, pk.n), (3, 5));
+    assert!((pk.weight - 1.0).abs() < 1e-9, "the weight is a share of the band");
+    assert!((limited.total() / sf.total() - 0.2).abs() < 1e-9);
+    assert!(band.contains(46.0) && band.contains(16.0) && !band.contains(138.0));
+}
+
+/// A plane large enough for several windows of 3.5 wavelengths.
+fn big_plane() -> Plane {
+    Plane {
+        nz: 128,
+        ns: 256,
+        lz: 256.0,
+        ls: 2.0 * PI * R,
     }
 }
 
+fn mirror_test(w: &[f64], p: Plane) -> (Pattern, Option<LocalModes>) {
+    let th = PatternThresholds::default();
+    let pat = pattern(&structure_factor(p, w), &th);
+    let local = match (pat.primary, pat.partner) {
+        (Some(a), Some(b)) => Some(mirror_modes(p, w, &a, &b, &LocalThresholds::default())),
+        _ => None,
+    };
+    (pat, local)
+}
+
 #[test]
-fn wave_speed_of_travelling_and_standing_waves() {
-    let t: Vec<f64> = (0..200).map(|k| 10.0 * k as f64).collect();
-    for speed in [0.05, -0.02] {
-        let w = wave_speed(&travelling_kymograph(speed, 3, 96, 192.0, &t)).expect("a wave");
-        assert_eq!(w.mode, 3);
-        assert!((w.speed - speed).abs() < 1e-9 * speed.abs().max(1.0), "{w:?}");
-        assert!((w.travelled_wavelengths - speed.abs() * 1990.0 / 64.0).abs() < 1e-6);
-        assert!(w.phase_residual < 1e-9 && (w.coherence - 1.0).abs() < 1e-9);
+fn a_diamond_lattice_holds_both_mirror_modes_in_every_window() {
+    let p = big_plane();
+    // (m, n) = (8, ±10): wavelength 27, φ = ±26.5°.
+    let w = modes(p, &[(0.1, 8, 10), (0.09, 8, -10)]);
+    let (pat, local) = mirror_test(&w, p);
+    assert_eq!(pat.kind, PatternKind::Diamonds);
+    let l = local.expect("a mirror pair");
+    assert!(l.windows >= 16, "{l:?}");
+    assert!(l.two_mode_fraction > 0.99 && l.median_ratio > 0.6, "{l:?}");
+}
+
+#[test]
+fn a_mosaic_of_single_helices_has_the_global_pair_but_not_the_local_one() {
+    let p = big_plane();
+    let (a, b) = (modes(p, &[(0.1, 8, 10)]), modes(p, &[(0.1, 8, -10)]));
+    // Left and right halves of the circumference: opposite handedness.
+    let w: Vec<f64> = (0..p.len())
+        .map(|k| if (k % p.ns) < p.ns / 2 { a[k] } else { b[k] })
+        .collect();
+    let (pat, local) = mirror_test(&w, p);
+    assert_eq!(pat.kind, PatternKind::Diamonds, "globally the pair is there");
+    let l = local.expect("a mirror pair");
+    assert!(l.two_mode_fraction < 0.4, "{l:?}");
+    assert!(l.median_ratio < 0.05, "{l:?}");
+    // Axial rings are their own mirror: no local test.
+    let rings = modes(p, &[(0.1, 8, 0)]);
+    assert!(mirror_test(&rings, p).1.is_none());
+}
+
+/// `Q` of a director field `ψ(i, j)` with order ½ (`|q| = ½`).
+fn director_field(p: Plane, psi: impl Fn(f64, f64) -> f64) -> (Vec<f64>, Vec<f64>) {
+    let mut q1 = vec![0.0; p.len()];
+    let mut q2 = vec![0.0; p.len()];
+    for i in 0..p.nz {
+        for j in 0..p.ns {
+            let a = psi(i as f64, j as f64);
+            q1[i * p.ns + j] = 0.5 * (2.0 * a).cos();
+            q2[i * p.ns + j] = 0.5 * (2.0 * a).sin();
+        }
     }
-    let standing = Kymograph {
-        t: t.clone(),
-        lz: 192.0,
-        nz: 96,
+    (q1, q2)
+}
+
+#[test]
+fn a_pair_of_half_disclinations_is_counted_and_uniformity_falls() {
+    let p = Plane {
+        nz: 40,
+        ns: 80,
+        lz: 40.0,
+        ls: 80.0,
+    };
+    let (uq1, uq2) = director_field(p, |_, _| 0.4);
+    assert_eq!(defects(p.nz, p.ns, &uq1, &uq2), Defects::default());
+    assert!((uniformity(&uq1, &uq2) - 1.0).abs() < 1e-12);
+    // +½ at (20.5, 35.5) and −½ at (20.5, 45.5): ψ = ½(θ₊ − θ₋), which
+    // tends to 0 far from the pair, so the periodic wrap adds no winding.
+    let (q1, q2) = director_field(p, |i, j| {
+        let t1 = (i - 20.5).atan2(j - 35.5);
+        let t2 = (i - 20.5).atan2(j - 45.5);
+        0.5 * (t1 - t2)
+    });
+    let d = defects(p.nz, p.ns, &q1, &q2);
+    assert_eq!(
+        d,
+        Defects {
+            plus_half: 1,
+            minus_half: 1
+        }
+    );
+    // Swapping the two swaps the signs.
+    let (r1, r2) = director_field(p, |i, j| {
+        0.5 * ((i - 20.5).atan2(j - 45.5) - (i - 20.5).atan2(j - 35.5))
+    });
+    assert_eq!(defects(p.nz, p.ns, &r1, &r2), d);
+    // A close pair disturbs the director only locally.
+    let a = uniformity(&q1, &q2);
+    assert!(a > 0.5 && a < 0.99, "{a}");
+    // Two domains at ±45° have no mean tensor.
+    let (dq1, dq2) = director_field(p, |i, _| if i < 20.0 { PI / 4.0 } else { -PI / 4.0 });
+    assert!(uniformity(&dq1, &dq2) < 1e-12);
+}
+
+#[test]
+fn oscillation_about_a_fixed_mean_measures_long_periods() {
+    let t: Vec<f64> = (0..=3000).map(|k| 100.0 * k as f64).collect();
+    let span = 300_000.0;
+    // 2.8 cycles of period 107 000 about 5°, amplitude 45°, after a
+    // plateau: the Fig. 2b signature.
+    let x: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            if t < 20_000.0 {
+                90f64.to_radians()
+            } else {
+                (5.0 + 45.0 * (2.0 * PI * (t - 20_000.0) / 107_000.0 + PI / 2.0).cos()).to_radians()
+            }
+        })
+        .collect();
+    let o = oscillation_about_mean(&t, &x, 3, 0.35, 0.5).expect("an oscillation");
+    assert!((o.period - 107_000.0).abs() < 0.05 * 107_000.0, "{o:?}");
+    assert!((o.amplitude.to_degrees() - 45.0).abs() < 2.0, "{o:?}");
+    // Version 1's rule (two whole cycles in the last half) misses it.
+    let half = t.len() / 2;
+    assert!(oscillation(&t[half..], &x[half..], 2, 0.25).is_none());
+    // A rotation or a drift is not an oscillation about a fixed mean.
+    let turn: Vec<f64> = t
+        .iter()
+        .map(|&t| 2.0 * PI * t / span + 0.3 * (t / 5000.0).sin())
+        .collect();
+    assert!(oscillation_about_mean(&t, &turn, 3, 0.35, 0.5).is_none());
+    // Once round is not enough to call it periodic.
+    let once: Vec<f64> = t.iter().map(|&t| (2.0 * PI * t / span).sin()).collect();
+    assert!(oscillation_about_mean(&t, &once, 3, 0.35, 0.5).is_none());
+}
+
+#[test]
+fn a_jerky_rotation_is_a_rotation_and_a_swing_is_not() {
+    let t: Vec<f64> = (0..=1500).map(|k| 50.0 * k as f64).collect();
+    let rate = 74f64.to_radians() / 1e4;
+    // Steps: fast and slow phases every 5000.
+    let psi: Vec<f64> = t
+        .iter()
+        .map(|&t| rate * t + 0.3 * (2.0 * PI * t / 5000.0).sin())
+        .collect();
+    let r = rotation(&t, &psi, PI / 2.0, 0.25).expect("a rotation");
+    assert!((r.rate - rate).abs() < 0.02 * rate, "{r:?}");
+    assert!((r.half_turn_period - PI / rate).abs() < 0.03 * PI / rate);
+    let swing: Vec<f64> = t.iter().map(|&t| 0.8 * (2.0 * PI * t / 40_000.0).sin()).collect();
+    assert!(rotation(&t, &swing, PI / 2.0, 0.25).is_none());
+    // The deformation following 600 behind, with its own offset.
+    let phi: Vec<f64> = t
+        .iter()
+        .map(|&t| 1.0 + rate * (t - 600.0) + 0.3 * (2.0 * PI * (t - 600.0) / 5000.0).sin())
+        .collect();
+    let (lag, c) = cross_lag(&t, &psi, &phi, 2500.0, 0.5).expect("a lag");
+    assert!((lag - 600.0).abs() <= 50.0 && c > 0.95, "{lag} {c}");
+    let (back, _) = cross_lag(&t, &phi, &psi, 2500.0, 0.5).expect("a lag");
+    assert!((back + 600.0).abs() <= 50.0, "{back}");
+}
+
+fn complex_lines(t: &[f64], n: usize, length: f64, f: impl Fn(f64, f64) -> Complex64) -> ComplexKymograph {
+    ComplexKymograph {
+        t: t.to_vec(),
+        length,
+        n,
         values: t
             .iter()
             .flat_map(|&ti| {
-                (0..96).map(move |i| (2.0 * PI * 2.0 * i as f64 / 96.0).cos() * (1.0 + 0.5 * (ti * 0.01).cos()))
+                (0..n)
+                    .map(move |i| i as f64 * length / n as f64)
+                    .map(|x| (ti, x))
+                    .collect::<Vec<_>>()
             })
+            .map(|(ti, x)| f(x, ti))
             .collect(),
-    };
-    let w = wave_speed(&standing).expect("a mode");
-    assert!(w.speed.abs() < 1e-12 && w.travelled_wavelengths < 1e-9, "{w:?}");
-}
-
-#[test]
-fn orientation_kymograph_is_the_director_angle() {
-    let psi: [f64; 3] = [0.2, -1.0, 1.5];
-    let q1: Vec<f64> = psi.iter().map(|p| (2.0 * p).cos()).collect();
-    let q2: Vec<f64> = psi.iter().map(|p| (2.0 * p).sin()).collect();
-    let k = orientation_kymograph(&[0.0], 3.0, 3, &q1, &q2);
-    for (a, b) in k.values.iter().zip(psi) {
-        assert!((a - b).abs() < 1e-12);
     }
 }
 
+#[test]
+fn a_travelling_pattern_moves_both_components_the_same_way() {
+    let t: Vec<f64> = (0..300).map(|k| 50.0 * k as f64).collect();
+    let (n, length) = (128, 2.0 * PI * R);
+    let k = 2.0 * PI / length;
+    // A director swinging ±50° around the circumference, travelling at 0.03
+    // (the wave of NOTES.md's disordered starts).
+    let w = wave(&complex_lines(&t, n, length, |x, t| {
+        let psi = 0.3 + 50f64.to_radians() * (k * (x - 0.03 * t)).cos();
+        Complex64::from_polar(1.0, 2.0 * psi)
+    }))
+    .expect("a mode");
+    assert!(w.travelling && w.dominant.mode.abs() == 1, "{w:?}");
+    assert!(
+        (w.speed() - 0.03).abs() < 1e-9 && (w.partner.speed - 0.03).abs() < 1e-9,
+        "{w:?}"
+    );
+    assert!((w.dominant.travelled_wavelengths - 0.03 * 14_950.0 / length).abs() < 1e-6);
+    // A uniform rotation under a fixed modulation: ±m at opposite speeds.
+    let r = wave(&complex_lines(&t, n, length, |x, t| {
+        Complex64::from_polar(1.0, 2e-3 * t) * (1.0 + 0.3 * (3.0 * k * x).cos())
+    }))
+    .expect("a mode");
+    assert!(!r.travelling && r.dominant.speed * r.partner.speed < 0.0, "{r:?}");
+    assert_eq!(r.dominant.mode.abs(), 3);
+    // One-sided: a twisted director turning uniformly is a travelling wave.
+    let one = wave(&complex_lines(&t, n, length, |x, t| {
+        Complex64::from_polar(1.0, 2.0 * k * x - 1e-3 * t)
+    }))
+    .expect("a mode");
+    assert!(
+        one.travelling && one.partner.share < 1e-20 && one.dominant.mode == 2,
+        "{one:?}"
+    );
+    assert!((one.speed() - 1e-3 / (2.0 * k)).abs() < 1e-12);
+    // A real travelling cosine (w) travels; a standing one does not move.
+    let real = wave(&complex_lines(&t, n, length, |x, t| {
+        (4.0 * k * (x + 0.02 * t)).cos().into()
+    }))
+    .expect("a mode");
+    assert!(real.travelling && (real.speed() + 0.02).abs() < 1e-9, "{real:?}");
+    let standing = wave(&complex_lines(&t, n, length, |x, t| {
+        ((4.0 * k * x).cos() * (1.0 + 0.5 * (t * 0.01).cos())).into()
+    }))
+    .expect("a mode");
+    assert!(standing.dominant.travelled_wavelengths < 1e-9, "{standing:?}");
+}
+
+#[test]
+fn director_lines_are_e_to_the_2_i_psi() {
+    let psi: [f64; 3] = [0.2, -1.0, 1.5];
+    let q1: Vec<f64> = psi.iter().map(|p| 0.3 * (2.0 * p).cos()).collect();
+    let q2: Vec<f64> = psi.iter().map(|p| 0.3 * (2.0 * p).sin()).collect();
+    let k = orientation_kymograph(&[0.0], 3.0, 3, &q1, &q2);
+    let c = director_kymograph(&[0.0], 3.0, 3, &q1, &q2);
+    for ((a, z), b) in k.values.iter().zip(&c.values).zip(psi) {
+        assert!((a - b).abs() < 1e-12);
+        assert!((z - Complex64::from_polar(1.0, 2.0 * b)).norm() < 1e-12);
+    }
+}
+
+/// A run's classifier inputs, steady stripes unless changed.
 struct Synthetic {
     t: Vec<f64>,
     w_rms: Vec<f64>,
     psi: Vec<f64>,
     phi: Vec<f64>,
-    w_lines: Kymograph,
-    psi_lines: Kymograph,
+    uniformity: Vec<f64>,
+    director_z: ComplexKymograph,
+    director_s: ComplexKymograph,
     pattern: Pattern,
+    local: Option<LocalModes>,
+    change_rate: Option<f64>,
 }
 
 impl Synthetic {
     /// Grows from 1e-3 and saturates at 0.3; steady angles 45° and −44°;
-    /// stationary stripes on the lines.
+    /// a uniform director, still lines, stripes that no longer change.
     fn new() -> Synthetic {
-        let t: Vec<f64> = (0..=500).map(|k| 20.0 * k as f64).collect();
+        let t: Vec<f64> = (0..=1500).map(|k| 200.0 * k as f64).collect();
         let w_rms = t
             .iter()
-            .map(|&t| 1e-3 * (0.01 * t).exp() / (1.0 + 1e-3 * ((0.01 * t).exp() - 1.0) / 0.3))
+            .map(|&t| 1e-3 * (0.002 * t).exp() / (1.0 + 1e-3 * ((0.002 * t).exp() - 1.0) / 0.3))
             .collect();
         let p = plane();
         let pattern = pattern(
             &structure_factor(p, &modes(p, &[(0.1, 3, 5)])),
             &PatternThresholds::default(),
         );
-        let still = travelling_kymograph(0.0, 3, 64, 160.0, &t);
+        let still = complex_lines(&t, 64, 160.0, |x, _| Complex64::from_polar(1.0, 0.1 * (0.1 * x).cos()));
         Synthetic {
             psi: vec![45f64.to_radians(); t.len()],
             phi: vec![(-44f64).to_radians(); t.len()],
-            w_lines: still.clone(),
-            psi_lines: still,
+            uniformity: vec![0.99; t.len()],
+            director_z: still.clone(),
+            director_s: still,
             t,
             w_rms,
             pattern,
+            local: None,
+            change_rate: Some(1e-6),
         }
     }
 
-    fn classify(&self) -> State {
+    fn run(&self) -> Classification {
         classify(
             &RunData {
                 t: &self.t,
                 w_rms: &self.w_rms,
                 psi_mean: &self.psi,
                 phi_w: &self.phi,
-                w_lines: &self.w_lines,
-                psi_lines: &self.psi_lines,
+                uniformity: &self.uniformity,
+                lines: vec![
+                    (LineKind::DirectorAlongZ, &self.director_z),
+                    (LineKind::DirectorAlongS, &self.director_s),
+                ],
                 pattern: &self.pattern,
+                local: self.local,
+                defects: Defects::default(),
+                change_rate: self.change_rate,
             },
             &Thresholds::default(),
         )
-        .state
+    }
+
+    fn classify(&self) -> State {
+        self.run().state
     }
 }
 
@@ -275,47 +510,103 @@ fn classifier_names_each_state_from_its_signature() {
     assert_eq!(base.classify(), State::StationaryStripes);
 
     let mut s = Synthetic::new();
-    s.w_rms = s.t.iter().map(|&t| 1e-3 * (-0.002 * t).exp()).collect();
+    s.w_rms = s.t.iter().map(|&t| 1e-3 * (-2e-4 * t).exp()).collect();
     assert_eq!(s.classify(), State::Stable);
     // A seeded pattern that shrinks to a finite steady amplitude is alive.
     let mut s = Synthetic::new();
-    s.w_rms = s.t.iter().map(|&t| 0.2 + 0.1 * (-0.002 * t).exp()).collect();
+    s.w_rms = s.t.iter().map(|&t| 0.2 + 0.1 * (-2e-4 * t).exp()).collect();
     assert_eq!(s.classify(), State::StationaryStripes);
+    // A pattern still changing is not stationary.
+    let mut s = Synthetic::new();
+    s.change_rate = Some(1e-3);
+    assert_eq!(s.classify(), State::Other);
 
+    // Diamonds need the global pair *and* both modes in the windows.
     let mut s = Synthetic::new();
     let p = plane();
     s.pattern = pattern(
         &structure_factor(p, &modes(p, &[(0.1, 3, 5), (0.09, 3, -5)])),
         &PatternThresholds::default(),
     );
+    let local = |f: f64| LocalModes {
+        windows: 16,
+        window: (32, 32),
+        two_mode_fraction: f,
+        median_ratio: f,
+    };
+    s.local = Some(local(0.9));
     assert_eq!(s.classify(), State::StationaryDiamonds);
+    s.local = Some(local(0.1));
+    assert_eq!(s.classify(), State::StationaryStripes);
+    // … and with a low uniformity the same fields are a mosaic.
+    s.uniformity = vec![0.2; s.t.len()];
+    let c = s.run();
+    assert_eq!(c.state, State::DomainMosaic);
+    assert!((c.uniformity_mean - 0.2).abs() < 1e-12);
 
+    // A long oscillation about a fixed mean: period 97 500, 3 cycles.
     let mut s = Synthetic::new();
     s.psi =
         s.t.iter()
-            .map(|&t| wrap_half_turn((45.0 + 20.0 * (t / 200.0).sin()).to_radians()))
+            .map(|&t| wrap_half_turn((45.0 * (2.0 * PI * t / 97_500.0).sin()).to_radians()))
             .collect();
     s.phi =
         s.t.iter()
-            .map(|&t| wrap_half_turn((-44.0 + 15.0 * ((t - 100.0) / 200.0).sin()).to_radians()))
+            .map(|&t| wrap_half_turn((-90.0 + 30.0 * (2.0 * PI * (t - 4000.0) / 97_500.0).sin()).to_radians()))
             .collect();
-    assert_eq!(s.classify(), State::Oscillating);
+    let c = s.run();
+    assert_eq!(c.state, State::Oscillating);
+    assert!((c.period.unwrap() - 97_500.0).abs() < 0.05 * 97_500.0, "{c:?}");
+    assert!((c.lag.unwrap() - 4000.0).abs() < 500.0, "{c:?}");
 
+    // A bulk rotation with the deformation following.
     let mut s = Synthetic::new();
-    s.w_lines = travelling_kymograph(0.05, 3, 64, 160.0, &s.t);
-    assert_eq!(s.classify(), State::TravellingWave);
+    let rate = (-74f64).to_radians() / 1e4;
+    s.psi =
+        s.t.iter()
+            .map(|&t| wrap_half_turn(rate * t + 0.2 * (t / 3000.0).sin()))
+            .collect();
+    s.phi =
+        s.t.iter()
+            .map(|&t| wrap_half_turn(0.7 + rate * (t - 800.0) + 0.2 * ((t - 800.0) / 3000.0).sin()))
+            .collect();
+    let c = s.run();
+    assert_eq!(c.state, State::Rotating);
+    let r = c.rotation.expect("a rotation");
+    assert!((r.rate - rate).abs() < 0.02 * rate.abs(), "{r:?}");
+    assert!((r.lag.expect("a lag") - 800.0).abs() <= 100.0, "{r:?}");
 
-    // A slow bulk rotation (NOTES.md, λ = −0.05): neither steady nor periodic.
+    // A director wave around the circumference.
+    let mut s = Synthetic::new();
+    let k = 2.0 * PI / 160.0;
+    s.director_s = complex_lines(&s.t, 64, 160.0, |x, t| {
+        Complex64::from_polar(1.0, 2.0 * 50f64.to_radians() * (k * (x - 3e-3 * t)).cos())
+    });
+    let c = s.run();
+    assert_eq!(c.state, State::TravellingWave, "{c:?}");
+    assert_eq!(c.wave.map(|w| w.line), Some(LineKind::DirectorAlongS));
+    // The same modulation under a uniform rotation is not a wave.
+    s.director_s = complex_lines(&s.t, 64, 160.0, |x, t| {
+        Complex64::from_polar(1.0, 2e-4 * t) * (1.0 + 0.3 * (k * x).cos())
+    });
+    assert_ne!(s.classify(), State::TravellingWave);
+
+    // A slow drift, less than a rotation: other.
     let mut s = Synthetic::new();
     s.psi =
         s.t.iter()
-            .map(|&t| wrap_half_turn((45.0 - 0.01 * t).to_radians()))
+            .map(|&t| wrap_half_turn((45.0 - 1e-4 * t).to_radians()))
             .collect();
-    assert_eq!(s.classify(), State::Other);
+    let c = s.run();
+    assert_eq!(c.state, State::Other);
+    assert_eq!(c.other, Some(analysis::classify::OtherKind::Drifting));
 }
 
 #[test]
 fn classification_codes_are_distinct_and_stable() {
     let codes: Vec<usize> = State::ALL.iter().map(|s| s.code()).collect();
-    assert_eq!(codes, vec![0, 1, 2, 3, 4, 5]);
+    assert_eq!(codes, vec![0, 1, 2, 3, 4, 5, 6, 7]);
+    // Version 1's codes are unchanged.
+    assert_eq!(State::TravellingWave.code(), 4);
+    assert_eq!(State::StationaryDiamonds.code(), 2);
 }

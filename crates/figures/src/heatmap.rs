@@ -1,29 +1,62 @@
-//! A kymograph (Fig. 2d): a field over `(z/R, t)` as coloured cells, with a
-//! colour bar; angles use a cyclic map since they are defined modulo π.
+//! Kymographs (Fig. 2d): one or more fields over `(x, t)` as coloured cells,
+//! side by side with a shared time axis and one colour bar; angles use a
+//! cyclic map since they are defined modulo π.
 
 use crate::colormap::colour_bar;
-use crate::style::{cartesian, draw_err as err, framed};
+use crate::style::{cartesian, draw_err as err, framed, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 #[derive(Clone)]
-pub struct Heatmap {
-    pub title: String,
+pub struct HeatPanel {
+    /// Printed above the panel (which line, the measured wave).
+    pub subtitle: String,
     pub x_label: String,
-    pub y_label: String,
-    pub colour_label: String,
-    pub notes: Vec<String>,
-    pub width: u32,
-    pub height: u32,
     /// Cell edges: `x.len() = nx + 1`, `y.len() = ny + 1`.
     pub x_edges: Vec<f64>,
     pub y_edges: Vec<f64>,
     /// `[ny, nx]`.
     pub values: Vec<f64>,
+}
+
+#[derive(Clone)]
+pub struct Heatmap {
+    pub title: String,
+    pub y_label: String,
+    pub colour_label: String,
+    pub notes: Vec<String>,
+    pub width: u32,
+    pub height: u32,
+    pub panels: Vec<HeatPanel>,
     pub range: (f64, f64),
     pub ticks: Vec<f64>,
     pub map: fn(f64) -> RGBColor,
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &HeatPanel,
+    y_label: &str,
+    map: fn(f64) -> RGBColor,
+    sz: &crate::style::Sizes,
+) -> Result<(), String> {
+    let area = area.titled(&p.subtitle, (FONT, sz.legend)).map_err(err)?;
+    let (nx, ny) = (p.x_edges.len() - 1, p.y_edges.len() - 1);
+    let (x0, x1) = (p.x_edges[0], p.x_edges[nx]);
+    let (y0, y1) = (p.y_edges[0], p.y_edges[ny]);
+    let mut chart = cartesian(&area, x0..x1, y0..y1, (&p.x_label, y_label), false, sz)?;
+    chart
+        .draw_series((0..ny).flat_map(|r| {
+            (0..nx).map(move |c| {
+                Rectangle::new(
+                    [(p.x_edges[c], p.y_edges[r]), (p.x_edges[c + 1], p.y_edges[r + 1])],
+                    map(p.values[r * nx + c]).filled(),
+                )
+            })
+        }))
+        .map_err(err)?;
+    Ok(())
 }
 
 impl Drawing for Heatmap {
@@ -34,26 +67,19 @@ impl Drawing for Heatmap {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
         let (w, _) = body.dim_in_pixel();
-        let (plot, bar) = body.split_horizontally(w - (w / 8).max(110));
-        let (nx, ny) = (self.x_edges.len() - 1, self.y_edges.len() - 1);
-        let (x0, x1) = (self.x_edges[0], self.x_edges[nx]);
-        let (y0, y1) = (self.y_edges[0], self.y_edges[ny]);
-        let mut chart = cartesian(&plot, x0..x1, y0..y1, (&self.x_label, &self.y_label), false, &sz)?;
+        let (plots, bar) = body.split_horizontally(w - (w / 8).max(130));
+        let n = self.panels.len().max(1);
+        let (pw, _) = plots.dim_in_pixel();
+        let breaks: Vec<u32> = (1..n).map(|k| k as u32 * pw / n as u32).collect();
+        for (area, p) in plots
+            .split_by_breakpoints(breaks, Vec::<u32>::new())
+            .iter()
+            .zip(&self.panels)
+        {
+            draw_panel(area, p, &self.y_label, self.map, &sz)?;
+        }
+        let fmt = |v: f64| format!("{v:.0}").replace('-', "−");
         let map = self.map;
-        chart
-            .draw_series((0..ny).flat_map(|r| {
-                (0..nx).map(move |c| {
-                    Rectangle::new(
-                        [
-                            (self.x_edges[c], self.y_edges[r]),
-                            (self.x_edges[c + 1], self.y_edges[r + 1]),
-                        ],
-                        map(self.values[r * nx + c]).filled(),
-                    )
-                })
-            }))
-            .map_err(err)?;
-        let fmt = |v: f64| format!("{v:.0}");
         colour_bar(
             &bar.margin(sz.tick * 2, sz.label * 3, 0, 0),
             &|v| map(v),

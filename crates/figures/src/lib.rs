@@ -6,6 +6,7 @@
 pub mod colormap;
 pub mod cylinder;
 pub mod heatmap;
+pub mod movie;
 pub mod output;
 pub mod polar_map;
 pub mod series;

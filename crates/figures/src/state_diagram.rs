@@ -1,5 +1,7 @@
-//! Fig. 2c: the classified state of every run of a `(λ, ζ)` sweep as a
-//! coloured square, with a legend of all states and the named points ringed.
+//! Fig. 2c: the classified states of a `(λ, ζ)` sweep as an ensemble
+//! diagram — each cell a square split into bands whose widths are the
+//! fractions of its runs (seeds) in each state — with a legend of all
+//! states and the paper's named points ringed.
 
 use crate::style::{cartesian, draw_err as err, framed, FONT};
 use crate::Drawing;
@@ -7,24 +9,29 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// One colour per displayed category: the classifier's states in
-/// `analysis::classify::State::ALL` order (stable … travelling wave), then
-/// the kinds of "other" (drifting, evolving, irregular) in greys.
-pub const STATE_COLOURS: [RGBColor; 8] = [
-    RGBColor(0xe0, 0xe0, 0xe0),
+/// `analysis::classify::State::ALL` order (stable, stripes, diamonds,
+/// oscillating, travelling wave, rotating, domain mosaic), then the kinds
+/// of "other" (drifting, evolving, irregular) in greys.
+pub const STATE_COLOURS: [RGBColor; 10] = [
+    RGBColor(0xe8, 0xe8, 0xe8),
     RGBColor(0x00, 0x72, 0xb2),
     RGBColor(0x00, 0x9e, 0x73),
     RGBColor(0xd5, 0x5e, 0x00),
     RGBColor(0xcc, 0x79, 0xa7),
-    RGBColor(0x55, 0x55, 0x55),
-    RGBColor(0x99, 0x99, 0x99),
-    RGBColor(0x11, 0x11, 0x11),
+    RGBColor(0xe6, 0x9f, 0x00),
+    RGBColor(0x56, 0xb4, 0xe9),
+    RGBColor(0x66, 0x66, 0x66),
+    RGBColor(0xa8, 0xa8, 0xa8),
+    RGBColor(0x22, 0x22, 0x22),
 ];
 
+/// The runs at one `(x, y)`.
 #[derive(Clone, Debug)]
-pub struct StatePoint {
+pub struct StateCell {
     pub x: f64,
     pub y: f64,
-    pub state: usize,
+    /// Runs in each category (indices into the diagram's `state_names`).
+    pub counts: Vec<usize>,
     /// A named point of the paper, ringed and labelled.
     pub name: Option<String>,
 }
@@ -38,13 +45,23 @@ pub struct StateDiagram {
     pub notes: Vec<String>,
     pub width: u32,
     pub height: u32,
-    pub points: Vec<StatePoint>,
+    pub cells: Vec<StateCell>,
 }
 
-fn span(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x), h.max(x)));
-    let pad = if hi > lo { 0.12 * (hi - lo) } else { 0.01 };
-    (lo - pad, hi + pad)
+/// Distinct sorted values.
+fn levels(v: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut l: Vec<f64> = v.collect();
+    l.sort_by(f64::total_cmp);
+    l.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+    l
+}
+
+/// Half the smallest gap between levels (the cell's half width), and the
+/// padded range.
+fn extent(l: &[f64]) -> (f64, (f64, f64)) {
+    let gap = l.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    let half = if gap.is_finite() { 0.42 * gap } else { 0.01 };
+    (half, (l[0] - 1.4 * half, l[l.len() - 1] + 1.4 * half))
 }
 
 impl Drawing for StateDiagram {
@@ -55,47 +72,98 @@ impl Drawing for StateDiagram {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
         let (w, _) = body.dim_in_pixel();
-        let (plot, legend) = body.split_horizontally(w - (w * 3 / 10).max(200));
-        let (x0, x1) = span(self.points.iter().map(|p| p.x));
-        let (y0, y1) = span(self.points.iter().map(|p| p.y));
-        let mut chart = cartesian(&plot, x0..x1, y0..y1, (&self.x_label, &self.y_label), true, &sz)?;
-        let half = (sz.label as i32).max(10);
-        for p in &self.points {
-            let col = STATE_COLOURS[p.state % STATE_COLOURS.len()];
+        let (plot, legend) = body.split_horizontally(w - (w * 33 / 100).max(240));
+        let (xs, ys) = (
+            levels(self.cells.iter().map(|c| c.x)),
+            levels(self.cells.iter().map(|c| c.y)),
+        );
+        if xs.is_empty() {
+            return Err("a state diagram needs at least one cell".into());
+        }
+        let ((hx, xr), (hy, yr)) = (extent(&xs), extent(&ys));
+        let mut chart = cartesian(
+            &plot,
+            xr.0..xr.1,
+            yr.0..yr.1,
+            (&self.x_label, &self.y_label),
+            false,
+            &sz,
+        )?;
+        for c in &self.cells {
+            let total: usize = c.counts.iter().sum();
+            let mut x = c.x - hx;
+            for (k, &n) in c.counts.iter().enumerate() {
+                if n == 0 {
+                    continue;
+                }
+                let dx = 2.0 * hx * n as f64 / total.max(1) as f64;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x, c.y - hy), (x + dx, c.y + hy)],
+                        STATE_COLOURS[k % STATE_COLOURS.len()].filled(),
+                    )))
+                    .map_err(err)?;
+                x += dx;
+            }
             chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at((p.x, p.y)) + Rectangle::new([(-half, -half), (half, half)], col.filled()),
-                ))
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(c.x - hx, c.y - hy), (c.x + hx, c.y + hy)],
+                    BLACK.stroke_width(1),
+                )))
                 .map_err(err)?;
-            if let Some(name) = &p.name {
+            if let Some(name) = &c.name {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(c.x - 1.18 * hx, c.y - 1.18 * hy), (c.x + 1.18 * hx, c.y + 1.18 * hy)],
+                        BLACK.stroke_width(3),
+                    )))
+                    .map_err(err)?;
                 chart
                     .draw_series(std::iter::once(
-                        EmptyElement::at((p.x, p.y))
-                            + Circle::new((0, 0), (half as f64 * 1.7) as i32, BLACK.stroke_width(3))
-                            + Text::new(name.clone(), (half * 2, -half * 2), (FONT, sz.legend).into_font()),
+                        EmptyElement::at((c.x - 1.18 * hx, c.y + 1.18 * hy))
+                            + Text::new(
+                                name.clone(),
+                                (2, -(sz.legend as i32) - 4),
+                                (FONT, sz.legend).into_font().style(FontStyle::Bold),
+                            ),
                     ))
                     .map_err(err)?;
             }
         }
-        let font = (FONT, sz.legend).into_font();
-        let y_step = (sz.legend * 2) as i32;
+        let font = (FONT, sz.tick).into_font();
+        let y_step = (sz.tick as f64 * 1.7) as i32;
+        let totals: Vec<usize> = (0..self.state_names.len())
+            .map(|k| self.cells.iter().map(|c| c.counts.get(k).copied().unwrap_or(0)).sum())
+            .collect();
+        let runs: usize = totals.iter().sum();
+        legend
+            .draw(&Text::new(
+                format!("{runs} runs in {} cells", self.cells.len()),
+                (10, sz.label as i32),
+                font.clone(),
+            ))
+            .map_err(err)?;
         for (k, name) in self.state_names.iter().enumerate() {
             let y = sz.label as i32 * 2 + k as i32 * y_step;
             let col = STATE_COLOURS[k % STATE_COLOURS.len()];
-            let present = self.points.iter().any(|p| p.state == k);
             legend
                 .draw(&Rectangle::new(
-                    [(10, y), (10 + sz.legend as i32, y + sz.legend as i32)],
+                    [(10, y), (10 + sz.tick as i32, y + sz.tick as i32)],
                     col.filled(),
                 ))
                 .map_err(err)?;
-            let text = if present {
-                name.clone()
-            } else {
-                format!("{name} (none)")
+            legend
+                .draw(&Rectangle::new(
+                    [(10, y), (10 + sz.tick as i32, y + sz.tick as i32)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(err)?;
+            let text = match totals[k] {
+                0 => format!("{name} (none)"),
+                n => format!("{name} ({n})"),
             };
             legend
-                .draw(&Text::new(text, (20 + sz.legend as i32, y), font.clone()))
+                .draw(&Text::new(text, (18 + sz.tick as i32, y), font.clone()))
                 .map_err(err)?;
         }
         Ok(())

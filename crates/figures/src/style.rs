@@ -46,6 +46,10 @@ impl Sizes {
 /// The paper's Fig. 1d/e palette: stable red, unstable navy.
 pub const STABLE: RGBColor = RGBColor(0xd7, 0x30, 0x27);
 pub const UNSTABLE: RGBColor = RGBColor(0x1f, 0x2a, 0x6b);
+/// Fig. 2b's markers, as the paper's: the nematic angle in green circles,
+/// the deformation angle in orange triangles.
+pub const NEMATIC_GREEN: RGBColor = RGBColor(0x1b, 0x9e, 0x4b);
+pub const DEFORMATION_ORANGE: RGBColor = RGBColor(0xe6, 0x7e, 0x00);
 /// Colour-blind-safe series colours (Okabe–Ito).
 pub const SERIES: [RGBColor; 8] = [
     RGBColor(0x00, 0x72, 0xb2),
@@ -73,37 +77,129 @@ pub fn draw_err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
-/// The figure's title on top of `root` (with room above it), the area below
-/// it and the sizes for a figure `width` pixels wide.
+/// Round tick values inside `[lo, hi]`: a step of 1, 2, 2.5 or 5 × 10ᵏ
+/// giving three to six ticks.
+pub fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(hi > lo) {
+        return vec![lo];
+    }
+    let raw = (hi - lo) / 4.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| (hi - lo) / s <= 6.0)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// ASCII hyphens used as minus signs (`-5.8`, `(-0.04`, `= -1`) as U+2212;
+/// hyphens inside words (`fd2-rkc2`) stay.
+pub fn proper_minus(s: &str) -> String {
+    let chars: Vec<char> = s.chars().collect();
+    let mut out = String::with_capacity(s.len());
+    for (k, &c) in chars.iter().enumerate() {
+        let before = if k == 0 { ' ' } else { chars[k - 1] };
+        let after = chars.get(k + 1).copied().unwrap_or(' ');
+        if c == '-' && after.is_ascii_digit() && (before.is_whitespace() || "([=,±:".contains(before)) {
+            out.push('−');
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The figure's title on top of `root` (with room above it, its font
+/// shrunk until it fits the width), the area below it and the sizes for a
+/// figure `width` pixels wide.
 pub fn titled<DB: plotters::prelude::DrawingBackend>(
     root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     width: u32,
 ) -> Result<(plotters::prelude::DrawingArea<DB, plotters::coord::Shift>, Sizes), String> {
     let sz = Sizes::for_width(width);
+    let title = proper_minus(title);
+    let mut size = sz.title;
+    while size > sz.legend
+        && root
+            .estimate_text_size(&title, &(FONT, size).into())
+            .is_ok_and(|(w, _)| w + 2 * sz.legend > width)
+    {
+        size -= 1;
+    }
     let area = root
         .margin(sz.title / 2, 0, 0, 0)
-        .titled(title, (FONT, sz.title))
+        .titled(&title, (FONT, size))
         .map_err(draw_err)?;
     Ok((area, sz))
 }
 
-/// An axis tick without float noise: `5000`, `0.25`, `1.5e-5`.
+/// An axis tick without float noise and with a proper minus sign: `5000`,
+/// `150 000` (thin-space groups), `0.25`, `1.5e−5`.
 pub fn tick(v: &f64) -> String {
     let v = *v;
     // Below 1e-12, a tick on a range of order 1e-2 is zero plus rounding.
-    if v.abs() < 1e-12 {
+    let s = if v.abs() < 1e-12 {
         "0".into()
+    } else if v.fract() == 0.0 && v.abs() >= 1e4 && v.abs() < 1e9 {
+        let digits = format!("{}", v.abs() as u64);
+        let mut g = String::new();
+        for (k, c) in digits.chars().enumerate() {
+            if k > 0 && (digits.len() - k) % 3 == 0 {
+                g.push('\u{2009}');
+            }
+            g.push(c);
+        }
+        if v < 0.0 {
+            format!("-{g}")
+        } else {
+            g
+        }
     } else if v.abs() >= 1e5 || v.abs() < 1e-3 {
         format!("{v:.1e}")
     } else {
         let s = format!("{v:.3}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
+    };
+    s.replace('-', "−")
 }
 
-/// A white figure with the title on top and `notes`, one per line, at the
-/// bottom; returns the area between them and the sizes.
+/// `text` broken at spaces into lines no wider than `max` pixels in `font`
+/// (a single word wider than that stays whole).
+pub fn wrap<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    text: &str,
+    font: &plotters::style::TextStyle,
+    max: u32,
+) -> Vec<String> {
+    let width = |s: &str| area.estimate_text_size(s, font).map_or(0, |(w, _)| w);
+    let mut lines = vec![];
+    let mut line = String::new();
+    for word in text.split(' ') {
+        let candidate = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        if width(&candidate) > max && !line.is_empty() {
+            lines.push(std::mem::take(&mut line));
+            line = format!("    {word}");
+        } else {
+            line = candidate;
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// A white figure with the title on top and `notes`, one per line (wrapped
+/// to the figure's width), at the bottom; returns the area between them and
+/// the sizes.
 pub fn framed<DB: plotters::prelude::DrawingBackend>(
     root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
@@ -114,10 +210,14 @@ pub fn framed<DB: plotters::prelude::DrawingBackend>(
     root.fill(&WHITE).map_err(draw_err)?;
     let (area, sz) = titled(root, title, width)?;
     let line_h = sz.legend + 6;
-    let (_, h) = area.dim_in_pixel();
-    let (body, foot) = area.split_vertically(h.saturating_sub((notes.len() as u32 + 1) * line_h));
-    let font = (FONT, sz.legend).into_font();
-    for (k, line) in notes.iter().enumerate() {
+    let (w, h) = area.dim_in_pixel();
+    let font: TextStyle = (FONT, sz.legend).into_font().into();
+    let lines: Vec<String> = notes
+        .iter()
+        .flat_map(|n| wrap(&area, &proper_minus(n), &font, w.saturating_sub(2 * sz.legend)))
+        .collect();
+    let (body, foot) = area.split_vertically(h.saturating_sub((lines.len() as u32 + 1) * line_h));
+    for (k, line) in lines.iter().enumerate() {
         foot.draw(&Text::new(
             line.clone(),
             (sz.legend as i32, (k as u32 * line_h) as i32),
@@ -164,4 +264,97 @@ pub fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
     }
     mesh.draw().map_err(draw_err)?;
     Ok(chart)
+}
+
+/// [`cartesian`] with the y ticks exactly at `ticks` (wrapped angles at
+/// −90, −45, 0, 45, 90), drawn by hand because plotters picks its own; or
+/// plotters' ticks when `None`.
+pub fn cartesian_with_ticks<'a, DB: plotters::prelude::DrawingBackend>(
+    area: &'a plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    (x_label, y_label): (&str, &str),
+    ticks: Option<&[f64]>,
+    sz: &Sizes,
+) -> Result<Chart<'a, DB>, String> {
+    use plotters::prelude::*;
+    let Some(ticks) = ticks else {
+        return cartesian(area, x, y, (x_label, y_label), true, sz);
+    };
+    let (x0, x1) = (x.start, x.end);
+    let mut chart = ChartBuilder::on(area)
+        .margin(sz.tick)
+        .x_label_area_size(sz.label * 3)
+        .y_label_area_size(sz.label * 4)
+        .build_cartesian_2d(x, y)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, sz.tick))
+        .x_label_formatter(&tick)
+        .y_labels(0)
+        .disable_y_mesh()
+        .axis_desc_style((FONT, sz.label))
+        .light_line_style(RGBColor(0xee, 0xee, 0xee))
+        .draw()
+        .map_err(draw_err)?;
+    let base = area.get_base_pixel();
+    let font = (FONT, sz.tick).into_font();
+    for &t in ticks {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x0, t), (x1, t)],
+                RGBColor(0xdd, 0xdd, 0xdd).stroke_width(1),
+            )))
+            .map_err(draw_err)?;
+        let (px, py) = chart.plotting_area().map_coordinate(&(x0, t));
+        let label = tick(&t);
+        let (tw, th) = area
+            .estimate_text_size(&label, &font.clone().into())
+            .map_err(draw_err)?;
+        let (rx, ry) = (px - base.0, py - base.1);
+        area.draw(&PathElement::new(vec![(rx - 6, ry), (rx, ry)], BLACK.stroke_width(1)))
+            .map_err(draw_err)?;
+        area.draw(&Text::new(
+            label,
+            (rx - 10 - tw as i32, ry - th as i32 / 2),
+            font.clone(),
+        ))
+        .map_err(draw_err)?;
+    }
+    Ok(chart)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{proper_minus, tick};
+
+    #[test]
+    fn minus_signs_are_typeset_and_hyphens_kept() {
+        assert_eq!(proper_minus("about -5.8°, (-0.04, = -1"), "about −5.8°, (−0.04, = −1");
+        assert_eq!(proper_minus("fd2-rkc2 e-5 x-1"), "fd2-rkc2 e-5 x-1");
+    }
+
+    #[test]
+    fn nice_ticks_are_round_and_inside() {
+        assert_eq!(super::nice_ticks(-6.596, 6.596), vec![-5.0, -2.5, 0.0, 2.5, 5.0]);
+        let t = super::nice_ticks(0.0, 1.0);
+        assert_eq!(t.len(), 6);
+        assert!(
+            t.iter()
+                .zip([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
+                .all(|(a, b)| (a - b).abs() < 1e-12),
+            "{t:?}"
+        );
+    }
+
+    #[test]
+    fn ticks_have_minus_signs_and_grouped_thousands() {
+        assert_eq!(tick(&-0.02), "−0.02");
+        assert_eq!(tick(&150_000.0), "150\u{2009}000");
+        assert_eq!(tick(&5000.0), "5000");
+        assert_eq!(tick(&0.0), "0");
+    }
 }

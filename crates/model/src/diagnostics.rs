@@ -7,7 +7,7 @@
 //! Reductions sum rows in parallel and then the row sums in order, so the
 //! results do not depend on the thread count.
 
-use crate::{Coefficients, Fields, ModelParams};
+use crate::{Coefficients, Fields, Grid, ModelParams};
 use rayon::prelude::*;
 
 fn sum_rows(nz: usize, row: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
@@ -151,20 +151,98 @@ pub fn deformation_texture(f: &Fields) -> Texture {
     }
 }
 
-/// Lines along `z` recorded at every series row for kymographs (issue 5,
-/// Fig. 2d): `q1, q2, w` averaged over `s`, then `q1, q2, w` on the line
-/// `s = 0`, each `nz` long, in that order.
-pub const AXIAL_LINES: [&str; 6] = ["q1_savg", "q2_savg", "w_savg", "q1_s0", "q2_s0", "w_s0"];
+/// Which way a kymograph line runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineAxis {
+    /// Along `z` (`nz` values): a wave along the cylinder axis.
+    Z,
+    /// Along `s` (`ns` values): a wave around the circumference.
+    S,
+}
 
-pub fn axial_lines(f: &Fields) -> Vec<f64> {
+/// Lines recorded at every series row for kymographs (issue 5, Fig. 2d;
+/// issue 10: waves are looked for along both axes): `q1, q2, w` along `z`
+/// averaged over `s` and on the line `s = 0`, then `q1, q2, w` along `s`
+/// averaged over `z` and on the line `z = 0`, in this order.
+pub const LINES: [(&str, LineAxis); 12] = [
+    ("q1_savg", LineAxis::Z),
+    ("q2_savg", LineAxis::Z),
+    ("w_savg", LineAxis::Z),
+    ("q1_s0", LineAxis::Z),
+    ("q2_s0", LineAxis::Z),
+    ("w_s0", LineAxis::Z),
+    ("q1_zavg", LineAxis::S),
+    ("q2_zavg", LineAxis::S),
+    ("w_zavg", LineAxis::S),
+    ("q1_z0", LineAxis::S),
+    ("q2_z0", LineAxis::S),
+    ("w_z0", LineAxis::S),
+];
+
+impl LineAxis {
+    /// Points of a line along this axis.
+    pub fn len(self, grid: Grid) -> usize {
+        match self {
+            LineAxis::Z => grid.nz,
+            LineAxis::S => grid.ns,
+        }
+    }
+}
+
+/// Values of all [`LINES`] of one series row.
+pub fn lines_len(grid: Grid) -> usize {
+    LINES.iter().map(|(_, a)| a.len(grid)).sum()
+}
+
+/// Offset of each of [`LINES`] in a row of [`kymograph_lines`].
+pub fn line_offsets(grid: Grid) -> [usize; LINES.len()] {
+    let mut at = 0;
+    std::array::from_fn(|k| {
+        let o = at;
+        at += LINES[k].1.len(grid);
+        o
+    })
+}
+
+/// The [`LINES`] of a state, concatenated.
+pub fn kymograph_lines(f: &Fields) -> Vec<f64> {
     let g = f.grid;
     let (nz, ns) = (g.nz, g.ns);
-    let mut out = Vec::with_capacity(AXIAL_LINES.len() * nz);
+    let mut out = Vec::with_capacity(lines_len(g));
     for x in [&f.q1, &f.q2, &f.w] {
         out.extend((0..nz).map(|i| x[i * ns..(i + 1) * ns].iter().sum::<f64>() / ns as f64));
     }
     for x in [&f.q1, &f.q2, &f.w] {
         out.extend((0..nz).map(|i| x[i * ns]));
     }
+    for x in [&f.q1, &f.q2, &f.w] {
+        // Rows in order: the same sums whatever the thread count.
+        let mut acc = vec![0.0; ns];
+        for row in x.chunks_exact(ns) {
+            for (a, v) in acc.iter_mut().zip(row) {
+                *a += v;
+            }
+        }
+        out.extend(acc.iter().map(|a| a / nz as f64));
+    }
+    for x in [&f.q1, &f.q2, &f.w] {
+        out.extend_from_slice(&x[..ns]);
+    }
     out
+}
+
+/// Director uniformity `A = |⟨Q⟩| / ⟨|Q|⟩` (issue 10): 1 for a uniform
+/// director whatever its order, near 0 for a mosaic of domains or a
+/// disordered nematic; 0 when `Q` vanishes everywhere. `s` is the state's
+/// [`summary`] (its means of `q1, q2`).
+pub fn uniformity(f: &Fields, s: &Summary) -> f64 {
+    let g = f.grid;
+    let ns = g.ns;
+    let n = g.len() as f64;
+    let mean_norm = sum_rows(g.nz, |i| (i * ns..(i + 1) * ns).map(|k| f.q1[k].hypot(f.q2[k])).sum()) / n;
+    if mean_norm > 0.0 {
+        s.q1_mean.hypot(s.q2_mean) / mean_norm
+    } else {
+        0.0
+    }
 }

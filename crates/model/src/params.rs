@@ -72,4 +72,13 @@ impl ModelParams {
     pub fn h_prime(&self) -> f64 {
         (self.h / self.R).powi(2) / (12.0 * (1.0 - self.nu * self.nu))
     }
+
+    /// The classical axisymmetric buckling wavelength of the cylinder under
+    /// axial compression, `λc = 2π √(R h) / (12(1 − ν²))^¼` (34.6 at MODEL.md
+    /// §4's `R = 100, h = 1, ν = 0.3`): in MODEL.md §5's units `k* = h'^(−¼)/R`
+    /// at `φ = 0`. The scale against which the classifier's band of pattern
+    /// wavelengths is set.
+    pub fn classical_wavelength(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.R * self.h_prime().powf(0.25)
+    }
 }

@@ -20,15 +20,16 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"ASHCKPT3";
+const MAGIC: &[u8; 8] = b"ASHCKPT4";
 const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM1";
 /// Scalar series columns: time, free energy, dissipation, ⟨w⟩, rms w, ψ̄,
 /// ⟨Tr Q²⟩, the step in use (the dt history of adaptive runs), the
 /// deformation orientation φ̄ and anisotropy of ∇w's structure tensor, and
 /// the order of the mean nematic tensor `√2·|⟨Q⟩|` (1 for a uniform director,
-/// small for domains). Each row is followed by `model::diagnostics::AXIAL_LINES`
-/// (`nz` values each), the kymograph lines.
-pub const SERIES_COLUMNS: [&str; 11] = [
+/// small for domains), and the director uniformity `|⟨Q⟩|/⟨|Q|⟩` (issue 10).
+/// Each row is followed by `model::diagnostics::LINES` (`nz` or `ns` values
+/// each), the kymograph lines.
+pub const SERIES_COLUMNS: [&str; 12] = [
     "time",
     "free_energy",
     "dissipation",
@@ -40,6 +41,7 @@ pub const SERIES_COLUMNS: [&str; 11] = [
     "phi_w",
     "w_anisotropy",
     "mean_order",
+    "uniformity",
 ];
 /// One series row: the scalars, then the axial lines.
 #[derive(Clone, Debug, PartialEq)]
@@ -48,9 +50,9 @@ pub struct SeriesRow {
     pub lines: Vec<f64>,
 }
 
-/// Bytes of one stored row for a grid of `nz` axial points.
-fn row_bytes(nz: usize) -> u64 {
-    8 * (SERIES_COLUMNS.len() + model::diagnostics::AXIAL_LINES.len() * nz) as u64
+/// Bytes of one stored row on `grid`.
+fn row_bytes(grid: Grid) -> u64 {
+    8 * (SERIES_COLUMNS.len() + model::diagnostics::lines_len(grid)) as u64
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -277,15 +279,15 @@ impl WorkDir {
         f.write_all(&b).map_err(io(&p))
     }
 
-    /// The rows of a run on a grid with `nz` axial points.
-    pub fn read_series(&self, nz: usize) -> Result<Vec<SeriesRow>, WorkError> {
+    /// The rows of a run on `grid`.
+    pub fn read_series(&self, grid: Grid) -> Result<Vec<SeriesRow>, WorkError> {
         let p = self.series_path();
         let mut bytes = vec![];
         if let Ok(mut f) = File::open(&p) {
             f.read_to_end(&mut bytes).map_err(io(&p))?;
         }
         let num = |c: &[u8], k: usize| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes"));
-        let width = (row_bytes(nz) / 8) as usize;
+        let width = (row_bytes(grid) / 8) as usize;
         Ok(bytes
             .chunks_exact(8 * width)
             .map(|c| SeriesRow {
@@ -296,10 +298,14 @@ impl WorkDir {
     }
 
     /// Drops everything written after the checkpoint's counts.
-    pub fn rewind(&self, frames: u64, series_rows: u64, nz: usize) -> Result<(), WorkError> {
+    pub fn rewind(&self, frames: u64, series_rows: u64, grid: Grid) -> Result<(), WorkError> {
+        self.truncate(frames, series_rows, series_rows * row_bytes(grid))
+    }
+
+    fn truncate(&self, frames: u64, series_rows: u64, series_bytes: u64) -> Result<(), WorkError> {
         let sp = self.series_path();
         if let Ok(f) = OpenOptions::new().write(true).open(&sp) {
-            f.set_len(series_rows * row_bytes(nz)).map_err(io(&sp))?;
+            f.set_len(series_bytes).map_err(io(&sp))?;
             let mut f = f;
             f.seek(SeekFrom::End(0)).map_err(io(&sp))?;
         } else if series_rows > 0 {
@@ -327,6 +333,6 @@ impl WorkDir {
     pub fn reset(&self) -> Result<(), WorkError> {
         let _ = std::fs::remove_file(self.checkpoint_path());
         let _ = std::fs::remove_file(self.series_path());
-        self.rewind(0, 0, 0)
+        self.truncate(0, 0, 0)
     }
 }

@@ -9,7 +9,7 @@
 
 use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
 use crate::scheme::{by_name, BLOWUP_LIMIT};
-use model::diagnostics::{axial_lines, deformation_texture, dissipation, free_energy, summary};
+use model::diagnostics::{deformation_texture, dissipation, free_energy, kymograph_lines, summary, uniformity};
 use model::initial::Initial;
 use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};
 use serde::Serialize;
@@ -129,8 +129,9 @@ pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields
             tex.phi,
             tex.anisotropy,
             std::f64::consts::SQRT_2 * s.q1_mean.hypot(s.q2_mean),
+            uniformity(state, &s),
         ],
-        lines: axial_lines(state),
+        lines: kymograph_lines(state),
     }
 }
 
@@ -155,7 +156,7 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let n_steps = steps_of(t.t_end, t.dt);
     let (mut state, mut at, resumed_from) = match work.load_checkpoint(grid, &control.run_key)? {
         Some(c) => {
-            work.rewind(c.at.frames, c.at.series_rows, grid.nz)?;
+            work.rewind(c.at.frames, c.at.series_rows, grid)?;
             (c.state, c.at, Some(c.at.step))
         }
         None => {

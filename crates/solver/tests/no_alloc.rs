@@ -48,6 +48,7 @@ fn stepping_allocates_nothing() {
             let init = Initial {
                 director_deg: 45.0,
                 q0: std::f64::consts::FRAC_1_SQRT_2,
+                disorder: None,
                 modes: vec![],
                 noise: Some(Noise {
                     fields: vec!["w".into()],

@@ -86,6 +86,7 @@ fn single_mode_growth_equals_the_discrete_eigenvalue() {
             initial: Initial {
                 director_deg: psi_deg,
                 q0: FRAC_1_SQRT_2,
+                disorder: None,
                 modes: vec![mode("w", 1e-8, m, n, 0.3)],
                 noise: None,
             },
@@ -147,6 +148,7 @@ fn smooth_random_state(grid: Grid) -> Initial {
     Initial {
         director_deg: 20.0,
         q0: FRAC_1_SQRT_2,
+        disorder: None,
         modes,
         noise: None,
     }
@@ -357,6 +359,7 @@ fn spatial_convergence_is_second_order() {
     let init = Initial {
         director_deg: 25.0,
         q0: FRAC_1_SQRT_2,
+        disorder: None,
         modes: vec![
             mode("w", 0.1, 1, 1, 0.2),
             mode("u", 0.05, 1, 0, 1.0),
@@ -431,6 +434,7 @@ mod rkc2 {
                 initial: Initial {
                     director_deg: psi_deg,
                     q0: FRAC_1_SQRT_2,
+                    disorder: None,
                     modes: vec![mode("w", 1e-8, m, n, 0.3)],
                     noise: None,
                 },
@@ -602,7 +606,7 @@ mod adaptive {
         .unwrap();
         let (t, f) = work.read_frame(fin.frames - 1, sp.grid).unwrap();
         assert_eq!(t, sp.time.t_end, "the last frame is at t_end exactly");
-        (f, fin, work.read_series(sp.grid.nz).unwrap())
+        (f, fin, work.read_series(sp.grid).unwrap())
     }
 
     fn max_diff(a: &Fields, b: &Fields) -> f64 {
@@ -717,6 +721,7 @@ mod nonlinear_equivalence {
             initial: Initial {
                 director_deg: 45.0,
                 q0: FRAC_1_SQRT_2,
+                disorder: None,
                 modes: vec![],
                 noise: Some(model::initial::Noise {
                     fields: vec!["w".into()],
@@ -743,7 +748,7 @@ mod nonlinear_equivalence {
         let frames = (0..fin.frames)
             .map(|k| work.read_frame(k, sp.grid).unwrap().1)
             .collect();
-        (frames, work.read_series(sp.grid.nz).unwrap(), fin.steps)
+        (frames, work.read_series(sp.grid).unwrap(), fin.steps)
     }
 
     #[test]

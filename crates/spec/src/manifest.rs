@@ -97,8 +97,21 @@ pub struct TimeSection {
 pub struct InitialSection {
     pub director_deg: Option<f64>,
     pub q0: Option<f64>,
+    /// `"ordered"` (default: uniform director `director_deg`, order `q0`)
+    /// or `"disordered"` (`q1, q2` from `disorder`).
+    pub nematic: Option<String>,
+    /// The disordered start's amplitude and seed.
+    pub disorder: Option<DisorderSpec>,
     pub modes: Option<Vec<ModeSpec>>,
     pub noise: Option<NoiseSpec>,
+}
+
+/// `q1, q2` uniform in `[−amplitude, amplitude]`, from `seed`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisorderSpec {
+    pub amplitude: f64,
+    pub seed: u64,
 }
 
 /// `amplitude·cos(2π m z/lz + n s/R + phase)` added to `field`.
@@ -206,4 +219,7 @@ pub struct MarkerSpec {
     pub psi_deg: Option<f64>,
     /// State diagrams: the coupling of the point.
     pub lambda: Option<f64>,
+    /// State diagrams: the state the paper shows at the point (one of the
+    /// classifier's state names), compared with the model's on the figure.
+    pub paper: Option<String>,
 }

@@ -142,7 +142,7 @@ impl LoadedManifest {
         let mut figure = None;
         for p in &points {
             let mut t = table.clone();
-            sweep::apply(&mut t, p);
+            sweep::apply(file, &mut t, p).map_err(with_profile)?;
             let m: Manifest = toml::Value::Table(t).try_into().map_err(|e| parse_error(file, e))?;
             let spec = validate::run_spec(file, &m).map_err(with_profile)?;
             figure = m.figure.clone();

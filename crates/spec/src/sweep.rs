@@ -41,10 +41,17 @@ pub const SWEEPABLE: &[(&str, &str, ValueKind)] = &[
     ("dt", "time", ValueKind::Float),
     ("t_end", "time", ValueKind::Float),
     ("save_every", "time", ValueKind::Float),
+    ("series_every", "time", ValueKind::Float),
     ("director_deg", "initial", ValueKind::Float),
     ("q0", "initial", ValueKind::Float),
+    // The seeds of `initial.noise` and `initial.disorder`, whichever are
+    // given: one axis makes an ensemble of realisations.
+    ("seed", "initial", ValueKind::Int),
     ("h_prime", "linear", ValueKind::Float),
 ];
+
+/// The tables under `[initial]` whose `seed` a `seed` axis sets.
+const SEEDED: [&str; 2] = ["noise", "disorder"];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SweepMode {
@@ -275,20 +282,41 @@ impl Sweep {
     }
 }
 
-/// Writes a point's values into a manifest table, creating sections as needed.
-pub fn apply(table: &mut toml::Table, point: &SweepPoint) {
+/// Writes a point's values into a manifest table, creating sections as
+/// needed. A `seed` goes to every seeded table of `[initial]` and is an
+/// error when there is none.
+pub fn apply(file: &Path, table: &mut toml::Table, point: &SweepPoint) -> Result<(), ManifestError> {
     for &(key, section, kind, value) in &point.values {
         let sec = table
             .entry(section)
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        if let toml::Value::Table(t) = sec {
-            let v = match kind {
-                ValueKind::Int => toml::Value::Integer(value as i64),
-                ValueKind::Float => toml::Value::Float(value),
-            };
+        let toml::Value::Table(t) = sec else {
+            return Err(ManifestError::invalid(file, section, "expected a table"));
+        };
+        let v = match kind {
+            ValueKind::Int => toml::Value::Integer(value as i64),
+            ValueKind::Float => toml::Value::Float(value),
+        };
+        if key == "seed" {
+            let mut seeded = 0;
+            for name in SEEDED {
+                if let Some(toml::Value::Table(inner)) = t.get_mut(name) {
+                    inner.insert(key.to_string(), v.clone());
+                    seeded += 1;
+                }
+            }
+            if seeded == 0 {
+                return Err(ManifestError::invalid(
+                    file,
+                    "sweep.seed",
+                    "a seed axis needs initial.noise or initial.disorder to seed",
+                ));
+            }
+        } else {
             t.insert(key.to_string(), v);
         }
     }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -324,6 +352,21 @@ mod tests {
         let p = s.points();
         assert_eq!(p[1].label.as_deref(), Some("B"));
         assert_eq!((p[1].values[0].3, p[1].values[1].3), (2.0, 20.0));
+    }
+
+    #[test]
+    fn a_seed_axis_seeds_noise_and_disorder() {
+        let s = sweep("seed = [5, 6]").unwrap();
+        let mut t: toml::Table = "[initial]\nnoise = { fields = [\"w\"], amplitude = 1e-3, seed = 1 }\ndisorder = { amplitude = 0.1, seed = 1 }"
+            .parse()
+            .unwrap();
+        apply(Path::new("m.toml"), &mut t, &s.points()[1]).unwrap();
+        for name in SEEDED {
+            assert_eq!(t["initial"][name]["seed"].as_integer(), Some(6), "{name}");
+        }
+        let mut bare: toml::Table = "[initial]\ndirector_deg = 90.0".parse().unwrap();
+        let e = apply(Path::new("m.toml"), &mut bare, &s.points()[0]).unwrap_err();
+        assert_eq!(e.key(), Some("sweep.seed"), "{e}");
     }
 
     #[test]

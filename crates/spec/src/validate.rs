@@ -130,8 +130,66 @@ fn model_params(c: &Check, m: &Manifest) -> Result<ModelParams, ManifestError> {
     })
 }
 
-/// Checks `[grid]`, `[time]`, `[initial]`; returns `(lz, director_deg, q0)`.
-fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), ManifestError> {
+/// What `[initial]` says of the nematic.
+struct Nematic {
+    director_deg: f64,
+    q0: f64,
+    disorder: Option<model::initial::Disorder>,
+}
+
+/// `initial.nematic` with its companions: a uniform director (`director_deg`,
+/// `q0 ≥ 0`), or a disordered start, which needs `disorder` and takes no
+/// director.
+fn nematic(c: &Check, i: &crate::manifest::InitialSection) -> Result<Nematic, ManifestError> {
+    let director_deg = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
+    let q0 = c.non_negative("initial.q0", i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2))?;
+    match c.word(
+        "initial.nematic",
+        i.nematic.as_deref().unwrap_or("ordered"),
+        &["ordered", "disordered"],
+    )? {
+        "ordered" => {
+            if i.disorder.is_some() {
+                return Err(c.err(
+                    "initial.disorder",
+                    "only meaningful with initial.nematic = \"disordered\"",
+                ));
+            }
+            Ok(Nematic {
+                director_deg,
+                q0,
+                disorder: None,
+            })
+        }
+        _ => {
+            for (key, given) in [
+                ("initial.director_deg", i.director_deg.is_some()),
+                ("initial.q0", i.q0.is_some()),
+            ] {
+                if given {
+                    return Err(c.err(key, "a disordered nematic has no uniform director; remove it"));
+                }
+            }
+            let d = i.disorder.as_ref().ok_or_else(|| {
+                c.err(
+                    "initial.disorder",
+                    "initial.nematic = \"disordered\" needs initial.disorder = { amplitude = …, seed = … }",
+                )
+            })?;
+            Ok(Nematic {
+                director_deg: 0.0,
+                q0: 0.0,
+                disorder: Some(model::initial::Disorder {
+                    amplitude: c.positive("initial.disorder.amplitude", d.amplitude)?,
+                    seed: d.seed,
+                }),
+            })
+        }
+    }
+}
+
+/// Checks `[grid]`, `[time]`, `[initial]`; returns `(lz, nematic)`.
+fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), ManifestError> {
     let g = &m.grid;
     c.count("grid.nz", g.nz.unwrap_or(614), 4)?;
     c.count("grid.ns", g.ns.unwrap_or(614), 4)?;
@@ -175,8 +233,7 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
         }
     }
     let i = &m.initial;
-    let director = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
-    let q0 = c.positive("initial.q0", i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2))?;
+    let nematic = nematic(c, i)?;
     for (k, mode) in i.modes.iter().flatten().enumerate() {
         c.word(&format!("initial.modes[{k}].field"), &mode.field, FIELDS)?;
         c.finite(&format!("initial.modes[{k}].amplitude"), mode.amplitude)?;
@@ -188,12 +245,22 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, f64, f64), Manife
         }
         c.non_negative("initial.noise.amplitude", n.amplitude)?;
     }
-    Ok((lz, director, q0))
+    Ok((lz, nematic))
 }
 
 fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, ManifestError> {
     let params = model_params(c, m)?;
-    let (lz, director_deg, q0) = check_run_sections(c, m)?;
+    let (lz, nematic) = check_run_sections(c, m)?;
+    if nematic.disorder.is_some() {
+        return Err(c.err(
+            "initial.nematic",
+            "linear theory is about a uniform director; a disordered start is for simulations",
+        ));
+    }
+    let (director_deg, q0) = (nematic.director_deg, nematic.q0);
+    if q0 == 0.0 {
+        return Err(c.err("initial.q0", "linear theory needs an ordered state, q0 > 0"));
+    }
     let task = c.word(
         "linear.task",
         l.task.as_deref().ok_or_else(|| {
@@ -322,7 +389,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
 
 fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
     let model = model_params(c, m)?;
-    let (lz, director_deg, q0) = check_run_sections(c, m)?;
+    let (lz, nematic) = check_run_sections(c, m)?;
     let (g, t, i) = (&m.grid, &m.time, &m.initial);
     let dt = t.dt.unwrap_or(0.05);
     let save_every = t.save_every.unwrap_or(50.0);
@@ -332,8 +399,9 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
         .unwrap_or_else(|| ((save_every / dt / 10.0).round().max(1.0)) * dt);
     let grid = model::Grid::new(g.nz.unwrap_or(614) as usize, g.ns.unwrap_or(614) as usize, lz, model.R);
     let initial = model::initial::Initial {
-        director_deg,
-        q0,
+        director_deg: nematic.director_deg,
+        q0: nematic.q0,
+        disorder: nematic.disorder,
         modes: i
             .modes
             .iter()
@@ -440,6 +508,16 @@ pub fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Resul
                 &format!("figure.markers[{i}].{}", other.0),
                 "not a coordinate of this figure kind",
             ));
+        }
+        if let Some(state) = &mk.paper {
+            if f.kind != FigureKind::StateDiagram {
+                return Err(c.err(
+                    &format!("figure.markers[{i}].paper"),
+                    "only a state diagram compares a point with the paper's state",
+                ));
+            }
+            let names: Vec<&str> = analysis::classify::State::ALL.iter().map(|s| s.name()).collect();
+            c.word(&format!("figure.markers[{i}].paper"), state, &names)?;
         }
     }
     match f.kind {

@@ -262,6 +262,20 @@ pub struct PendingResult {
 }
 
 impl PendingResult {
+    /// A result file outside any store (test fixtures, exports), written as
+    /// `<path>.partial` and renamed to `path` on commit.
+    pub fn standalone(path: &Path) -> Result<PendingResult, StoreError> {
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".partial");
+        let tmp = PathBuf::from(tmp);
+        let file = h5_open(&tmp, true).map_err(h5(&tmp))?;
+        Ok(PendingResult {
+            tmp,
+            final_path: path.to_path_buf(),
+            file: Some(file),
+        })
+    }
+
     pub fn writer(&self) -> ResultWriter<'_> {
         ResultWriter {
             file: self.file.as_ref().expect("open until commit"),
@@ -335,9 +349,11 @@ impl ResultWriter<'_> {
         self.array_nd(path, &[data.len()], data)
     }
 
-    /// An n-D row-major `f64` dataset; large ones are chunked, shuffled and
-    /// deflated (shuffle must precede deflate in the filter pipeline).
-    pub fn array_nd(&self, path: &str, shape: &[usize], data: &[f64]) -> Result<(), StoreError> {
+    /// An n-D row-major dataset (`f64` in results; `f32` where a copy may be
+    /// lossy, e.g. test fixtures: readers convert); large ones are chunked,
+    /// shuffled and deflated (shuffle must precede deflate in the filter
+    /// pipeline).
+    pub fn array_nd<T: hdf5::H5Type>(&self, path: &str, shape: &[usize], data: &[T]) -> Result<(), StoreError> {
         assert_eq!(
             shape.iter().product::<usize>(),
             data.len(),
