@@ -1,8 +1,9 @@
 # The README's commands. Run as root on Debian; `deps` installs what is missing.
 CARGO ?= cargo
 APT_PACKAGES := libhdf5-dev pkg-config
-# The Slurm tests' local cluster (tests/slurm/start-local-slurm.sh).
-TEST_APT_PACKAGES := slurm-wlm munge procps
+# The Slurm tests' local cluster (tests/slurm/start-local-slurm.sh) and the MP4 half of
+# the movie test (ffmpeg).
+TEST_APT_PACKAGES := slurm-wlm munge procps ffmpeg
 
 .PHONY: figures test lint deps deps-test toolchain clean
 
@@ -31,9 +32,9 @@ deps-test:
 	@if [ "$$(id -u)" = 0 ]; then \
 	  missing=""; for p in $(TEST_APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	  if [ -n "$$missing" ]; then \
-	    echo "installing Debian packages for the Slurm tests:$$missing"; \
+	    echo "installing Debian packages for the Slurm and movie tests:$$missing"; \
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing \
-	      || echo "could not install$$missing: the Slurm tests will skip"; \
+	      || echo "could not install$$missing: the Slurm tests and the MP4 half of the movie test will skip"; \
 	  fi; \
 	fi
 

@@ -104,6 +104,25 @@ fn the_circumferential_director_at_lambda_minus_0_05_rotates() {
 }
 
 #[test]
+fn a_disordered_start_that_orders_and_turns_is_a_rotation_not_a_wave() {
+    // Disordered start, λ = −0.05, seed 2, T = 75 000: the director orders
+    // (numpy: A = 0.995) and turns at +79.3° per 10⁴. Along z, exp(2iψ)
+    // carries a faint modulation (its mode +1 moves 3.9 axial lengths in the
+    // last half of the full run) that holds almost none of the line's power.
+    let a = fixture("rotating-disordered");
+    let c = &a.classification;
+    assert_eq!(c.state, State::Rotating, "{}", c.reason);
+    close("ψ̄ rate", c.rotation.unwrap().rate.to_degrees() * 1e4, 79.3, 1.0);
+    let z = c
+        .waves
+        .iter()
+        .find(|w| w.line == LineKind::DirectorAlongZ)
+        .unwrap()
+        .wave;
+    assert!(z.strength < 0.01, "{z:?}");
+}
+
+#[test]
 fn a_disordered_start_at_lambda_plus_0_01_is_a_mosaic_of_domains() {
     // Disordered start, seed 1, T = 75 000: numpy finds A = 0.309 and 11 + 11
     // half-disclinations in the final frame.
@@ -127,6 +146,10 @@ fn a_disordered_start_at_lambda_minus_0_05_can_carry_a_wave_around_the_circumfer
     assert_eq!(w.wave.dominant.mode.abs(), 1);
     close("speed", w.wave.speed(), -2.77e-2, 1.5e-3);
     assert!(w.wave.travelling);
+    // Its deformation has a global ±φ pair, but not in the same place: the
+    // local windows hold one mode or the other.
+    assert!(a.pattern.partner.is_some());
+    assert!(c.local.unwrap().two_mode_fraction < 0.1, "{:?}", c.local);
 }
 
 #[test]

@@ -6,9 +6,15 @@ use workspace_tests::repo;
 
 fn expected_keys(section_toml: &str) -> Vec<String> {
     let err = toml::from_str::<spec::Manifest>(section_toml).unwrap_err().to_string();
+    // serde says "expected one of `a`, `b`, …", or "expected `a` or `b`".
     let list = err
         .split("expected one of")
         .nth(1)
+        .or_else(|| {
+            err.split("expected `")
+                .nth(1)
+                .map(|_| &err[err.find("expected `").unwrap()..])
+        })
         .unwrap_or_else(|| panic!("no key list in: {err}"));
     list.split('`').skip(1).step_by(2).map(String::from).collect()
 }
@@ -37,6 +43,10 @@ fn readme_documents_every_manifest_key() {
         (
             "initial.noise".into(),
             format!("{head}[initial]\nnoise = {{ zzz = 1 }}\n"),
+        ),
+        (
+            "initial.disorder".into(),
+            format!("{head}[initial]\ndisorder = {{ zzz = 1 }}\n"),
         ),
         (
             "figure.markers[]".into(),

@@ -115,3 +115,120 @@ fn fast_scheme_reaches_the_paper_schemes_states_at_the_named_points() {
         }
     }
 }
+
+/// Runs `manifest` (a study under `experiments/studies/`) under `profile`
+/// in the scratch cache and returns each point's analysis.
+fn study(s: &workspace_tests::Scratch, manifest: &str, profile: &str) -> Vec<Value> {
+    let path = workspace_tests::repo().join("experiments/studies").join(manifest);
+    analyses(
+        &s.cli(&[
+            "run",
+            path.to_str().unwrap(),
+            "--json",
+            "--analyse",
+            "--profile",
+            profile,
+        ])
+        .ok()
+        .stdout,
+    )
+}
+
+/// Issue 10, item 7: on the diamond state. A lattice seeded at its
+/// saturated amplitude (experiments/studies/equivalence-diamonds.toml:
+/// (3, ±6) on the quick domain, director 90°, the Fig. 2a point) evolved
+/// 10 000 time units by `fd2-euler` at `dt = 0.2` and by adaptive `fd2-rkc2`:
+/// both stationary diamonds with the same mirror modes, and the amplitude,
+/// orientations and two-mode fraction agree to about twice the measured
+/// differences (rms w 1.0e-6 relative, ψ̄ 9e-11 rad, φ̄ 2e-10 rad, peak
+/// weight 6e-7).
+#[test]
+fn fast_scheme_reaches_the_paper_schemes_diamonds() {
+    let s = scratch![];
+    let (e, f) = (
+        study(&s, "equivalence-diamonds.toml", "euler"),
+        study(&s, "equivalence-diamonds.toml", "quick"),
+    );
+    let (e, f) = (&e[0], &f[0]);
+    let ctx = format!("\nfd2-euler: {e}\nfd2-rkc2: {f}");
+    for v in [e, f] {
+        assert_eq!(v["classification"]["state"], "StationaryDiamonds", "{ctx}");
+    }
+    for peak in ["primary", "partner"] {
+        for k in ["m", "n"] {
+            assert_eq!(e["pattern"][peak][k], f["pattern"][peak][k], "{peak}.{k}{ctx}");
+        }
+    }
+    let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
+    assert!((we - wf).abs() <= 2.5e-6 * we, "rms w {we} vs {wf}{ctx}");
+    for (k, bound) in [("psi_final", 2e-10), ("phi_final", 5e-10)] {
+        let d = (num(e, &[k]) - num(f, &[k])).abs();
+        assert!(d <= bound, "{k} differs by {d} rad{ctx}");
+    }
+    let weight = |v: &Value| num(v, &["pattern", "primary", "weight"]);
+    assert!((weight(e) - weight(f)).abs() <= 1.5e-6, "peak weight{ctx}");
+    let two = |v: &Value| num(v, &["classification", "local", "two_mode_fraction"]);
+    assert!((two(e) - two(f)).abs() <= 1e-6, "two-mode fraction{ctx}");
+}
+
+/// Issue 10, item 7: from disordered starts, in distribution over seeds.
+/// The same disordered state can end on different branches under the two
+/// schemes (NOTES.md), so they are compared as ensembles: four seeds of
+/// experiments/studies/equivalence-disordered.toml (λ = −0.05, where
+/// mosaics, rotation and drift all occur) under each scheme. Over the
+/// study's twelve seeds the counts per state differ by at most one and the
+/// mean uniformity by 0.05 (0.62 against 0.67); on these four the labels
+/// coincide and the mean uniformity differs by 0.005. The bounds — counts
+/// within one seed, mean uniformity within 0.1 — are those of twelve seeds:
+/// a distribution, not a trajectory, is what is claimed.
+#[test]
+fn fast_scheme_reaches_the_paper_schemes_states_from_disordered_starts_in_distribution() {
+    let s = scratch![];
+    let (e, f) = (
+        study(&s, "equivalence-disordered.toml", "ci-euler"),
+        study(&s, "equivalence-disordered.toml", "ci"),
+    );
+    assert_eq!((e.len(), f.len()), (4, 4));
+    let count =
+        |runs: &[Value], state: &str| runs.iter().filter(|a| a["classification"]["state"] == state).count() as i64;
+    let states: std::collections::BTreeSet<String> = e
+        .iter()
+        .chain(&f)
+        .map(|a| a["classification"]["state"].as_str().unwrap().to_string())
+        .collect();
+    let ctx = |e: &[Value], f: &[Value]| {
+        let labels = |v: &[Value]| {
+            v.iter()
+                .map(|a| a["classification"]["state"].to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        format!("\nfd2-euler: {}\nfd2-rkc2: {}", labels(e), labels(f))
+    };
+    for st in &states {
+        assert!(
+            (count(&e, st) - count(&f, st)).abs() <= 1,
+            "{st}: {} against {}{}",
+            count(&e, st),
+            count(&f, st),
+            ctx(&e, &f)
+        );
+    }
+    assert!(
+        states.len() >= 2,
+        "the ensemble shows more than one state{}",
+        ctx(&e, &f)
+    );
+    let mean_a = |v: &[Value]| {
+        v.iter()
+            .map(|a| num(a, &["classification", "uniformity_mean"]))
+            .sum::<f64>()
+            / 4.0
+    };
+    let (ae, af) = (mean_a(&e), mean_a(&f));
+    assert!(
+        (ae - af).abs() <= 0.1,
+        "mean uniformity {ae} against {af}{}",
+        ctx(&e, &f)
+    );
+}

@@ -256,9 +256,15 @@ impl FrameReading {
 }
 
 /// The pattern of every `every`-th saved frame (and the last): when rings,
-/// cells and diamonds appear (issue 10, item 1).
+/// cells and diamonds appear (issue 10, item 1). A frame whose rms `w` is
+/// below 1 % of the final one (the initial noise) reads as flat.
 pub fn timeline(res: &ResultReader, every: usize) -> Result<Vec<FrameReading>> {
     let times = res.array_1d("time")?;
+    let rms = |w: &[f64]| {
+        let m = w.iter().sum::<f64>() / w.len() as f64;
+        (w.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / w.len() as f64).sqrt()
+    };
+    let final_rms = rms(&res.frame("fields/w", times.len() - 1)?);
     let p = plane(res)?;
     let band = Band::around_classical(model_params(res)?.classical_wavelength());
     let n = times.len();
@@ -270,6 +276,14 @@ pub fn timeline(res: &ResultReader, every: usize) -> Result<Vec<FrameReading>> {
         .into_iter()
         .map(|k| {
             let w = res.frame("fields/w", k)?;
+            if rms(&w) < 0.01 * final_rms {
+                return Ok(FrameReading {
+                    t: times[k],
+                    kind: analysis::spectrum::PatternKind::Flat,
+                    two_mode_fraction: None,
+                    primary: None,
+                });
+            }
             let pat = pattern(
                 &structure_factor(p, &w).band_limited(band),
                 &PatternThresholds::default(),
@@ -296,4 +310,25 @@ pub fn diamonds_since(timeline: &[FrameReading]) -> Option<f64> {
         Some(k) if k + 1 < timeline.len() => Some(timeline[k + 1].t),
         Some(_) => None,
     }
+}
+
+/// `t = 40000: diamonds (two-mode 0.93), λ = 46.1 at φ = −26.1°`.
+pub fn frame_line(r: &FrameReading) -> String {
+    let kind = match (r.kind, r.diamonds()) {
+        (_, true) => "diamonds",
+        (analysis::spectrum::PatternKind::Diamonds, false) => "mirror pair, not in the same place",
+        (analysis::spectrum::PatternKind::Stripes, _) => "one family",
+        (analysis::spectrum::PatternKind::Flat, _) => "flat",
+    };
+    format!(
+        "t = {}: {kind}{}{}",
+        r.t,
+        r.two_mode_fraction
+            .map_or(String::new(), |f| format!(" (two-mode {f:.2})")),
+        r.primary.map_or(String::new(), |p| format!(
+            ", λ = {:.1} at φ = {:+.1}°",
+            p.wavelength,
+            p.phi.to_degrees()
+        ))
+    )
 }

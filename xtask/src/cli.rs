@@ -112,6 +112,9 @@ enum Command {
         /// Classify each simulation (state, pattern, growth, period, wave speed)
         #[arg(long)]
         analyse: bool,
+        /// With --analyse: also the pattern of every K-th saved frame (rings, cells, diamonds: when each appears)
+        #[arg(long, value_name = "K", requires = "analyse")]
+        timeline: Option<usize>,
     },
     /// Experiments with their cache status
     List {
@@ -288,7 +291,8 @@ fn run(cli: Cli) -> Result<i32> {
             force,
             json,
             analyse,
-        } => run_manifest(&ctx, &manifest, &profile, force, json, analyse),
+            timeline,
+        } => run_manifest(&ctx, &manifest, &profile, force, json, analyse, timeline),
         Command::List { profile, json } => list(&ctx, &profile, json),
         Command::Status { id, profile, json } => status(&ctx, &id, &profile, json),
         Command::RegressionCheck { id, cached, profile } => regression_check(&ctx, id.as_deref(), cached, &profile),
@@ -546,7 +550,15 @@ fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i
     Ok(0)
 }
 
-fn run_manifest(ctx: &Context, manifest: &Path, profile: &str, force: bool, json: bool, analyse: bool) -> Result<i32> {
+fn run_manifest(
+    ctx: &Context,
+    manifest: &Path,
+    profile: &str,
+    force: bool,
+    json: bool,
+    analyse: bool,
+    timeline: Option<usize>,
+) -> Result<i32> {
     let m = spec::load_manifest(manifest)?;
     let r = resolve(&m, profile)?;
     let store = Store::open(&ctx.cache)?;
@@ -559,24 +571,41 @@ fn run_manifest(ctx: &Context, manifest: &Path, profile: &str, force: bool, json
                 .transpose()
         })
         .collect::<Result<Vec<_>>>()?;
+    let timelines = outcomes
+        .iter()
+        .map(|o| match timeline {
+            Some(k) if o.kind == "simulation" => crate::analyse::timeline(&store.open_result(&o.hash)?, k).map(Some),
+            _ => Ok(None),
+        })
+        .collect::<Result<Vec<_>>>()?;
     if json {
         let rows: Vec<_> = outcomes
             .iter()
             .zip(&analyses)
-            .map(|(o, a)| {
+            .zip(&timelines)
+            .map(|((o, a), tl)| {
                 let mut v = serde_json::to_value(o).expect("serialisable");
                 if let Some(a) = a {
                     v["analysis"] = serde_json::to_value(a).expect("serialisable");
+                }
+                if let Some(tl) = tl {
+                    v["timeline"] = serde_json::to_value(tl).expect("serialisable");
                 }
                 v
             })
             .collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        for (o, a) in outcomes.iter().zip(&analyses) {
+        for ((o, a), tl) in outcomes.iter().zip(&analyses).zip(&timelines) {
             println!("{}", o.path.display());
             if let Some(a) = a {
                 println!("  {}", crate::analyse::one_line(a));
+            }
+            for r in tl.iter().flatten() {
+                println!("    {}", crate::analyse::frame_line(r));
+            }
+            if let Some(t) = tl.as_deref().and_then(crate::analyse::diamonds_since) {
+                println!("    diamonds in every frame read since t = {t}");
             }
         }
         let (computed, cached) = summary(&outcomes);

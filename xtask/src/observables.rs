@@ -172,5 +172,20 @@ fn analysis_observables(label: &str, a: &crate::analyse::RunAnalysis) -> Vec<Obs
     if let Some(w) = c.wave {
         out.push(obs(format!("{label}.wave_speed"), w.wave.speed(), 1e-9, 1e-3));
     }
+    // Classifier v2 (issue 10): uniformity, disclinations, the two-mode
+    // fraction of a mirror pair, the rotation rate.
+    out.push(obs(format!("{label}.final.uniformity"), c.uniformity_final, 1e-6, 0.0));
+    out.push(obs(format!("{label}.defects"), c.defects.total() as f64, 0.0, 0.0));
+    if let Some(l) = c.local {
+        out.push(obs(
+            format!("{label}.two_mode_fraction"),
+            l.two_mode_fraction,
+            1e-6,
+            0.0,
+        ));
+    }
+    if let Some(r) = c.rotation {
+        out.push(obs(format!("{label}.rotation_rate"), r.rate, 1e-12, 1e-3));
+    }
     out
 }

@@ -585,6 +585,20 @@ fn classifier_names_each_state_from_its_signature() {
     let c = s.run();
     assert_eq!(c.state, State::TravellingWave, "{c:?}");
     assert_eq!(c.wave.map(|w| w.line), Some(LineKind::DirectorAlongS));
+    // A faint one-sided wave riding on a director that is otherwise uniform
+    // travels cleanly, but holds 0.1 % of the line's power: not a wave.
+    s.director_s = complex_lines(&s.t, 64, 160.0, |x, t| {
+        Complex64::from_polar(1.0, 2e-4 * t) + 0.03 * Complex64::from_polar(1.0, k * (x - 3e-3 * t))
+    });
+    let c = s.run();
+    assert_ne!(c.state, State::TravellingWave, "{c:?}");
+    let w = c
+        .waves
+        .iter()
+        .find(|w| w.line == LineKind::DirectorAlongS)
+        .unwrap()
+        .wave;
+    assert!(w.dominant.travelled_wavelengths > 1.0 && w.strength < 0.01, "{w:?}");
     // The same modulation under a uniform rotation is not a wave.
     s.director_s = complex_lines(&s.t, 64, 160.0, |x, t| {
         Complex64::from_polar(1.0, 2e-4 * t) * (1.0 + 0.3 * (k * x).cos())

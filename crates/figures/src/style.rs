@@ -80,7 +80,7 @@ pub fn draw_err<E: std::fmt::Debug>(e: E) -> String {
 /// Round tick values inside `[lo, hi]`: a step of 1, 2, 2.5 or 5 × 10ᵏ
 /// giving three to six ticks.
 pub fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
-    if !(hi > lo) {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return vec![lo];
     }
     let raw = (hi - lo) / 4.0;
