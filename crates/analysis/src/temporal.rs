@@ -28,67 +28,8 @@ pub enum Behaviour {
     Irregular,
 }
 
-/// Upward crossings of the mean with a Schmitt trigger (re-armed only after
-/// the signal falls a quarter of a standard deviation below the mean), so
-/// that noise on a slow signal does not count as cycles. Times are
-/// interpolated linearly between samples.
-fn upward_crossings(t: &[f64], x: &[f64], mean: f64, band: f64) -> Vec<f64> {
-    let mut out = vec![];
-    let mut armed = false;
-    for k in 1..x.len() {
-        if x[k - 1] < mean - band {
-            armed = true;
-        }
-        if armed && x[k - 1] < mean && x[k] >= mean {
-            let f = (mean - x[k - 1]) / (x[k] - x[k - 1]);
-            out.push(t[k - 1] + f * (t[k] - t[k - 1]));
-            armed = false;
-        }
-    }
-    out
-}
-
 fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
-}
-
-/// A regular oscillation about the mean: at least `min_cycles` whole cycles
-/// whose lengths have a coefficient of variation ≤ `max_period_cv`.
-pub fn oscillation(t: &[f64], x: &[f64], min_cycles: usize, max_period_cv: f64) -> Option<Oscillation> {
-    if x.len() < 8 {
-        return None;
-    }
-    let m = mean(x);
-    let sd = (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64).sqrt();
-    if sd == 0.0 {
-        return None;
-    }
-    let c = upward_crossings(t, x, m, 0.25 * sd);
-    if c.len() < min_cycles + 1 {
-        return None;
-    }
-    let periods: Vec<f64> = c.windows(2).map(|w| w[1] - w[0]).collect();
-    let p = mean(&periods);
-    let cv = (periods.iter().map(|v| (v - p) * (v - p)).sum::<f64>() / periods.len() as f64).sqrt() / p;
-    if cv > max_period_cv {
-        return None;
-    }
-    let (a, b) = (c[0], *c.last().expect("two crossings"));
-    let inside: Vec<f64> = t
-        .iter()
-        .zip(x)
-        .filter(|(ti, _)| **ti >= a && **ti <= b)
-        .map(|(_, v)| *v)
-        .collect();
-    let (lo, hi) = inside
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
-    Some(Oscillation {
-        period: p,
-        amplitude: 0.5 * (hi - lo),
-        mean: m,
-        cycles: periods.len(),
-    })
 }
 
 /// Phase of `x ≈ c + A cos(ω t − θ)` by least squares at a known `ω`.
@@ -142,9 +83,11 @@ pub fn phase_lag(t: &[f64], x: &[f64], y: &[f64], period: f64) -> f64 {
     d / omega
 }
 
-/// Steady if the range is at most `steady_range`; else a regular
-/// oscillation (≥ 2 cycles, period CV ≤ 0.25); else drifting if a straight
-/// line leaves an rms residual ≤ 10 % of the range; else irregular.
+/// Steady if the range is at most `steady_range`; else an oscillation about
+/// a fixed mean ([`oscillation_about_mean`] with the classifier's defaults:
+/// ≥ 3 half-cycles, half-period CV ≤ 0.35, trend ≤ ½ the range); else
+/// drifting if a straight line leaves an rms residual ≤ 10 % of the range;
+/// else irregular.
 pub fn behaviour(t: &[f64], x: &[f64], steady_range: f64) -> Behaviour {
     let (lo, hi) = x
         .iter()
@@ -152,7 +95,7 @@ pub fn behaviour(t: &[f64], x: &[f64], steady_range: f64) -> Behaviour {
     if hi - lo <= steady_range {
         return Behaviour::Steady { mean: mean(x) };
     }
-    if let Some(o) = oscillation(t, x, 2, 0.25) {
+    if let Some(o) = oscillation_about_mean(t, x, 3, 0.35, 0.5) {
         return Behaviour::Oscillating(o);
     }
     let (rate, rms) = trend(t, x);

@@ -8,7 +8,7 @@ use analysis::orientation::{
     defects, mean_director_angle, nematic_difference, uniformity, unwrap_nematic, wrap_half_turn, Defects,
 };
 use analysis::spectrum::{pattern, structure_factor, Band, Pattern, PatternKind, PatternThresholds};
-use analysis::temporal::{behaviour, cross_lag, oscillation, oscillation_about_mean, phase_lag, rotation, Behaviour};
+use analysis::temporal::{behaviour, cross_lag, oscillation_about_mean, phase_lag, rotation, Behaviour};
 use analysis::Plane;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
@@ -157,7 +157,7 @@ fn oscillation_period_amplitude_and_lag() {
         .map(|&t| 0.7 + 0.2 * (w * t).sin() + 0.01 * (t * 1.7).sin())
         .collect();
     let y: Vec<f64> = t.iter().map(|&t| -0.1 + 0.05 * (w * (t - lag)).sin()).collect();
-    let o = oscillation(&t, &x, 2, 0.25).expect("an oscillation");
+    let o = oscillation_about_mean(&t, &x, 3, 0.35, 0.5).expect("an oscillation");
     assert!((o.period - period).abs() < 0.01 * period, "{o:?}");
     assert!((o.amplitude - 0.2).abs() < 0.015, "{o:?}");
     assert!((phase_lag(&t, &x, &y, period) - lag).abs() < 0.5);
@@ -172,9 +172,9 @@ fn oscillation_period_amplitude_and_lag() {
         Behaviour::Drifting { rate } => assert!((rate - 1e-4).abs() < 1e-6),
         b => panic!("{b:?}"),
     }
-    // One and a half cycles are not an oscillation.
-    let short: Vec<f64> = t.iter().map(|&t| (t / 5000.0 * 3.0 * PI).sin()).collect();
-    assert!(oscillation(&t, &short, 2, 0.25).is_none());
+    // One cycle is not an oscillation.
+    let short: Vec<f64> = t.iter().map(|&t| (t / 5000.0 * 2.0 * PI).sin()).collect();
+    assert!(oscillation_about_mean(&t, &short, 3, 0.35, 0.5).is_none());
 }
 
 #[test]
@@ -317,9 +317,6 @@ fn oscillation_about_a_fixed_mean_measures_long_periods() {
     let o = oscillation_about_mean(&t, &x, 3, 0.35, 0.5).expect("an oscillation");
     assert!((o.period - 107_000.0).abs() < 0.05 * 107_000.0, "{o:?}");
     assert!((o.amplitude.to_degrees() - 45.0).abs() < 2.0, "{o:?}");
-    // Version 1's rule (two whole cycles in the last half) misses it.
-    let half = t.len() / 2;
-    assert!(oscillation(&t[half..], &x[half..], 2, 0.25).is_none());
     // A rotation or a drift is not an oscillation about a fixed mean.
     let turn: Vec<f64> = t
         .iter()

@@ -234,6 +234,21 @@ type Chart<'a, DB> = plotters::prelude::ChartContext<
     plotters::prelude::Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// The house margins and label areas, no mesh yet.
+fn chart_on<'a, DB: plotters::prelude::DrawingBackend>(
+    area: &'a plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    sz: &Sizes,
+) -> Result<Chart<'a, DB>, String> {
+    plotters::prelude::ChartBuilder::on(area)
+        .margin(sz.tick)
+        .x_label_area_size(sz.label * 3)
+        .y_label_area_size(sz.label * 4)
+        .build_cartesian_2d(x, y)
+        .map_err(draw_err)
+}
+
 /// A cartesian chart on `area` with labelled axes in the house style
 /// (ticks without float noise; a light grid unless `grid` is false).
 pub fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
@@ -245,12 +260,7 @@ pub fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
     sz: &Sizes,
 ) -> Result<Chart<'a, DB>, String> {
     use plotters::prelude::*;
-    let mut chart = ChartBuilder::on(area)
-        .margin(sz.tick)
-        .x_label_area_size(sz.label * 3)
-        .y_label_area_size(sz.label * 4)
-        .build_cartesian_2d(x, y)
-        .map_err(draw_err)?;
+    let mut chart = chart_on(area, x, y, sz)?;
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(x_label)
         .y_desc(y_label)
@@ -282,12 +292,7 @@ pub fn cartesian_with_ticks<'a, DB: plotters::prelude::DrawingBackend>(
         return cartesian(area, x, y, (x_label, y_label), true, sz);
     };
     let (x0, x1) = (x.start, x.end);
-    let mut chart = ChartBuilder::on(area)
-        .margin(sz.tick)
-        .x_label_area_size(sz.label * 3)
-        .y_label_area_size(sz.label * 4)
-        .build_cartesian_2d(x, y)
-        .map_err(draw_err)?;
+    let mut chart = chart_on(area, x, y, sz)?;
     chart
         .configure_mesh()
         .x_desc(x_label)
