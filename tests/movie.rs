@@ -32,7 +32,7 @@ disorder = { amplitude = 0.1, seed = 2 }
 noise = { fields = ["w"], amplitude = 1e-3, seed = 2 }
 
 [sweep]
-labels = ["a", "b"]
+labels = ["a", "b.2"]
 lambda = [-0.05, 0.01]
 "#;
 

@@ -676,7 +676,12 @@ fn movie(
         ),
         None => r.experiment.id.clone(),
     };
-    let out = out.unwrap_or_else(|| ctx.figure_stem(&stem, profile).with_extension(format.extension()));
+    // Not `with_extension`: a point label may hold dots (`lambda=-0.05`).
+    let out = out.unwrap_or_else(|| {
+        let mut p = ctx.figure_stem(&stem, profile).into_os_string();
+        p.push(format!(".{}", format.extension()));
+        PathBuf::from(p)
+    });
     let res = store.open_result(&r.hashes[i])?;
     let a = crate::analyse::analyse(&res)?;
     let text = crate::movie::MovieText {

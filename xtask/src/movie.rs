@@ -132,7 +132,12 @@ impl<'a> Source<'a> {
                 grouped(self.times[k] * self.time_scale)
             ),
             notes: self.text.notes.clone(),
-            width: 1280,
+            // Side by side (a long cylinder) needs the room.
+            width: if self.z_extent < 0.6 * 2.0 * std::f64::consts::PI {
+                1280
+            } else {
+                1800
+            },
             panels: vec![
                 panel(
                     "deformation w − ⟨w⟩ (inward +)",
@@ -150,7 +155,7 @@ impl<'a> Source<'a> {
                     (-90.0, 90.0),
                     vec![-90.0, -45.0, 0.0, 45.0, 90.0],
                     "ψ (degrees)",
-                    Some((psi, (self.nz.max(self.ns) / 40).max(1))),
+                    Some((psi, (self.nz.max(self.ns) / 28).max(1))),
                 ),
             ],
         })

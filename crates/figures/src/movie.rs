@@ -50,20 +50,17 @@ impl MovieFrame {
         let sz = Sizes::for_width(self.width);
         let p = &self.panels[0];
         let n = self.panels.len().max(1) as u32;
-        let chrome_w = sz.label * 4 + (self.width / 7).max(140) + 2 * sz.tick;
+        let panel_w = if self.stacked() { self.width } else { self.width / n };
+        let chrome_w = sz.label * 4 + (panel_w / 5).max(170) + 2 * sz.tick;
         let chrome_h = sz.label * 3 + sz.legend * 2 + 2 * sz.tick;
-        let plot_w = if self.stacked() {
-            self.width.saturating_sub(chrome_w)
-        } else {
-            (self.width / n).saturating_sub(chrome_w)
-        };
+        let plot_w = panel_w.saturating_sub(chrome_w);
         let plot_h = (plot_w as f64 * p.z_extent / p.s_extent).round() as u32;
         let frame_h = if self.stacked() {
             n * (plot_h + chrome_h)
         } else {
             plot_h + chrome_h
         };
-        let head = sz.title * 2 + (self.notes.len() as u32 + 1) * (sz.legend + 6);
+        let head = sz.title * 2 + (self.notes.len() as u32 * 2 + 1) * (sz.legend + 6);
         (plot_w, plot_h, frame_h + head)
     }
 }
@@ -86,7 +83,7 @@ fn image(p: &FieldPanel, pw: u32, ph: u32) -> Vec<u8> {
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &FieldPanel, sz: &Sizes) -> Result<(), String> {
     let (w, _) = area.dim_in_pixel();
-    let (plot, bar) = area.split_horizontally(w - (w / 7).max(140));
+    let (plot, bar) = area.split_horizontally(w - (w / 5).max(170));
     let plot = plot.titled(&p.title, (FONT, sz.legend)).map_err(err)?;
     let mut chart = cartesian(&plot, 0.0..p.s_extent, 0.0..p.z_extent, ("s / R", "z / R"), false, sz)?;
     let (pw, ph) = chart.plotting_area().dim_in_pixel();
