@@ -20,6 +20,13 @@ fn manifest_with(t_end: f64, dt: f64, extra: &str, scheme: &str) -> String {
     )
 }
 
+/// The kymograph lines a run file holds (model::diagnostics::LINES).
+fn model_lines() -> Vec<&'static str> {
+    vec![
+        "q1_savg", "q2_savg", "w_savg", "q1_s0", "q2_s0", "w_s0", "q1_zavg", "q2_zavg", "w_zavg", "q1_z0", "q2_z0", "w_z0",
+    ]
+}
+
 fn json(s: &str) -> serde_json::Value {
     serde_json::from_str(s).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
 }
@@ -45,15 +52,12 @@ fn contents(p: &Path) -> Vec<(String, Vec<u64>)> {
             "phi_w",
             "w_anisotropy",
             "mean_order",
+            "uniformity",
         ]
         .iter()
         .map(|c| format!("series/{c}")),
     );
-    names.extend(
-        ["q1_savg", "q2_savg", "w_savg", "q1_s0", "q2_s0", "w_s0"]
-            .iter()
-            .map(|l| format!("lines/{l}")),
-    );
+    names.extend(model_lines().into_iter().map(|l| format!("lines/{l}")));
     names
         .into_iter()
         .map(|n| {
@@ -147,6 +151,133 @@ fn an_adaptive_run_killed_twice_resumes_bit_identical() {
     ));
 }
 
+/// Starts `run <m>` in the background and SIGKILLs it once `target` frames
+/// exist (progress, not wall time, so machine load cannot make the run
+/// finish first).
+fn kill_at_frame(s: &workspace_tests::Scratch, m: &Path, target: usize) {
+    let bin = env!("CARGO_BIN_EXE_active-shell");
+    let mut child = Command::new(bin)
+        .args([
+            "--quiet",
+            "--cache-dir",
+            s.path("cache").to_str().unwrap(),
+            "run",
+            m.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    loop {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run finished before frame {target} was seen"
+        );
+        let n = std::fs::read_dir(work_dir(s).join("frames"))
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter(|e| e.path().extension().is_some_and(|x| x == "bin"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if n >= target {
+            break;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "no progress to frame {target}"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+}
+
+/// The run's work directory (there is one run per scratch here), or a path
+/// that does not exist yet.
+fn work_dir(s: &workspace_tests::Scratch) -> PathBuf {
+    std::fs::read_dir(s.path("cache/runs"))
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .find(|p| p.to_string_lossy().ends_with(".work"))
+        .unwrap_or_else(|| s.path("cache/runs/.none.work"))
+}
+
+/// Flips one byte of `path` at `at` (from the end when negative).
+fn flip_byte(path: &Path, at: i64) {
+    let mut b = std::fs::read(path).unwrap();
+    let k = if at < 0 { (b.len() as i64 + at) as usize } else { at as usize };
+    b[k] ^= 0x40;
+    std::fs::write(path, b).unwrap();
+}
+
+/// Issue 11, item 1: a killed run whose work files were then damaged — a
+/// byte of the series near its start, of the checkpoint, of a frame —
+/// resumes from the latest point the intact files vouch for, says what it
+/// discarded, and ends bit-identical to an uninterrupted run (a run could
+/// not resume at all with a damaged checkpoint or frame, and a damaged
+/// series row was carried into the result).
+#[test]
+fn damaged_work_files_are_discarded_and_recomputed_bit_identically() {
+    let text = manifest(1000.0, 0.1, "checkpoint_every = 5.0");
+    let reference = scratch![];
+    std::fs::write(reference.path("sim.toml"), &text).unwrap();
+    let ref_path = run_path(
+        &reference
+            .cli(&["run", reference.path("sim.toml").to_str().unwrap(), "--json"])
+            .ok()
+            .stdout,
+    );
+    let hash = ref_path.file_stem().unwrap().to_str().unwrap().to_string();
+    let total = ResultReader::open(&ref_path).unwrap().array_1d("time").unwrap().len();
+    for (damage, force) in [
+        ("series-start", false),
+        ("series-middle", false),
+        ("checkpoint", false),
+        ("frame", false),
+        ("checkpoint", true),
+    ] {
+        let s = scratch![];
+        let m = s.path("sim.toml");
+        std::fs::write(&m, &text).unwrap();
+        let work = s.path("cache/runs").join(format!(".{hash}.work"));
+        kill_at_frame(&s, &m, total / 2);
+        let series = work.join("series.bin");
+        match damage {
+            "series-start" => flip_byte(&series, 100),
+            "series-middle" => flip_byte(&series, std::fs::metadata(&series).unwrap().len() as i64 / 2),
+            "checkpoint" => flip_byte(&work.join("checkpoint.bin"), 200),
+            _ => flip_byte(&work.join("frames").join(format!("{:06}.bin", total / 4)), 300),
+        }
+        // Not --quiet: what was discarded is said.
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_active-shell"));
+        cmd.args(["--cache-dir", s.path("cache").to_str().unwrap(), "run", m.to_str().unwrap()]);
+        if force {
+            cmd.arg("--force");
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{damage}: {err}");
+        let (said, then) = match damage {
+            // Row 0 is damaged: no frame's position is vouched for.
+            "series-start" => ("intact; falling back", "starting afresh"),
+            "series-middle" => ("intact; falling back", "resuming from the frame at t = "),
+            "checkpoint" => ("checkpoint.bin: checksum mismatch; discarded", "resuming from the frame at t = "),
+            _ => ("checksum mismatch; discarded with what follows", "resuming from the frame at t = "),
+        };
+        assert!(err.contains(said) && err.contains(then), "{damage}: {err}");
+        let final_path = run_path(&s.cli(&["run", m.to_str().unwrap(), "--json"]).ok().stdout);
+        assert_eq!(
+            contents(&final_path),
+            contents(&ref_path),
+            "{damage}: the recovered run differs from the uninterrupted one"
+        );
+    }
+}
+
 fn killed_twice(text: &str) {
     let text = text.to_string();
     // Reference: uninterrupted.
@@ -166,48 +297,10 @@ fn killed_twice(text: &str) {
     let s = scratch![];
     let m = s.path("sim.toml");
     std::fs::write(&m, &text).unwrap();
-    let bin = env!("CARGO_BIN_EXE_active-shell");
     let final_path = s.path("cache/runs").join(ref_path.file_name().unwrap());
-    let hash = ref_path.file_stem().unwrap().to_str().unwrap().to_string();
-    let frames_dir = s.path("cache/runs").join(format!(".{hash}.work")).join("frames");
     let total = ResultReader::open(&ref_path).unwrap().array_1d("time").unwrap().len();
     for target in [total / 3, 2 * total / 3] {
-        let mut child = Command::new(bin)
-            .args([
-                "--quiet",
-                "--cache-dir",
-                s.path("cache").to_str().unwrap(),
-                "run",
-                m.to_str().unwrap(),
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let started = Instant::now();
-        loop {
-            assert!(
-                child.try_wait().unwrap().is_none(),
-                "the run finished before frame {target} was seen"
-            );
-            let n = std::fs::read_dir(&frames_dir)
-                .map(|d| {
-                    d.filter_map(|e| e.ok())
-                        .filter(|e| e.path().extension().is_some_and(|x| x == "bin"))
-                        .count()
-                })
-                .unwrap_or(0);
-            if n >= target {
-                break;
-            }
-            assert!(
-                started.elapsed() < Duration::from_secs(300),
-                "no progress to frame {target}"
-            );
-            std::thread::sleep(Duration::from_millis(2));
-        }
-        child.kill().unwrap(); // SIGKILL
-        child.wait().unwrap();
+        kill_at_frame(&s, &m, target);
         assert!(
             !final_path.exists(),
             "the run finished before it was killed; make it longer"

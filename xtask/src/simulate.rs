@@ -19,12 +19,21 @@ use std::time::Instant;
 use store::{ResultWriter, Store};
 
 /// Step, simulated time, steps/s and time left, on a terminal only.
-struct Bar(ProgressBar);
+struct Bar {
+    pb: ProgressBar,
+    label: String,
+    quiet: bool,
+}
 
 impl Bar {
     fn new(label: &str, quiet: bool) -> Bar {
+        let bar = |pb| Bar {
+            pb,
+            label: label.to_string(),
+            quiet,
+        };
         if quiet || !std::io::stderr().is_terminal() {
-            return Bar(ProgressBar::hidden());
+            return bar(ProgressBar::hidden());
         }
         let pb = ProgressBar::new(1);
         pb.set_style(
@@ -33,19 +42,30 @@ impl Bar {
                 .progress_chars("=> "),
         );
         pb.set_prefix(label.to_string());
-        Bar(pb)
+        bar(pb)
     }
 }
 
 impl Progress for Bar {
     fn started(&self, step: u64, n_steps: u64) {
-        self.0.set_length(n_steps);
-        self.0.set_position(step);
-        self.0.reset_eta();
+        self.pb.set_length(n_steps);
+        self.pb.set_position(step);
+        self.pb.reset_eta();
     }
     fn advanced(&self, step: u64, time: f64) {
-        self.0.set_position(step);
-        self.0.set_message(format!("t = {time:.1}"));
+        self.pb.set_position(step);
+        self.pb.set_message(format!("t = {time:.1}"));
+    }
+    fn note(&self, message: &str) {
+        if self.quiet {
+            return;
+        }
+        let line = format!("{}: {message}", self.label);
+        if self.pb.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            self.pb.println(line);
+        }
     }
 }
 
@@ -204,7 +224,7 @@ pub fn simulate(
         run_key: hash.clone(),
     };
     let outcome = solver::run(sim, &work, &control, &bar);
-    bar.0.finish_and_clear();
+    bar.pb.finish_and_clear();
     match outcome {
         Ok(fin) => {
             if let Some(s) = fin.resumed_from {

@@ -4,15 +4,20 @@
 //!
 //! ```text
 //! <work>/lock                 flock(2)-held while a process works here
-//! <work>/checkpoint.bin       step, counts, state; replaced atomically (temp + rename)
-//! <work>/frames/NNNNNN.bin    one saved frame each, written atomically
-//! <work>/series.bin           fixed-size rows, appended; truncated on resume
+//! <work>/checkpoint.bin       position, state; replaced atomically (temp + rename)
+//! <work>/frames/NNNNNN.bin    one saved frame each, with its position, written atomically
+//! <work>/series.bin           fixed-size rows, each sealed, appended; truncated on resume
 //! ```
 //!
 //! The checkpoint records how many frames and series rows existed when it
 //! was taken; anything beyond is discarded on resume and recomputed (with
-//! the same bits). Every file ends with a SHA-256 of its contents, so a torn
-//! write is detected rather than trusted.
+//! the same bits). Every file, and every series row, ends with a SHA-256 of
+//! its contents, so a torn write or a changed byte is detected rather than
+//! trusted. Each frame also carries the run's position when it was saved, so
+//! any frame is a checkpoint: when the checkpoint, a frame or a series row is
+//! found damaged, [`WorkDir::recover`] falls back to the latest position
+//! before the damage that every file up to it still vouches for, discards
+//! the rest and says so, and the run recomputes from there (issue 11).
 
 use model::{Field, Fields, Grid};
 use sha2::{Digest, Sha256};
@@ -21,7 +26,7 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"ASHCKPT4";
-const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM1";
+const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM2";
 /// Scalar series columns: time, free energy, dissipation, ⟨w⟩, rms w, ψ̄,
 /// ⟨Tr Q²⟩, the step in use (the dt history of adaptive runs), the
 /// deformation orientation φ̄ and anisotropy of ∇w's structure tensor, and
@@ -50,9 +55,9 @@ pub struct SeriesRow {
     pub lines: Vec<f64>,
 }
 
-/// Bytes of one stored row on `grid`.
+/// Bytes of one stored row on `grid`: the values, then their SHA-256.
 fn row_bytes(grid: Grid) -> u64 {
-    8 * (SERIES_COLUMNS.len() + model::diagnostics::lines_len(grid)) as u64
+    8 * (SERIES_COLUMNS.len() + model::diagnostics::lines_len(grid)) as u64 + 32
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -131,6 +136,34 @@ fn unseal(path: &Path, bytes: &[u8]) -> Result<Vec<u8>, WorkError> {
     Ok(body.to_vec())
 }
 
+fn push_position(out: &mut Vec<u8>, at: &Position) {
+    for x in [
+        at.step,
+        at.frames,
+        at.series_rows,
+        at.rejected,
+        at.time.to_bits(),
+        at.dt.to_bits(),
+    ] {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
+/// The six words of [`push_position`] at the start of `b`.
+fn read_position(b: &[u8]) -> Position {
+    let num = |k: usize| u64::from_le_bytes(b[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+    Position {
+        step: num(0),
+        frames: num(1),
+        series_rows: num(2),
+        rejected: num(3),
+        time: f64::from_bits(num(4)),
+        dt: f64::from_bits(num(5)),
+    }
+}
+
+const POSITION_BYTES: usize = 48;
+
 fn push_fields(out: &mut Vec<u8>, f: &Fields) {
     for fl in Field::ALL {
         for x in f.get(fl) {
@@ -198,25 +231,15 @@ impl WorkDir {
         };
         let body = unseal(&p, &bytes)?;
         let key = run_key.as_bytes();
-        let header = 8 + 8 + key.len() + 6 * 8;
+        let header = 8 + 8 + key.len() + POSITION_BYTES;
         if body.len() != header + 40 * grid.len() || &body[..8] != MAGIC || &body[16..16 + key.len()] != key {
             return Err(WorkError::Corrupt {
                 path: p,
                 message: "checkpoint of another run or grid".into(),
             });
         }
-        let num = |at: usize| u64::from_le_bytes(body[at..at + 8].try_into().expect("8 bytes"));
-        let base = 16 + key.len();
-        let at = Position {
-            step: num(base),
-            frames: num(base + 8),
-            series_rows: num(base + 16),
-            rejected: num(base + 24),
-            time: f64::from_bits(num(base + 32)),
-            dt: f64::from_bits(num(base + 40)),
-        };
         Ok(Some(Checkpoint {
-            at,
+            at: read_position(&body[16 + key.len()..]),
             state: read_fields(&body[header..], grid),
         }))
     }
@@ -231,70 +254,159 @@ impl WorkDir {
         b.extend_from_slice(MAGIC);
         b.extend_from_slice(&(run_key.len() as u64).to_le_bytes());
         b.extend_from_slice(run_key.as_bytes());
-        for x in [
-            at.step,
-            at.frames,
-            at.series_rows,
-            at.rejected,
-            at.time.to_bits(),
-            at.dt.to_bits(),
-        ] {
-            b.extend_from_slice(&x.to_le_bytes());
-        }
+        push_position(&mut b, at);
         push_fields(&mut b, state);
         write_atomic(&self.checkpoint_path(), &sealed(b))
     }
 
-    pub fn write_frame(&self, k: u64, time: f64, state: &Fields) -> Result<(), WorkError> {
-        let mut b = Vec::with_capacity(24 + 40 * state.grid.len());
+    /// Frame `k` with the position of the run right after it was saved
+    /// (`at.frames == k + 1`), so that it can serve as a checkpoint.
+    pub fn write_frame(&self, k: u64, at: &Position, state: &Fields) -> Result<(), WorkError> {
+        debug_assert_eq!(at.frames, k + 1, "a frame's position counts the frame itself");
+        let mut b = Vec::with_capacity(8 + POSITION_BYTES + 40 * state.grid.len() + 32);
         b.extend_from_slice(FRAME_MAGIC);
-        b.extend_from_slice(&time.to_le_bytes());
+        push_position(&mut b, at);
         push_fields(&mut b, state);
         write_atomic(&self.frame_path(k), &sealed(b))
     }
 
-    /// `(time, fields)` of frame `k`.
-    pub fn read_frame(&self, k: u64, grid: Grid) -> Result<(f64, Fields), WorkError> {
+    /// Frame `k` and the run's position when it was saved.
+    pub fn read_frame_at(&self, k: u64, grid: Grid) -> Result<(Position, Fields), WorkError> {
         let p = self.frame_path(k);
         let body = unseal(&p, &std::fs::read(&p).map_err(io(&p))?)?;
-        if body.len() != 16 + 40 * grid.len() || &body[..8] != FRAME_MAGIC {
+        if body.len() != 8 + POSITION_BYTES + 40 * grid.len() || &body[..8] != FRAME_MAGIC {
             return Err(WorkError::Corrupt {
                 path: p,
                 message: "not a frame of this grid".into(),
             });
         }
-        let t = f64::from_le_bytes(body[8..16].try_into().expect("8 bytes"));
-        Ok((t, read_fields(&body[16..], grid)))
+        Ok((read_position(&body[8..]), read_fields(&body[8 + POSITION_BYTES..], grid)))
     }
 
-    /// Appends one row in a single write (a torn row lies beyond the
+    /// `(time, fields)` of frame `k`.
+    pub fn read_frame(&self, k: u64, grid: Grid) -> Result<(f64, Fields), WorkError> {
+        self.read_frame_at(k, grid).map(|(at, f)| (at.time, f))
+    }
+
+    /// Appends one sealed row in a single write (a torn row lies beyond the
     /// checkpoint's count and is cut off on resume).
     pub fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
         let p = self.series_path();
         let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(io(&p))?;
-        let mut b = Vec::with_capacity(8 * (row.scalars.len() + row.lines.len()));
+        let mut b = Vec::with_capacity(8 * (row.scalars.len() + row.lines.len()) + 32);
         for x in row.scalars.iter().chain(&row.lines) {
             b.extend_from_slice(&x.to_le_bytes());
         }
-        f.write_all(&b).map_err(io(&p))
+        f.write_all(&sealed(b)).map_err(io(&p))
     }
 
-    /// The rows of a run on `grid`.
-    pub fn read_series(&self, grid: Grid) -> Result<Vec<SeriesRow>, WorkError> {
+    fn series_bytes(&self) -> Result<Vec<u8>, WorkError> {
         let p = self.series_path();
         let mut bytes = vec![];
         if let Ok(mut f) = File::open(&p) {
             f.read_to_end(&mut bytes).map_err(io(&p))?;
         }
-        let num = |c: &[u8], k: usize| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes"));
-        let width = (row_bytes(grid) / 8) as usize;
+        Ok(bytes)
+    }
+
+    /// How many leading rows of the series are whole and match their seal.
+    fn valid_series_rows(&self, grid: Grid) -> Result<u64, WorkError> {
+        let bytes = self.series_bytes()?;
+        let width = row_bytes(grid) as usize;
         Ok(bytes
-            .chunks_exact(8 * width)
-            .map(|c| SeriesRow {
-                scalars: std::array::from_fn(|k| num(c, k)),
-                lines: (SERIES_COLUMNS.len()..width).map(|k| num(c, k)).collect(),
+            .chunks_exact(width)
+            .take_while(|c| Sha256::digest(&c[..width - 32]).as_slice() == &c[width - 32..])
+            .count() as u64)
+    }
+
+    /// The rows of a run on `grid`; a row whose seal does not match is an
+    /// error naming it.
+    pub fn read_series(&self, grid: Grid) -> Result<Vec<SeriesRow>, WorkError> {
+        let bytes = self.series_bytes()?;
+        let num = |c: &[u8], k: usize| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+        let width = row_bytes(grid) as usize;
+        let values = (width - 32) / 8;
+        bytes
+            .chunks_exact(width)
+            .enumerate()
+            .map(|(r, c)| {
+                if Sha256::digest(&c[..width - 32]).as_slice() != &c[width - 32..] {
+                    return Err(WorkError::Corrupt {
+                        path: self.series_path(),
+                        message: format!("series row {r} does not match its checksum"),
+                    });
+                }
+                Ok(SeriesRow {
+                    scalars: std::array::from_fn(|k| num(c, k)),
+                    lines: (SERIES_COLUMNS.len()..values).map(|k| num(c, k)).collect(),
+                })
             })
-            .collect())
+            .collect()
+    }
+
+    /// Where a run can resume: the checkpoint if it and everything it
+    /// counts (frames, series rows) check out; else the latest frame before
+    /// the first damage whose position the earlier files vouch for; else a
+    /// fresh start. Returns the resume point and what was discarded, in
+    /// words, for the user. Files beyond the resume point are left for
+    /// [`WorkDir::rewind`] to cut off.
+    pub fn recover(&self, grid: Grid, run_key: &str) -> Result<(Option<Checkpoint>, Vec<String>), WorkError> {
+        let mut notes = vec![];
+        let mut point = match self.load_checkpoint(grid, run_key) {
+            Ok(c) => c,
+            Err(WorkError::Corrupt { path, message }) => {
+                notes.push(format!("{}: {message}; discarded", path.display()));
+                None
+            }
+            Err(e) => return Err(e),
+        };
+        // Positions of the frames present, in order, up to the first missing
+        // or damaged one (their states are read again only for the one
+        // resumed from: a paper-grid run's frames do not fit in memory).
+        let mut frames: Vec<Position> = vec![];
+        loop {
+            let k = frames.len() as u64;
+            if !self.frame_path(k).exists() {
+                break;
+            }
+            match self.read_frame_at(k, grid) {
+                Ok((at, _)) if at.frames == k + 1 => frames.push(at),
+                Ok(_) => {
+                    notes.push(format!("frame {k}: position inconsistent with its number; discarded with what follows"));
+                    break;
+                }
+                Err(WorkError::Corrupt { path, message }) => {
+                    notes.push(format!("{}: {message}; discarded with what follows", path.display()));
+                    break;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        let rows = self.valid_series_rows(grid)?;
+        let vouched = |at: &Position| at.frames <= frames.len() as u64 && at.series_rows <= rows;
+        if point.as_ref().is_some_and(|c| !vouched(&c.at)) {
+            let c = point.take().expect("checked");
+            notes.push(format!(
+                "the checkpoint at t = {} counts {} frames and {} series rows, of which {} and {} are intact; falling back",
+                c.at.time,
+                c.at.frames,
+                c.at.series_rows,
+                frames.len(),
+                rows
+            ));
+        }
+        if point.is_none() {
+            if let Some(at) = frames.iter().rev().find(|at| vouched(at)).copied() {
+                let (_, state) = self.read_frame_at(at.frames - 1, grid)?;
+                point = Some(Checkpoint { at, state });
+            }
+            match &point {
+                Some(c) if !notes.is_empty() => notes.push(format!("resuming from the frame at t = {}", c.at.time)),
+                None if !notes.is_empty() => notes.push("starting afresh".into()),
+                _ => {}
+            }
+        }
+        Ok((point, notes))
     }
 
     /// Drops everything written after the checkpoint's counts.

@@ -54,6 +54,8 @@ pub struct Control {
 pub trait Progress {
     fn started(&self, _step: u64, _n_steps: u64) {}
     fn advanced(&self, step: u64, time: f64);
+    /// Something the user should know (damaged work files discarded).
+    fn note(&self, _message: &str) {}
 }
 
 /// No progress reporting.
@@ -154,7 +156,11 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
     scheme.prepare(&rhs, &initial, t.dt);
     let n_steps = steps_of(t.t_end, t.dt);
-    let (mut state, mut at, resumed_from) = match work.load_checkpoint(grid, &control.run_key)? {
+    let (checkpoint, notes) = work.recover(grid, &control.run_key)?;
+    for n in &notes {
+        progress.note(n);
+    }
+    let (mut state, mut at, resumed_from) = match checkpoint {
         Some(c) => {
             work.rewind(c.at.frames, c.at.series_rows, grid)?;
             (c.state, c.at, Some(c.at.step))
@@ -180,8 +186,8 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     if at.step == 0 && at.frames == 0 {
         work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, 0.0, t.dt))?;
         at.series_rows += 1;
-        work.write_frame(0, 0.0, &state)?;
         at.frames += 1;
+        work.write_frame(0, &at, &state)?;
     }
     let blow_up = |step: u64, time: f64, dt: f64, next: &Fields, state: Fields| {
         let (field, i, j, value) = next.find_bad(BLOWUP_LIMIT).unwrap_or((Field::W, 0, 0, f64::NAN));
@@ -216,8 +222,8 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                 }
                 let framed = at.step % per_save == 0 || last;
                 if framed {
-                    work.write_frame(at.frames, at.time, &state)?;
                     at.frames += 1;
+                    work.write_frame(at.frames - 1, &at, &state)?;
                 }
                 if framed || control.checkpoint_every_steps.is_some_and(|c| at.step % c == 0) {
                     work.save_checkpoint(&control.run_key, &at, &state)?;
@@ -265,8 +271,8 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                 }
                 let framed = at.time == next_frame;
                 if framed {
-                    work.write_frame(at.frames, at.time, &state)?;
                     at.frames += 1;
+                    work.write_frame(at.frames - 1, &at, &state)?;
                 }
                 if framed || checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c) {
                     work.save_checkpoint(&control.run_key, &at, &state)?;
