@@ -23,7 +23,8 @@ fn manifest_with(t_end: f64, dt: f64, extra: &str, scheme: &str) -> String {
 /// The kymograph lines a run file holds (model::diagnostics::LINES).
 fn model_lines() -> Vec<&'static str> {
     vec![
-        "q1_savg", "q2_savg", "w_savg", "q1_s0", "q2_s0", "w_s0", "q1_zavg", "q2_zavg", "w_zavg", "q1_z0", "q2_z0", "w_z0",
+        "q1_savg", "q2_savg", "w_savg", "q1_s0", "q2_s0", "w_s0", "q1_zavg", "q2_zavg", "w_zavg", "q1_z0", "q2_z0",
+        "w_z0",
     ]
 }
 
@@ -209,7 +210,11 @@ fn work_dir(s: &workspace_tests::Scratch) -> PathBuf {
 /// Flips one byte of `path` at `at` (from the end when negative).
 fn flip_byte(path: &Path, at: i64) {
     let mut b = std::fs::read(path).unwrap();
-    let k = if at < 0 { (b.len() as i64 + at) as usize } else { at as usize };
+    let k = if at < 0 {
+        (b.len() as i64 + at) as usize
+    } else {
+        at as usize
+    };
     b[k] ^= 0x40;
     std::fs::write(path, b).unwrap();
 }
@@ -254,7 +259,12 @@ fn damaged_work_files_are_discarded_and_recomputed_bit_identically() {
         }
         // Not --quiet: what was discarded is said.
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_active-shell"));
-        cmd.args(["--cache-dir", s.path("cache").to_str().unwrap(), "run", m.to_str().unwrap()]);
+        cmd.args([
+            "--cache-dir",
+            s.path("cache").to_str().unwrap(),
+            "run",
+            m.to_str().unwrap(),
+        ]);
         if force {
             cmd.arg("--force");
         }
@@ -265,8 +275,14 @@ fn damaged_work_files_are_discarded_and_recomputed_bit_identically() {
             // Row 0 is damaged: no frame's position is vouched for.
             "series-start" => ("intact; falling back", "starting afresh"),
             "series-middle" => ("intact; falling back", "resuming from the frame at t = "),
-            "checkpoint" => ("checkpoint.bin: checksum mismatch; discarded", "resuming from the frame at t = "),
-            _ => ("checksum mismatch; discarded with what follows", "resuming from the frame at t = "),
+            "checkpoint" => (
+                "checkpoint.bin: checksum mismatch; discarded",
+                "resuming from the frame at t = ",
+            ),
+            _ => (
+                "checksum mismatch; discarded with what follows",
+                "resuming from the frame at t = ",
+            ),
         };
         assert!(err.contains(said) && err.contains(then), "{damage}: {err}");
         let final_path = run_path(&s.cli(&["run", m.to_str().unwrap(), "--json"]).ok().stdout);

@@ -182,6 +182,15 @@ enum Command {
         #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
         every: u64,
     },
+    /// Check every cached result against its content digest; move damaged ones aside (to <cache>/quarantine)
+    Verify {
+        /// Vouch for results written before digests existed (format 1): give them the digest of their present content
+        #[arg(long)]
+        adopt: bool,
+        /// A JSON array of {hash, kind, experiment, state, reason, moved_to}
+        #[arg(long)]
+        json: bool,
+    },
     /// Remove cache entries that no manifest reaches under any profile, after listing them
     Gc {
         /// List only
@@ -299,6 +308,7 @@ fn run(cli: Cli) -> Result<i32> {
         Command::Bless { which, profile } => bless(&ctx, &which, &profile),
         Command::Gc { dry_run } => gc(&ctx, dry_run),
         Command::Bench { quick } => Ok(crate::bench::run(quick)),
+        Command::Verify { adopt, json } => verify(&ctx, adopt, json),
         Command::Movie {
             experiment,
             point,
@@ -513,6 +523,40 @@ fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Resolv
     }
 }
 
+/// Whether an error chain holds a result that failed verification (and
+/// has been moved aside).
+fn damaged(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<store::StoreError>(),
+            Some(store::StoreError::Damaged { .. })
+        )
+    })
+}
+
+/// Draws the figure; a result that fails verification on the way (issue
+/// 11, item 2) has been moved aside: say so, recompute it, and draw again.
+fn draw_recomputing_damaged(
+    ctx: &Context,
+    store: &Store,
+    r: &Resolved,
+    deps: &[Resolved],
+    force: bool,
+) -> Result<Drawn> {
+    let mut attempts = r.hashes.len() + deps.iter().map(|d| d.hashes.len()).sum::<usize>() + 1;
+    loop {
+        match crate::render::draw(ctx, store, r, deps, force) {
+            Err(e) if damaged(&e) && attempts > 0 => {
+                attempts -= 1;
+                eprintln!("{}: {e:#}; recomputing it", r.experiment.id);
+                let batch: Vec<&Resolved> = std::iter::once(r).chain(deps).collect();
+                crate::pipeline::ensure_all(ctx, store, &batch, false)?;
+            }
+            other => return other,
+        }
+    }
+}
+
 fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i32> {
     let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
     let store = Store::open(&ctx.cache)?;
@@ -530,7 +574,7 @@ fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i
             outcomes.extend(dep_outcomes.next().expect("one per dependency").iter().cloned());
         }
         let t_compute: f64 = outcomes.iter().map(|o| o.wall_time_s).sum();
-        let drawn = crate::render::draw(ctx, &store, r, deps, force)?;
+        let drawn = draw_recomputing_damaged(ctx, &store, r, deps, force)?;
         let (computed, cached) = summary(&outcomes);
         let t_draw = t0.elapsed().as_secs_f64();
         let figure = match &drawn {
@@ -612,6 +656,76 @@ fn run_manifest(
         ctx.say(format!("{}: {computed} computed, {cached} cached", r.experiment.id));
     }
     Ok(0)
+}
+
+/// `cargo xtask verify`: every result against its digest (issue 11, item
+/// 2). Exit 1 if any is damaged, or is a format-1 result not adopted.
+fn verify(ctx: &Context, adopt: bool, json_out: bool) -> Result<i32> {
+    if !ctx.cache.join("runs").is_dir() {
+        ctx.say(format!("{}: no cache", ctx.cache.display()));
+        return Ok(0);
+    }
+    let store = Store::open(&ctx.cache)?;
+    let mut rows = vec![];
+    let mut bad = 0;
+    for h in store.hashes()? {
+        let (kind, id) = store
+            .open_unverified(&h)
+            .map(|r| {
+                (
+                    r.attr_str("kind").unwrap_or_default(),
+                    r.attr_str("experiment_id").unwrap_or_default(),
+                )
+            })
+            .unwrap_or_default();
+        let (state, reason, moved_to) = match store.verify(&h) {
+            store::Verification::Intact => ("intact", String::new(), None),
+            store::Verification::Legacy if adopt => match store.adopt(&h) {
+                Ok(()) => (
+                    "adopted",
+                    "format 1: given the digest of its present content".to_string(),
+                    None,
+                ),
+                Err(e) => {
+                    bad += 1;
+                    ("legacy", e.to_string(), None)
+                }
+            },
+            store::Verification::Legacy => {
+                bad += 1;
+                (
+                    "legacy",
+                    "format 1, no digest: `verify --adopt` vouches for it; using it moves it aside".into(),
+                    None,
+                )
+            }
+            store::Verification::Damaged(r) => {
+                bad += 1;
+                ("damaged", r, Some(store.quarantine(&h)?))
+            }
+        };
+        if !json_out {
+            println!(
+                "{state:<8} {h} {kind:<22} {id}{}{}",
+                if reason.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {reason}")
+                },
+                moved_to
+                    .as_ref()
+                    .map_or(String::new(), |p| format!(" → {}", p.display()))
+            );
+        }
+        rows.push(
+            json!({"hash": h, "kind": kind, "experiment": id, "state": state, "reason": reason, "moved_to": moved_to}),
+        );
+    }
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    }
+    ctx.say(format!("verify: {} results, {bad} not intact", rows.len()));
+    Ok(i32::from(bad > 0))
 }
 
 /// `cargo xtask movie`: computes the point's run if it is missing, then
@@ -1007,7 +1121,7 @@ fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
             .sum();
         bytes += size;
         let what = store
-            .open_result(h)
+            .open_unverified(h)
             .ok()
             .map(|r| {
                 format!(

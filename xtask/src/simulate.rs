@@ -197,7 +197,7 @@ pub fn xdmf(h5_name: &str, sim: &SimSpec, times: &[f64]) -> String {
 }
 
 pub fn write_xdmf(store: &Store, hash: &str, sim: &SimSpec) -> Result<PathBuf> {
-    let r = store.open_result(hash)?;
+    let r = store.open_unverified(hash)?;
     let times = r.array_1d("time")?;
     let path = store.xdmf_path(hash);
     let tmp = path.with_extension("xmf.partial");

@@ -280,7 +280,10 @@ impl WorkDir {
                 message: "not a frame of this grid".into(),
             });
         }
-        Ok((read_position(&body[8..]), read_fields(&body[8 + POSITION_BYTES..], grid)))
+        Ok((
+            read_position(&body[8..]),
+            read_fields(&body[8 + POSITION_BYTES..], grid),
+        ))
     }
 
     /// `(time, fields)` of frame `k`.
@@ -372,7 +375,9 @@ impl WorkDir {
             match self.read_frame_at(k, grid) {
                 Ok((at, _)) if at.frames == k + 1 => frames.push(at),
                 Ok(_) => {
-                    notes.push(format!("frame {k}: position inconsistent with its number; discarded with what follows"));
+                    notes.push(format!(
+                        "frame {k}: position inconsistent with its number; discarded with what follows"
+                    ));
                     break;
                 }
                 Err(WorkError::Corrupt { path, message }) => {

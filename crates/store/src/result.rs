@@ -3,10 +3,18 @@
 //! complete and flushed, so no partial file ever carries a final name and an
 //! interrupted write leaves the cache as it was.
 
+use crate::digest::{content_digest, DIGEST_ATTR};
 use crate::Provenance;
 use hdf5::types::VarLenUnicode;
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
+use std::sync::{Arc, Mutex};
+
+/// Layout version of result files: 2 adds the content digest and the
+/// Fletcher-32 filter on chunked datasets (issue 11). Not part of the hash:
+/// the numbers inside do not change with it.
+pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
@@ -16,6 +24,23 @@ pub enum StoreError {
     Hdf5 { path: PathBuf, source: hdf5::Error },
     #[error("{path}: {message}")]
     Format { path: PathBuf, message: String },
+    /// A result that failed verification, moved out of the cache.
+    #[error("{path}: {reason}; moved aside to {moved_to}")]
+    Damaged {
+        path: PathBuf,
+        reason: String,
+        moved_to: PathBuf,
+    },
+}
+
+/// What checking a result against its digest found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Verification {
+    Intact,
+    /// Written before results carried a digest (format 1): nothing to check
+    /// it against.
+    Legacy,
+    Damaged(String),
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
@@ -99,6 +124,9 @@ fn locked_elsewhere(path: &Path) -> bool {
 #[derive(Clone, Debug)]
 pub struct Store {
     root: PathBuf,
+    /// Results verified by this process: each is checked once per run of
+    /// the tool, however often it is read.
+    verified: Arc<Mutex<HashSet<String>>>,
 }
 
 fn is_hash(s: &str) -> bool {
@@ -111,6 +139,7 @@ impl Store {
         std::fs::create_dir_all(&runs).map_err(io(&runs))?;
         Ok(Store {
             root: root.to_path_buf(),
+            verified: Arc::default(),
         })
     }
 
@@ -134,6 +163,119 @@ impl Store {
 
     pub fn begin(&self, hash: &str) -> Result<PendingResult, StoreError> {
         self.begin_as(hash, self.path_of(hash))
+    }
+
+    /// Recomputes a result's content digest and compares it with the one it
+    /// carries. Reads the whole file: use [`Store::usable`] on the way to
+    /// using a result, which checks each once per process.
+    pub fn verify(&self, hash: &str) -> Verification {
+        let path = self.path_of(hash);
+        let file = match h5_open(&path, false) {
+            Ok(f) => f,
+            Err(e) => return Verification::Damaged(format!("does not open: {e}")),
+        };
+        let attr = |name: &str| -> Option<String> {
+            file.attr(name)
+                .ok()?
+                .read_scalar::<VarLenUnicode>()
+                .ok()
+                .map(|v| v.as_str().to_string())
+        };
+        match attr("hash") {
+            Some(h) if h == hash => {}
+            Some(h) => return Verification::Damaged(format!("says it is {h}")),
+            None => return Verification::Damaged("has no hash attribute".into()),
+        }
+        let Some(stored) = attr(DIGEST_ATTR) else {
+            return Verification::Legacy;
+        };
+        match content_digest(&file) {
+            Ok(d) if d == stored => Verification::Intact,
+            Ok(_) => Verification::Damaged("content differs from its digest".into()),
+            Err(e) => Verification::Damaged(format!("unreadable: {e}")),
+        }
+    }
+
+    /// Where damaged results go: `<root>/quarantine/`, never deleted by the tool.
+    pub fn quarantine_dir(&self) -> PathBuf {
+        self.root.join("quarantine")
+    }
+
+    /// Moves a result (and its sidecar) out of the cache, under a name that
+    /// says when; returns where it went.
+    pub fn quarantine(&self, hash: &str) -> Result<PathBuf, StoreError> {
+        let dir = self.quarantine_dir();
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+        // Seconds say when; a counter keeps two quarantines in one second apart.
+        let stamp = crate::provenance::now_utc().replace(':', "");
+        let to = (0..)
+            .map(|k| dir.join(format!("{hash}.{stamp}.{k}.h5")))
+            .find(|p| !p.exists())
+            .expect("an unused name");
+        let from = self.path_of(hash);
+        std::fs::rename(&from, &to).map_err(io(&from))?;
+        let x = self.xdmf_path(hash);
+        if x.exists() {
+            let _ = std::fs::rename(&x, to.with_extension("xmf"));
+        }
+        self.verified.lock().expect("no panics while held").remove(hash);
+        Ok(to)
+    }
+
+    /// Whether a cached result may be used: present and intact (checked
+    /// once per process). A damaged or unverifiable one is moved aside and
+    /// the error says why and where; the caller recomputes it.
+    pub fn usable(&self, hash: &str) -> Result<bool, StoreError> {
+        if !self.is_cached(hash) {
+            return Ok(false);
+        }
+        if self.verified.lock().expect("no panics while held").contains(hash) {
+            return Ok(true);
+        }
+        let reason = match self.verify(hash) {
+            Verification::Intact => {
+                self.verified
+                    .lock()
+                    .expect("no panics while held")
+                    .insert(hash.to_string());
+                return Ok(true);
+            }
+            Verification::Legacy => {
+                "written without a content digest (format 1; `cargo xtask verify --adopt` vouches for such files)"
+                    .to_string()
+            }
+            Verification::Damaged(r) => r,
+        };
+        let moved_to = self.quarantine(hash)?;
+        Err(StoreError::Damaged {
+            path: self.path_of(hash),
+            reason,
+            moved_to,
+        })
+    }
+
+    /// Gives a format-1 result (no digest) the digest of its present
+    /// content: the user vouches for it. Refuses a file that does not open
+    /// or does not say it is this hash.
+    pub fn adopt(&self, hash: &str) -> Result<(), StoreError> {
+        let path = self.path_of(hash);
+        if self.verify(hash) != Verification::Legacy {
+            return Err(StoreError::Format {
+                path,
+                message: "not a format-1 result that opens and names its hash".into(),
+            });
+        }
+        let file = hdf5::File::with_options()
+            .with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong))
+            .open_rw(&path)
+            .map_err(h5(&path))?;
+        let digest = content_digest(&file).map_err(|message| StoreError::Format {
+            path: path.clone(),
+            message,
+        })?;
+        write_str_attr(&file, &path, DIGEST_ATTR, &digest)?;
+        file.close().map_err(h5(&path))?;
+        std::fs::File::open(&path).and_then(|f| f.sync_all()).map_err(io(&path))
     }
 
     pub fn state_of(&self, hash: &str) -> EntryState {
@@ -227,7 +369,21 @@ impl Store {
         })
     }
 
+    /// A cached result, verified against its digest first (once per
+    /// process, [`Store::usable`]): a damaged one is moved aside and the
+    /// error says so.
     pub fn open_result(&self, hash: &str) -> Result<ResultReader, StoreError> {
+        if !self.usable(hash)? {
+            return Err(StoreError::Format {
+                path: self.path_of(hash),
+                message: "not in the cache".into(),
+            });
+        }
+        ResultReader::open(&self.path_of(hash))
+    }
+
+    /// A result without verification (the writer's own, just committed).
+    pub fn open_unverified(&self, hash: &str) -> Result<ResultReader, StoreError> {
         ResultReader::open(&self.path_of(hash))
     }
 
@@ -283,7 +439,9 @@ impl PendingResult {
         }
     }
 
-    /// Writes the provenance, closes, flushes to disk, and renames into place.
+    /// Writes the provenance, then the content digest of everything
+    /// written (read back through HDF5), closes, flushes to disk, and
+    /// renames into place.
     pub fn commit(mut self, prov: &Provenance) -> Result<PathBuf, StoreError> {
         {
             let w = self.writer();
@@ -293,6 +451,16 @@ impl PendingResult {
             w.attr_f64("/", "wall_time_s", prov.wall_time_s)?;
             w.attr_f64("/", "threads", prov.threads as f64)?;
             w.attr_f64("/", "numerics_version", prov.numerics_version as f64)?;
+            w.attr_f64("/", "format_version", FORMAT_VERSION as f64)?;
+        }
+        {
+            let file = self.file.as_ref().expect("open until commit");
+            file.flush().map_err(h5(&self.tmp))?;
+            let digest = content_digest(file).map_err(|message| StoreError::Format {
+                path: self.tmp.clone(),
+                message,
+            })?;
+            write_str_attr(file, &self.tmp, DIGEST_ATTR, &digest)?;
         }
         if let Some(f) = self.file.take() {
             f.close().map_err(h5(&self.tmp))?;
@@ -316,6 +484,19 @@ impl Drop for PendingResult {
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
+}
+
+fn write_str_attr(file: &hdf5::File, path: &Path, name: &str, value: &str) -> Result<(), StoreError> {
+    let v = VarLenUnicode::from_str(value).map_err(|e| StoreError::Format {
+        path: path.to_path_buf(),
+        message: format!("attribute {name}: {e}"),
+    })?;
+    let a = file
+        .new_attr::<VarLenUnicode>()
+        .shape(())
+        .create(name)
+        .map_err(h5(path))?;
+    a.write_scalar(&v).map_err(h5(path))
 }
 
 /// Writes datasets (`"group/name"` paths; groups are created) and attributes.
@@ -370,6 +551,7 @@ impl ResultWriter<'_> {
                 .chunk(chunk)
                 .shuffle()
                 .deflate(4)
+                .fletcher32()
                 .create(name.as_str())
         } else {
             builder.with_data(&view).create(name.as_str())
@@ -387,6 +569,7 @@ impl ResultWriter<'_> {
             .chunk((1, rows, cols))
             .shuffle()
             .deflate(4)
+            .fletcher32()
             .shape((frames, rows, cols))
             .create(name.as_str())
             .map_err(h5(self.path))?;
@@ -558,6 +741,111 @@ mod tests {
         assert_eq!(store.hashes().unwrap(), vec![hash.clone()]);
         // Only the final file is left: the temporary name is gone.
         assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 1);
+    }
+
+    /// The tests that open result files read-write run one at a time: HDF5
+    /// is one process-wide library whose file locks (flock per open file)
+    /// make a second open of a file that a parallel test still holds fail
+    /// with "unable to lock file" — a fact of running these tests in
+    /// threads of one process, not of the store (a command opens each file
+    /// from one thread).
+    static SERIAL: Mutex<()> = Mutex::new(());
+
+    /// A committed result with a chunked (compressed) dataset and attributes.
+    fn committed(store: &Store, tag: &str) -> String {
+        let hash = crate::content_hash(&serde_json::json!({ "verify": tag }));
+        let pending = store.begin(&hash).unwrap();
+        let big: Vec<f64> = (0..20_000).map(|i| (i as f64 * 0.37).sin()).collect();
+        pending.writer().array_nd("fields/w", &[200, 100], &big).unwrap();
+        pending.writer().array_1d("series/w_rms", &[1.0, 2.0, 3.0]).unwrap();
+        pending.writer().attr_f64("/", "steps", 42.0).unwrap();
+        pending.commit(&prov(&hash)).unwrap();
+        hash
+    }
+
+    #[test]
+    fn a_committed_result_verifies_and_any_change_is_caught() {
+        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = committed(&store, "changes");
+        assert_eq!(store.verify(&hash), Verification::Intact);
+        let path = store.path_of(&hash);
+        let rw = || {
+            hdf5::File::with_options()
+                .with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong))
+                .open_rw(&path)
+                .unwrap()
+        };
+        // A changed value of a small (contiguous) dataset.
+        {
+            let f = rw();
+            f.dataset("series/w_rms").unwrap().write_raw(&[1.0, 2.5, 3.0]).unwrap();
+        }
+        assert!(matches!(store.verify(&hash), Verification::Damaged(r) if r.contains("differs")));
+        // Back, then a changed attribute.
+        {
+            let f = rw();
+            f.dataset("series/w_rms").unwrap().write_raw(&[1.0, 2.0, 3.0]).unwrap();
+        }
+        assert_eq!(store.verify(&hash), Verification::Intact);
+        {
+            let f = rw();
+            f.attr("steps").unwrap().write_scalar(&43.0).unwrap();
+        }
+        assert!(matches!(store.verify(&hash), Verification::Damaged(_)));
+        {
+            let f = rw();
+            f.attr("steps").unwrap().write_scalar(&42.0).unwrap();
+            f.unlink("series/w_rms").unwrap();
+        }
+        assert!(matches!(store.verify(&hash), Verification::Damaged(r) if r.contains("differs")));
+    }
+
+    #[test]
+    fn a_flipped_byte_in_a_compressed_chunk_fails_its_fletcher32_check() {
+        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = committed(&store, "chunk");
+        let path = store.path_of(&hash);
+        // The chunks are the bulk of the file: flip a byte in the middle.
+        let mut bytes = std::fs::read(&path).unwrap();
+        let k = bytes.len() / 2;
+        bytes[k] ^= 0x01;
+        std::fs::write(&path, bytes).unwrap();
+        match store.verify(&hash) {
+            Verification::Damaged(r) => assert!(r.contains("unreadable") || r.contains("differs"), "{r}"),
+            v => panic!("{v:?}"),
+        }
+        // On the way to use, it is moved aside, not deleted.
+        let e = store.usable(&hash).unwrap_err();
+        let StoreError::Damaged { moved_to, .. } = e else {
+            panic!("{e}")
+        };
+        assert!(moved_to.starts_with(store.quarantine_dir()) && moved_to.is_file());
+        assert!(!store.is_cached(&hash));
+    }
+
+    #[test]
+    fn a_result_without_a_digest_is_legacy_until_adopted() {
+        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = committed(&store, "legacy");
+        {
+            let f = hdf5::File::with_options()
+                .with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong))
+                .open_rw(store.path_of(&hash))
+                .unwrap();
+            f.delete_attr(crate::digest::DIGEST_ATTR).unwrap();
+        }
+        assert_eq!(store.verify(&hash), Verification::Legacy);
+        store.adopt(&hash).unwrap();
+        assert_eq!(store.verify(&hash), Verification::Intact);
+        assert!(store.usable(&hash).unwrap());
+        // An intact result is not adopted again.
+        assert!(store.adopt(&hash).is_err());
     }
 
     #[test]
