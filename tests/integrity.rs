@@ -69,7 +69,8 @@ fn a_tampered_result_is_moved_aside_and_recomputed_not_drawn_from() {
     s.cli(&["reproduce-figure", "tiny"]).ok();
     let path = result_of(&s);
     let good = series(&path);
-    let tampers: [(&str, fn(&Path)); 4] = [
+    type Tamper = (&'static str, fn(&Path));
+    let tampers: [Tamper; 4] = [
         ("a value of /series/w_rms", |p| {
             let f = rw(p);
             let d = f.dataset("series/w_rms").unwrap();
