@@ -137,3 +137,70 @@ fn verify_checks_the_whole_cache() {
     assert!(adopted.stdout.starts_with("adopted"), "{}", adopted.stdout);
     assert!(s.cli(&["verify"]).ok().stdout.starts_with("intact"));
 }
+
+/// Issue 11, item 3: a manifest, and 3 s later a sweep one of whose points
+/// has the same hash. The second process waits for the first's lock, finds
+/// the shared result cached and does not compute or replace it.
+#[test]
+fn a_hash_being_computed_elsewhere_is_waited_for_not_computed_twice() {
+    let s = scratch![];
+    let single = SIM
+        .replace("t_end = 400.0", "t_end = 8000.0")
+        .replace("[figure]\nkind = \"kymograph\"\n", "");
+    let sweep = format!("{single}\n[sweep]\nlambda = [-0.05, 0.01]\n").replace("id = \"tiny\"", "id = \"tiny-sweep\"");
+    std::fs::write(s.path("one.toml"), &single).unwrap();
+    std::fs::write(s.path("two.toml"), &sweep).unwrap();
+    let bin = env!("CARGO_BIN_EXE_active-shell");
+    let cache = s.path("cache");
+    let first = std::process::Command::new(bin)
+        .args(["--cache-dir", cache.to_str().unwrap(), "--threads", "1", "run"])
+        .arg(s.path("one.toml"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Until the first has started computing (its work directory exists).
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_dir(cache.join("runs"))
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .any(|e| e.file_name().to_string_lossy().ends_with(".work"))
+        })
+        .unwrap_or(false)
+    {
+        assert!(t0.elapsed() < std::time::Duration::from_secs(60));
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    let second = std::process::Command::new(bin)
+        .args([
+            "--cache-dir",
+            cache.to_str().unwrap(),
+            "--threads",
+            "1",
+            "run",
+            "--json",
+        ])
+        .arg(s.path("two.toml"))
+        .output()
+        .unwrap();
+    let first = first.wait_with_output().unwrap();
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(second.status.success(), "{err}");
+    assert!(err.contains("another process is computing it; waiting"), "{err}");
+    let rows: serde_json::Value = serde_json::from_slice(&second.stdout).unwrap();
+    let shared = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["label"] == "lambda=-0.05")
+        .unwrap();
+    assert_eq!(shared["status"], "cached", "{rows}");
+    // The committed file is the first process's: written once.
+    let r = ResultReader::open(Path::new(shared["path"].as_str().unwrap())).unwrap();
+    assert_eq!(
+        r.attr_str("manifest_path").unwrap(),
+        s.path("one.toml").to_str().unwrap()
+    );
+}

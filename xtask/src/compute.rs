@@ -26,8 +26,38 @@ fn geometry_name(g: Geometry) -> &'static str {
     }
 }
 
-/// Computes point `i` of `r` into the store; returns the result file.
-pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash: &str) -> Result<PathBuf> {
+/// What [`compute_point`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Done {
+    Computed,
+    /// Another process computed it while this one waited for its lock.
+    FoundCached,
+}
+
+/// Computes point `i` of `r` into the store under the hash's lock (issue
+/// 11, item 3), waiting while another process holds it, and returns the
+/// result file; if the result appeared meanwhile it is not computed again.
+pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash: &str) -> Result<(PathBuf, Done)> {
+    let _lock = match store.lock(hash, false) {
+        Ok(l) => l,
+        Err(store::StoreError::Busy { .. }) => {
+            ctx.say(format!(
+                "{} ({}): another process is computing it; waiting",
+                r.label(i),
+                &hash[..12]
+            ));
+            store.lock(hash, true)?
+        }
+        Err(e) => return Err(e.into()),
+    };
+    if store.is_cached(hash) {
+        return Ok((store.path_of(hash), Done::FoundCached));
+    }
+    Ok((compute_unlocked(ctx, store, r, i, hash)?, Done::Computed))
+}
+
+/// [`compute_point`] for a caller that holds the hash's lock.
+pub fn compute_unlocked(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash: &str) -> Result<PathBuf> {
     let spec = &r.experiment.points[i].spec;
     let label = r.label(i);
     let t0 = Instant::now();

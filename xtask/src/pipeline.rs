@@ -104,7 +104,8 @@ pub fn ensure(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result
     Ok(ensure_all(ctx, store, &[r], force)?.remove(0))
 }
 
-type Computed = Result<(PathBuf, f64)>;
+/// The result file, the wall time, and whether this process computed it.
+type Computed = Result<(PathBuf, f64, bool)>;
 
 /// Makes every point of several experiments present, computing each missing
 /// hash once (experiments and sweep points share results). Several small
@@ -127,9 +128,9 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
     let compute = |(e, i): (usize, usize), ctx: &Context| -> Computed {
         let (r, hash) = (rs[e], &rs[e].hashes[i]);
         let t0 = Instant::now();
-        let path = crate::compute::compute_point(ctx, store, r, i, hash)
+        let (path, done) = crate::compute::compute_point(ctx, store, r, i, hash)
             .with_context(|| format!("computing {} ({hash})", r.label(i)))?;
-        Ok((path, t0.elapsed().as_secs_f64()))
+        Ok((path, t0.elapsed().as_secs_f64(), done == crate::compute::Done::Computed))
     };
     let mut done: std::collections::HashMap<String, Computed> = std::collections::HashMap::new();
     if together {
@@ -193,8 +194,10 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
             let first = missing.iter().position(|&(f, j)| rs[f].hashes[j] == *hash);
             let (path, status, wall) = match (first, done.get(hash)) {
                 (None, _) => (store.path_of(hash), Status::Cached, 0.0),
+                // Another process computed it while this one waited.
+                (Some(_), Some(Ok((p, _, false)))) => (p.clone(), Status::Cached, 0.0),
                 // The point that computed it carries the wall time; others share.
-                (Some(k), Some(Ok((p, w)))) => {
+                (Some(k), Some(Ok((p, w, true)))) => {
                     (p.clone(), Status::Computed, if missing[k] == (e, i) { *w } else { 0.0 })
                 }
                 // Not reached: the batch stopped at an earlier failure.

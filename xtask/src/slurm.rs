@@ -22,7 +22,6 @@ use crate::plan::{Plan, PlannedRun};
 use anyhow::{bail, Context as _, Result};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
-use std::os::unix::io::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use store::Store;
@@ -53,29 +52,22 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &PlannedRun) -> Result<RunOut
         return Ok(RunOutcome::AlreadyCached);
     }
     let r = crate::plan::resolve_run(run)?;
-    let lock_path = store.root().join("runs").join(format!(".{}.lock", run.hash));
-    let lock = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&lock_path)
-        .with_context(|| format!("opening {}", lock_path.display()))?;
-    // SAFETY: flock on a descriptor we own.
-    if unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
-        bail!(
+    let lock = match store.lock(&run.hash, false) {
+        Ok(l) => l,
+        Err(store::StoreError::Busy { path }) => bail!(
             "{} ({}): another process is computing this hash ({} is locked); not computing it twice",
             run.label,
             run.hash,
-            lock_path.display()
-        );
-    }
+            path.display()
+        ),
+        Err(e) => return Err(e.into()),
+    };
     if store.is_cached(&run.hash) {
         return Ok(RunOutcome::AlreadyCached);
     }
-    crate::compute::compute_point(ctx, store, &r, run.point, &run.hash)
+    crate::compute::compute_unlocked(ctx, store, &r, run.point, &run.hash)
         .with_context(|| format!("computing {} ({})", run.label, run.hash))?;
     drop(lock);
-    let _ = std::fs::remove_file(&lock_path);
     Ok(RunOutcome::Computed)
 }
 

@@ -5,6 +5,7 @@
 
 pub mod digest;
 pub mod hash;
+pub mod lock;
 pub mod provenance;
 pub mod result;
 

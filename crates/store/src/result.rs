@@ -24,6 +24,8 @@ pub enum StoreError {
     Hdf5 { path: PathBuf, source: hdf5::Error },
     #[error("{path}: {message}")]
     Format { path: PathBuf, message: String },
+    #[error("{path}: another process is computing this hash (its lock is held)")]
+    Busy { path: PathBuf },
     /// A result that failed verification, moved out of the cache.
     #[error("{path}: {reason}; moved aside to {moved_to}")]
     Damaged {
@@ -163,6 +165,17 @@ impl Store {
 
     pub fn begin(&self, hash: &str) -> Result<PendingResult, StoreError> {
         self.begin_as(hash, self.path_of(hash))
+    }
+
+    /// The lock file of a hash ([`crate::lock`]).
+    pub fn lock_path(&self, hash: &str) -> PathBuf {
+        self.root.join("runs").join(format!(".{hash}.lock"))
+    }
+
+    /// Takes the hash's lock; with `wait`, blocks while another process
+    /// holds it, else fails with [`StoreError::Busy`].
+    pub fn lock(&self, hash: &str, wait: bool) -> Result<crate::lock::HashLock, StoreError> {
+        crate::lock::lock(&self.lock_path(hash), wait)
     }
 
     /// Recomputes a result's content digest and compares it with the one it

@@ -1,0 +1,109 @@
+//! One lock file per content hash (issue 11, item 3): whoever computes a
+//! hash holds `<root>/runs/.<hash>.lock` (`flock`, exclusive) from before
+//! it checks the cache until the result is committed, so two processes
+//! asked for the same hash never both compute it — the second waits, then
+//! finds it cached.
+//!
+//! The file is removed by its holder before the lock is released. A waiter
+//! that then gets the lock holds it on a file no longer linked under the
+//! name, so after locking it compares the name's inode with its file's and
+//! starts over if they differ: whoever holds the lock on the file the name
+//! points at holds the hash.
+
+use crate::result::StoreError;
+use std::fs::File;
+use std::os::unix::fs::MetadataExt;
+use std::os::unix::io::AsRawFd;
+use std::path::{Path, PathBuf};
+
+/// The held lock of one hash; released (and its file removed) on drop.
+#[derive(Debug)]
+pub struct HashLock {
+    path: PathBuf,
+    file: Option<File>,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
+    move |source| StoreError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Takes the lock at `path`: waits for it when `wait`, else fails at once
+/// with [`StoreError::Busy`] while another process holds it.
+pub fn lock(path: &Path, wait: bool) -> Result<HashLock, StoreError> {
+    loop {
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(path)
+            .map_err(io(path))?;
+        let mode = if wait {
+            libc::LOCK_EX
+        } else {
+            libc::LOCK_EX | libc::LOCK_NB
+        };
+        // SAFETY: flock on a descriptor we own.
+        if unsafe { libc::flock(file.as_raw_fd(), mode) } != 0 {
+            return Err(StoreError::Busy {
+                path: path.to_path_buf(),
+            });
+        }
+        let ours = file.metadata().map_err(io(path))?.ino();
+        match std::fs::metadata(path) {
+            Ok(m) if m.ino() == ours => {
+                return Ok(HashLock {
+                    path: path.to_path_buf(),
+                    file: Some(file),
+                })
+            }
+            // Removed (or replaced) by the holder we waited for: again.
+            _ => continue,
+        }
+    }
+}
+
+/// Whether a process holds the lock at `path` now.
+pub fn held(path: &Path) -> bool {
+    let Ok(f) = File::open(path) else { return false };
+    // SAFETY: flock on a descriptor we own; released when `f` closes.
+    unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) != 0 }
+}
+
+impl Drop for HashLock {
+    fn drop(&mut self) {
+        // Unlink while still holding, then release by closing.
+        let _ = std::fs::remove_file(&self.path);
+        drop(self.file.take());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_second_taker_waits_and_a_busy_one_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(".h.lock");
+        let first = lock(&p, false).unwrap();
+        assert!(held(&p));
+        assert!(matches!(lock(&p, false), Err(StoreError::Busy { .. })));
+        let p2 = p.clone();
+        let waiter = std::thread::spawn(move || {
+            let t0 = std::time::Instant::now();
+            let l = lock(&p2, true).unwrap();
+            (t0.elapsed(), l)
+        });
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        drop(first);
+        let (waited, second) = waiter.join().unwrap();
+        assert!(waited >= std::time::Duration::from_millis(150), "{waited:?}");
+        // The waiter holds the file the name points at.
+        assert!(p.exists() && held(&p));
+        drop(second);
+        assert!(!p.exists() && !held(&p));
+    }
+}
