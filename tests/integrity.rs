@@ -204,3 +204,75 @@ fn a_hash_being_computed_elsewhere_is_waited_for_not_computed_twice() {
         s.path("one.toml").to_str().unwrap()
     );
 }
+
+/// Issue 11, item 4: `gc` refuses an empty catalog, keeps what studies
+/// reach, moves the unreachable to a trash that `--purge` empties, and
+/// clears the debris of killed processes.
+#[test]
+fn gc_refuses_an_empty_catalog_keeps_studies_and_trashes_the_rest() {
+    let s = scratch![];
+    std::fs::write(s.manifest("tiny.toml"), SIM).unwrap();
+    let study = SIM
+        .replace("id = \"tiny\"", "id = \"study-tiny\"")
+        .replace("lambda = -0.05", "lambda = 0.01")
+        .replace("[figure]\nkind = \"kymograph\"\n", "");
+    std::fs::create_dir_all(s.path("experiments/studies")).unwrap();
+    std::fs::write(s.path("experiments/studies/tiny.toml"), &study).unwrap();
+    s.cli(&["reproduce-figure", "tiny"]).ok();
+    s.cli(&["run", s.path("experiments/studies/tiny.toml").to_str().unwrap()])
+        .ok();
+    let cached = |s: &workspace_tests::Scratch| {
+        std::fs::read_dir(s.path("cache/runs"))
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "h5"))
+            .count()
+    };
+    assert_eq!(cached(&s), 2);
+    // Debris: an orphaned partial and the work directory of a committed hash.
+    let hash = result_of(&s).file_stem().unwrap().to_string_lossy().into_owned();
+    std::fs::write(s.path(&format!("cache/runs/.{hash}.99999.1.partial")), vec![0u8; 1000]).unwrap();
+    std::fs::create_dir_all(s.path(&format!("cache/runs/.{hash}.work/frames"))).unwrap();
+    // An empty experiments directory: refused, nothing touched.
+    std::fs::create_dir_all(s.path("empty")).unwrap();
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_active-shell"))
+        .args(["--experiments", s.path("empty").to_str().unwrap()])
+        .args(["--cache-dir", s.path("cache").to_str().unwrap(), "gc"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("no manifest under") && err.contains("refusing"), "{err}");
+    assert_eq!(cached(&s), 2);
+    // A manifest that fails to load: refused too.
+    std::fs::write(
+        s.path("experiments/studies/bad.toml"),
+        "[experiment]\nid = \"x\"\nzzz = 1\n",
+    )
+    .unwrap();
+    let r = s.cli(&["gc"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("refusing"), "{}", r.stderr);
+    std::fs::remove_file(s.path("experiments/studies/bad.toml")).unwrap();
+    // Studies are reachable: nothing unreachable; the debris goes.
+    let r = s.cli(&["gc"]).ok();
+    assert!(
+        r.stdout.contains("2 cached results kept; 0 unreachable") && r.stdout.contains("2 debris"),
+        "{}",
+        r.stdout
+    );
+    assert_eq!(cached(&s), 2);
+    assert!(!s.path(&format!("cache/runs/.{hash}.work")).exists());
+    // Without the study it is unreachable: moved to the trash, then purged.
+    std::fs::remove_file(s.path("experiments/studies/tiny.toml")).unwrap();
+    let r = s.cli(&["gc"]).ok();
+    assert!(
+        r.stdout.contains("1 unreachable") && r.stdout.contains("moved to"),
+        "{}",
+        r.stdout
+    );
+    assert_eq!(cached(&s), 1);
+    assert!(s.path("cache/trash").is_dir());
+    let r = s.cli(&["gc", "--purge"]).ok();
+    assert!(r.stdout.contains("trash emptied"), "{}", r.stdout);
+    assert!(!s.path("cache/trash").exists());
+}

@@ -133,14 +133,28 @@ fn reproduce_then_cache_then_edits_then_a_new_experiment() {
     assert!(s.path(&format!("cache/runs/{hash}.h5")).is_file());
     let dry = s.cli(&["gc", "--dry-run"]).ok();
     assert!(
-        dry.stdout.contains(&hash) && dry.stdout.contains("nothing removed"),
+        dry.stdout.contains(&hash) && dry.stdout.contains("nothing moved or removed"),
         "{}",
         dry.stdout
     );
     assert!(s.path(&format!("cache/runs/{hash}.h5")).is_file());
     let gc = s.cli(&["gc"]).ok();
-    assert!(gc.stdout.contains("removed 1 result(s)"), "{}", gc.stdout);
+    assert!(
+        gc.stdout.contains("1 unreachable") && gc.stdout.contains("unreachable moved to"),
+        "{}",
+        gc.stdout
+    );
     assert!(!s.path(&format!("cache/runs/{hash}.h5")).exists());
+    // Moved, not deleted, until a purge.
+    let trashed = |s: &workspace_tests::Scratch| {
+        std::fs::read_dir(s.path("cache/trash"))
+            .map(|d| d.flat_map(|t| std::fs::read_dir(t.unwrap().path()).unwrap()).count())
+            .unwrap_or(0)
+    };
+    assert_eq!(trashed(&s), 1);
+    let purge = s.cli(&["gc", "--purge"]).ok();
+    assert!(purge.stdout.contains("trash emptied"), "{}", purge.stdout);
+    assert_eq!(trashed(&s), 0);
     let r = s.cli(&["reproduce-figure", "all"]).ok();
     assert!(
         !r.stdout.contains("1 computed") || r.stdout.matches("computed").count() == 3,

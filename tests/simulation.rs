@@ -399,9 +399,15 @@ fn a_blow_up_stops_the_run_names_the_point_and_is_not_cached() {
         (Some(1), Some(0), Some(1))
     );
     assert_eq!(st["points"][0]["state"], "failed");
-    // gc takes the failed record of an entry no manifest reaches.
+    // gc takes the failed record of an entry no manifest reaches (another
+    // manifest stays: gc refuses an empty catalog).
+    std::fs::write(
+        s.manifest("other.toml"),
+        manifest(400.0, 0.1, "").replace("id = \"sim\"", "id = \"other\""),
+    )
+    .unwrap();
     std::fs::remove_file(s.manifest("sim.toml")).unwrap();
-    let gc = s.cli(&["gc"]).ok();
+    let gc = s.cli(&["gc", "--purge"]).ok();
     assert!(gc.stdout.contains("failed"), "{}", gc.stdout);
     assert_eq!(std::fs::read_dir(s.path("cache/runs")).unwrap().count(), 0);
 }

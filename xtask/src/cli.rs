@@ -9,7 +9,6 @@ use crate::render::Drawn;
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use serde_json::json;
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use store::Store;
@@ -191,11 +190,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Remove cache entries that no manifest reaches under any profile, after listing them
+    /// Move cache entries that no manifest under the experiments tree reaches (any profile) to <cache>/trash; clear debris of killed runs
     Gc {
         /// List only
         #[arg(long)]
         dry_run: bool,
+        /// Also empty the trash
+        #[arg(long)]
+        purge: bool,
     },
 }
 
@@ -306,7 +308,7 @@ fn run(cli: Cli) -> Result<i32> {
         Command::Status { id, profile, json } => status(&ctx, &id, &profile, json),
         Command::RegressionCheck { id, cached, profile } => regression_check(&ctx, id.as_deref(), cached, &profile),
         Command::Bless { which, profile } => bless(&ctx, &which, &profile),
-        Command::Gc { dry_run } => gc(&ctx, dry_run),
+        Command::Gc { dry_run, purge } => crate::gc::run(&ctx, dry_run, purge),
         Command::Bench { quick } => Ok(crate::bench::run(quick)),
         Command::Verify { adopt, json } => verify(&ctx, adopt, json),
         Command::Movie {
@@ -1089,68 +1091,5 @@ fn bless(ctx: &Context, which: &str, profile: &str) -> Result<i32> {
         regression::bless(&r.experiment.id, profile, header, &obs, previous.as_ref()).write(&path)?;
         println!("{}: {} quantities → {}", r.experiment.id, obs.len(), path.display());
     }
-    Ok(0)
-}
-
-fn gc(ctx: &Context, dry_run: bool) -> Result<i32> {
-    let catalog = Catalog::load(&ctx.experiments)?;
-    let mut reachable = BTreeSet::new();
-    for m in &catalog.manifests {
-        for p in m.profiles() {
-            reachable.extend(resolve(m, &p)?.hashes);
-        }
-    }
-    if !ctx.cache.join("runs").is_dir() {
-        println!("gc: no cache at {}", ctx.cache.display());
-        return Ok(0);
-    }
-    let store = Store::open(&ctx.cache)?;
-    // Everything of an unreachable hash goes: result, sidecar, failed
-    // record, an abandoned work directory; never a run in progress.
-    let orphans: Vec<String> = store
-        .entries()?
-        .into_iter()
-        .filter(|h| !reachable.contains(h) && store.state_of(h) != store::EntryState::Running)
-        .collect();
-    let mut bytes = 0u64;
-    for h in &orphans {
-        let size: u64 = [store.path_of(h), store.xdmf_path(h), store.failed_path(h)]
-            .iter()
-            .filter_map(|p| std::fs::metadata(p).ok())
-            .map(|m| m.len())
-            .sum();
-        bytes += size;
-        let what = store
-            .open_unverified(h)
-            .ok()
-            .map(|r| {
-                format!(
-                    "{} of {}",
-                    r.attr_str("kind").unwrap_or_default(),
-                    r.attr_str("experiment_id").unwrap_or_default()
-                )
-            })
-            .unwrap_or_else(|| "no result file".into());
-        println!(
-            "unreachable {h} {size:>10} bytes  {} ({what})",
-            store.state_of(h).name()
-        );
-    }
-    if dry_run || orphans.is_empty() {
-        println!(
-            "gc: {} unreachable result(s), {bytes} bytes{}",
-            orphans.len(),
-            if dry_run { " (dry run: nothing removed)" } else { "" }
-        );
-        return Ok(0);
-    }
-    for h in &orphans {
-        store.remove_all(h)?;
-    }
-    println!(
-        "gc: removed {} result(s), {bytes} bytes; {} reachable kept",
-        orphans.len(),
-        reachable.len()
-    );
     Ok(0)
 }

@@ -9,6 +9,7 @@ pub mod cli;
 pub mod compute;
 pub mod context;
 pub mod fixture;
+pub mod gc;
 pub mod movie;
 pub mod observables;
 pub mod panels;

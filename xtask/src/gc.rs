@@ -1,0 +1,227 @@
+//! `cargo xtask gc` (issue 11, item 4): what no manifest under the
+//! experiments tree reaches (under any of its profiles; `studies/` and any
+//! other sub-directory included) is moved to `<cache>/trash/<time>/`, and
+//! `gc --purge` empties the trash. Refuses when the tree holds no manifest
+//! or one fails to load — it could not tell what is reachable. Also clears
+//! the debris of killed processes: `.partial` files and lock files no
+//! process holds, and the work directories of hashes already committed.
+//! Never touches a run in progress, `quarantine/`, or anything outside the
+//! cache.
+
+use crate::context::Context;
+use crate::pipeline::resolve;
+use anyhow::{bail, Context as _, Result};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use store::{EntryState, Store};
+
+/// Every `*.toml` under `dir`, recursively, sorted.
+fn manifests_under(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut out = vec![];
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).with_context(|| format!("{}: cannot list", d.display()))? {
+            let p = e?.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Every hash any manifest under `dir` reaches, under every profile.
+fn reachable(dir: &Path) -> Result<(usize, BTreeSet<String>)> {
+    let paths = manifests_under(dir)?;
+    if paths.is_empty() {
+        bail!(
+            "gc: no manifest under {}; refusing, since every cached result would look unreachable",
+            dir.display()
+        );
+    }
+    let mut hashes = BTreeSet::new();
+    for p in &paths {
+        let m = spec::load_manifest(p)
+            .map_err(|e| anyhow::anyhow!("{e}\ngc: refusing, since what this manifest reaches cannot be known"))?;
+        for profile in m.profiles() {
+            hashes.extend(resolve(&m, &profile)?.hashes);
+        }
+    }
+    Ok((paths.len(), hashes))
+}
+
+fn size_of(p: &Path) -> u64 {
+    if p.is_dir() {
+        std::fs::read_dir(p)
+            .into_iter()
+            .flatten()
+            .filter_map(|e| e.ok())
+            .map(|e| size_of(&e.path()))
+            .sum()
+    } else {
+        std::fs::metadata(p).map_or(0, |m| m.len())
+    }
+}
+
+/// The hash a `.partial` name belongs to: `.<hash>.<pid>.<nanos>.partial`.
+fn partial_hash(name: &str) -> Option<&str> {
+    name.strip_prefix('.')?.strip_suffix(".partial")?.split('.').next()
+}
+
+struct Plan {
+    /// Unreachable entries: the hash and its files.
+    unreachable: Vec<(String, Vec<PathBuf>)>,
+    /// Debris of killed processes.
+    debris: Vec<PathBuf>,
+    kept: usize,
+}
+
+fn plan(store: &Store, reachable: &BTreeSet<String>) -> Result<Plan> {
+    let mut unreachable = vec![];
+    let mut kept = 0;
+    for h in store.entries()? {
+        if reachable.contains(&h) {
+            kept += usize::from(store.is_cached(&h));
+            continue;
+        }
+        if store.state_of(&h) == EntryState::Running {
+            continue;
+        }
+        let files: Vec<PathBuf> = [
+            store.path_of(&h),
+            store.xdmf_path(&h),
+            store.failed_path(&h),
+            store.work_dir(&h),
+        ]
+        .into_iter()
+        .filter(|p| p.exists())
+        .collect();
+        unreachable.push((h, files));
+    }
+    let runs = store.root().join("runs");
+    let mut debris = vec![];
+    for e in std::fs::read_dir(&runs).with_context(|| runs.display().to_string())? {
+        let p = e?.path();
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some(h) = partial_hash(&name) {
+            // A commit in progress holds the hash's lock.
+            if !store::lock::held(&store.lock_path(h)) {
+                debris.push(p);
+            }
+        } else if let Some(h) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".lock")) {
+            if !store::lock::held(&p) && !store.work_dir(h).exists() {
+                debris.push(p);
+            }
+        } else if let Some(h) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".work")) {
+            // Left by a kill just after the commit.
+            if reachable.contains(h) && store.is_cached(h) && store.state_of(h) != EntryState::Running {
+                debris.push(p);
+            }
+        }
+    }
+    Ok(Plan {
+        unreachable,
+        debris,
+        kept,
+    })
+}
+
+fn remove(p: &Path) -> Result<()> {
+    if p.is_dir() {
+        std::fs::remove_dir_all(p)
+    } else {
+        std::fs::remove_file(p)
+    }
+    .with_context(|| format!("removing {}", p.display()))
+}
+
+pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
+    let (n_manifests, reachable) = reachable(&ctx.experiments)?;
+    if !ctx.cache.join("runs").is_dir() {
+        println!("gc: no cache at {}", ctx.cache.display());
+        return Ok(0);
+    }
+    let store = Store::open(&ctx.cache)?;
+    let p = plan(&store, &reachable)?;
+    let trash_root = ctx.cache.join("trash");
+    let unreachable_bytes: u64 = p.unreachable.iter().flat_map(|(_, f)| f).map(|f| size_of(f)).sum();
+    let debris_bytes: u64 = p.debris.iter().map(|f| size_of(f)).sum();
+    for (h, files) in &p.unreachable {
+        let what = store
+            .open_unverified(h)
+            .ok()
+            .map(|r| {
+                format!(
+                    "{} of {}",
+                    r.attr_str("kind").unwrap_or_default(),
+                    r.attr_str("experiment_id").unwrap_or_default()
+                )
+            })
+            .unwrap_or_else(|| "no result file".into());
+        let bytes: u64 = files.iter().map(|f| size_of(f)).sum();
+        println!(
+            "unreachable {h} {bytes:>12} bytes  {} ({what})",
+            store.state_of(h).name()
+        );
+    }
+    for d in &p.debris {
+        println!("debris      {} {:>12} bytes", d.display(), size_of(d));
+    }
+    let summary = format!(
+        "{n_manifests} manifests reach {} hashes; {} cached results kept; {} unreachable ({unreachable_bytes} bytes); {} debris files ({debris_bytes} bytes)",
+        reachable.len(),
+        p.kept,
+        p.unreachable.len(),
+        p.debris.len()
+    );
+    if dry_run {
+        println!("gc: {summary}; dry run: nothing moved or removed");
+        return Ok(0);
+    }
+    for d in &p.debris {
+        remove(d)?;
+    }
+    if !p.unreachable.is_empty() {
+        let stamp = store::provenance::now_utc().replace(':', "");
+        let trash = (0..)
+            .map(|k| trash_root.join(format!("{stamp}.{k}")))
+            .find(|t| !t.exists())
+            .expect("an unused name");
+        std::fs::create_dir_all(&trash).with_context(|| trash.display().to_string())?;
+        for (_, files) in &p.unreachable {
+            for f in files {
+                let to = trash.join(f.file_name().expect("a file name"));
+                std::fs::rename(f, &to).with_context(|| format!("moving {} to {}", f.display(), to.display()))?;
+            }
+        }
+        println!("gc: {summary}; unreachable moved to {}", trash.display());
+    } else {
+        println!("gc: {summary}");
+    }
+    if purge && trash_root.is_dir() {
+        let bytes = size_of(&trash_root);
+        remove(&trash_root)?;
+        println!("gc --purge: trash emptied ({bytes} bytes)");
+    } else if trash_root.is_dir() {
+        println!(
+            "gc: the trash holds {} bytes; `gc --purge` empties it",
+            size_of(&trash_root)
+        );
+    }
+    Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_partial_name_names_its_hash() {
+        assert_eq!(super::partial_hash(".abc.123.456.partial"), Some("abc"));
+        assert_eq!(super::partial_hash("abc.h5"), None);
+    }
+}
