@@ -276,3 +276,65 @@ fn gc_refuses_an_empty_catalog_keeps_studies_and_trashes_the_rest() {
     assert!(r.stdout.contains("trash emptied"), "{}", r.stdout);
     assert!(!s.path("cache/trash").exists());
 }
+
+/// Issue 11, items 5 and 6 from the command line: a hostile profile name,
+/// a manifest that is a path to /dev/zero, deeply nested TOML and a grid
+/// beyond the machine's memory are refused with one short error, write
+/// nothing, and write nothing outside the given directories.
+#[test]
+fn hostile_inputs_are_refused_with_short_errors_and_write_nothing() {
+    let s = scratch![];
+    std::fs::write(s.manifest("tiny.toml"), SIM).unwrap();
+    let outside: Vec<_> = std::fs::read_dir(s.path(""))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    let check = |r: workspace_tests::Run, what: &str, says: &str| {
+        assert_eq!(r.code, 2, "{what}: {}", r.stderr);
+        assert!(r.stderr.contains(says), "{what}: {}", r.stderr);
+        assert!(r.stderr.lines().all(|l| l.len() < 700), "{what}: a long error line");
+    };
+    for profile in ["../../../escaped", "/tmp/escaped", "..", "a/b"] {
+        check(
+            s.cli(&["reproduce-figure", "tiny", "--profile", profile]),
+            profile,
+            "a profile name names a directory",
+        );
+    }
+    let zero = s.path("zero.toml");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    check(
+        s.cli(&["run", zero.to_str().unwrap()]),
+        "/dev/zero",
+        "larger than 1048576 bytes",
+    );
+    let deep = s.path("deep.toml");
+    std::fs::write(&deep, format!("a = {}1{}\n", "[".repeat(50_000), "]".repeat(50_000))).unwrap();
+    let r = s.cli(&["run", deep.to_str().unwrap()]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.lines().all(|l| l.len() < 700),
+        "deep nesting: {} bytes of error",
+        r.stderr.len()
+    );
+    let huge = s.path("huge.toml");
+    std::fs::write(&huge, "[experiment]\nid = \"huge\"\n[grid]\nnz = 100000\nns = 100000\n").unwrap();
+    check(
+        s.cli(&["run", huge.to_str().unwrap()]),
+        "huge grid",
+        "of memory; this machine has",
+    );
+    // Nothing new anywhere but the scratch's own files.
+    let now: Vec<_> = std::fs::read_dir(s.path(""))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    let new: Vec<_> = now.iter().filter(|p| !outside.contains(p)).collect();
+    assert!(
+        new.iter()
+            .all(|p| ["zero.toml", "deep.toml", "huge.toml"].iter().any(|n| p.ends_with(n))),
+        "{new:?}"
+    );
+    assert!(!s.path("cache").exists() && !s.path("figures").exists());
+    assert!(!std::path::Path::new("/tmp/escaped").exists());
+}

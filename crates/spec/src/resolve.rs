@@ -53,14 +53,43 @@ fn parse_error(file: &Path, e: impl std::fmt::Display) -> ManifestError {
 
 /// Reads and checks a manifest's shape: TOML syntax, unknown keys, types,
 /// required keys, the id, and that every profile's sweep parses.
-pub fn load_manifest(path: &Path) -> Result<LoadedManifest, ManifestError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io {
+/// A manifest larger than this is refused before it is parsed: a manifest
+/// is a page of TOML, and a path to `/dev/zero` must not be read until
+/// memory runs out (issue 11, item 6).
+pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
+
+fn read_bounded(path: &Path) -> Result<String, ManifestError> {
+    use std::io::Read;
+    let io = |source| ManifestError::Io {
         file: path.to_path_buf(),
         source,
-    })?;
+    };
+    let mut bytes = vec![];
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(MAX_MANIFEST_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_MANIFEST_BYTES {
+        return Err(ManifestError::Parse {
+            file: path.to_path_buf(),
+            message: format!("larger than {MAX_MANIFEST_BYTES} bytes; a manifest is a page of TOML"),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| ManifestError::Parse {
+        file: path.to_path_buf(),
+        message: format!("not UTF-8 text ({e})"),
+    })
+}
+
+pub fn load_manifest(path: &Path) -> Result<LoadedManifest, ManifestError> {
+    let text = read_bounded(path)?;
     let manifest: Manifest = toml::from_str(&text).map_err(|e| toml_error(path, &text, e))?;
     let raw: toml::Table = text.parse().map_err(|e| toml_error(path, &text, e))?;
     validate::check_id(path, &manifest.experiment.id)?;
+    for name in manifest.profiles.keys() {
+        validate::check_profile_name(path, name)?;
+    }
     let loaded = LoadedManifest {
         path: path.to_path_buf(),
         text,
@@ -105,6 +134,7 @@ impl LoadedManifest {
 
     pub fn resolve(&self, profile: &str) -> Result<Experiment, ManifestError> {
         let file = self.path.as_path();
+        validate::check_profile_name(file, profile)?;
         let mut table = self.raw.clone();
         table.remove("profiles");
         let overlaid = match self.raw.get("profiles").and_then(|p| p.get(profile)) {

@@ -50,6 +50,9 @@ pub const SWEEPABLE: &[(&str, &str, ValueKind)] = &[
     ("h_prime", "linear", ValueKind::Float),
 ];
 
+/// The most points one manifest may expand to.
+pub const MAX_POINTS: usize = 10_000;
+
 /// The tables under `[initial]` whose `seed` a `seed` axis sets.
 const SEEDED: [&str; 2] = ["noise", "disorder"];
 
@@ -131,6 +134,11 @@ fn numbers(file: &Path, key: &str, v: &toml::Value) -> Result<Vec<f64>, Manifest
                 }
                 None => return Err(bad("a range needs `from`, `to` and `count`; `count` is missing".into())),
             };
+            if count > MAX_POINTS {
+                return Err(bad(format!(
+                    "`count` = {count}; at most {MAX_POINTS} points are allowed in one manifest"
+                )));
+            }
             if count == 1 {
                 return Ok(vec![from]);
             }
@@ -214,6 +222,19 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
         ));
     }
     let sweep = Sweep { mode, labels, axes };
+    // Every point is resolved and hashed up front: bound the count (issue
+    // 11, item 6), as a product of long axes can be astronomically large.
+    let count = match sweep.mode {
+        SweepMode::Zip => sweep.axes[0].values.len() as u128,
+        SweepMode::Product => sweep.axes.iter().map(|a| a.values.len() as u128).product(),
+    };
+    if count > MAX_POINTS as u128 {
+        return Err(ManifestError::invalid(
+            file,
+            "sweep",
+            format!("{count} points; at most {MAX_POINTS} are allowed in one manifest (split the sweep)"),
+        ));
+    }
     if mode == SweepMode::Zip {
         let n = sweep.axes[0].values.len();
         if let Some(a) = sweep.axes.iter().find(|a| a.values.len() != n) {

@@ -61,14 +61,36 @@ pub fn key_path_at(text: &str, span: std::ops::Range<usize>, message: &str) -> O
     Some(parts.join("."))
 }
 
+/// Error text longer than this is cut (deeply nested TOML can make the
+/// parser's message hundreds of kilobytes: issue 11, item 6).
+const MAX_MESSAGE: usize = 400;
+
+fn bounded(s: &str) -> String {
+    if s.len() <= MAX_MESSAGE {
+        return s.to_string();
+    }
+    let cut = (0..=MAX_MESSAGE).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0);
+    format!("{} … ({} more bytes)", &s[..cut], s.len() - cut)
+}
+
 /// A TOML syntax or schema error, with the dotted key when it can be found.
 pub fn toml_error(file: &Path, text: &str, e: toml::de::Error) -> ManifestError {
-    let key = e.span().and_then(|sp| key_path_at(text, sp, e.message()));
-    let message = e.to_string().trim_end().to_string();
+    let key = e
+        .span()
+        .and_then(|sp| key_path_at(text, sp, e.message()))
+        .map(|k| bounded(&k));
+    // Each line of the parser's report cut to length.
+    let message = e
+        .to_string()
+        .trim_end()
+        .lines()
+        .map(bounded)
+        .collect::<Vec<_>>()
+        .join("\n");
     match key {
         Some(k) => ManifestError::Parse {
             file: file.to_path_buf(),
-            message: format!("key `{k}`: {}\n{message}", e.message()),
+            message: format!("key `{k}`: {}\n{message}", bounded(e.message())),
         },
         None => ManifestError::Parse {
             file: file.to_path_buf(),

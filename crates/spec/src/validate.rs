@@ -81,14 +81,47 @@ impl Check<'_> {
     }
 }
 
+/// Whether `s` can name a file: 1–100 characters of `[A-Za-z0-9._-]`, not
+/// starting with `.` and without `..` (so no path can escape a directory).
+pub fn is_file_name(s: &str) -> bool {
+    let ok_chars = s.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+    !s.is_empty() && s.len() <= 100 && ok_chars && !s.starts_with('.') && !s.contains("..")
+}
+
+fn shown(s: &str) -> String {
+    if s.chars().count() > 60 {
+        format!("{:?}…", s.chars().take(60).collect::<String>())
+    } else {
+        format!("{s:?}")
+    }
+}
+
 /// `[experiment] id`: it names files, so it must be a plain file name.
 pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
-    let ok_chars = id.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
-    if id.is_empty() || id.len() > 100 || !ok_chars || id.starts_with('.') || id.contains("..") {
+    if !is_file_name(id) {
         return Err(ManifestError::invalid(
             file,
             "experiment.id",
-            format!("expected 1–100 characters from [A-Za-z0-9._-], not starting with '.' and without '..' or '/', got {id:?}"),
+            format!(
+                "expected 1–100 characters from [A-Za-z0-9._-], not starting with '.' and without '..' or '/', got {}",
+                shown(id)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A profile's name names a directory of figures (`figures/<profile>/`)
+/// and plan files: the same rule as ids (issue 11, item 5).
+pub fn check_profile_name(file: &Path, name: &str) -> Result<(), ManifestError> {
+    if !is_file_name(name) {
+        return Err(ManifestError::invalid(
+            file,
+            format!("profiles.{}", name.chars().take(60).collect::<String>()),
+            format!(
+                "a profile name names a directory: expected 1–100 characters from [A-Za-z0-9._-], not starting with '.' and without '..' or '/', got {}",
+                shown(name)
+            ),
         ));
     }
     Ok(())
@@ -305,6 +338,19 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     let zeta_count = c.count("linear.zeta_count", l.zeta_count.unwrap_or(120), 2)?;
     let psi_count = c.count("linear.psi_count", l.psi_count.unwrap_or(360), 8)?;
     let phi_count = c.count("linear.phi_count", l.phi_count.unwrap_or(721), 3)?;
+    // σ and φ of every map cell, f64 each.
+    check_memory(
+        c,
+        "linear.zeta_count",
+        &format!("a map of linear.psi_count × linear.zeta_count = {psi_count} × {zeta_count} cells"),
+        (psi_count as u64).saturating_mul(zeta_count as u64).saturating_mul(16),
+    )?;
+    check_memory(
+        c,
+        "linear.phi_count",
+        &format!("a spectrum of {phi_count} samples"),
+        (phi_count as u64).saturating_mul(16),
+    )?;
     if task != "mode" {
         for (k, given) in [
             ("linear.alpha_prime", l.alpha_prime.is_some()),
@@ -387,6 +433,51 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     }
 }
 
+/// Working memory of a simulation per grid point: the state, the next
+/// state and the rates (5 fields of f64 each), and `fd2-rkc2`'s five more
+/// state-sized buffers, ~10 × 40 bytes.
+pub const SIMULATION_BYTES_PER_POINT: u64 = 400;
+
+/// This machine's memory (`MemTotal` of /proc/meminfo), if known.
+pub fn machine_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kb: u64 = text
+        .lines()
+        .find(|l| l.starts_with("MemTotal:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb * 1024)
+}
+
+fn human_bytes(b: u64) -> String {
+    let units = ["B", "KB", "MB", "GB", "TB", "PB"];
+    let mut v = b as f64;
+    let mut k = 0;
+    while v >= 1000.0 && k + 1 < units.len() {
+        v /= 1000.0;
+        k += 1;
+    }
+    format!("{v:.1} {}", units[k])
+}
+
+/// Refuses work whose memory cannot fit in this machine's (issue 11, item
+/// 6), before anything is allocated.
+fn check_memory(c: &Check, keys: &str, what: &str, bytes: u64) -> Result<(), ManifestError> {
+    match machine_memory() {
+        Some(have) if bytes > have => Err(c.err(
+            keys,
+            format!(
+                "{what} needs about {} of memory; this machine has {}",
+                human_bytes(bytes),
+                human_bytes(have)
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
     let model = model_params(c, m)?;
     let (lz, nematic) = check_run_sections(c, m)?;
@@ -397,7 +488,14 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
     let series_every = t
         .series_every
         .unwrap_or_else(|| ((save_every / dt / 10.0).round().max(1.0)) * dt);
-    let grid = model::Grid::new(g.nz.unwrap_or(614) as usize, g.ns.unwrap_or(614) as usize, lz, model.R);
+    let (nz, ns) = (g.nz.unwrap_or(614) as u64, g.ns.unwrap_or(614) as u64);
+    check_memory(
+        c,
+        "grid.nz",
+        &format!("a simulation of grid.nz × grid.ns = {nz} × {ns} points"),
+        nz.saturating_mul(ns).saturating_mul(SIMULATION_BYTES_PER_POINT),
+    )?;
+    let grid = model::Grid::new(nz as usize, ns as usize, lz, model.R);
     let initial = model::initial::Initial {
         director_deg: nematic.director_deg,
         q0: nematic.q0,
