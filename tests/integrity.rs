@@ -338,3 +338,61 @@ fn hostile_inputs_are_refused_with_short_errors_and_write_nothing() {
     assert!(!s.path("cache").exists() && !s.path("figures").exists());
     assert!(!std::path::Path::new("/tmp/escaped").exists());
 }
+
+/// Issue 11, item 7: SIGINT and SIGTERM during a run end it with a
+/// checkpoint, "interrupted at t = …; rerun to resume" and exit 130 / 143,
+/// leaving no temporary files; the rerun resumes.
+#[test]
+fn a_signal_checkpoints_says_where_and_exits_with_the_shells_code() {
+    for (sig, code) in [(libc::SIGINT, 130), (libc::SIGTERM, 143)] {
+        let s = scratch![];
+        let long = SIM.replace("t_end = 400.0", "t_end = 20000.0");
+        std::fs::write(s.path("long.toml"), &long).unwrap();
+        let child = std::process::Command::new(env!("CARGO_BIN_EXE_active-shell"))
+            .args([
+                "--cache-dir",
+                s.path("cache").to_str().unwrap(),
+                "--threads",
+                "1",
+                "run",
+            ])
+            .arg(s.path("long.toml"))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let frames = |s: &workspace_tests::Scratch| {
+            std::fs::read_dir(s.path("cache/runs"))
+                .into_iter()
+                .flatten()
+                .filter_map(|e| e.ok())
+                .filter(|e| e.file_name().to_string_lossy().ends_with(".work"))
+                .map(|e| std::fs::read_dir(e.path().join("frames")).map_or(0, |d| d.count()))
+                .sum::<usize>()
+        };
+        let t0 = std::time::Instant::now();
+        while frames(&s) < 3 {
+            assert!(t0.elapsed() < std::time::Duration::from_secs(120), "no progress");
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        // SAFETY: kill(2) on our own child.
+        unsafe { libc::kill(child.id() as i32, sig) };
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{err}");
+        assert!(
+            err.contains("interrupted at t = ") && err.contains("rerun to resume"),
+            "{err}"
+        );
+        let names: Vec<String> = std::fs::read_dir(s.path("cache/runs"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(names.iter().all(|n| !n.contains(".partial")), "{names:?}");
+        let work = names
+            .iter()
+            .find(|n| n.ends_with(".work"))
+            .expect("a work directory to resume");
+        assert!(s.path(&format!("cache/runs/{work}/checkpoint.bin")).is_file());
+    }
+}

@@ -230,10 +230,22 @@ where
     };
     match run(cli) {
         Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            2
-        }
+        Err(e) => match crate::signals::received() {
+            // A run stopped on a signal says where; other work just stops.
+            Some(sig) => {
+                let stopped = e.chain().find_map(|c| {
+                    c.downcast_ref::<solver::RunError>()
+                        .filter(|r| matches!(r, solver::RunError::Interrupted { .. }))
+                        .map(|r| r.to_string())
+                });
+                eprintln!("{}", stopped.unwrap_or_else(|| "interrupted; rerun to resume".into()));
+                crate::signals::exit_code(sig)
+            }
+            None => {
+                eprintln!("error: {e:#}");
+                2
+            }
+        },
     }
 }
 
@@ -261,6 +273,7 @@ fn run(cli: Cli) -> Result<i32> {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
     }
     let ctx = context(&cli);
+    crate::signals::install(vec![ctx.cache.join("runs"), ctx.figures.clone()]);
     match cli.command {
         Command::ReproduceFigure {
             which,

@@ -18,6 +18,7 @@ pub mod plan;
 pub mod progress;
 pub mod regression;
 pub mod render;
+pub mod signals;
 pub mod simulate;
 pub mod slurm;
 pub mod speed;

@@ -222,6 +222,7 @@ pub fn simulate(
     let control = Control {
         checkpoint_every_steps,
         run_key: hash.clone(),
+        interrupt: Some(&crate::signals::RECEIVED),
     };
     let outcome = solver::run(sim, &work, &control, &bar);
     bar.pb.finish_and_clear();

@@ -48,6 +48,9 @@ pub struct Control {
     /// Identifies the run in its checkpoint (the content hash), so a work
     /// directory is never resumed by another run.
     pub run_key: String,
+    /// Polled every step: non-zero asks the run to checkpoint and stop
+    /// with [`RunError::Interrupted`] (a signal's handler sets it).
+    pub interrupt: Option<&'static std::sync::atomic::AtomicUsize>,
 }
 
 /// Called as the run advances.
@@ -70,6 +73,9 @@ pub enum RunError {
     Work(#[from] WorkError),
     #[error("unknown scheme {0:?}")]
     UnknownScheme(String),
+    /// Stopped on request after a checkpoint at `time`.
+    #[error("interrupted at t = {time}; rerun to resume")]
+    Interrupted { time: f64 },
     #[error("blow-up at step {step} (t = {time}): {field} = {value} at grid point (i = {i}, j = {j}); the last good state is step {} (t = {})", step - 1, time - dt)]
     BlowUp {
         step: u64,
@@ -145,6 +151,12 @@ pub fn next_dt(dt: f64, err: f64, order: u32) -> f64 {
         5.0
     };
     dt * factor.clamp(0.2, 5.0)
+}
+
+fn interrupted(control: &Control) -> bool {
+    control
+        .interrupt
+        .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed) != 0)
 }
 
 pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Progress) -> Result<Finished, RunError> {
@@ -231,6 +243,10 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                 if at.step % report_every == 0 || last {
                     progress.advanced(at.step, at.time);
                 }
+                if !last && interrupted(control) {
+                    work.save_checkpoint(&control.run_key, &at, &state)?;
+                    return Err(RunError::Interrupted { time: at.time });
+                }
             }
         }
         Some(tol) => {
@@ -279,6 +295,10 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                     last_checkpoint = at.time;
                 }
                 progress.advanced((at.time / t.t_end * 1e4) as u64, at.time);
+                if at.time < t.t_end && interrupted(control) {
+                    work.save_checkpoint(&control.run_key, &at, &state)?;
+                    return Err(RunError::Interrupted { time: at.time });
+                }
             }
         }
     }

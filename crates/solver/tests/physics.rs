@@ -600,6 +600,7 @@ mod adaptive {
             &Control {
                 checkpoint_every_steps: None,
                 run_key: "t".into(),
+                interrupt: None,
             },
             &Silent,
         )
@@ -741,6 +742,7 @@ mod nonlinear_equivalence {
             &Control {
                 checkpoint_every_steps: None,
                 run_key: "t".into(),
+                interrupt: None,
             },
             &Silent,
         )
