@@ -1,9 +1,11 @@
 # The README's commands. Run as root on Debian; `deps` installs what is missing.
 CARGO ?= cargo
 APT_PACKAGES := libhdf5-dev pkg-config
-# The Slurm tests' local cluster (tests/slurm/start-local-slurm.sh) and the MP4 half of
-# the movie test (ffmpeg).
-TEST_APT_PACKAGES := slurm-wlm munge procps ffmpeg
+# The Slurm tests' local cluster (tests/slurm/start-local-slurm.sh), the MP4 half of
+# the movie test (ffmpeg) and the Python that runs VTK's own XDMF reader in
+# tests/xdmf.rs (python3-venv; vtk, h5py and numpy go into TEST_PYTHON).
+TEST_APT_PACKAGES := slurm-wlm munge procps ffmpeg python3 python3-venv
+TEST_PYTHON := target/test-python
 
 .PHONY: figures test lint deps deps-test toolchain clean
 
@@ -36,6 +38,11 @@ deps-test:
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing \
 	      || echo "could not install$$missing: the Slurm tests and the MP4 half of the movie test will skip"; \
 	  fi; \
+	fi
+	@if [ ! -x $(TEST_PYTHON)/bin/python3 ] || ! $(TEST_PYTHON)/bin/python3 -c "import vtk, h5py, numpy" 2>/dev/null; then \
+	  echo "installing vtk, h5py, numpy into $(TEST_PYTHON) for the ParaView test"; \
+	  { python3 -m venv $(TEST_PYTHON) && $(TEST_PYTHON)/bin/pip install -q vtk h5py numpy; } \
+	    || echo "could not install the Python test modules: tests/xdmf.rs will skip"; \
 	fi
 
 toolchain:

@@ -171,6 +171,16 @@ enum Command {
         #[arg(long)]
         apng: bool,
     },
+    /// The deformed shell of a run (points at R − w), w, ψ and the director as a vector, for ParaView: writes <cache>/runs/<hash>.view.{h5,xmf}
+    Paraview {
+        /// Experiment id, or the path of a manifest anywhere on disk
+        experiment: String,
+        /// The sweep point, by its label [default: the only point]
+        #[arg(long)]
+        point: Option<String>,
+        #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+        profile: String,
+    },
     /// Write a compact copy of a simulation result for the classifier's tests: the series and lines thinned to every K-th row, the last two frames
     Fixture {
         /// A simulation result file (cache/runs/<hash>.h5)
@@ -332,6 +342,11 @@ fn run(cli: Cli) -> Result<i32> {
             out,
             apng,
         } => movie(&ctx, &experiment, point.as_deref(), &profile, fps, out, apng),
+        Command::Paraview {
+            experiment,
+            point,
+            profile,
+        } => paraview(&ctx, &experiment, point.as_deref(), &profile),
         Command::Fixture { result, out, every } => {
             crate::fixture::export(&result, &out, every as usize, &workspace_root())?;
             ctx.say(format!("{} → {}", result.display(), out.display()));
@@ -743,23 +758,23 @@ fn verify(ctx: &Context, adopt: bool, json_out: bool) -> Result<i32> {
     Ok(i32::from(bad > 0))
 }
 
-/// `cargo xtask movie`: computes the point's run if it is missing, then
-/// writes the animation.
-fn movie(
+/// One simulation point of an experiment (an id in the catalog, or a
+/// manifest path), computed if missing: `(its experiment, its index,
+/// labels, spec)`.
+fn one_simulation_point(
     ctx: &Context,
+    store: &Store,
+    command: &str,
     experiment: &str,
     point: Option<&str>,
     profile: &str,
-    fps: u32,
-    out: Option<PathBuf>,
-    apng: bool,
-) -> Result<i32> {
+) -> Result<(Resolved, usize, Vec<String>, solver::SimSpec)> {
     let m = if experiment.ends_with(".toml") {
         spec::load_manifest(Path::new(experiment))?
     } else {
         let catalog = Catalog::load(&ctx.experiments)?;
         let mut sel = catalog.select(experiment)?;
-        anyhow::ensure!(sel.len() == 1, "movie: name one experiment, not {experiment:?}");
+        anyhow::ensure!(sel.len() == 1, "{command}: name one experiment, not {experiment:?}");
         sel.remove(0).clone()
     };
     let r = resolve(&m, profile)?;
@@ -783,6 +798,7 @@ fn movie(
     let spec::RunSpec::Simulation { sim, .. } = &r.experiment.points[i].spec else {
         anyhow::bail!("{}: point {} is not a simulation", r.experiment.id, labels[i]);
     };
+    let sim = (**sim).clone();
     let one = Resolved {
         experiment: spec::Experiment {
             points: vec![r.experiment.points[i].clone()],
@@ -790,8 +806,37 @@ fn movie(
         },
         hashes: vec![r.hashes[i].clone()],
     };
+    ensure(ctx, store, &one, false)?;
+    Ok((r, i, labels, sim))
+}
+
+/// `cargo xtask paraview`: the deformed shell of a run for ParaView.
+fn paraview(ctx: &Context, experiment: &str, point: Option<&str>, profile: &str) -> Result<i32> {
     let store = Store::open(&ctx.cache)?;
-    ensure(ctx, &store, &one, false)?;
+    let (r, i, labels, _) = one_simulation_point(ctx, &store, "paraview", experiment, point, profile)?;
+    let xmf = crate::xdmf::write_view(&store, &r.hashes[i])?;
+    println!("{}", xmf.display());
+    ctx.say(format!(
+        "{}: the deformed shell, w, ψ and the director for ParaView (open the .xmf with the XDMF reader)",
+        labels[i]
+    ));
+    Ok(0)
+}
+
+/// `cargo xtask movie`: computes the point's run if it is missing, then
+/// writes the animation.
+fn movie(
+    ctx: &Context,
+    experiment: &str,
+    point: Option<&str>,
+    profile: &str,
+    fps: u32,
+    out: Option<PathBuf>,
+    apng: bool,
+) -> Result<i32> {
+    let store = Store::open(&ctx.cache)?;
+    let (r, i, labels, sim) = one_simulation_point(ctx, &store, "movie", experiment, point, profile)?;
+    let sim = &sim;
     let format = if apng {
         crate::movie::Format::Apng
     } else {

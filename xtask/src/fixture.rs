@@ -75,9 +75,16 @@ pub fn export(source: &Path, out: &Path, every: usize, workspace: &Path) -> Resu
     }
     w.attr_f64("/", "fixture_series_every_row", every as f64)?;
     w.attr_str("/", "fixture_source", &res.attr_str("hash")?)?;
-    pending.commit(&Provenance {
+    pending.commit(&provenance_of(&res, workspace)?)?;
+    Ok(())
+}
+
+/// The provenance of a file derived from the result `res` (a fixture, a
+/// view): the source's, with this build and the time of writing.
+pub fn provenance_of(res: &ResultReader, workspace: &Path) -> Result<Provenance> {
+    Ok(Provenance {
         hash: res.attr_str("hash")?,
-        kind: "simulation".into(),
+        kind: res.attr_str("kind")?,
         numerics_version: res.attr_f64("numerics_version")? as u32,
         resolved_spec: res.attr_str("resolved_spec")?,
         experiment_id: res.attr_str("experiment_id")?,
@@ -88,8 +95,7 @@ pub fn export(source: &Path, out: &Path, every: usize, workspace: &Path) -> Resu
         wall_time_s: res.attr_f64("wall_time_s")?,
         created_utc: store::provenance::now_utc(),
         build: BuildInfo::collect(workspace),
-    })?;
-    Ok(())
+    })
 }
 
 #[cfg(test)]

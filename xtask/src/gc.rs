@@ -90,11 +90,14 @@ fn plan(store: &Store, reachable: &BTreeSet<String>) -> Result<Plan> {
         if store.state_of(&h) == EntryState::Running {
             continue;
         }
+        let [view, view_xmf] = store.view_paths(&h);
         let files: Vec<PathBuf> = [
             store.path_of(&h),
             store.xdmf_path(&h),
             store.failed_path(&h),
             store.work_dir(&h),
+            view,
+            view_xmf,
         ]
         .into_iter()
         .filter(|p| p.exists())

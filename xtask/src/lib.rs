@@ -22,3 +22,4 @@ pub mod signals;
 pub mod simulate;
 pub mod slurm;
 pub mod speed;
+pub mod xdmf;

@@ -167,45 +167,6 @@ fn write_run(w: &ResultWriter, sim: &SimSpec, work: &WorkDir, fin: &Finished) ->
     Ok(())
 }
 
-/// XDMF 3 description of `/fields/*`, one uniform grid per saved frame.
-pub fn xdmf(h5_name: &str, sim: &SimSpec, times: &[f64]) -> String {
-    let g = sim.grid;
-    let (nz, ns, n) = (g.nz, g.ns, times.len());
-    let mut x = String::from("<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
-    for (k, t) in times.iter().enumerate() {
-        x.push_str(&format!(
-            "   <Grid Name=\"frame {k}\" GridType=\"Uniform\">\n    <Time Value=\"{t}\"/>\n"
-        ));
-        x.push_str(&format!(
-            "    <Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"{nz} {ns}\"/>\n"
-        ));
-        x.push_str(&format!(
-            "    <Geometry GeometryType=\"ORIGIN_DXDY\">\n     <DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n     <DataItem Dimensions=\"2\" Format=\"XML\">{} {}</DataItem>\n    </Geometry>\n",
-            g.dz(),
-            g.ds()
-        ));
-        for f in Field::ALL {
-            x.push_str(&format!(
-                "    <Attribute Name=\"{name}\" AttributeType=\"Scalar\" Center=\"Node\">\n     <DataItem ItemType=\"HyperSlab\" Dimensions=\"1 {nz} {ns}\" Type=\"HyperSlab\">\n      <DataItem Dimensions=\"3 3\" Format=\"XML\">{k} 0 0 1 1 1 1 {nz} {ns}</DataItem>\n      <DataItem Dimensions=\"{n} {nz} {ns}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{h5_name}:/fields/{name}</DataItem>\n     </DataItem>\n    </Attribute>\n",
-                name = f.name()
-            ));
-        }
-        x.push_str("   </Grid>\n");
-    }
-    x.push_str("  </Grid>\n </Domain>\n</Xdmf>\n");
-    x
-}
-
-pub fn write_xdmf(store: &Store, hash: &str, sim: &SimSpec) -> Result<PathBuf> {
-    let r = store.open_unverified(hash)?;
-    let times = r.array_1d("time")?;
-    let path = store.xdmf_path(hash);
-    let tmp = path.with_extension("xmf.partial");
-    std::fs::write(&tmp, xdmf(&format!("{hash}.h5"), sim, &times))?;
-    std::fs::rename(&tmp, &path)?;
-    Ok(path)
-}
-
 pub fn simulate(
     ctx: &Context,
     store: &Store,
@@ -247,7 +208,7 @@ pub fn simulate(
             let pending = store.begin(hash)?;
             write_run(&pending.writer(), sim, &work, &fin)?;
             let path = pending.commit(&provenance(ctx, r, i, t0.elapsed().as_secs_f64()))?;
-            write_xdmf(store, hash, sim)?;
+            crate::xdmf::write_fields_xdmf(store, hash, sim)?;
             drop(work);
             std::fs::remove_dir_all(&work_path).with_context(|| format!("removing {}", work_path.display()))?;
             let _ = std::fs::remove_file(store.failed_path(hash));

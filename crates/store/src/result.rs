@@ -231,6 +231,13 @@ impl Store {
         if x.exists() {
             let _ = std::fs::rename(&x, to.with_extension("xmf"));
         }
+        // A view derived from the damaged content goes with it.
+        let [view, view_xmf] = self.view_paths(hash);
+        for (p, ext) in [(view, "view.h5"), (view_xmf, "view.xmf")] {
+            if p.exists() {
+                let _ = std::fs::rename(&p, to.with_extension(ext));
+            }
+        }
         self.verified.lock().expect("no panics while held").remove(hash);
         Ok(to)
     }
@@ -316,7 +323,14 @@ impl Store {
                 message: "a run holds this entry".into(),
             });
         }
-        for p in [self.path_of(hash), self.xdmf_path(hash), self.failed_path(hash)] {
+        let [view, view_xmf] = self.view_paths(hash);
+        for p in [
+            self.path_of(hash),
+            self.xdmf_path(hash),
+            self.failed_path(hash),
+            view,
+            view_xmf,
+        ] {
             if p.exists() {
                 std::fs::remove_file(&p).map_err(io(&p))?;
             }
@@ -336,6 +350,8 @@ impl Store {
             let name = entry.map_err(io(&runs))?.file_name().to_string_lossy().to_string();
             let stem = name
                 .strip_suffix(".failed.h5")
+                .or_else(|| name.strip_suffix(".view.h5"))
+                .or_else(|| name.strip_suffix(".view.xmf"))
                 .or_else(|| name.strip_suffix(".h5"))
                 .or_else(|| name.strip_suffix(".xmf"))
                 .or_else(|| name.strip_prefix('.').and_then(|n| n.strip_suffix(".work")));
@@ -359,6 +375,16 @@ impl Store {
     /// The XDMF sidecar of a result with fields.
     pub fn xdmf_path(&self, hash: &str) -> PathBuf {
         self.root.join("runs").join(format!("{hash}.xmf"))
+    }
+
+    /// The ParaView view of a simulation (`cargo xtask paraview`): its data
+    /// and its XDMF, derived from the result on demand.
+    pub fn view_paths(&self, hash: &str) -> [PathBuf; 2] {
+        let runs = self.root.join("runs");
+        [
+            runs.join(format!("{hash}.view.h5")),
+            runs.join(format!("{hash}.view.xmf")),
+        ]
     }
 
     pub fn begin_failed(&self, hash: &str) -> Result<PendingResult, StoreError> {

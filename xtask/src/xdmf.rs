@@ -1,0 +1,197 @@
+//! XDMF sidecars that VTK's `vtkXdmfReader` (ParaView) reads (issue 11,
+//! item 8).
+//!
+//! - `<hash>.xmf`, written with every simulation: the fields `u, v, w, q1,
+//!   q2` of every frame on the flat `(z, s)` plane (`2DCoRectMesh`), read
+//!   straight from `/fields/*` of the result through hyperslabs whose
+//!   result is `nz × ns` — a 2D topology's shape (`1 × nz × ns` made VTK
+//!   read every field wrong).
+//! - `<hash>.view.h5` + `<hash>.view.xmf`, written on demand by `cargo
+//!   xtask paraview`: the deformed shell itself as a curvilinear surface
+//!   (`3DSMesh`, one point thick), points at radius `R − w`, angle `(s + v)/R`, height
+//!   `z + u`, the seam closed by repeating the first column; with `w`, the
+//!   director angle `ψ` and the director as a 3D vector
+//!   `|Q|√2 (cos ψ e_z + sin ψ e_θ)` (float32).
+
+use crate::analyse::frame;
+use anyhow::{Context as _, Result};
+use model::Field;
+use solver::SimSpec;
+use std::path::{Path, PathBuf};
+use store::{ResultReader, Store};
+
+/// XDMF of `/fields/*`, one uniform grid per saved frame.
+pub fn fields_xdmf(h5_name: &str, sim: &SimSpec, times: &[f64]) -> String {
+    let g = sim.grid;
+    let (nz, ns, n) = (g.nz, g.ns, times.len());
+    let mut x = String::from(
+        "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n <Domain>\n  <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
+    );
+    for (k, t) in times.iter().enumerate() {
+        x.push_str(&format!(
+            "   <Grid Name=\"frame {k}\" GridType=\"Uniform\">\n    <Time Value=\"{t}\"/>\n"
+        ));
+        x.push_str(&format!(
+            "    <Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"{nz} {ns}\"/>\n"
+        ));
+        x.push_str(&format!(
+            "    <Geometry GeometryType=\"ORIGIN_DXDY\">\n     <DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n     <DataItem Dimensions=\"2\" Format=\"XML\">{} {}</DataItem>\n    </Geometry>\n",
+            g.dz(),
+            g.ds()
+        ));
+        for f in Field::ALL {
+            x.push_str(&format!(
+                "    <Attribute Name=\"{name}\" AttributeType=\"Scalar\" Center=\"Node\">\n     <DataItem ItemType=\"HyperSlab\" Dimensions=\"{nz} {ns}\" Type=\"HyperSlab\">\n      <DataItem Dimensions=\"3 3\" Format=\"XML\">{k} 0 0 1 1 1 1 {nz} {ns}</DataItem>\n      <DataItem Dimensions=\"{n} {nz} {ns}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{h5_name}:/fields/{name}</DataItem>\n     </DataItem>\n    </Attribute>\n",
+                name = f.name()
+            ));
+        }
+        x.push_str("   </Grid>\n");
+    }
+    x.push_str("  </Grid>\n </Domain>\n</Xdmf>\n");
+    x
+}
+
+fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = PathBuf::from(format!("{}.{}.partial", path.display(), std::process::id()));
+    std::fs::write(&tmp, text).with_context(|| tmp.display().to_string())?;
+    std::fs::rename(&tmp, path).with_context(|| path.display().to_string())
+}
+
+/// Writes `<hash>.xmf` for a committed simulation.
+pub fn write_fields_xdmf(store: &Store, hash: &str, sim: &SimSpec) -> Result<PathBuf> {
+    let r = store.open_unverified(hash)?;
+    let times = r.array_1d("time")?;
+    let path = store.xdmf_path(hash);
+    write_atomic(&path, &fields_xdmf(&format!("{hash}.h5"), sim, &times))?;
+    Ok(path)
+}
+
+/// The points, `w`, `ψ` and director of frame `k` on the closed mesh
+/// `nz × (ns + 1)`, row-major.
+struct ViewFrame {
+    xyz: Vec<f32>,
+    w: Vec<f32>,
+    psi_deg: Vec<f32>,
+    director: Vec<f32>,
+}
+
+fn view_frame(res: &ResultReader, k: usize, nz: usize, ns: usize, lz: f64, r: f64) -> Result<ViewFrame> {
+    let get = |name: &str| frame(res, name, k as isize);
+    let (u, v, w, q1, q2) = (get("u")?, get("v")?, get("w")?, get("q1")?, get("q2")?);
+    let (dz, ds) = (lz / nz as f64, 2.0 * std::f64::consts::PI * r / ns as f64);
+    let m = ns + 1;
+    let mut out = ViewFrame {
+        xyz: Vec::with_capacity(nz * m * 3),
+        w: Vec::with_capacity(nz * m),
+        psi_deg: Vec::with_capacity(nz * m),
+        director: Vec::with_capacity(nz * m * 3),
+    };
+    for i in 0..nz {
+        for jj in 0..m {
+            // The seam: column ns is column 0 one turn on.
+            let (j, turn) = if jj == ns {
+                (0, 2.0 * std::f64::consts::PI)
+            } else {
+                (jj, 0.0)
+            };
+            let at = i * ns + j;
+            let theta = (j as f64 * ds + v[at]) / r + turn;
+            let rad = r - w[at];
+            out.xyz
+                .extend([rad * theta.cos(), rad * theta.sin(), i as f64 * dz + u[at]].map(|x| x as f32));
+            out.w.push(w[at] as f32);
+            let psi = 0.5 * q2[at].atan2(q1[at]);
+            out.psi_deg.push(psi.to_degrees() as f32);
+            let order = std::f64::consts::SQRT_2 * q1[at].hypot(q2[at]);
+            // cos ψ e_z + sin ψ e_θ, e_θ = (−sin θ, cos θ, 0).
+            out.director
+                .extend([-psi.sin() * theta.sin(), psi.sin() * theta.cos(), psi.cos()].map(|x| (order * x) as f32));
+        }
+    }
+    Ok(out)
+}
+
+fn view_xdmf(h5_name: &str, times: &[f64], nz: usize, m: usize) -> String {
+    let n = times.len();
+    // The shell is a `3DSMesh` of `nz × m × 1` points, not a `2DSMesh`:
+    // VTK's XDMF reader cuts an attribute by the structured extent read as
+    // (z, y, x) from the attribute's own dimensions, so a vector on a 2D
+    // mesh lost its components (tried: 2-D topology with `nz m 3` reads 6
+    // of 20 tuples; with `nz m 1 3` "dimensionality mismatch"). `outer` is
+    // the shape VTK is told; the hyperslab reads frame `k` of a
+    // `[frames, nz, m(, 3)]` dataset.
+    let slab = |name: &str, k: usize, comps: Option<usize>, outer: &str| {
+        match comps {
+        None => format!(
+            "<DataItem ItemType=\"HyperSlab\" Dimensions=\"{outer}\" Type=\"HyperSlab\"><DataItem Dimensions=\"3 3\" Format=\"XML\">{k} 0 0 1 1 1 1 {nz} {m}</DataItem><DataItem Dimensions=\"{n} {nz} {m}\" NumberType=\"Float\" Precision=\"4\" Format=\"HDF\">{h5_name}:/{name}</DataItem></DataItem>"
+        ),
+        Some(c) => format!(
+            "<DataItem ItemType=\"HyperSlab\" Dimensions=\"{outer}\" Type=\"HyperSlab\"><DataItem Dimensions=\"3 4\" Format=\"XML\">{k} 0 0 0 1 1 1 1 1 {nz} {m} {c}</DataItem><DataItem Dimensions=\"{n} {nz} {m} {c}\" NumberType=\"Float\" Precision=\"4\" Format=\"HDF\">{h5_name}:/{name}</DataItem></DataItem>"
+        ),
+    }
+    };
+    let mut x = String::from(
+        "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n <Domain>\n  <Grid Name=\"shell\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
+    );
+    for (k, t) in times.iter().enumerate() {
+        x.push_str(&format!(
+            "   <Grid Name=\"frame {k}\" GridType=\"Uniform\">\n    <Time Value=\"{t}\"/>\n    <Topology TopologyType=\"3DSMesh\" Dimensions=\"{nz} {m} 1\"/>\n    <Geometry GeometryType=\"XYZ\">{}</Geometry>\n",
+            slab("xyz", k, Some(3), &format!("{nz} {m} 3"))
+        ));
+        for (name, c) in [("w", None), ("psi_deg", None), ("director", Some(3))] {
+            x.push_str(&format!(
+                "    <Attribute Name=\"{name}\" AttributeType=\"{}\" Center=\"Node\">{}</Attribute>\n",
+                if c.is_some() { "Vector" } else { "Scalar" },
+                slab(
+                    name,
+                    k,
+                    c,
+                    &match c {
+                        None => format!("{nz} {m} 1"),
+                        Some(c) => format!("{nz} {m} 1 {c}"),
+                    }
+                )
+            ));
+        }
+        x.push_str("   </Grid>\n");
+    }
+    x.push_str("  </Grid>\n </Domain>\n</Xdmf>\n");
+    x
+}
+
+/// Writes the deformed-shell view of a cached simulation; returns the
+/// `.view.xmf` to open in ParaView.
+pub fn write_view(store: &Store, hash: &str) -> Result<PathBuf> {
+    let res = store.open_result(hash)?;
+    let times = res.array_1d("time")?;
+    let (nz, ns) = (res.attr_f64("nz")? as usize, res.attr_f64("ns")? as usize);
+    let (lz, r) = (res.attr_f64("lz")?, res.attr_f64("model_R")?);
+    let [h5, xmf] = store.view_paths(hash);
+    let m = ns + 1;
+    let pending = store::PendingResult::standalone(&h5)?;
+    {
+        let w = pending.writer();
+        let n = times.len();
+        let mut xyz = Vec::with_capacity(n * nz * m * 3);
+        let mut wv = Vec::with_capacity(n * nz * m);
+        let mut psi = Vec::with_capacity(n * nz * m);
+        let mut dir = Vec::with_capacity(n * nz * m * 3);
+        for k in 0..n {
+            let f = view_frame(&res, k, nz, ns, lz, r)?;
+            xyz.extend(f.xyz);
+            wv.extend(f.w);
+            psi.extend(f.psi_deg);
+            dir.extend(f.director);
+        }
+        w.array_nd("xyz", &[n, nz, m, 3], &xyz)?;
+        w.array_nd("w", &[n, nz, m], &wv)?;
+        w.array_nd("psi_deg", &[n, nz, m], &psi)?;
+        w.array_nd("director", &[n, nz, m, 3], &dir)?;
+        w.array_1d("time", &times)?;
+    }
+    let mut prov = crate::fixture::provenance_of(&res, store.root())?;
+    prov.experiment_id = format!("{} (ParaView view)", prov.experiment_id);
+    pending.commit(&prov)?;
+    write_atomic(&xmf, &view_xdmf(&format!("{hash}.view.h5"), &times, nz, m))?;
+    Ok(xmf)
+}
