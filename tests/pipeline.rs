@@ -214,7 +214,6 @@ fn stored_map_matches_eq15_and_carries_provenance() {
     assert_eq!(store::content_hash(&spec), hash, "the stored spec is what was hashed");
     for a in [
         "git_commit",
-        "git_dirty",
         "crate_version",
         "rustc_version",
         "host",
@@ -225,7 +224,9 @@ fn stored_map_matches_eq15_and_carries_provenance() {
         assert!(!r.attr_str(a).unwrap().is_empty(), "{a}");
     }
     assert!(r.attr_str("rustc_version").unwrap().starts_with("rustc "));
-    assert!(r.attr_f64("threads").unwrap() >= 1.0 && r.attr_f64("wall_time_s").unwrap() > 0.0);
+    assert!(r.attr_u64("threads").unwrap() >= 1 && r.attr_f64("wall_time_s").unwrap() > 0.0);
+    // In this checkout `git_dirty` is known: a flag, not a string.
+    r.attr_bool("git_dirty").unwrap();
     // No temporary files are left next to results.
     let names: Vec<String> = std::fs::read_dir(s.path("cache/runs"))
         .unwrap()
@@ -247,7 +248,7 @@ fn results_do_not_depend_on_the_thread_count() {
             .ok();
         let runs = json(&out.stdout);
         let r = ResultReader::open(Path::new(runs[0]["path"].as_str().unwrap())).unwrap();
-        assert_eq!(r.attr_f64("threads").unwrap(), t.parse::<f64>().unwrap());
+        assert_eq!(r.attr_u64("threads").unwrap(), t.parse::<u64>().unwrap());
         per_threads.push((
             r.array("sigma_max").unwrap(),
             r.array_1d("onset/zeta_c").unwrap(),

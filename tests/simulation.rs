@@ -99,7 +99,9 @@ fn run_file_layout_and_xdmf_sidecar() {
         r.array_1d("series/dt").unwrap().iter().all(|&d| d == 0.1),
         "fixed step: dt history is constant"
     );
-    assert_eq!(r.attr_f64("rejected_steps").unwrap(), 0.0);
+    let outcome = results::simulation::Run::open(&r).unwrap().outcome().unwrap();
+    assert_eq!((outcome.steps, outcome.rejected_steps), (2000, 0));
+    assert_eq!(outcome.resumed_from_step, None);
     for c in ["free_energy", "dissipation", "w_mean", "w_rms", "psi_mean", "trq2_mean"] {
         let v = r.array_1d(&format!("series/{c}")).unwrap();
         assert_eq!(v.len(), 41, "{c}");
@@ -109,7 +111,6 @@ fn run_file_layout_and_xdmf_sidecar() {
     assert!((trq2[0] - 1.0).abs() < 1e-5, "Tr Q² starts at 1: {}", trq2[0]);
     assert_eq!(r.attr_str("kind").unwrap(), "simulation");
     assert_eq!(r.attr_str("scheme").unwrap(), "fd2-euler");
-    assert_eq!(r.attr_f64("steps").unwrap(), 2000.0);
     // XDMF: one grid per frame, pointing into this file's datasets.
     let xmf = std::fs::read_to_string(path.with_extension("xmf")).unwrap();
     let name = path.file_name().unwrap().to_str().unwrap();
@@ -333,10 +334,12 @@ fn killed_twice(text: &str) {
     let out = s.cli_env(&["run", m.to_str().unwrap(), "--json"], &[]).ok();
     assert_eq!(run_path(&out.stdout), final_path);
     let r = ResultReader::open(&final_path).unwrap();
-    assert!(
-        r.attr_f64("resumed_from_step").unwrap() > 0.0,
-        "the last run should have resumed"
-    );
+    let resumed = results::simulation::Run::open(&r)
+        .unwrap()
+        .outcome()
+        .unwrap()
+        .resumed_from_step;
+    assert!(resumed.is_some_and(|s| s > 0), "the last run should have resumed");
     assert_eq!(
         contents(&final_path),
         contents(&ref_path),
@@ -384,8 +387,13 @@ fn a_blow_up_stops_the_run_names_the_point_and_is_not_cached() {
         "a failed run must not be cached: {runs:?}"
     );
     let rec = ResultReader::open(&s.path("cache/runs").join(failed[0])).unwrap();
-    let step = rec.attr_f64("failed_step").unwrap();
-    assert!(step >= 1.0 && rec.attr_str("error").unwrap().contains("blow-up"));
+    let failure = results::simulation::Run::open(&rec)
+        .unwrap()
+        .failure()
+        .unwrap()
+        .expect("a failure record");
+    let step = failure.step as f64;
+    assert!(failure.step >= 1 && failure.error.contains("blow-up"), "{failure:?}");
     let w = rec.frame("fields/w", 0).unwrap();
     assert!(w.iter().all(|x| x.is_finite()), "the last good state must be finite");
     assert_eq!(rec.array_1d("time").unwrap(), vec![(step - 1.0) * 2.0]);

@@ -10,7 +10,9 @@ use analysis::orientation::defects;
 use analysis::spectrum::{pattern, structure_factor, Band, Pattern, PatternThresholds};
 use analysis::Plane;
 use anyhow::{Context, Result};
+use model::Field;
 use model::ModelParams;
+use results::simulation::Run;
 use serde::Serialize;
 use store::ResultReader;
 
@@ -41,31 +43,32 @@ pub struct Series {
 
 /// `[model]` of a run, from its `resolved_spec` attribute.
 pub fn model_params(res: &ResultReader) -> Result<ModelParams> {
-    let spec: serde_json::Value = serde_json::from_str(&res.attr_str("resolved_spec")?)?;
-    let model = spec
-        .pointer("/spec/model")
-        .cloned()
-        .context("resolved_spec has no spec.model")?;
-    Ok(serde_json::from_value(model)?)
+    Ok(results::simulation::model_params(res)?)
+}
+
+pub fn plane_of(g: model::Grid) -> Plane {
+    Plane {
+        nz: g.nz,
+        ns: g.ns,
+        lz: g.lz,
+        ls: 2.0 * std::f64::consts::PI * g.radius,
+    }
 }
 
 pub fn plane(res: &ResultReader) -> Result<Plane> {
-    Ok(Plane {
-        nz: res.attr_f64("nz")? as usize,
-        ns: res.attr_f64("ns")? as usize,
-        lz: res.attr_f64("lz")?,
-        ls: 2.0 * std::f64::consts::PI * res.attr_f64("model_R")?,
-    })
+    Ok(plane_of(Run::open(res)?.grid()))
 }
 
 pub fn series(res: &ResultReader) -> Result<Series> {
+    let run = Run::open(res)?;
+    let c = run.series()?;
     Ok(Series {
-        t: res.array_1d("series/time")?,
-        w_rms: res.array_1d("series/w_rms")?,
-        psi_mean: res.array_1d("series/psi_mean")?,
-        phi_w: res.array_1d("series/phi_w")?,
-        uniformity: res.array_1d("series/uniformity")?,
-        plane: plane(res)?,
+        t: c.time,
+        w_rms: c.w_rms,
+        psi_mean: c.psi_mean,
+        phi_w: c.phi_w,
+        uniformity: c.uniformity,
+        plane: plane_of(run.grid()),
     })
 }
 
@@ -78,11 +81,8 @@ fn line_shape(s: &Series, along_z: bool) -> (f64, usize) {
     }
 }
 
-fn line_values(res: &ResultReader, s: &Series, name: &str, along_z: bool) -> Result<Vec<f64>> {
-    let (shape, values) = res.array(&format!("lines/{name}"))?;
-    let n = line_shape(s, along_z).1;
-    anyhow::ensure!(shape == [s.t.len(), n], "lines/{name}: shape {shape:?}");
-    Ok(values)
+fn line_values(res: &ResultReader, name: &str) -> Result<Vec<f64>> {
+    Ok(Run::open(res)?.line(name)?)
 }
 
 /// A real kymograph of the line `name` (one of `model::diagnostics::LINES`).
@@ -92,36 +92,35 @@ pub fn kymograph(res: &ResultReader, s: &Series, name: &str, along_z: bool) -> R
         t: s.t.clone(),
         length,
         n,
-        values: line_values(res, s, name, along_z)?,
+        values: line_values(res, name)?,
     })
 }
 
 /// The director angle along the `q1_<at>`, `q2_<at>` lines (for display).
 pub fn orientation_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<Kymograph> {
     let (length, n) = line_shape(s, along_z);
-    let q1 = line_values(res, s, &format!("q1_{at}"), along_z)?;
-    let q2 = line_values(res, s, &format!("q2_{at}"), along_z)?;
+    let q1 = line_values(res, &format!("q1_{at}"))?;
+    let q2 = line_values(res, &format!("q2_{at}"))?;
     Ok(orientation_kymograph(&s.t, length, n, &q1, &q2))
 }
 
 /// `e^{2iψ}` along the `q1_<at>`, `q2_<at>` lines.
 pub fn director_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<ComplexKymograph> {
     let (length, n) = line_shape(s, along_z);
-    let q1 = line_values(res, s, &format!("q1_{at}"), along_z)?;
-    let q2 = line_values(res, s, &format!("q2_{at}"), along_z)?;
+    let q1 = line_values(res, &format!("q1_{at}"))?;
+    let q2 = line_values(res, &format!("q2_{at}"))?;
     Ok(director_kymograph(&s.t, length, n, &q1, &q2))
 }
 
 /// Frame `k` of a field (negative: from the end).
-pub fn frame(res: &ResultReader, field: &str, k: isize) -> Result<Vec<f64>> {
-    let frames = res.array_1d("time")?.len() as isize;
-    let k = if k < 0 { frames + k } else { k };
-    Ok(res.frame(&format!("fields/{field}"), k.clamp(0, frames - 1) as usize)?)
+pub fn frame(res: &ResultReader, field: Field, k: isize) -> Result<Vec<f64>> {
+    Ok(Run::open(res)?.frame(field, k)?)
 }
 
 /// `‖Δ(w − ⟨w⟩)‖ / ‖w − ⟨w⟩‖ / Δt` between the last two frames.
 fn change_rate(res: &ResultReader) -> Result<Option<f64>> {
-    let times = res.array_1d("time")?;
+    let run = Run::open(res)?;
+    let times = run.times();
     if times.len() < 2 {
         return Ok(None);
     }
@@ -132,8 +131,8 @@ fn change_rate(res: &ResultReader) -> Result<Option<f64>> {
         w.into_iter().map(move |x| x - m)
     };
     let (a, b): (Vec<f64>, Vec<f64>) = (
-        centred(frame(res, "w", -2)?).collect(),
-        centred(frame(res, "w", -1)?).collect(),
+        centred(run.frame(Field::W, -2)?).collect(),
+        centred(run.frame(Field::W, -1)?).collect(),
     );
     let diff = a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
     let norm = b.iter().map(|y| y * y).sum::<f64>().sqrt();
@@ -145,10 +144,11 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     let s = series(res).with_context(ctx)?;
     let params = model_params(res).with_context(ctx)?;
     let band = Band::around_classical(params.classical_wavelength());
+    let run = Run::open(res).with_context(ctx)?;
     let (w, q1, q2) = (
-        frame(res, "w", -1).with_context(ctx)?,
-        frame(res, "q1", -1).with_context(ctx)?,
-        frame(res, "q2", -1).with_context(ctx)?,
+        run.frame(Field::W, -1).with_context(ctx)?,
+        run.frame(Field::Q1, -1).with_context(ctx)?,
+        run.frame(Field::Q2, -1).with_context(ctx)?,
     );
     let sf = structure_factor(s.plane, &w);
     let limited = sf.band_limited(band);
@@ -259,13 +259,14 @@ impl FrameReading {
 /// cells and diamonds appear (issue 10, item 1). A frame whose rms `w` is
 /// below 1 % of the final one (the initial noise) reads as flat.
 pub fn timeline(res: &ResultReader, every: usize) -> Result<Vec<FrameReading>> {
-    let times = res.array_1d("time")?;
+    let run = Run::open(res)?;
+    let times = run.times();
     let rms = |w: &[f64]| {
         let m = w.iter().sum::<f64>() / w.len() as f64;
         (w.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / w.len() as f64).sqrt()
     };
-    let final_rms = rms(&res.frame("fields/w", times.len() - 1)?);
-    let p = plane(res)?;
+    let final_rms = rms(&run.frame(Field::W, -1)?);
+    let p = plane_of(run.grid());
     let band = Band::around_classical(model_params(res)?.classical_wavelength());
     let n = times.len();
     let mut frames: Vec<usize> = (0..n).step_by(every.max(1)).collect();
@@ -275,7 +276,7 @@ pub fn timeline(res: &ResultReader, every: usize) -> Result<Vec<FrameReading>> {
     frames
         .into_iter()
         .map(|k| {
-            let w = res.frame("fields/w", k)?;
+            let w = run.frame(Field::W, k as isize)?;
             if rms(&w) < 0.01 * final_rms {
                 return Ok(FrameReading {
                     t: times[k],

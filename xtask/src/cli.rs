@@ -1140,7 +1140,7 @@ fn bless(ctx: &Context, which: &str, profile: &str) -> Result<i32> {
         let header = Header {
             blessed_utc: store::provenance::now_utc(),
             git_commit: b.git_commit.clone(),
-            git_dirty: b.git_dirty.clone(),
+            git_dirty: b.git_dirty,
             crate_version: b.crate_version.clone(),
             rustc_version: b.rustc_version.clone(),
             host: b.host.clone(),

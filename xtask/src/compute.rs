@@ -1,5 +1,5 @@
-//! Turning a run spec into stored numbers. The layout of each kind of result
-//! file is documented in the README ("Result files"); a test reads them back.
+//! Turning a run spec into stored numbers, in the layout of the `results`
+//! crate (README, "Result files").
 
 use crate::context::Context;
 use crate::pipeline::{provenance, Resolved};
@@ -7,6 +7,7 @@ use crate::progress;
 use anyhow::Result;
 use linear::stability_map::{closed_form_applies, onset_sample_angles, stability_map, Modes};
 use linear::{Activity, Geometry};
+use results::linear::{LinearMode, Onset, ShellAttrs, Spectrum, StabilityMap};
 use spec::RunSpec;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -74,14 +75,16 @@ pub fn compute_unlocked(ctx: &Context, store: &Store, r: &Resolved, i: usize, ha
     }
 }
 
-/// The shell of eq. (11) as root attributes of a linear result.
-fn write_shell(w: &ResultWriter, shell: &linear::Shell) -> Result<(), StoreError> {
-    w.attr_f64("/", "h_prime", shell.h_prime)?;
-    w.attr_f64("/", "q0", shell.q0)?;
-    w.attr_str("/", "geometry", geometry_name(shell.geometry))
+fn shell_attrs(shell: &linear::Shell) -> ShellAttrs {
+    ShellAttrs {
+        h_prime: shell.h_prime,
+        q0: shell.q0,
+        geometry: geometry_name(shell.geometry).into(),
+    }
 }
 
-/// Computes a linear-theory `spec` and writes its datasets and attributes.
+/// Computes a linear-theory `spec` and writes it in the layout of
+/// [`results::linear`].
 pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool) -> Result<(), StoreError> {
     match spec {
         RunSpec::Simulation { .. } => unreachable!("simulations go through simulate()"),
@@ -95,15 +98,18 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             // Eq. (11) at k' = |(α', n)|, φ = atan(n/α'), and the mode's own onset (eq. 12).
             let (k, phi) = (alpha_prime.hypot(*n as f64), (*n as f64).atan2(*alpha_prime));
             let psi = psi_deg.to_radians();
-            w.attr_f64("/", "sigma", shell.growth_rate(k, phi, *zeta, psi))?;
-            w.attr_f64("/", "k_prime", k)?;
-            w.attr_f64("/", "phi", phi)?;
-            w.attr_f64("/", "zeta_c_of_mode", shell.onset_of_mode(k, phi, psi))?;
-            w.attr_f64("/", "zeta", *zeta)?;
-            w.attr_f64("/", "psi_deg", *psi_deg)?;
-            w.attr_f64("/", "alpha_prime", *alpha_prime)?;
-            w.attr_f64("/", "n", *n as f64)?;
-            write_shell(w, shell)?;
+            LinearMode {
+                sigma: shell.growth_rate(k, phi, *zeta, psi),
+                k_prime: k,
+                phi,
+                zeta_c_of_mode: shell.onset_of_mode(k, phi, psi),
+                zeta: *zeta,
+                psi_deg: *psi_deg,
+                alpha_prime: *alpha_prime,
+                n: *n,
+                shell: shell_attrs(shell),
+            }
+            .write(w)
         }
         RunSpec::LinearStabilityMap {
             shell,
@@ -114,55 +120,42 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             let pb = progress::bar(grid.psi_count as u64, &format!("{label} map rows"), quiet);
             let map = stability_map(shell, *activity, modes, grid, &|| pb.inc(1));
             pb.finish_and_clear();
-            w.array_1d("psi", &map.psi)?;
-            w.attr_str("psi", "units", "rad")?;
-            w.array_1d("zeta_abs", &map.zeta_abs)?;
-            w.attr_str(
-                "zeta_abs",
-                "units",
-                "zeta/E, magnitude; the sign is the activity attribute",
-            )?;
-            w.array_nd("sigma_max", &[map.psi.len(), map.zeta_abs.len()], &map.sigma_max)?;
-            w.attr_str("sigma_max", "units", "sigma*gamma*R^2/(h*E)")?;
-            w.array_nd("phi_at_max", &[map.psi.len(), map.zeta_abs.len()], &map.phi_at_max)?;
-            w.attr_str("phi_at_max", "units", "rad")?;
-            let col = |f: fn(&linear::onset::Onset) -> f64| map.onset.iter().map(f).collect::<Vec<f64>>();
-            w.array_1d("onset/zeta_c", &col(|o| o.zeta_c))?;
-            w.array_1d("onset/phi", &col(|o| o.phi))?;
-            w.array_1d("onset/k", &col(|o| o.k))?;
-            w.array_1d("onset/closed_form", &map.onset_closed_form)?;
-            let applies: Vec<f64> = map
-                .psi
-                .iter()
-                .map(|&p| f64::from(u8::from(closed_form_applies(p, *activity))))
-                .collect();
-            w.array_1d("onset/closed_form_applies", &applies)?;
+            let col =
+                |v: &[linear::onset::Onset], f: fn(&linear::onset::Onset) -> f64| v.iter().map(f).collect::<Vec<f64>>();
             let angles = onset_sample_angles(*activity);
             let samples: Vec<_> = angles.iter().map(|&p| modes.onset(shell, p, *activity)).collect();
-            w.array_1d("onset_samples/psi", &angles)?;
-            w.array_1d(
-                "onset_samples/zeta_c",
-                &samples.iter().map(|o| o.zeta_c).collect::<Vec<_>>(),
-            )?;
-            w.array_1d("onset_samples/phi", &samples.iter().map(|o| o.phi).collect::<Vec<_>>())?;
-            w.array_1d("onset_samples/k", &samples.iter().map(|o| o.k).collect::<Vec<_>>())?;
-            w.array_1d(
-                "onset_samples/closed_form",
-                &angles.iter().map(|&p| shell.onset_closed_form(p)).collect::<Vec<_>>(),
-            )?;
-            w.attr_str("/", "activity", activity_name(*activity))?;
-            w.attr_str(
-                "/",
-                "modes",
-                match modes {
+            StabilityMap {
+                onset: Onset {
+                    zeta_c: col(&map.onset, |o| o.zeta_c),
+                    phi: col(&map.onset, |o| o.phi),
+                    k: col(&map.onset, |o| o.k),
+                    closed_form: map.onset_closed_form.clone(),
+                },
+                closed_form_applies: map.psi.iter().map(|&p| closed_form_applies(p, *activity)).collect(),
+                samples: Onset {
+                    zeta_c: col(&samples, |o| o.zeta_c),
+                    phi: col(&samples, |o| o.phi),
+                    k: col(&samples, |o| o.k),
+                    closed_form: angles.iter().map(|&p| shell.onset_closed_form(p)).collect(),
+                },
+                samples_psi: angles,
+                activity: activity_name(*activity).into(),
+                modes: match modes {
                     Modes::Continuous => "continuous",
                     Modes::Domain(_) => "domain",
+                }
+                .into(),
+                lz_over_r: match modes {
+                    Modes::Domain(d) => Some(d.lz_over_r),
+                    Modes::Continuous => None,
                 },
-            )?;
-            if let Modes::Domain(d) = modes {
-                w.attr_f64("/", "lz_over_R", d.lz_over_r)?;
+                shell: shell_attrs(shell),
+                psi: map.psi,
+                zeta_abs: map.zeta_abs,
+                sigma_max: map.sigma_max,
+                phi_at_max: map.phi_at_max,
             }
-            write_shell(w, shell)?;
+            .write(w)
         }
         RunSpec::LinearSpectrum {
             shell,
@@ -171,18 +164,18 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             phi_count,
         } => {
             let s = linear::spectra::spectrum(shell, *zeta, psi_deg.to_radians(), *phi_count);
-            w.array_1d("phi", &s.phi)?;
-            w.attr_str("phi", "units", "rad")?;
-            w.array_1d("sigma_at_k_star", &s.sigma_at_k_star)?;
-            w.attr_str("sigma_at_k_star", "units", "sigma*gamma*R^2/(h*E)")?;
-            w.array_1d("sigma_max_over_k", &s.sigma_max_over_k)?;
-            w.attr_f64("/", "zeta", *zeta)?;
-            w.attr_f64("/", "psi_deg", *psi_deg)?;
-            w.attr_f64("/", "peak_phi", s.peak_phi)?;
-            w.attr_f64("/", "peak_sigma", s.peak_sigma)?;
-            w.attr_f64("/", "phi_star_closed_form", s.phi_star_closed_form)?;
-            write_shell(w, shell)?;
+            Spectrum {
+                phi: s.phi,
+                sigma_at_k_star: s.sigma_at_k_star,
+                sigma_max_over_k: s.sigma_max_over_k,
+                zeta: *zeta,
+                psi_deg: *psi_deg,
+                peak_phi: s.peak_phi,
+                peak_sigma: s.peak_sigma,
+                phi_star_closed_form: s.phi_star_closed_form,
+                shell: shell_attrs(shell),
+            }
+            .write(w)
         }
     }
-    Ok(())
 }

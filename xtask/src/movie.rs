@@ -5,11 +5,12 @@
 //! here with the `png` crate, which every browser plays. The colour ranges
 //! are fixed over the whole movie, so a growing pattern is seen to grow.
 
-use crate::analyse::{frame, model_params};
 use anyhow::{bail, Context as _, Result};
 use figures::colormap::{cyclic_half_turn, diverging};
 use figures::movie::{render_rgb, FieldPanel, MovieFrame};
 use indicatif::{ProgressBar, ProgressStyle};
+use model::Field;
+use results::simulation::Run;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -69,7 +70,7 @@ fn grouped(t: f64) -> String {
 /// The run's frames, drawn one at a time (a paper-grid movie does not fit
 /// in memory at once).
 struct Source<'a> {
-    res: &'a ResultReader,
+    run: Run<'a>,
     text: &'a MovieText,
     times: Vec<f64>,
     nz: usize,
@@ -87,20 +88,21 @@ fn centred(w: Vec<f64>) -> Vec<f64> {
 
 impl<'a> Source<'a> {
     fn open(res: &'a ResultReader, text: &'a MovieText) -> Result<Source<'a>> {
-        let times = res.array_1d("time")?;
-        let m = model_params(res)?;
+        let run = Run::open(res)?;
+        let times = run.times().to_vec();
+        let (g, m) = (run.grid(), run.attrs.model);
         let mut amp: f64 = 0.0;
         for k in 0..times.len() {
-            amp = centred(frame(res, "w", k as isize)?)
+            amp = centred(run.frame(Field::W, k as isize)?)
                 .iter()
                 .fold(amp, |a, v| a.max(v.abs()));
         }
         Ok(Source {
-            res,
+            run,
             text,
-            nz: res.attr_f64("nz")? as usize,
-            ns: res.attr_f64("ns")? as usize,
-            z_extent: res.attr_f64("lz")? / m.R,
+            nz: g.nz,
+            ns: g.ns,
+            z_extent: g.lz / m.R,
             time_scale: m.A * m.Gamma,
             amp: if amp > 0.0 { amp } else { 1.0 },
             times,
@@ -108,9 +110,9 @@ impl<'a> Source<'a> {
     }
 
     fn frame(&self, k: usize) -> Result<MovieFrame> {
-        let (res, amp) = (self.res, self.amp);
-        let w = centred(frame(res, "w", k as isize)?);
-        let (q1, q2) = (frame(res, "q1", k as isize)?, frame(res, "q2", k as isize)?);
+        let (run, amp) = (&self.run, self.amp);
+        let w = centred(run.frame(Field::W, k as isize)?);
+        let (q1, q2) = (run.frame(Field::Q1, k as isize)?, run.frame(Field::Q2, k as isize)?);
         let psi: Vec<f64> = q1.iter().zip(&q2).map(|(a, b)| 0.5 * b.atan2(*a)).collect();
         let panel = |title: &str, values, map, range, ticks, label: &str, glyphs| FieldPanel {
             title: title.into(),

@@ -4,6 +4,8 @@
 
 use crate::pipeline::Resolved;
 use anyhow::Result;
+use results::linear::{LinearMode, Spectrum, StabilityMap};
+use results::simulation::Run;
 use spec::RunSpec;
 use store::Store;
 
@@ -31,9 +33,8 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
         let res = store.open_result(hash)?;
         match &point.spec {
             RunSpec::LinearStabilityMap { .. } => {
-                let psi = res.array_1d("onset_samples/psi")?;
-                let zc = res.array_1d("onset_samples/zeta_c")?;
-                let phi = res.array_1d("onset_samples/phi")?;
+                let map = StabilityMap::read(&res)?;
+                let (psi, zc, phi) = (&map.samples_psi, &map.samples.zeta_c, &map.samples.phi);
                 for k in 0..psi.len() {
                     let tag = format!("psi={:+.4}deg", psi[k].to_degrees());
                     // Brent converges to ~1e-12 relative on ζ_c; 1e-9 leaves room
@@ -48,9 +49,8 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                         0.0,
                     ));
                 }
-                let (shape, sigma) = res.array("sigma_max")?;
-                let cells = (shape[0] * shape[1]) as f64;
-                let unstable = sigma.iter().filter(|&&s| s > 0.0).count() as f64;
+                let cells = map.sigma_max.len() as f64;
+                let unstable = map.sigma_max.iter().filter(|&&s| s > 0.0).count() as f64;
                 // A cell whose σ_max is within rounding of 0 may flip on another
                 // machine: allow two cells.
                 out.push(obs("map.unstable_fraction".into(), unstable / cells, 2.0 / cells, 0.0));
@@ -61,25 +61,25 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
             // State labels, wavelengths, … arrive with the analysis library.
             RunSpec::Simulation { .. } => {
                 let label = r.label(i);
-                let last = |c: &str| -> Result<f64> {
-                    let v = res.array_1d(&format!("series/{c}"))?;
-                    Ok(*v.last().expect("a series has its t = 0 row"))
-                };
-                out.push(obs(format!("{label}.final.w_rms"), last("w_rms")?, 1e-12, 1e-6));
-                out.push(obs(format!("{label}.final.w_mean"), last("w_mean")?, 1e-12, 1e-6));
+                let run = Run::open(&res)?;
+                let s = run.series()?;
+                let last = |c: &[f64]| *c.last().expect("a series has its t = 0 row");
+                out.push(obs(format!("{label}.final.w_rms"), last(&s.w_rms), 1e-12, 1e-6));
+                out.push(obs(format!("{label}.final.w_mean"), last(&s.w_mean), 1e-12, 1e-6));
                 out.push(obs(
                     format!("{label}.final.psi_mean_deg"),
-                    last("psi_mean")?.to_degrees(),
+                    last(&s.psi_mean).to_degrees(),
                     1e-6,
                     0.0,
                 ));
-                out.push(obs(format!("{label}.final.trq2_mean"), last("trq2_mean")?, 1e-12, 1e-9));
+                out.push(obs(format!("{label}.final.trq2_mean"), last(&s.trq2_mean), 1e-12, 1e-9));
                 out.push(obs(
                     format!("{label}.final.free_energy"),
-                    last("free_energy")?,
+                    last(&s.free_energy),
                     1e-9,
                     1e-9,
                 ));
+                let outcome = run.outcome()?;
                 let a = crate::analyse::analyse(&res)?;
                 // The Fig. 1d/1e marker of this run: exact.
                 let unstable = crate::panels::run_is_unstable(&a);
@@ -90,42 +90,39 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
                     0.0,
                 ));
                 out.extend(analysis_observables(&label, &a));
-                out.push(obs(format!("{label}.steps"), res.attr_f64("steps")?, 0.0, 0.0));
+                out.push(obs(format!("{label}.steps"), outcome.steps as f64, 0.0, 0.0));
                 out.push(obs(
                     format!("{label}.rejected_steps"),
-                    res.attr_f64("rejected_steps")?,
+                    outcome.rejected_steps as f64,
                     0.0,
                     0.0,
                 ));
             }
             RunSpec::LinearMode { .. } => {
                 let label = r.label(i);
+                let mode = LinearMode::read(&res)?;
                 // Closed-form arithmetic: only libm's last bits can move it.
-                out.push(obs(format!("{label}.sigma"), res.attr_f64("sigma")?, 1e-12, 1e-10));
+                out.push(obs(format!("{label}.sigma"), mode.sigma, 1e-12, 1e-10));
                 out.push(obs(
                     format!("{label}.zeta_c_of_mode"),
-                    res.attr_f64("zeta_c_of_mode")?,
+                    mode.zeta_c_of_mode,
                     1e-14,
                     1e-10,
                 ));
             }
             RunSpec::LinearSpectrum { .. } => {
                 let label = r.label(i);
-                out.push(obs(
-                    format!("{label}.sigma_peak"),
-                    res.attr_f64("peak_sigma")?,
-                    1e-10,
-                    1e-8,
-                ));
+                let sp = Spectrum::read(&res)?;
+                out.push(obs(format!("{label}.sigma_peak"), sp.peak_sigma, 1e-10, 1e-8));
                 out.push(obs(
                     format!("{label}.phi_peak_deg"),
-                    res.attr_f64("peak_phi")?.to_degrees(),
+                    sp.peak_phi.to_degrees(),
                     1e-4,
                     0.0,
                 ));
                 out.push(obs(
                     format!("{label}.phi_star_deg"),
-                    res.attr_f64("phi_star_closed_form")?.to_degrees(),
+                    sp.phi_star_closed_form.to_degrees(),
                     1e-9,
                     0.0,
                 ));

@@ -69,14 +69,14 @@ pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str
             w[i * ns + j] = (alpha_prime * z + *n as f64 * theta).cos();
         }
     }
-    let sigma = res.attr_f64("sigma")?;
-    let zc = res.attr_f64("zeta_c_of_mode")?;
+    let mode = results::linear::LinearMode::read(&res)?;
+    let (sigma, zc) = (mode.sigma, mode.zeta_c_of_mode);
     Ok(CylinderRender {
         title: title.to_string(),
         notes: vec![
             format!(
                 "mode α′ = αR = {alpha_prime}, n = {n} (wavevector angle φ = {:.0}°); director ψ = {psi_deg}° (glyphs)",
-                res.attr_f64("phi")?.to_degrees()
+                mode.phi.to_degrees()
             ),
             format!(
                 "eq. (11) at ζ = {zeta}: σ = {sigma:.4} ({}); this mode's onset ζc = {zc:.4}; h′ = {}, q₀ = {}",
@@ -145,11 +145,11 @@ pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &
     let res = store.open_result(hash)?;
     let a = analyse(&res)?;
     let g = sim.grid;
-    let k = res.array_1d("time")?.len() - 1;
+    let run = results::simulation::Run::open(&res)?;
     let (w, q1, q2) = (
-        res.frame("fields/w", k)?,
-        res.frame("fields/q1", k)?,
-        res.frame("fields/q2", k)?,
+        run.frame(model::Field::W, -1)?,
+        run.frame(model::Field::Q1, -1)?,
+        run.frame(model::Field::Q2, -1)?,
     );
     let (si, sj) = (stride(g.nz, 160), stride(g.ns, 220));
     let (nz, ns) = (g.nz / si, g.ns / sj);
@@ -166,7 +166,7 @@ pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &
     let amp = colour.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
     let eps = fig.exaggeration.unwrap_or(DEFAULT_EXAGGERATION);
     let c = &a.classification;
-    let frames = res.array_1d("time")?.len();
+    let frames = run.times().len();
     let tl = timeline(&res, frames.div_ceil(25).max(1))?;
     let peaks = match (a.pattern.primary, a.pattern.partner) {
         (Some(p), Some(q)) => format!(

@@ -12,11 +12,31 @@ use std::path::Path;
 pub struct Header {
     pub blessed_utc: String,
     pub git_commit: String,
-    pub git_dirty: String,
+    /// Uncommitted changes when blessed; `null` outside a checkout. Files
+    /// blessed before issue 11 say `"true"`/`"false"`/`"unknown"`.
+    #[serde(deserialize_with = "flag_or_legacy_string")]
+    pub git_dirty: Option<bool>,
     pub crate_version: String,
     pub rustc_version: String,
     pub host: String,
     pub result_hashes: Vec<String>,
+}
+
+fn flag_or_legacy_string<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<bool>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Flag {
+        Bool(Option<bool>),
+        Text(String),
+    }
+    Ok(match Flag::deserialize(d)? {
+        Flag::Bool(b) => b,
+        Flag::Text(t) => match t.as_str() {
+            "true" => Some(true),
+            "false" => Some(false),
+            _ => None,
+        },
+    })
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -180,7 +200,7 @@ mod tests {
         let header = Header {
             blessed_utc: String::new(),
             git_commit: String::new(),
-            git_dirty: String::new(),
+            git_dirty: None,
             crate_version: String::new(),
             rustc_version: String::new(),
             host: String::new(),

@@ -53,7 +53,7 @@ pub const FIGURE_CODE_VERSION: u32 = 1;
 /// per call and figures are always redrawn.
 pub fn figure_key(ctx: &Context, r: &Resolved, deps: &[Resolved]) -> String {
     let labels: Vec<String> = (0..r.hashes.len()).map(|i| r.label(i)).collect();
-    let code = if ctx.build.git_dirty == "false" {
+    let code = if ctx.build.git_dirty == Some(false) {
         ctx.build.git_commit.clone()
     } else {
         format!("uncommitted {:?}", std::time::SystemTime::now())
@@ -126,16 +126,19 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, deps: &[Resolved], force
                 )
             };
             let res = store.open_result(hash)?;
-            let sigma = res.array("sigma_max")?.1;
-            let zc = res.array_1d("onset/zeta_c")?;
-            let cf = res.array_1d("onset/closed_form")?;
-            let applies = res.array_1d("onset/closed_form_applies")?;
+            let stored = results::linear::StabilityMap::read(&res)?;
+            let (sigma, zc, cf, applies) = (
+                &stored.sigma_max,
+                &stored.onset.zeta_c,
+                &stored.onset.closed_form,
+                &stored.closed_form_applies,
+            );
             let sign = activity.sign();
             let q0 = q0_text(shell.q0);
-            let psi_cells = res.array_1d("psi")?;
+            let psi_cells = &stored.psi;
             let markers = deps
                 .first()
-                .map(|d| crate::panels::markers(store, d, *activity, &psi_cells))
+                .map(|d| crate::panels::markers(store, d, *activity, psi_cells))
                 .transpose()?;
             let footer = markers.as_ref().map(|m| m.notes.clone()).unwrap_or_default();
             let map = PolarMap {
@@ -160,15 +163,11 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, deps: &[Resolved], force
                 footer,
                 width: fig.width.unwrap_or(1500),
                 height: fig.height.unwrap_or(if deps.is_empty() { 1100 } else { 1400 }),
-                psi: res.array_1d("psi")?,
-                zeta_abs: res.array_1d("zeta_abs")?,
+                psi: stored.psi.clone(),
+                zeta_abs: stored.zeta_abs.clone(),
                 unstable: sigma.iter().map(|&s| s > 0.0).collect(),
                 onset_numeric: zc.iter().map(|z| (sign * z).max(0.0)).collect(),
-                onset_closed_form: cf
-                    .iter()
-                    .zip(&applies)
-                    .map(|(&c, &a)| (a > 0.5).then_some(sign * c))
-                    .collect(),
+                onset_closed_form: cf.iter().zip(applies).map(|(&c, &a)| a.then_some(sign * c)).collect(),
                 closed_form_label: if shell.q0 == 0.5 {
                     "eq. (15): ζc = 4√h′ cos 2ψ".into()
                 } else {
@@ -201,15 +200,15 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, deps: &[Resolved], force
                     bail!("{}: a growth-spectra figure needs spectrum results", r.experiment.id)
                 };
                 params = format!("h′ = {}, q₀ = {}", sci(shell.h_prime), q0_text(shell.q0));
-                let res = store.open_result(hash)?;
+                let sp = results::linear::Spectrum::read(&store.open_result(hash)?)?;
                 let zc = shell.onset_closed_form(psi_deg.to_radians());
                 curves.push(SpectrumCurve {
                     label: format!("{}: ζ = {zeta:+.4} ({:.2} ζc), ψ = {psi_deg}°", r.label(i), zeta / zc),
-                    phi_deg: res.array_1d("phi")?.iter().map(|p| p.to_degrees()).collect(),
-                    sigma: res.array_1d("sigma_at_k_star")?,
-                    phi_star_deg: res.attr_f64("phi_star_closed_form")?.to_degrees(),
-                    peak_phi_deg: res.attr_f64("peak_phi")?.to_degrees(),
-                    peak_sigma: res.attr_f64("peak_sigma")?,
+                    phi_deg: sp.phi.iter().map(|p| p.to_degrees()).collect(),
+                    sigma: sp.sigma_at_k_star,
+                    phi_star_deg: sp.phi_star_closed_form.to_degrees(),
+                    peak_phi_deg: sp.peak_phi.to_degrees(),
+                    peak_sigma: sp.peak_sigma,
                 });
             }
             let spectra = Spectra {

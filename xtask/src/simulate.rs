@@ -8,9 +8,8 @@ use crate::context::Context;
 use crate::pipeline::{provenance, Resolved};
 use anyhow::{Context as _, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use model::diagnostics::{line_offsets, LINES};
-use model::{Field, Fields};
-use solver::checkpoint::{WorkDir, SERIES_COLUMNS};
+use results::simulation::{Failure, Outcome, RunAttrs};
+use solver::checkpoint::WorkDir;
 use solver::run::{Finished, RunError};
 use solver::{Control, Progress, SimSpec};
 use std::io::IsTerminal;
@@ -69,101 +68,27 @@ impl Progress for Bar {
     }
 }
 
-fn write_common(w: &ResultWriter, sim: &SimSpec) -> Result<()> {
-    let g = sim.grid;
-    w.array_1d("grid/z", &g.z())?;
-    w.array_1d("grid/s", &g.s())?;
-    let t = &sim.time;
-    w.attr_str("/", "scheme", &t.scheme)?;
-    for (k, v) in [
-        ("dt", t.dt),
-        ("t_end", t.t_end),
-        ("save_every", t.save_every),
-        ("series_every", t.series_every),
-        ("nz", g.nz as f64),
-        ("ns", g.ns as f64),
-        ("lz", g.lz),
-        ("dz", g.dz()),
-        ("ds", g.ds()),
-    ] {
-        w.attr_f64("/", k, v)?;
-    }
-    let m = &sim.model;
-    for (k, v) in [
-        ("E", m.E),
-        ("nu", m.nu),
-        ("h", m.h),
-        ("R", m.R),
-        ("L", m.L),
-        ("A", m.A),
-        ("eta", m.eta),
-        ("gamma", m.gamma),
-        ("Gamma", m.Gamma),
-        ("zeta", m.zeta),
-        ("lambda", m.lambda),
-    ] {
-        w.attr_f64("/", &format!("model_{k}"), v)?;
-    }
-    Ok(())
-}
-
-/// `/series/<column>` [n_rows] and `/lines/<line>` [n_rows, nz or ns]: the
-/// kymograph lines along `z` and along `s` at the series times.
-fn write_series(w: &ResultWriter, rows: &[solver::checkpoint::SeriesRow], grid: model::Grid) -> Result<()> {
-    for (c, name) in SERIES_COLUMNS.iter().enumerate() {
-        let col: Vec<f64> = rows.iter().map(|r| r.scalars[c]).collect();
-        w.array_1d(&format!("series/{name}"), &col)?;
-    }
-    for ((name, axis), at) in LINES.iter().zip(line_offsets(grid)) {
-        let len = axis.len(grid);
-        let data: Vec<f64> = rows.iter().flat_map(|r| &r.lines[at..at + len]).copied().collect();
-        w.array_nd(&format!("lines/{name}"), &[rows.len(), len], &data)?;
-    }
-    Ok(())
-}
-
-fn write_fields(w: &ResultWriter, frames: &[(f64, Fields)]) -> Result<()> {
-    let g = frames[0].1.grid;
-    for f in Field::ALL {
-        let fw = w.frames(&format!("fields/{}", f.name()), frames.len(), g.nz, g.ns)?;
-        for (k, (_, fields)) in frames.iter().enumerate() {
-            fw.write(k, fields.get(f))?;
-        }
-    }
-    w.array_1d("time", &frames.iter().map(|(t, _)| *t).collect::<Vec<_>>())?;
-    Ok(())
-}
-
 /// The run file from a finished work directory, frame by frame (one frame
-/// in memory at a time).
+/// in memory at a time), in the layout of [`results::simulation`].
 fn write_run(w: &ResultWriter, sim: &SimSpec, work: &WorkDir, fin: &Finished) -> Result<()> {
-    let g = sim.grid;
+    let out = results::simulation::Writer::new(w, &RunAttrs::of(sim))?;
     let n = fin.frames as usize;
     let mut times = Vec::with_capacity(n);
-    let writers: Vec<_> = Field::ALL
-        .iter()
-        .map(|f| w.frames(&format!("fields/{}", f.name()), n, g.nz, g.ns))
-        .collect::<Result<_, _>>()?;
+    let frames = out.frames(n)?;
     for k in 0..n {
-        let (t, fields) = work.read_frame(k as u64, g)?;
-        for (fw, f) in writers.iter().zip(Field::ALL) {
-            fw.write(k, fields.get(f))?;
-        }
+        let (t, fields) = work.read_frame(k as u64, sim.grid)?;
+        frames.write(k, &fields)?;
         times.push(t);
     }
-    w.array_1d("time", &times)?;
-    write_common(w, sim)?;
-    write_series(w, &work.read_series(g)?, g)?;
-    w.attr_f64("/", "steps", fin.steps as f64)?;
-    w.attr_f64("/", "rejected_steps", fin.rejected as f64)?;
-    w.attr_f64(
-        "/",
-        "rejected_fraction",
-        fin.rejected as f64 / (fin.steps + fin.rejected).max(1) as f64,
-    )?;
-    w.attr_f64("/", "tolerance", sim.time.tolerance.unwrap_or(-1.0))?;
-    w.attr_f64("/", "pressure", fin.pressure)?;
-    w.attr_f64("/", "resumed_from_step", fin.resumed_from.map_or(-1.0, |s| s as f64))?;
+    out.times(&times)?;
+    frames.finish()?;
+    out.series_rows(&work.read_series(sim.grid)?)?;
+    out.outcome(&Outcome {
+        steps: fin.steps,
+        rejected_steps: fin.rejected,
+        pressure: fin.pressure,
+        resumed_from_step: fin.resumed_from,
+    })?;
     Ok(())
 }
 
@@ -231,20 +156,21 @@ pub fn simulate(
             let pending = store.begin_failed(hash)?;
             {
                 let w = pending.writer();
-                write_fields(&w, &[(time - dt, (**last_good).clone())])?;
-                write_common(&w, sim)?;
-                write_series(&w, &work.read_series(sim.grid)?, sim.grid)?;
-                w.attr_str("/", "error", &err.to_string())?;
-                for (k, v) in [
-                    ("failed_step", step as f64),
-                    ("failed_time", time),
-                    ("failed_i", gi as f64),
-                    ("failed_j", gj as f64),
-                    ("failed_value", value),
-                ] {
-                    w.attr_f64("/", k, v)?;
-                }
-                w.attr_str("/", "failed_field", field)?;
+                let out = results::simulation::Writer::new(&w, &RunAttrs::of(sim))?;
+                let frames = out.frames(1)?;
+                frames.write(0, last_good)?;
+                out.times(&[time - dt])?;
+                frames.finish()?;
+                out.series_rows(&work.read_series(sim.grid)?)?;
+                out.failure(&Failure {
+                    error: err.to_string(),
+                    step,
+                    time,
+                    field: field.to_string(),
+                    i: gi as u64,
+                    j: gj as u64,
+                    value,
+                })?;
             }
             let failed = pending.commit(&provenance(ctx, r, i, t0.elapsed().as_secs_f64()))?;
             drop(work);

@@ -13,12 +13,12 @@
 //!   director angle `ψ` and the director as a 3D vector
 //!   `|Q|√2 (cos ψ e_z + sin ψ e_θ)` (float32).
 
-use crate::analyse::frame;
 use anyhow::{Context as _, Result};
 use model::Field;
+use results::simulation::Run;
 use solver::SimSpec;
 use std::path::{Path, PathBuf};
-use store::{ResultReader, Store};
+use store::Store;
 
 /// XDMF of `/fields/*`, one uniform grid per saved frame.
 pub fn fields_xdmf(h5_name: &str, sim: &SimSpec, times: &[f64]) -> String {
@@ -60,7 +60,7 @@ fn write_atomic(path: &Path, text: &str) -> Result<()> {
 /// Writes `<hash>.xmf` for a committed simulation.
 pub fn write_fields_xdmf(store: &Store, hash: &str, sim: &SimSpec) -> Result<PathBuf> {
     let r = store.open_unverified(hash)?;
-    let times = r.array_1d("time")?;
+    let times = Run::open(&r)?.times().to_vec();
     let path = store.xdmf_path(hash);
     write_atomic(&path, &fields_xdmf(&format!("{hash}.h5"), sim, &times))?;
     Ok(path)
@@ -75,9 +75,15 @@ struct ViewFrame {
     director: Vec<f32>,
 }
 
-fn view_frame(res: &ResultReader, k: usize, nz: usize, ns: usize, lz: f64, r: f64) -> Result<ViewFrame> {
-    let get = |name: &str| frame(res, name, k as isize);
-    let (u, v, w, q1, q2) = (get("u")?, get("v")?, get("w")?, get("q1")?, get("q2")?);
+fn view_frame(run: &Run, k: usize, nz: usize, ns: usize, lz: f64, r: f64) -> Result<ViewFrame> {
+    let get = |f: Field| run.frame(f, k as isize);
+    let (u, v, w, q1, q2) = (
+        get(Field::U)?,
+        get(Field::V)?,
+        get(Field::W)?,
+        get(Field::Q1)?,
+        get(Field::Q2)?,
+    );
     let (dz, ds) = (lz / nz as f64, 2.0 * std::f64::consts::PI * r / ns as f64);
     let m = ns + 1;
     let mut out = ViewFrame {
@@ -163,9 +169,10 @@ fn view_xdmf(h5_name: &str, times: &[f64], nz: usize, m: usize) -> String {
 /// `.view.xmf` to open in ParaView.
 pub fn write_view(store: &Store, hash: &str) -> Result<PathBuf> {
     let res = store.open_result(hash)?;
-    let times = res.array_1d("time")?;
-    let (nz, ns) = (res.attr_f64("nz")? as usize, res.attr_f64("ns")? as usize);
-    let (lz, r) = (res.attr_f64("lz")?, res.attr_f64("model_R")?);
+    let run = Run::open(&res)?;
+    let times = run.times().to_vec();
+    let g = run.grid();
+    let (nz, ns, lz, r) = (g.nz, g.ns, g.lz, g.radius);
     let [h5, xmf] = store.view_paths(hash);
     let m = ns + 1;
     let pending = store::PendingResult::standalone(&h5)?;
@@ -177,7 +184,7 @@ pub fn write_view(store: &Store, hash: &str) -> Result<PathBuf> {
         let mut psi = Vec::with_capacity(n * nz * m);
         let mut dir = Vec::with_capacity(n * nz * m * 3);
         for k in 0..n {
-            let f = view_frame(&res, k, nz, ns, lz, r)?;
+            let f = view_frame(&run, k, nz, ns, lz, r)?;
             xyz.extend(f.xyz);
             wv.extend(f.w);
             psi.extend(f.psi_deg);
@@ -188,6 +195,20 @@ pub fn write_view(store: &Store, hash: &str) -> Result<PathBuf> {
         w.array_nd("psi_deg", &[n, nz, m], &psi)?;
         w.array_nd("director", &[n, nz, m, 3], &dir)?;
         w.array_1d("time", &times)?;
+        for (path, long_name, units) in [
+            (
+                "xyz",
+                "points of the deformed shell (R − w) on the mesh nz × (ns + 1), seam closed",
+                "length",
+            ),
+            ("w", "radial displacement w, positive inward", "length"),
+            ("psi_deg", "director angle ψ from the cylinder axis", "degree"),
+            ("director", "director √2|Q| (cos ψ e_z + sin ψ e_θ) in x, y, z", "1"),
+            ("time", "simulated time of the frame", "time"),
+        ] {
+            w.describe(path, long_name, units)?;
+        }
+        w.attr_str("/", "units_convention", results::UNITS_CONVENTION)?;
     }
     let mut prov = crate::fixture::provenance_of(&res, store.root())?;
     prov.experiment_id = format!("{} (ParaView view)", prov.experiment_id);

@@ -10,6 +10,7 @@ pub mod grid;
 pub mod initial;
 pub mod params;
 pub mod rhs;
+pub mod series;
 
 pub use fields::{Field, Fields};
 pub use grid::Grid;

@@ -19,6 +19,7 @@
 //! before the damage that every file up to it still vouches for, discards
 //! the rest and says so, and the run recomputes from there (issue 11).
 
+use model::series::{Columns, COLUMNS};
 use model::{Field, Fields, Grid};
 use sha2::{Digest, Sha256};
 use std::fs::{File, OpenOptions};
@@ -27,37 +28,18 @@ use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"ASHCKPT4";
 const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM2";
-/// Scalar series columns: time, free energy, dissipation, ⟨w⟩, rms w, ψ̄,
-/// ⟨Tr Q²⟩, the step in use (the dt history of adaptive runs), the
-/// deformation orientation φ̄ and anisotropy of ∇w's structure tensor, and
-/// the order of the mean nematic tensor `√2·|⟨Q⟩|` (1 for a uniform director,
-/// small for domains), and the director uniformity `|⟨Q⟩|/⟨|Q|⟩` (issue 10).
-/// Each row is followed by `model::diagnostics::LINES` (`nz` or `ns` values
+/// One series row: the named scalars of [`model::series::COLUMNS`], stored
+/// in that order, then `model::diagnostics::LINES` (`nz` or `ns` values
 /// each), the kymograph lines.
-pub const SERIES_COLUMNS: [&str; 12] = [
-    "time",
-    "free_energy",
-    "dissipation",
-    "w_mean",
-    "w_rms",
-    "psi_mean",
-    "trq2_mean",
-    "dt",
-    "phi_w",
-    "w_anisotropy",
-    "mean_order",
-    "uniformity",
-];
-/// One series row: the scalars, then the axial lines.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeriesRow {
-    pub scalars: [f64; SERIES_COLUMNS.len()],
+    pub scalars: Columns<f64>,
     pub lines: Vec<f64>,
 }
 
 /// Bytes of one stored row on `grid`: the values, then their SHA-256.
 fn row_bytes(grid: Grid) -> u64 {
-    8 * (SERIES_COLUMNS.len() + model::diagnostics::lines_len(grid)) as u64 + 32
+    8 * (COLUMNS.len() + model::diagnostics::lines_len(grid)) as u64 + 32
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -296,8 +278,8 @@ impl WorkDir {
     pub fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
         let p = self.series_path();
         let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(io(&p))?;
-        let mut b = Vec::with_capacity(8 * (row.scalars.len() + row.lines.len()) + 32);
-        for x in row.scalars.iter().chain(&row.lines) {
+        let mut b = Vec::with_capacity(8 * (COLUMNS.len() + row.lines.len()) + 32);
+        for x in row.scalars.as_array().into_iter().chain(&row.lines) {
             b.extend_from_slice(&x.to_le_bytes());
         }
         f.write_all(&sealed(b)).map_err(io(&p))
@@ -340,8 +322,8 @@ impl WorkDir {
                     });
                 }
                 Ok(SeriesRow {
-                    scalars: std::array::from_fn(|k| num(c, k)),
-                    lines: (SERIES_COLUMNS.len()..values).map(|k| num(c, k)).collect(),
+                    scalars: Columns::from_array(std::array::from_fn(|k| num(c, k))),
+                    lines: (COLUMNS.len()..values).map(|k| num(c, k)).collect(),
                 })
             })
             .collect()

@@ -119,26 +119,26 @@ pub fn resolve_pressure(m: &ModelParams, initial: &Fields) -> f64 {
     }
 }
 
-/// One series row, in the order of [`crate::checkpoint::SERIES_COLUMNS`].
+/// One series row ([`model::series::Columns`]).
 pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields, time: f64, dt: f64) -> SeriesRow {
     rhs.rates(state, rates);
     let s = summary(state);
     let tex = deformation_texture(state);
     SeriesRow {
-        scalars: [
+        scalars: model::series::Columns {
             time,
-            free_energy(state, &rhs.coef),
-            dissipation(rates, m),
-            s.w_mean,
-            s.w_rms,
-            s.psi_mean,
-            s.trq2_mean,
+            free_energy: free_energy(state, &rhs.coef),
+            dissipation: dissipation(rates, m),
+            w_mean: s.w_mean,
+            w_rms: s.w_rms,
+            psi_mean: s.psi_mean,
+            trq2_mean: s.trq2_mean,
             dt,
-            tex.phi,
-            tex.anisotropy,
-            std::f64::consts::SQRT_2 * s.q1_mean.hypot(s.q2_mean),
-            uniformity(state, &s),
-        ],
+            phi_w: tex.phi,
+            w_anisotropy: tex.anisotropy,
+            mean_order: std::f64::consts::SQRT_2 * s.q1_mean.hypot(s.q2_mean),
+            uniformity: uniformity(state, &s),
+        },
         lines: kymograph_lines(state),
     }
 }

@@ -625,7 +625,7 @@ mod adaptive {
             let (f, fin, series) = final_state(&spec("fd2-rkc2", 0.01, Some(tol)));
             errors.push(max_diff(&f, &reference));
             // The dt history is in the series; steps grew past Euler's limit.
-            let dts: Vec<f64> = series.iter().map(|r| r.scalars[7]).collect();
+            let dts: Vec<f64> = series.iter().map(|r| r.scalars.dt).collect();
             assert!(dts.iter().skip(1).all(|&d| d > 0.0 && d <= 2.0 + 1e-12));
             assert!(
                 fin.steps > 0 && (fin.rejected as f64) < 0.5 * fin.steps as f64,
@@ -647,7 +647,7 @@ mod adaptive {
         sp.time.t_end = 400.0;
         sp.time.series_every = 1.0;
         let (_, fin, series) = final_state(&sp);
-        let f: Vec<f64> = series.iter().map(|r| r.scalars[1]).collect();
+        let f: Vec<f64> = series.iter().map(|r| r.scalars.free_energy).collect();
         for (k, w) in f.windows(2).enumerate() {
             assert!(
                 w[1] <= w[0] + 1e-13 * w[0].abs(),
@@ -657,7 +657,7 @@ mod adaptive {
             );
         }
         assert!(f.last() < f.first());
-        let dt_max = series.iter().map(|r| r.scalars[7]).fold(0.0, f64::max);
+        let dt_max = series.iter().map(|r| r.scalars.dt).fold(0.0, f64::max);
         assert!(
             dt_max >= 1.0 - 1e-12,
             "the controller should reach the sampling interval (max dt {dt_max}, {} steps)",
@@ -675,7 +675,7 @@ mod adaptive {
                     super::bits(&f),
                     fin.steps,
                     fin.rejected,
-                    series.iter().map(|r| r.scalars[7].to_bits()).collect::<Vec<_>>(),
+                    series.iter().map(|r| r.scalars.dt.to_bits()).collect::<Vec<_>>(),
                 )
             })
         };
@@ -760,27 +760,27 @@ mod nonlinear_equivalence {
         let (euler, es, _) = frames_and_series(&spec("fd2-euler", 0.2, None));
         let (rkc, rs, steps) = frames_and_series(&spec("fd2-rkc2", 0.1, Some(1e-5)));
         assert!(steps < 400, "RKC2 should need few steps: {steps}");
-        let w_rms_final = es.last().unwrap().scalars[4];
+        let w_rms_final = es.last().unwrap().scalars.w_rms;
         assert!(
             w_rms_final > 0.1,
             "the run should reach the nonlinear regime (rms w = {w_rms_final})"
         );
         // Series: rms w and mean orientation at every sample.
         for (a, b) in es.iter().zip(&rs) {
-            assert_eq!(a.scalars[0], b.scalars[0]);
+            assert_eq!(a.scalars.time, b.scalars.time);
             assert!(
-                (a.scalars[4] - b.scalars[4]).abs() <= 5e-3 * a.scalars[4].abs() + 1e-9,
+                (a.scalars.w_rms - b.scalars.w_rms).abs() <= 5e-3 * a.scalars.w_rms.abs() + 1e-9,
                 "t = {}: rms w {} vs {}",
-                a.scalars[0],
-                a.scalars[4],
-                b.scalars[4]
+                a.scalars.time,
+                a.scalars.w_rms,
+                b.scalars.w_rms
             );
             assert!(
-                (a.scalars[5] - b.scalars[5]).abs() <= 1e-4,
+                (a.scalars.psi_mean - b.scalars.psi_mean).abs() <= 1e-4,
                 "t = {}: ψ̄ {} vs {}",
-                a.scalars[0],
-                a.scalars[5],
-                b.scalars[5]
+                a.scalars.time,
+                a.scalars.psi_mean,
+                b.scalars.psi_mean
             );
         }
         // Fields at every frame: relative to the largest |w|, 1e-2. Most of

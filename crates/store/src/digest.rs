@@ -11,8 +11,11 @@
 //! name), its attributes by name (except the digest itself) as
 //! `A <path>@<name> <type> <shape> <bytes>`, then its datasets by name as
 //! `D <path> <type> <shape> <bytes>`, numbers little-endian, strings as
-//! their UTF-8 bytes with their lengths.
+//! their UTF-8 bytes with their lengths. Dimension scales enter as
+//! `S <path> <dim> [<scale paths>]`, not through the attributes HDF5 keeps
+//! them in (those hold file addresses).
 
+use crate::scales::{attached, RESERVED_ATTRS};
 use hdf5::types::{FloatSize, IntSize, TypeDescriptor, VarLenUnicode};
 use sha2::{Digest, Sha256};
 
@@ -111,11 +114,14 @@ fn group(h: &mut Sha256, g: &hdf5::Group, path: &str) -> Result<(), String> {
         if let Ok(d) = g.dataset(n) {
             let mut dattrs = d.attr_names().map_err(|e| format!("{}: {e}", child(n)))?;
             dattrs.sort();
-            for a in &dattrs {
+            for a in dattrs.iter().filter(|a| !RESERVED_ATTRS.contains(&a.as_str())) {
                 let at = d.attr(a).map_err(|e| format!("{}@{a}: {e}", child(n)))?;
                 feed(h, "A", &format!("{}@{a}", child(n)), &at)?;
             }
             feed(h, "D", &child(n), &d)?;
+            for (dim, names) in attached(&d)?.iter().enumerate().filter(|(_, v)| !v.is_empty()) {
+                h.update(format!("S {} {dim} {names:?}\n", child(n)).as_bytes());
+            }
         }
     }
     for n in &names {

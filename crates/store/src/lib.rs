@@ -8,8 +8,11 @@ pub mod hash;
 pub mod lock;
 pub mod provenance;
 pub mod result;
+pub mod scales;
 
 pub use hash::{canonical_json, content_hash};
+/// Element types a dataset may hold (`f64`, `f32`, `bool`, integers).
+pub use hdf5::H5Type;
 pub use provenance::{BuildInfo, Provenance};
 pub use result::{
     EntryState, PendingResult, ResultReader, ResultWriter, Store, StoreError, Verification, FORMAT_VERSION,

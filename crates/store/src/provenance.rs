@@ -12,8 +12,8 @@ pub struct BuildInfo {
     pub rustc_version: String,
     /// `git rev-parse HEAD` of the workspace, or `"unknown"` outside a checkout.
     pub git_commit: String,
-    /// `"true"`, `"false"` or `"unknown"`: uncommitted changes in the checkout.
-    pub git_dirty: String,
+    /// Uncommitted changes in the checkout; `None` outside one.
+    pub git_dirty: Option<bool>,
     pub host: String,
 }
 
@@ -37,13 +37,10 @@ pub fn host_name() -> String {
 impl BuildInfo {
     pub fn collect(workspace: &Path) -> BuildInfo {
         let commit = git(workspace, &["rev-parse", "HEAD"]);
-        let dirty = match &commit {
-            Some(_) => match git(workspace, &["status", "--porcelain", "--untracked-files=no"]) {
-                Some(s) => (!s.is_empty()).to_string(),
-                None => "unknown".into(),
-            },
-            None => "unknown".into(),
-        };
+        let dirty = commit
+            .as_ref()
+            .and_then(|_| git(workspace, &["status", "--porcelain", "--untracked-files=no"]))
+            .map(|s| !s.is_empty());
         BuildInfo {
             crate_version: env!("CARGO_PKG_VERSION").to_string(),
             rustc_version: env!("STORE_RUSTC_VERSION").to_string(),
@@ -79,7 +76,8 @@ pub fn now_utc() -> String {
 }
 
 impl Provenance {
-    /// `(name, value)` pairs of the string attributes.
+    /// `(name, value)` pairs of the string attributes (`git_dirty`, a
+    /// flag, is written apart).
     pub fn string_attrs(&self) -> Vec<(&'static str, String)> {
         vec![
             ("hash", self.hash.clone()),
@@ -93,7 +91,6 @@ impl Provenance {
             ("crate_version", self.build.crate_version.clone()),
             ("rustc_version", self.build.rustc_version.clone()),
             ("git_commit", self.build.git_commit.clone()),
-            ("git_dirty", self.build.git_dirty.clone()),
             ("host", self.build.host.clone()),
         ]
     }

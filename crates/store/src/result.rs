@@ -11,10 +11,15 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::{Arc, Mutex};
 
-/// Layout version of result files: 2 adds the content digest and the
-/// Fletcher-32 filter on chunked datasets (issue 11). Not part of the hash:
-/// the numbers inside do not change with it.
-pub const FORMAT_VERSION: u32 = 2;
+/// Layout version of result files. Not part of the hash: the numbers
+/// inside do not change with it, and readers take every version.
+///
+/// - 1: named datasets and attributes, counts and flags stored as `f64`.
+/// - 2: the content digest, Fletcher-32 on chunked datasets (issue 11).
+/// - 3: self-describing (issue 11, item 9): `long_name` and `units` on
+///   every dataset, dimension scales, counts as integers, flags as HDF5
+///   booleans; the `results` crate writes and reads each kind.
+pub const FORMAT_VERSION: u64 = 3;
 
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
@@ -488,9 +493,13 @@ impl PendingResult {
                 w.attr_str("/", name, &value)?;
             }
             w.attr_f64("/", "wall_time_s", prov.wall_time_s)?;
-            w.attr_f64("/", "threads", prov.threads as f64)?;
-            w.attr_f64("/", "numerics_version", prov.numerics_version as f64)?;
-            w.attr_f64("/", "format_version", FORMAT_VERSION as f64)?;
+            w.attr_u64("/", "threads", prov.threads as u64)?;
+            w.attr_u64("/", "numerics_version", u64::from(prov.numerics_version))?;
+            w.attr_u64("/", "format_version", FORMAT_VERSION)?;
+            // Absent when unknown (not a git checkout).
+            if let Some(dirty) = prov.build.git_dirty {
+                w.attr_bool("/", "git_dirty", dirty)?;
+            }
         }
         {
             let file = self.file.as_ref().expect("open until commit");
@@ -573,6 +582,11 @@ impl ResultWriter<'_> {
     /// lossy, e.g. test fixtures: readers convert); large ones are chunked,
     /// shuffled and deflated (shuffle must precede deflate in the filter
     /// pipeline).
+    /// A 1-D flag dataset (HDF5 booleans).
+    pub fn array_bool(&self, path: &str, data: &[bool]) -> Result<(), StoreError> {
+        self.array_nd(path, &[data.len()], data)
+    }
+
     pub fn array_nd<T: hdf5::H5Type>(&self, path: &str, shape: &[usize], data: &[T]) -> Result<(), StoreError> {
         assert_eq!(
             shape.iter().product::<usize>(),
@@ -635,9 +649,57 @@ impl ResultWriter<'_> {
     }
 
     pub fn attr_f64(&self, object: &str, name: &str, value: f64) -> Result<(), StoreError> {
+        self.attr(object, name, value)
+    }
+
+    /// A count or an index.
+    pub fn attr_u64(&self, object: &str, name: &str, value: u64) -> Result<(), StoreError> {
+        self.attr(object, name, value)
+    }
+
+    /// A signed integer (a mode number).
+    pub fn attr_i64(&self, object: &str, name: &str, value: i64) -> Result<(), StoreError> {
+        self.attr(object, name, value)
+    }
+
+    /// A flag (HDF5's boolean: an 8-bit enum `FALSE`/`TRUE`, numpy's `bool`).
+    pub fn attr_bool(&self, object: &str, name: &str, value: bool) -> Result<(), StoreError> {
+        self.attr(object, name, value)
+    }
+
+    fn attr<T: hdf5::H5Type>(&self, object: &str, name: &str, value: T) -> Result<(), StoreError> {
         let obj = self.object(object)?;
-        let a = obj.new_attr::<f64>().shape(()).create(name).map_err(h5(self.path))?;
+        let a = obj.new_attr::<T>().shape(()).create(name).map_err(h5(self.path))?;
         a.write_scalar(&value).map_err(h5(self.path))
+    }
+
+    /// A dataset's `long_name` and `units` (CF names, which xarray and
+    /// Panoply show).
+    pub fn describe(&self, path: &str, long_name: &str, units: &str) -> Result<(), StoreError> {
+        self.attr_str(path, "long_name", long_name)?;
+        self.attr_str(path, "units", units)
+    }
+
+    fn dataset(&self, path: &str) -> Result<hdf5::Dataset, StoreError> {
+        self.file.dataset(path.trim_matches('/')).map_err(h5(self.path))
+    }
+
+    /// Makes the 1-D dataset at `path` a dimension scale named `name`.
+    pub fn set_scale(&self, path: &str, name: &str) -> Result<(), StoreError> {
+        crate::scales::set_scale(&self.dataset(path)?, name).map_err(|message| self.format(path, message))
+    }
+
+    /// Attaches the scale at `scale` to dimension `dim` of `path`.
+    pub fn attach_scale(&self, path: &str, dim: usize, scale: &str) -> Result<(), StoreError> {
+        crate::scales::attach(&self.dataset(path)?, &self.dataset(scale)?, dim)
+            .map_err(|message| self.format(path, message))
+    }
+
+    fn format(&self, path: &str, message: String) -> StoreError {
+        StoreError::Format {
+            path: self.path.to_path_buf(),
+            message: format!("{path}: {message}"),
+        }
     }
 }
 
@@ -727,6 +789,118 @@ impl ResultReader {
     /// A numeric attribute of the root group.
     pub fn attr_f64(&self, name: &str) -> Result<f64, StoreError> {
         self.attr_f64_at("/", name)
+    }
+
+    fn format(&self, message: String) -> StoreError {
+        StoreError::Format {
+            path: self.path.clone(),
+            message,
+        }
+    }
+
+    pub fn has_attr(&self, object: &str, name: &str) -> bool {
+        self.location(object).is_ok_and(|l| l.attr(name).is_ok())
+    }
+
+    /// A count: an integer attribute, or (formats 1 and 2) an `f64` that
+    /// holds a non-negative integer.
+    pub fn attr_u64_at(&self, object: &str, name: &str) -> Result<u64, StoreError> {
+        use hdf5::types::TypeDescriptor as T;
+        let a = self.location(object)?.attr(name).map_err(h5(&self.path))?;
+        let td = a.dtype().and_then(|d| d.to_descriptor()).map_err(h5(&self.path))?;
+        match td {
+            T::Unsigned(_) => a.read_scalar::<u64>().map_err(h5(&self.path)),
+            T::Integer(_) => {
+                let v = a.read_scalar::<i64>().map_err(h5(&self.path))?;
+                u64::try_from(v).map_err(|_| self.format(format!("{object}@{name}: {v} is not a count")))
+            }
+            T::Float(_) => {
+                let v = a.read_scalar::<f64>().map_err(h5(&self.path))?;
+                if v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(53) {
+                    Ok(v as u64)
+                } else {
+                    Err(self.format(format!("{object}@{name}: {v} is not a count")))
+                }
+            }
+            other => Err(self.format(format!("{object}@{name}: {other:?} where a count was expected"))),
+        }
+    }
+
+    pub fn attr_u64(&self, name: &str) -> Result<u64, StoreError> {
+        self.attr_u64_at("/", name)
+    }
+
+    /// A signed integer of the root group: an integer attribute, or
+    /// (formats 1 and 2) an integral `f64`.
+    pub fn attr_i64(&self, name: &str) -> Result<i64, StoreError> {
+        use hdf5::types::TypeDescriptor as T;
+        let a = self.location("/")?.attr(name).map_err(h5(&self.path))?;
+        let td = a.dtype().and_then(|d| d.to_descriptor()).map_err(h5(&self.path))?;
+        match td {
+            T::Integer(_) | T::Unsigned(_) => a.read_scalar::<i64>().map_err(h5(&self.path)),
+            T::Float(_) => {
+                let v = a.read_scalar::<f64>().map_err(h5(&self.path))?;
+                if v.fract() == 0.0 && v.abs() < 2f64.powi(53) {
+                    Ok(v as i64)
+                } else {
+                    Err(self.format(format!("@{name}: {v} is not an integer")))
+                }
+            }
+            other => Err(self.format(format!("@{name}: {other:?} where an integer was expected"))),
+        }
+    }
+
+    /// A flag: an HDF5 boolean, or (formats 1 and 2) the string
+    /// `"true"`/`"false"`.
+    pub fn attr_bool(&self, name: &str) -> Result<bool, StoreError> {
+        use hdf5::types::TypeDescriptor as T;
+        let a = self.location("/")?.attr(name).map_err(h5(&self.path))?;
+        let td = a.dtype().and_then(|d| d.to_descriptor()).map_err(h5(&self.path))?;
+        match td {
+            T::Boolean => a.read_scalar::<bool>().map_err(h5(&self.path)),
+            T::VarLenUnicode => match self.attr_str(name)?.as_str() {
+                "true" => Ok(true),
+                "false" => Ok(false),
+                other => Err(self.format(format!("@{name}: {other:?} is not a flag"))),
+            },
+            other => Err(self.format(format!("@{name}: {other:?} where a flag was expected"))),
+        }
+    }
+
+    /// The file's layout version: 1 for files that do not say.
+    pub fn format_version(&self) -> Result<u64, StoreError> {
+        if self.has_attr("/", "format_version") {
+            self.attr_u64("format_version")
+        } else {
+            Ok(1)
+        }
+    }
+
+    /// A 1-D flag dataset: HDF5 booleans, or (formats 1 and 2) `f64` 0/1.
+    pub fn array_bool(&self, path: &str) -> Result<Vec<bool>, StoreError> {
+        use hdf5::types::TypeDescriptor as T;
+        let ds = self.file.dataset(path.trim_matches('/')).map_err(h5(&self.path))?;
+        let td = ds.dtype().and_then(|d| d.to_descriptor()).map_err(h5(&self.path))?;
+        match td {
+            T::Boolean => ds.read_raw::<bool>().map_err(h5(&self.path)),
+            T::Float(_) => ds
+                .read_raw::<f64>()
+                .map_err(h5(&self.path))?
+                .into_iter()
+                .map(|v| match v {
+                    0.0 => Ok(false),
+                    1.0 => Ok(true),
+                    _ => Err(self.format(format!("{path}: {v} is not a flag"))),
+                })
+                .collect(),
+            other => Err(self.format(format!("{path}: {other:?} where flags were expected"))),
+        }
+    }
+
+    /// The scales attached to each dimension of a dataset.
+    pub fn scales_of(&self, path: &str) -> Result<Vec<Vec<String>>, StoreError> {
+        let ds = self.file.dataset(path.trim_matches('/')).map_err(h5(&self.path))?;
+        crate::scales::attached(&ds).map_err(|m| self.format(format!("{path}: {m}")))
     }
 }
 

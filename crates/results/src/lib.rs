@@ -1,0 +1,46 @@
+//! The layout of every result file, one typed struct per kind, written and
+//! read here and nowhere else (issue 11, item 9): the pipeline, the
+//! figures, the fixtures and the ParaView view all go through these types,
+//! so a dataset's name, shape, type, `long_name` and `units` are said once.
+//!
+//! Format 3 ([`store::FORMAT_VERSION`]) is self-describing: every dataset
+//! has `long_name` and `units`, `/fields/*` and the series and lines carry
+//! HDF5 dimension scales (`/time`, `/grid/z`, `/grid/s`, `/series/time`),
+//! counts are integers and flags HDF5 booleans. The readers take formats 1
+//! and 2 as well (counts stored as `f64`, `git_dirty` a string, the
+//! sentinels `tolerance = −1` and `resumed_from_step = −1`), so a cache
+//! computed before needs no recomputation; `tests/format2.rs` reads the
+//! files of `tests/fixtures/format2/`, written by the format-2 code, and
+//! compares them with the same runs written now.
+//!
+//! Units are the model's own (MODEL.md §4; [`UNITS_CONVENTION`]).
+
+pub mod linear;
+pub mod simulation;
+
+pub use model::series::Quantity;
+pub use store::FORMAT_VERSION;
+
+/// The root attribute `units_convention` of every format-3 result.
+pub const UNITS_CONVENTION: &str = "model units (MODEL.md §4): `length` is the unit of h, R and lz, \
+`time` the unit of dt and t_end, `energy` is E·length³, `1` a pure number, `rad` radians; \
+growth rates of the linear theory are σγR²/(hE) and activities ζ/E (MODEL.md §5)";
+
+pub type Result<T> = std::result::Result<T, store::StoreError>;
+
+/// Writes `units_convention` on the root group.
+fn write_units_convention(w: &store::ResultWriter) -> Result<()> {
+    w.attr_str("/", "units_convention", UNITS_CONVENTION)
+}
+
+/// A dataset and its description in one call.
+fn write_described<T: store::H5Type>(
+    w: &store::ResultWriter,
+    path: &str,
+    shape: &[usize],
+    data: &[T],
+    q: &Quantity,
+) -> Result<()> {
+    w.array_nd(path, shape, data)?;
+    w.describe(path, q.long_name, q.units)
+}

@@ -1,0 +1,473 @@
+//! `kind = "simulation"`: a run's saved frames, its series and kymograph
+//! lines, and how it went (README, "Result files"). A blown-up run's
+//! `<hash>.failed.h5` has the same layout with one frame (the last good
+//! state) and a [`Failure`]; a test fixture (`cargo xtask fixture`) too,
+//! thinned and in `f32`.
+
+use crate::{write_described, write_units_convention, Quantity, Result};
+use model::series::{Columns, COLUMNS};
+use model::{Field, Fields, Grid, ModelParams};
+use store::{ResultReader, ResultWriter, StoreError};
+
+pub const KIND: &str = "simulation";
+
+/// What a run was asked to do, as root attributes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunAttrs {
+    pub scheme: String,
+    pub dt: f64,
+    pub t_end: f64,
+    pub save_every: f64,
+    pub series_every: f64,
+    /// Adaptive runs' error tolerance; `None` for fixed steps.
+    pub tolerance: Option<f64>,
+    pub grid: Grid,
+    pub model: ModelParams,
+}
+
+impl RunAttrs {
+    pub fn of(sim: &solver::SimSpec) -> RunAttrs {
+        RunAttrs {
+            scheme: sim.time.scheme.clone(),
+            dt: sim.time.dt,
+            t_end: sim.time.t_end,
+            save_every: sim.time.save_every,
+            series_every: sim.time.series_every,
+            tolerance: sim.time.tolerance,
+            grid: sim.grid,
+            model: sim.model,
+        }
+    }
+}
+
+/// How a run went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    pub steps: u64,
+    pub rejected_steps: u64,
+    /// The pressure used (resolved, also for `"balanced"`).
+    pub pressure: f64,
+    /// The step a resumed run took up from; `None` if never interrupted.
+    pub resumed_from_step: Option<u64>,
+}
+
+impl Outcome {
+    pub fn rejected_fraction(&self) -> f64 {
+        self.rejected_steps as f64 / (self.steps + self.rejected_steps).max(1) as f64
+    }
+}
+
+/// Why a run stopped (a blow-up), in `<hash>.failed.h5`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Failure {
+    pub error: String,
+    pub step: u64,
+    pub time: f64,
+    pub field: String,
+    pub i: u64,
+    pub j: u64,
+    pub value: f64,
+}
+
+/// `/fields/<name>`'s meaning (MODEL.md §1).
+pub fn field_quantity(f: Field) -> Quantity {
+    let (long_name, units) = match f {
+        Field::U => ("axial displacement u", "length"),
+        Field::V => ("circumferential displacement v", "length"),
+        Field::W => ("radial displacement w, positive inward (radius R − w)", "length"),
+        Field::Q1 => ("nematic tensor component q1 = Q_zz", "1"),
+        Field::Q2 => ("nematic tensor component q2 = Q_zs", "1"),
+    };
+    Quantity {
+        name: f.name(),
+        long_name,
+        units,
+    }
+}
+
+const TIME: Quantity = Quantity {
+    name: "time",
+    long_name: "simulated time of the saved frame",
+    units: "time",
+};
+const Z: Quantity = Quantity {
+    name: "z",
+    long_name: "axial coordinate z",
+    units: "length",
+};
+const S: Quantity = Quantity {
+    name: "s",
+    long_name: "arc length s = Rθ around the circumference",
+    units: "length",
+};
+
+/// `/lines/<name>`'s meaning: `q1_savg`, `w_z0`, … (model::diagnostics::LINES).
+pub fn line_quantity(name: &'static str) -> Option<Quantity> {
+    let (field, at) = name.split_once('_')?;
+    let units = match field {
+        "q1" | "q2" => "1",
+        "w" => "length",
+        _ => return None,
+    };
+    let long_name = match (field, at) {
+        ("q1", "savg") => "q1 along z, averaged over s",
+        ("q2", "savg") => "q2 along z, averaged over s",
+        ("w", "savg") => "w along z, averaged over s",
+        ("q1", "s0") => "q1 along z on the line s = 0",
+        ("q2", "s0") => "q2 along z on the line s = 0",
+        ("w", "s0") => "w along z on the line s = 0",
+        ("q1", "zavg") => "q1 along s, averaged over z",
+        ("q2", "zavg") => "q2 along s, averaged over z",
+        ("w", "zavg") => "w along s, averaged over z",
+        ("q1", "z0") => "q1 along s on the line z = 0",
+        ("q2", "z0") => "q2 along s on the line z = 0",
+        ("w", "z0") => "w along s on the line z = 0",
+        _ => return None,
+    };
+    Some(Quantity { name, long_name, units })
+}
+
+fn line_axis(name: &str) -> Option<model::diagnostics::LineAxis> {
+    model::diagnostics::LINES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, a)| *a)
+}
+
+const MODEL_ATTRS: [&str; 11] = ["E", "nu", "h", "R", "L", "A", "eta", "gamma", "Gamma", "zeta", "lambda"];
+
+fn model_values(m: &ModelParams) -> [f64; 11] {
+    [m.E, m.nu, m.h, m.R, m.L, m.A, m.eta, m.gamma, m.Gamma, m.zeta, m.lambda]
+}
+
+/// Writes a simulation result's datasets and root attributes (provenance
+/// comes with [`store::PendingResult::commit`]).
+pub struct Writer<'a> {
+    w: &'a ResultWriter<'a>,
+    grid: Grid,
+}
+
+impl<'a> Writer<'a> {
+    /// The grid (`/grid/z`, `/grid/s`, both dimension scales) and the
+    /// run's attributes.
+    pub fn new(w: &'a ResultWriter<'a>, a: &RunAttrs) -> Result<Writer<'a>> {
+        let g = a.grid;
+        write_described(w, "grid/z", &[g.nz], &g.z(), &Z)?;
+        w.set_scale("grid/z", "z")?;
+        write_described(w, "grid/s", &[g.ns], &g.s(), &S)?;
+        w.set_scale("grid/s", "s")?;
+        write_units_convention(w)?;
+        w.attr_str("/", "scheme", &a.scheme)?;
+        for (k, v) in [
+            ("dt", a.dt),
+            ("t_end", a.t_end),
+            ("save_every", a.save_every),
+            ("series_every", a.series_every),
+            ("lz", g.lz),
+            ("dz", g.dz()),
+            ("ds", g.ds()),
+        ] {
+            w.attr_f64("/", k, v)?;
+        }
+        w.attr_u64("/", "nz", g.nz as u64)?;
+        w.attr_u64("/", "ns", g.ns as u64)?;
+        w.attr_bool("/", "adaptive", a.tolerance.is_some())?;
+        if let Some(tol) = a.tolerance {
+            w.attr_f64("/", "tolerance", tol)?;
+        }
+        for (k, v) in MODEL_ATTRS.iter().zip(model_values(&a.model)) {
+            w.attr_f64("/", &format!("model_{k}"), v)?;
+        }
+        Ok(Writer { w, grid: g })
+    }
+
+    /// `/time`, the frames' times (a dimension scale). Before [`Frames::finish`].
+    pub fn times(&self, times: &[f64]) -> Result<()> {
+        write_described(self.w, "time", &[times.len()], times, &TIME)?;
+        self.w.set_scale("time", "time")
+    }
+
+    /// `/fields/*` `[frames, nz, ns]` written frame by frame.
+    pub fn frames(&self, frames: usize) -> Result<Frames<'_>> {
+        let g = self.grid;
+        let writers = Field::ALL
+            .iter()
+            .map(|f| {
+                let path = format!("fields/{}", f.name());
+                let fw = self.w.frames(&path, frames, g.nz, g.ns)?;
+                let q = field_quantity(*f);
+                self.w.describe(&path, q.long_name, q.units)?;
+                Ok(fw)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Frames { writer: self, writers })
+    }
+
+    /// `/fields/<f>` whole, in the element type of `data` (fixtures: `f32`).
+    pub fn field_whole<T: store::H5Type>(&self, f: Field, frames: usize, data: &[T]) -> Result<()> {
+        let g = self.grid;
+        let path = format!("fields/{}", f.name());
+        write_described(self.w, &path, &[frames, g.nz, g.ns], data, &field_quantity(f))?;
+        self.attach_field(&path)
+    }
+
+    fn attach_field(&self, path: &str) -> Result<()> {
+        self.w.attach_scale(path, 0, "time")?;
+        self.w.attach_scale(path, 1, "grid/z")?;
+        self.w.attach_scale(path, 2, "grid/s")
+    }
+
+    /// `/series/<column>` `[rows]`, `/series/time` their dimension scale.
+    pub fn series(&self, s: &Columns<Vec<f64>>) -> Result<()> {
+        for (q, v) in s.named() {
+            write_described(self.w, &format!("series/{}", q.name), &[v.len()], v, q)?;
+        }
+        self.w.set_scale("series/time", "time (series rows)")?;
+        for q in COLUMNS.iter().filter(|q| q.name != "time") {
+            self.w.attach_scale(&format!("series/{}", q.name), 0, "series/time")?;
+        }
+        Ok(())
+    }
+
+    /// `/lines/<name>` `[rows, nz or ns]`, in the element type given.
+    /// After [`Writer::series`] (its time is their first scale).
+    pub fn line<T: store::H5Type>(&self, name: &'static str, rows: usize, values: &[T]) -> Result<()> {
+        let (q, axis) = match (line_quantity(name), line_axis(name)) {
+            (Some(q), Some(a)) => (q, a),
+            _ => return Err(self.unknown(format!("no kymograph line is called {name:?}"))),
+        };
+        let path = format!("lines/{name}");
+        write_described(self.w, &path, &[rows, axis.len(self.grid)], values, &q)?;
+        self.w.attach_scale(&path, 0, "series/time")?;
+        let scale = match axis {
+            model::diagnostics::LineAxis::Z => "grid/z",
+            model::diagnostics::LineAxis::S => "grid/s",
+        };
+        self.w.attach_scale(&path, 1, scale)
+    }
+
+    /// Series and every line from the work directory's rows.
+    pub fn series_rows(&self, rows: &[solver::checkpoint::SeriesRow]) -> Result<()> {
+        self.series(&Columns::from_rows(rows.iter().map(|r| &r.scalars)))?;
+        let offsets = model::diagnostics::line_offsets(self.grid);
+        for ((name, axis), at) in model::diagnostics::LINES.iter().zip(offsets) {
+            let len = axis.len(self.grid);
+            let data: Vec<f64> = rows.iter().flat_map(|r| &r.lines[at..at + len]).copied().collect();
+            self.line(name, rows.len(), &data)?;
+        }
+        Ok(())
+    }
+
+    pub fn outcome(&self, o: &Outcome) -> Result<()> {
+        self.w.attr_u64("/", "steps", o.steps)?;
+        self.w.attr_u64("/", "rejected_steps", o.rejected_steps)?;
+        self.w.attr_f64("/", "rejected_fraction", o.rejected_fraction())?;
+        self.w.attr_f64("/", "pressure", o.pressure)?;
+        self.w.attr_bool("/", "resumed", o.resumed_from_step.is_some())?;
+        if let Some(s) = o.resumed_from_step {
+            self.w.attr_u64("/", "resumed_from_step", s)?;
+        }
+        Ok(())
+    }
+
+    pub fn failure(&self, f: &Failure) -> Result<()> {
+        self.w.attr_str("/", "error", &f.error)?;
+        self.w.attr_str("/", "failed_field", &f.field)?;
+        self.w.attr_u64("/", "failed_step", f.step)?;
+        self.w.attr_f64("/", "failed_time", f.time)?;
+        self.w.attr_u64("/", "failed_i", f.i)?;
+        self.w.attr_u64("/", "failed_j", f.j)?;
+        self.w.attr_f64("/", "failed_value", f.value)
+    }
+
+    /// Root attributes beyond the layout (a fixture's source, say).
+    pub fn raw(&self) -> &ResultWriter<'a> {
+        self.w
+    }
+
+    fn unknown(&self, message: String) -> StoreError {
+        StoreError::Format {
+            path: "(result being written)".into(),
+            message,
+        }
+    }
+}
+
+/// `/fields/*` being written frame by frame.
+pub struct Frames<'a> {
+    writer: &'a Writer<'a>,
+    writers: Vec<store::result::FrameWriter>,
+}
+
+impl Frames<'_> {
+    pub fn write(&self, k: usize, fields: &Fields) -> Result<()> {
+        for (fw, f) in self.writers.iter().zip(Field::ALL) {
+            fw.write(k, fields.get(f))?;
+        }
+        Ok(())
+    }
+
+    /// Attaches the dimension scales; [`Writer::times`] must be written.
+    pub fn finish(self) -> Result<()> {
+        for f in Field::ALL {
+            self.writer.attach_field(&format!("fields/{}", f.name()))?;
+        }
+        Ok(())
+    }
+}
+
+/// A simulation result opened for reading, any format.
+pub struct Run<'a> {
+    r: &'a ResultReader,
+    pub attrs: RunAttrs,
+    times: Vec<f64>,
+}
+
+fn format_error(r: &ResultReader, message: String) -> StoreError {
+    StoreError::Format {
+        path: r.path().to_path_buf(),
+        message,
+    }
+}
+
+/// `[model]` of a run from its `resolved_spec` (the hashed truth).
+pub fn model_params(r: &ResultReader) -> Result<ModelParams> {
+    let text = r.attr_str("resolved_spec")?;
+    let spec: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format_error(r, format!("resolved_spec: {e}")))?;
+    let model = spec
+        .pointer("/spec/model")
+        .cloned()
+        .ok_or_else(|| format_error(r, "resolved_spec has no spec.model".into()))?;
+    serde_json::from_value(model).map_err(|e| format_error(r, format!("resolved_spec.spec.model: {e}")))
+}
+
+impl<'a> Run<'a> {
+    pub fn open(r: &'a ResultReader) -> Result<Run<'a>> {
+        let kind = r.attr_str("kind")?;
+        if kind != KIND {
+            return Err(format_error(
+                r,
+                format!("a {kind} result where a simulation was expected"),
+            ));
+        }
+        let model = model_params(r)?;
+        let grid = Grid {
+            nz: r.attr_u64("nz")? as usize,
+            ns: r.attr_u64("ns")? as usize,
+            lz: r.attr_f64("lz")?,
+            radius: r.attr_f64("model_R")?,
+        };
+        // Formats 1–2 wrote `tolerance = −1` for fixed steps.
+        let tolerance = if r.has_attr("/", "tolerance") {
+            Some(r.attr_f64("tolerance")?).filter(|t| *t >= 0.0)
+        } else {
+            None
+        };
+        let attrs = RunAttrs {
+            scheme: r.attr_str("scheme")?,
+            dt: r.attr_f64("dt")?,
+            t_end: r.attr_f64("t_end")?,
+            save_every: r.attr_f64("save_every")?,
+            series_every: r.attr_f64("series_every")?,
+            tolerance,
+            grid,
+            model,
+        };
+        Ok(Run {
+            r,
+            attrs,
+            times: r.array_1d("time")?,
+        })
+    }
+
+    pub fn reader(&self) -> &ResultReader {
+        self.r
+    }
+
+    pub fn grid(&self) -> Grid {
+        self.attrs.grid
+    }
+
+    /// The saved frames' times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Frame `k` of a field, row-major `nz × ns`; negative `k` counts from
+    /// the end, and `k` is clamped to the frames there are.
+    pub fn frame(&self, f: Field, k: isize) -> Result<Vec<f64>> {
+        let n = self.times.len() as isize;
+        let k = if k < 0 { n + k } else { k };
+        self.r
+            .frame(&format!("fields/{}", f.name()), k.clamp(0, n - 1) as usize)
+    }
+
+    /// Every column of the series.
+    pub fn series(&self) -> Result<Columns<Vec<f64>>> {
+        let mut cols: [Vec<f64>; COLUMNS.len()] = Default::default();
+        for (c, q) in cols.iter_mut().zip(&COLUMNS) {
+            *c = self.r.array_1d(&format!("series/{}", q.name))?;
+        }
+        let s = Columns::from_array(cols);
+        if let Some(q) = s.named().find(|(_, v)| v.len() != s.len()).map(|(q, _)| q) {
+            return Err(format_error(
+                self.r,
+                format!("/series/{} is not as long as /series/time", q.name),
+            ));
+        }
+        Ok(s)
+    }
+
+    /// A kymograph line, `[series rows, nz or ns]` row-major.
+    pub fn line(&self, name: &str) -> Result<Vec<f64>> {
+        let axis = line_axis(name).ok_or_else(|| format_error(self.r, format!("no line is called {name:?}")))?;
+        let (shape, values) = self.r.array(&format!("lines/{name}"))?;
+        let rows = self.r.array_1d("series/time")?.len();
+        let want = [rows, axis.len(self.grid())];
+        if shape != want {
+            return Err(format_error(
+                self.r,
+                format!("/lines/{name}: shape {shape:?}, expected {want:?}"),
+            ));
+        }
+        Ok(values)
+    }
+
+    pub fn outcome(&self) -> Result<Outcome> {
+        let r = self.r;
+        // Formats 1–2: `resumed_from_step = −1` when never interrupted.
+        let resumed_from_step = if !r.has_attr("/", "resumed_from_step") {
+            None
+        } else if r.format_version()? < 3 {
+            Some(r.attr_f64("resumed_from_step")?)
+                .filter(|s| *s >= 0.0)
+                .map(|s| s as u64)
+        } else {
+            Some(r.attr_u64("resumed_from_step")?)
+        };
+        Ok(Outcome {
+            steps: r.attr_u64("steps")?,
+            rejected_steps: r.attr_u64("rejected_steps")?,
+            pressure: r.attr_f64("pressure")?,
+            resumed_from_step,
+        })
+    }
+
+    /// The failure of a `.failed.h5` record; `None` for a finished run.
+    pub fn failure(&self) -> Result<Option<Failure>> {
+        let r = self.r;
+        if !r.has_attr("/", "error") {
+            return Ok(None);
+        }
+        Ok(Some(Failure {
+            error: r.attr_str("error")?,
+            field: r.attr_str("failed_field")?,
+            step: r.attr_u64("failed_step")?,
+            time: r.attr_f64("failed_time")?,
+            i: r.attr_u64("failed_i")?,
+            j: r.attr_u64("failed_j")?,
+            value: r.attr_f64("failed_value")?,
+        }))
+    }
+}
