@@ -11,6 +11,10 @@ fn committed_regression_data_passes_for_every_experiment() {
         "fig1e-stability-contractile.toml",
         "fig1f-spectra.toml"
     ];
+    // The maps' markers are other experiments (and other regression files);
+    // without them the maps' own numbers are unchanged.
+    s.edit("fig1d-stability-extensile.toml", "simulations = \"fig1d-markers\"", "");
+    s.edit("fig1e-stability-contractile.toml", "simulations = \"fig1e-markers\"", "");
     let r = s.cli(&["regression-check"]).ok();
     assert!(
         r.stdout.contains("regression-check: 3 passed, 0 failed"),
@@ -27,6 +31,7 @@ fn committed_regression_data_passes_for_every_experiment() {
 #[test]
 fn a_perturbed_physics_parameter_fails_the_check() {
     let s = scratch!["fig1d-stability-extensile.toml", "fig1f-spectra.toml"];
+    s.edit("fig1d-stability-extensile.toml", "simulations = \"fig1d-markers\"", "");
     s.edit(
         "fig1d-stability-extensile.toml",
         "h_prime = 1.2e-5",

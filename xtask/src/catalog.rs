@@ -37,15 +37,41 @@ impl Catalog {
 
     /// `"all"`, or one experiment id.
     pub fn select(&self, which: &str) -> Result<Vec<&LoadedManifest>> {
-        if which == "all" {
-            return Ok(self.manifests.iter().collect());
+        self.select_many(std::slice::from_ref(&which))
+    }
+
+    /// Several targets, each `all`, an experiment id or a glob over ids
+    /// (`'fig2*'`, `fig1?`): the experiments in catalog order, each once. A
+    /// target that names nothing is an error (a typo must not pass as
+    /// "nothing to do").
+    pub fn select_many<S: AsRef<str>>(&self, targets: &[S]) -> Result<Vec<&LoadedManifest>> {
+        if targets.is_empty() {
+            bail!("no target given: name an experiment id, a glob such as 'fig2*', or `all`");
         }
-        match self.manifests.iter().find(|m| m.id() == which) {
-            Some(m) => Ok(vec![m]),
-            None => {
+        let mut chosen = vec![false; self.manifests.len()];
+        for t in targets {
+            let t = t.as_ref();
+            let hits: Vec<usize> = if t == "all" {
+                (0..self.manifests.len()).collect()
+            } else if t.contains(['*', '?', '[']) {
+                let pattern = glob::Pattern::new(t).map_err(|e| anyhow::anyhow!("target {t:?}: not a glob ({e})"))?;
+                (0..self.manifests.len())
+                    .filter(|&i| pattern.matches(self.manifests[i].id()))
+                    .collect()
+            } else {
+                (0..self.manifests.len())
+                    .filter(|&i| self.manifests[i].id() == t)
+                    .collect()
+            };
+            if hits.is_empty() {
                 let ids: Vec<&str> = self.manifests.iter().map(|m| m.id()).collect();
                 bail!(
-                    "no experiment with id \"{which}\"; known: {}",
+                    "{}; known: {}",
+                    if t.contains(['*', '?', '[']) {
+                        format!("no experiment id matches \"{t}\"")
+                    } else {
+                        format!("no experiment with id \"{t}\"")
+                    },
                     if ids.is_empty() {
                         "none".to_string()
                     } else {
@@ -53,6 +79,15 @@ impl Catalog {
                     }
                 )
             }
+            for i in hits {
+                chosen[i] = true;
+            }
         }
+        Ok(self
+            .manifests
+            .iter()
+            .zip(chosen)
+            .filter_map(|(m, c)| c.then_some(m))
+            .collect())
     }
 }

@@ -6,6 +6,7 @@ use crate::context::{workspace_root, Context};
 use crate::pipeline::{ensure, resolve, Outcome, Resolved, Status};
 use crate::regression::{self, Header, RegressionFile};
 use crate::render::Drawn;
+use crate::selection::{resolve_targets, Selection};
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use serde_json::json;
@@ -52,13 +53,17 @@ enum Executor {
 enum Command {
     /// Compute what is missing and draw figures/<id>.png and .svg
     ReproduceFigure {
-        /// Experiment id, or `all`
-        which: String,
+        /// Experiment ids, globs over ids ('fig2*'), or `all`
+        #[arg(required = true, value_name = "TARGET")]
+        targets: Vec<String>,
         #[arg(long, default_value = spec::DEFAULT_PROFILE)]
         profile: String,
         /// Recompute even cached results
         #[arg(long)]
         force: bool,
+        /// List what would be computed (as `status` does) and stop
+        #[arg(long, short = 'n')]
+        dry_run: bool,
         /// Where missing runs are computed: here, or as a Slurm job array
         #[arg(long, value_enum, default_value = "local")]
         executor: Executor,
@@ -122,9 +127,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Dry run: which results of an experiment are cached and which would be computed
+    /// Dry run: what `reproduce-figure` would compute for these targets (dependencies included), with a cost estimate
     Status {
-        id: String,
+        /// Experiment ids, globs over ids ('fig2*'), or `all`
+        #[arg(required = true, value_name = "TARGET")]
+        targets: Vec<String>,
         #[arg(long, default_value = spec::DEFAULT_PROFILE)]
         profile: String,
         #[arg(long)]
@@ -286,16 +293,24 @@ fn run(cli: Cli) -> Result<i32> {
     crate::signals::install(vec![ctx.cache.join("runs"), ctx.figures.clone()]);
     match cli.command {
         Command::ReproduceFigure {
-            which,
+            targets,
+            profile,
+            force,
+            dry_run: true,
+            ..
+        } => crate::dry_run::run(&ctx, &targets, &profile, force, false),
+        Command::ReproduceFigure {
+            targets,
             profile,
             force,
             executor: Executor::Local,
             ..
-        } => reproduce(&ctx, &which, &profile, force),
+        } => reproduce(&ctx, &targets, &profile, force),
         Command::ReproduceFigure {
-            which,
+            targets,
             profile,
             force,
+            dry_run: false,
             executor: Executor::Slurm,
             chunk,
             sbatch_args,
@@ -309,7 +324,10 @@ fn run(cli: Cli) -> Result<i32> {
                 .split_whitespace()
                 .map(str::to_string)
                 .collect();
-            reproduce_slurm(&ctx, &which, &profile, chunk as usize, &args, wait)
+            let [which] = &targets[..] else {
+                bail!("--executor slurm: one target (an id or `all`), got {}", targets.len());
+            };
+            reproduce_slurm(&ctx, which, &profile, chunk as usize, &args, wait)
         }
         Command::Plan { which, profile, json } => plan_cmd(&ctx, &which, &profile, json),
         Command::RunHash {
@@ -328,7 +346,7 @@ fn run(cli: Cli) -> Result<i32> {
             timeline,
         } => run_manifest(&ctx, &manifest, &profile, force, json, analyse, timeline),
         Command::List { profile, json } => list(&ctx, &profile, json),
-        Command::Status { id, profile, json } => status(&ctx, &id, &profile, json),
+        Command::Status { targets, profile, json } => crate::dry_run::run(&ctx, &targets, &profile, false, json),
         Command::RegressionCheck { id, cached, profile } => regression_check(&ctx, id.as_deref(), cached, &profile),
         Command::Bless { which, profile } => bless(&ctx, &which, &profile),
         Command::Gc { dry_run, purge } => crate::gc::run(&ctx, dry_run, purge),
@@ -355,40 +373,15 @@ fn run(cli: Cli) -> Result<i32> {
     }
 }
 
-/// Loads and resolves everything asked for before anything is written.
-fn resolve_selection(ctx: &Context, which: &str, profile: &str) -> Result<Vec<Resolved>> {
-    let catalog = Catalog::load(&ctx.experiments)?;
-    catalog
-        .select(which)?
-        .into_iter()
-        .map(|m| resolve(m, profile))
-        .collect()
-}
-
 fn summary(outcomes: &[Outcome]) -> (usize, usize) {
     let computed = outcomes.iter().filter(|o| o.status == Status::Computed).count();
     (computed, outcomes.len() - computed)
 }
 
-/// The selection with the experiments its figures depend on, resolved.
-fn resolve_with_dependencies(ctx: &Context, which: &str, profile: &str) -> Result<(Vec<Resolved>, Vec<Vec<Resolved>>)> {
-    let resolved = resolve_selection(ctx, which, profile)?;
-    let deps = resolved
-        .iter()
-        .map(|r| dependencies(ctx, r, profile))
-        .collect::<Result<Vec<_>>>()?;
-    Ok((resolved, deps))
-}
-
-/// The selection followed by its dependencies, as one batch.
-fn with_dependencies<'a>(resolved: &'a [Resolved], deps: &'a [Vec<Resolved>]) -> Vec<&'a Resolved> {
-    resolved.iter().chain(deps.iter().flatten()).collect()
-}
-
 fn plan_cmd(ctx: &Context, which: &str, profile: &str, json: bool) -> Result<i32> {
-    let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
+    let sel = Selection::resolve(ctx, &[which], profile)?;
     let store = Store::open(&ctx.cache)?;
-    let batch = with_dependencies(&resolved, &deps);
+    let batch = sel.batch();
     let p = crate::plan::plan(&store, which, profile, &batch);
     let path = crate::plan::write(ctx, &p)?;
     if json {
@@ -482,13 +475,13 @@ fn reproduce_slurm(
     sbatch_args: &[String],
     wait: bool,
 ) -> Result<i32> {
-    let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
+    let sel = Selection::resolve(ctx, &[which], profile)?;
     let store = Store::open(&ctx.cache)?;
-    let batch = with_dependencies(&resolved, &deps);
+    let batch = sel.batch();
     let p = crate::plan::plan(&store, which, profile, &batch);
     if p.runs.is_empty() {
         ctx.say(format!("{}: nothing missing; drawing from the cache", p.name()));
-        return reproduce(ctx, which, profile, false);
+        return reproduce(ctx, &[which.to_string()], profile, false);
     }
     if let Some(last) = crate::slurm::last_submission(ctx, &p.name()) {
         let queued = crate::slurm::queued_tasks(&last.job_id).unwrap_or_default();
@@ -519,7 +512,7 @@ fn reproduce_slurm(
     }
     let still = crate::plan::plan(&store, which, profile, &batch);
     if still.runs.is_empty() {
-        return reproduce(ctx, which, profile, false);
+        return reproduce(ctx, &[which.to_string()], profile, false);
     }
     let prog = crate::slurm::progress(ctx, &store, &p.name(), &sub);
     println!(
@@ -534,23 +527,6 @@ fn reproduce_slurm(
             .join(", ")
     );
     Ok(1)
-}
-
-/// The experiments a figure draws besides its own (`figure.simulations`),
-/// resolved under the same profile.
-fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Resolved>> {
-    let Some(id) = r.experiment.figure.as_ref().and_then(|f| f.simulations.as_ref()) else {
-        return Ok(vec![]);
-    };
-    let catalog = Catalog::load(&ctx.experiments)?;
-    match catalog.manifests.iter().find(|m| &m.manifest.experiment.id == id) {
-        Some(m) => Ok(vec![resolve(m, profile)?]),
-        None => bail!(
-            "{}: figure.simulations: no experiment with id {id:?} in {}",
-            r.experiment.manifest_path.display(),
-            ctx.experiments.display()
-        ),
-    }
 }
 
 /// Whether an error chain holds a result that failed verification (and
@@ -587,17 +563,18 @@ fn draw_recomputing_damaged(
     }
 }
 
-fn reproduce(ctx: &Context, which: &str, profile: &str, force: bool) -> Result<i32> {
-    let (resolved, deps) = resolve_with_dependencies(ctx, which, profile)?;
+fn reproduce(ctx: &Context, targets: &[String], profile: &str, force: bool) -> Result<i32> {
+    let sel = Selection::resolve(ctx, targets, profile)?;
+    let (resolved, deps) = (&sel.targets, &sel.dependencies);
     let store = Store::open(&ctx.cache)?;
     // Everything missing, from every experiment and dependency, in one batch
     // (small runs side by side across experiments).
     let t0 = Instant::now();
-    let batch = with_dependencies(&resolved, &deps);
+    let batch = sel.batch();
     let all = crate::pipeline::ensure_all(ctx, &store, &batch, force)?;
     let t_batch = t0.elapsed().as_secs_f64();
     let mut dep_outcomes = all[resolved.len()..].iter();
-    for ((r, deps), own) in resolved.iter().zip(&deps).zip(&all) {
+    for ((r, deps), own) in resolved.iter().zip(deps).zip(&all) {
         let t0 = Instant::now();
         let mut outcomes = own.clone();
         for _ in deps {
@@ -886,16 +863,8 @@ fn movie(
     Ok(0)
 }
 
-/// The state of an entry without creating the store: listing must not write.
-fn peek(ctx: &Context, hash: &str) -> store::EntryState {
-    if !ctx.cache.join("runs").is_dir() {
-        return store::EntryState::Missing;
-    }
-    Store::open(&ctx.cache).map_or(store::EntryState::Missing, |s| s.state_of(hash))
-}
-
 fn peek_cached(ctx: &Context, hash: &str) -> bool {
-    peek(ctx, hash) == store::EntryState::Cached
+    crate::dry_run::peek(ctx, hash) == store::EntryState::Cached
 }
 
 fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
@@ -940,137 +909,8 @@ fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
     Ok(0)
 }
 
-fn status(ctx: &Context, id: &str, profile: &str, json: bool) -> Result<i32> {
-    let r = resolve_selection(ctx, id, profile)?.remove(0);
-    let points: Vec<_> = (0..r.hashes.len())
-        .map(|i| {
-            let state = peek(ctx, &r.hashes[i]);
-            json!({
-                "label": r.label(i),
-                "kind": r.experiment.points[i].spec.kind(),
-                "hash": r.hashes[i],
-                "cached": state == store::EntryState::Cached,
-                "state": state.name(),
-                "path": ctx.cache.join("runs").join(format!("{}.h5", r.hashes[i])).display().to_string(),
-            })
-        })
-        .collect();
-    let cached = points.iter().filter(|p| p["cached"] == true).count();
-    let count = |state: &str| points.iter().filter(|p| p["state"] == state).count();
-    let cost = missing_cost(ctx, &r, &points);
-    let name = format!("{id}-{profile}");
-    let slurm = crate::slurm::last_submission(ctx, &name).and_then(|sub| {
-        let store = Store::open(&ctx.cache).ok()?;
-        Some(crate::slurm::progress(ctx, &store, &name, &sub))
-    });
-    if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json!({
-                "id": id,
-                "profile": profile,
-                "cached": cached,
-                "to_compute": points.len() - cached,
-                "failed": count("failed"),
-                "running": count("running"),
-                "interrupted": count("interrupted"),
-                "estimated_seconds": cost.as_ref().ok(),
-                "estimate_note": cost.as_ref().err(),
-                "slurm": slurm,
-                "points": points,
-            }))?
-        );
-    } else {
-        println!(
-            "{id} (profile {profile}): {cached} cached, {} to compute",
-            points.len() - cached
-        );
-        match &cost {
-            Ok(s) => println!(
-                "  estimated cost of what is missing: {} (from this cache's measured solver speed)",
-                duration(*s)
-            ),
-            Err(why) => println!("  estimated cost of what is missing: unknown ({why})"),
-        }
-        if let Some(p) = &slurm {
-            println!(
-                "  slurm job {}: {} done, {} running, {} pending, {} failed{}",
-                p.job_id,
-                p.done,
-                p.running,
-                p.pending,
-                p.failed,
-                if p.squeue_available {
-                    ""
-                } else {
-                    " (squeue unavailable: queued tasks count as failed)"
-                }
-            );
-            for l in &p.failed_logs {
-                println!("    failed task log: {}", l.display());
-            }
-        }
-        for p in &points {
-            println!(
-                "  {:<10} {:<22} {}  {}",
-                p["label"].as_str().unwrap_or(""),
-                p["kind"].as_str().unwrap_or(""),
-                p["hash"].as_str().unwrap_or(""),
-                p["state"].as_str().unwrap_or("")
-            );
-        }
-    }
-    Ok(0)
-}
-
-fn duration(s: f64) -> String {
-    if s < 90.0 {
-        format!("{s:.0} s")
-    } else if s < 5400.0 {
-        format!("{:.1} min", s / 60.0)
-    } else {
-        format!("{:.1} h", s / 3600.0)
-    }
-}
-
-/// Seconds the missing simulations of `r` would take at the solver speed
-/// measured in this cache (`speed.jsonl`), run as `ensure` would run them;
-/// linear results cost ~1 s and are not counted. `Err` says why there is
-/// no estimate.
-fn missing_cost(ctx: &Context, r: &Resolved, points: &[serde_json::Value]) -> std::result::Result<f64, String> {
-    let samples = crate::speed::samples(&ctx.cache);
-    let missing: Vec<usize> = (0..points.len()).filter(|&i| points[i]["cached"] != true).collect();
-    let together = crate::pipeline::runs_side_by_side(r, &missing);
-    let cores = rayon::current_num_threads();
-    let mut total = 0.0;
-    for &i in &missing {
-        if let spec::RunSpec::Simulation { sim, .. } = &r.experiment.points[i].spec {
-            let adaptive = sim.time.tolerance.is_some();
-            let threads = if together { 1 } else { cores };
-            let est = crate::speed::estimate(
-                &samples,
-                &sim.time.scheme,
-                adaptive,
-                sim.grid.len(),
-                sim.time.t_end,
-                threads,
-            )
-            .ok_or_else(|| {
-                format!(
-                    "no {} {} run measured in {} yet",
-                    if adaptive { "adaptive" } else { "fixed-step" },
-                    sim.time.scheme,
-                    ctx.cache.display()
-                )
-            })?;
-            total += if together { est / cores as f64 } else { est };
-        }
-    }
-    Ok(total)
-}
-
 fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str) -> Result<i32> {
-    let resolved = resolve_selection(ctx, id.unwrap_or("all"), profile)?;
+    let resolved = resolve_targets(ctx, &[id.unwrap_or("all")], profile)?;
     let fresh = tempfile::tempdir()?;
     let store = Store::open(if cached { &ctx.cache } else { fresh.path() })?;
     let mut failures = 0;
@@ -1082,8 +922,9 @@ fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str
                 failures += 1;
                 continue;
             }
-        } else {
-            ensure(ctx, &store, r, false)?;
+        } else if !dry_run_matches(ctx, fresh.path(), &store, r, profile)? {
+            failures += 1;
+            continue;
         }
         let obs = crate::observables::observables(r, &store)?;
         let path = ctx.regression_file(id);
@@ -1128,8 +969,51 @@ fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str
     Ok(if failures > 0 { 1 } else { 0 })
 }
 
+/// Computes `r` and the experiments its figure draws from into the fresh
+/// cache at `cache`, and checks that the dry run listed beforehand exactly
+/// what was then computed (issue 11, item 10). Run for every experiment by
+/// `regression-check`, so CI tests the dry run on all of them at no extra
+/// cost.
+fn dry_run_matches(ctx: &Context, cache: &Path, store: &Store, r: &Resolved, profile: &str) -> Result<bool> {
+    let fresh = Context {
+        cache: cache.to_path_buf(),
+        ..ctx.clone()
+    };
+    let id = r.experiment.id.clone();
+    let sel = Selection::resolve(&fresh, std::slice::from_ref(&id), profile)?;
+    let listed = crate::dry_run::dry_run(&fresh, &sel, std::slice::from_ref(&id), profile, false);
+    let mut listed: Vec<String> = listed.to_compute.into_iter().map(|p| p.hash).collect();
+    let all = crate::pipeline::ensure_all(&fresh, store, &sel.batch(), false)?;
+    let mut computed: Vec<String> = all
+        .iter()
+        .flatten()
+        .filter(|o| o.status == Status::Computed)
+        .map(|o| o.hash.clone())
+        .collect();
+    listed.sort();
+    computed.sort();
+    computed.dedup();
+    if listed == computed {
+        println!(
+            "{id}: the dry run listed {} run(s), and computing made exactly those",
+            listed.len()
+        );
+        Ok(true)
+    } else {
+        let only = |a: &[String], b: &[String]| a.iter().filter(|h| !b.contains(h)).cloned().collect::<Vec<_>>();
+        println!(
+            "{id}: FAIL: the dry run listed {} run(s), computing made {}; listed only: {:?}; computed only: {:?}",
+            listed.len(),
+            computed.len(),
+            only(&listed, &computed),
+            only(&computed, &listed)
+        );
+        Ok(false)
+    }
+}
+
 fn bless(ctx: &Context, which: &str, profile: &str) -> Result<i32> {
-    let resolved = resolve_selection(ctx, which, profile)?;
+    let resolved = resolve_targets(ctx, &[which], profile)?;
     let store = Store::open(&ctx.cache)?;
     for r in &resolved {
         ensure(ctx, &store, r, false)?;

@@ -80,11 +80,6 @@ pub struct Outcome {
 /// threads.
 pub const SIDE_BY_SIDE_MAX_POINTS: usize = 1 << 17;
 
-/// Whether these missing points would run side by side.
-pub fn runs_side_by_side(r: &Resolved, missing: &[usize]) -> bool {
-    side_by_side(missing.iter().map(|&i| &r.experiment.points[i].spec))
-}
-
 fn side_by_side<'a>(specs: impl ExactSizeIterator<Item = &'a spec::RunSpec>) -> bool {
     let n = specs.len();
     let mut specs = specs;
@@ -96,6 +91,33 @@ fn is_small(spec: &spec::RunSpec) -> bool {
         spec::RunSpec::Simulation { sim, .. } => sim.grid.len() <= SIDE_BY_SIDE_MAX_POINTS,
         _ => true,
     }
+}
+
+/// `(experiment, point)` of each hash of `rs` that [`ensure_all`] computes:
+/// every hash not cached (all with `force`), once, in the order of the
+/// experiments and their points. The dry run (`status`, `reproduce-figure
+/// -n`) lists exactly these (issue 11, item 10).
+pub fn missing(store: &Store, rs: &[&Resolved], force: bool) -> Vec<(usize, usize)> {
+    missing_by(rs, force, |h| store.is_cached(h))
+}
+
+/// [`missing`] with the cache looked up by `is_cached` (the dry run peeks
+/// without creating a store).
+pub fn missing_by(rs: &[&Resolved], force: bool, is_cached: impl Fn(&str) -> bool) -> Vec<(usize, usize)> {
+    let mut missing: Vec<(usize, usize)> = vec![];
+    for (e, r) in rs.iter().enumerate() {
+        for (i, h) in r.hashes.iter().enumerate() {
+            if (force || !is_cached(h)) && !missing.iter().any(|&(f, j)| rs[f].hashes[j] == *h) {
+                missing.push((e, i));
+            }
+        }
+    }
+    missing
+}
+
+/// Whether [`ensure_all`] runs these missing points side by side.
+pub fn batch_side_by_side(rs: &[&Resolved], missing: &[(usize, usize)]) -> bool {
+    side_by_side(missing.iter().map(|&(e, i)| &rs[e].experiment.points[i].spec))
 }
 
 /// Makes every point of `r` present in `store`, computing the missing ones
@@ -114,17 +136,9 @@ type Computed = Result<(PathBuf, f64, bool)>;
 /// returned once all have ended. Larger points go one after another, and
 /// the first failure stops the batch (what was computed stays cached).
 pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -> Result<Vec<Vec<Outcome>>> {
-    // (experiment, point) of each missing hash, once.
-    let mut missing: Vec<(usize, usize)> = vec![];
-    for (e, r) in rs.iter().enumerate() {
-        for (i, h) in r.hashes.iter().enumerate() {
-            if (force || !store.is_cached(h)) && !missing.iter().any(|&(f, j)| rs[f].hashes[j] == *h) {
-                missing.push((e, i));
-            }
-        }
-    }
+    let missing = missing(store, rs, force);
     let cores = rayon::current_num_threads();
-    let together = side_by_side(missing.iter().map(|&(e, i)| &rs[e].experiment.points[i].spec));
+    let together = batch_side_by_side(rs, &missing);
     let compute = |(e, i): (usize, usize), ctx: &Context| -> Computed {
         let (r, hash) = (rs[e], &rs[e].hashes[i]);
         let t0 = Instant::now();

@@ -61,17 +61,13 @@ pub fn planned_run(r: &Resolved, i: usize) -> PlannedRun {
     }
 }
 
-/// The missing runs of `rs` (each hash once, in order), as a plan.
+/// The missing runs of `rs` (each hash once, in order: what
+/// [`crate::pipeline::ensure_all`] would compute), as a plan.
 pub fn plan(store: &Store, selection: &str, profile: &str, rs: &[&Resolved]) -> Plan {
-    let mut runs: Vec<PlannedRun> = vec![];
-    for r in rs {
-        for (i, hash) in r.hashes.iter().enumerate() {
-            if store.is_cached(hash) || runs.iter().any(|p| &p.hash == hash) {
-                continue;
-            }
-            runs.push(planned_run(r, i));
-        }
-    }
+    let runs = crate::pipeline::missing(store, rs, false)
+        .into_iter()
+        .map(|(e, i)| planned_run(rs[e], i))
+        .collect();
     Plan {
         format: PLAN_FORMAT.into(),
         selection: selection.into(),

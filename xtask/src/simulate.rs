@@ -127,6 +127,7 @@ pub fn simulate(
                         t_end: sim.time.t_end,
                         wall_s: t0.elapsed().as_secs_f64(),
                         threads: rayon::current_num_threads(),
+                        experiment: Some(r.experiment.id.clone()),
                     },
                 );
             }

@@ -1,0 +1,271 @@
+//! The dry run (issue 11, item 10): `status` and `reproduce-figure -n` list
+//! exactly what `reproduce-figure` would compute for the same targets — the
+//! targets' points and those of the experiments their figures draw from,
+//! each hash once — because they call the same function the real run calls
+//! to decide ([`crate::pipeline::missing_by`]). Nothing is written: the
+//! cache is only peeked at.
+
+use crate::context::Context;
+use crate::pipeline::Resolved;
+use crate::selection::Selection;
+use crate::speed::{Basis, Query};
+use anyhow::Result;
+use serde::Serialize;
+use serde_json::json;
+use store::{EntryState, Store};
+
+/// The state of an entry without creating the store: listing must not write.
+pub fn peek(ctx: &Context, hash: &str) -> EntryState {
+    if !ctx.cache.join("runs").is_dir() {
+        return EntryState::Missing;
+    }
+    Store::open(&ctx.cache).map_or(EntryState::Missing, |s| s.state_of(hash))
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Point {
+    pub experiment: String,
+    pub label: String,
+    pub kind: String,
+    pub hash: String,
+    pub cached: bool,
+    pub state: &'static str,
+    pub path: String,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ExperimentRows {
+    pub id: String,
+    /// The target whose figure draws this experiment; `None` for a target.
+    pub needed_by: Option<String>,
+    pub cached: usize,
+    pub to_compute: usize,
+    pub points: Vec<Point>,
+}
+
+/// The cost of what is missing, or why there is no estimate.
+#[derive(Clone, Debug)]
+pub struct Estimate {
+    pub seconds: f64,
+    /// The weakest basis any run's estimate used.
+    pub basis: Basis,
+}
+
+pub struct DryRun {
+    pub profile: String,
+    pub targets: Vec<String>,
+    pub experiments: Vec<ExperimentRows>,
+    /// What `reproduce-figure` would compute, each hash once, in the order
+    /// it would compute them.
+    pub to_compute: Vec<Point>,
+    /// Distinct hashes of the batch already cached.
+    pub cached: usize,
+    pub estimate: std::result::Result<Estimate, String>,
+}
+
+/// The dry run of `reproduce-figure <targets>` (with `force`: everything).
+pub fn dry_run(ctx: &Context, sel: &Selection, targets: &[String], profile: &str, force: bool) -> DryRun {
+    let batch = sel.batch();
+    let state_of = |h: &str| peek(ctx, h);
+    let point = |r: &Resolved, i: usize| {
+        let state = state_of(&r.hashes[i]);
+        Point {
+            experiment: r.experiment.id.clone(),
+            label: r.label(i),
+            kind: r.experiment.points[i].spec.kind().into(),
+            hash: r.hashes[i].clone(),
+            cached: state == EntryState::Cached,
+            state: state.name(),
+            path: ctx
+                .cache
+                .join("runs")
+                .join(format!("{}.h5", r.hashes[i]))
+                .display()
+                .to_string(),
+        }
+    };
+    // An experiment that is both a target and a dependency is listed once.
+    let mut seen: Vec<&str> = vec![];
+    let experiments: Vec<ExperimentRows> = batch
+        .iter()
+        .zip(sel.needed_by())
+        .filter(|(r, _)| {
+            let id = r.experiment.id.as_str();
+            let first = !seen.contains(&id);
+            seen.push(id);
+            first
+        })
+        .map(|(r, by)| {
+            let points: Vec<Point> = (0..r.hashes.len()).map(|i| point(r, i)).collect();
+            let cached = points.iter().filter(|p| p.cached).count();
+            ExperimentRows {
+                id: r.experiment.id.clone(),
+                needed_by: by.map(str::to_string),
+                cached: if force { 0 } else { cached },
+                to_compute: if force { points.len() } else { points.len() - cached },
+                points,
+            }
+        })
+        .collect();
+    let missing = crate::pipeline::missing_by(&batch, force, |h| state_of(h) == EntryState::Cached);
+    let to_compute: Vec<Point> = missing.iter().map(|&(e, i)| point(batch[e], i)).collect();
+    let mut distinct: Vec<&str> = batch.iter().flat_map(|r| r.hashes.iter().map(String::as_str)).collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    let cached =
+        distinct.len() - crate::pipeline::missing_by(&batch, false, |h| state_of(h) == EntryState::Cached).len();
+    DryRun {
+        profile: profile.into(),
+        targets: targets.to_vec(),
+        experiments,
+        to_compute,
+        cached: if force { 0 } else { cached },
+        estimate: estimate(ctx, &batch, &missing),
+    }
+}
+
+/// Seconds the missing simulations would take at the solver speed measured
+/// in this cache (`speed.jsonl`), run as [`crate::pipeline::ensure_all`]
+/// runs them (side by side on one thread each, or one after another on all
+/// cores); linear results cost about a second and are not counted.
+fn estimate(ctx: &Context, batch: &[&Resolved], missing: &[(usize, usize)]) -> std::result::Result<Estimate, String> {
+    let samples = crate::speed::samples(&ctx.cache);
+    let together = crate::pipeline::batch_side_by_side(batch, missing);
+    let cores = rayon::current_num_threads();
+    let mut total = Estimate {
+        seconds: 0.0,
+        basis: Basis::SameExperiment,
+    };
+    for &(e, i) in missing {
+        let r = batch[e];
+        if let spec::RunSpec::Simulation { sim, .. } = &r.experiment.points[i].spec {
+            let adaptive = sim.time.tolerance.is_some();
+            let q = Query {
+                scheme: &sim.time.scheme,
+                adaptive,
+                points: sim.grid.len(),
+                t_end: sim.time.t_end,
+                threads: if together { 1 } else { cores },
+                experiment: &r.experiment.id,
+            };
+            let (s, basis) = crate::speed::estimate(&samples, &q).ok_or_else(|| {
+                format!(
+                    "no {} {} run measured in {} yet",
+                    if adaptive { "adaptive" } else { "fixed-step" },
+                    sim.time.scheme,
+                    ctx.cache.display()
+                )
+            })?;
+            total.seconds += if together { s / cores as f64 } else { s };
+            total.basis = total.basis.max(basis);
+        }
+    }
+    Ok(total)
+}
+
+pub fn duration(s: f64) -> String {
+    if s < 90.0 {
+        format!("{s:.0} s")
+    } else if s < 5400.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+impl DryRun {
+    fn count(&self, state: &str) -> usize {
+        self.to_compute.iter().filter(|p| p.state == state).count()
+    }
+
+    pub fn to_json(&self, slurm: Option<&crate::slurm::Progress>) -> serde_json::Value {
+        let points: Vec<&Point> = self.experiments.iter().flat_map(|e| &e.points).collect();
+        json!({
+            "targets": self.targets,
+            "profile": self.profile,
+            "cached": self.cached,
+            "to_compute": self.to_compute.len(),
+            "failed": self.count("failed"),
+            "running": self.count("running"),
+            "interrupted": self.count("interrupted"),
+            "estimated_seconds": self.estimate.as_ref().ok().map(|e| e.seconds),
+            "estimate_basis": self.estimate.as_ref().ok().map(|e| e.basis),
+            "estimate_note": self.estimate.as_ref().err(),
+            "slurm": slurm,
+            "runs_to_compute": self.to_compute,
+            "experiments": self.experiments,
+            "points": points,
+        })
+    }
+
+    pub fn print(&self, slurm: Option<&crate::slurm::Progress>) {
+        for e in &self.experiments {
+            let role = match &e.needed_by {
+                None => String::new(),
+                Some(t) => format!(", drawn by {t}"),
+            };
+            println!(
+                "{} (profile {}{role}): {} cached, {} to compute",
+                e.id, self.profile, e.cached, e.to_compute
+            );
+            for p in &e.points {
+                println!("  {:<10} {:<22} {}  {}", p.label, p.kind, p.hash, p.state);
+            }
+        }
+        let sims = self.to_compute.iter().filter(|p| p.kind == "simulation").count();
+        println!(
+            "to compute: {} run(s) ({sims} simulation(s), {} other), each once",
+            self.to_compute.len(),
+            self.to_compute.len() - sims
+        );
+        match &self.estimate {
+            Ok(e) => println!(
+                "  estimated cost of what is missing: {} (from {} in this cache)",
+                duration(e.seconds),
+                e.basis.describe()
+            ),
+            Err(why) => println!("  estimated cost of what is missing: unknown ({why})"),
+        }
+        if let Some(p) = slurm {
+            println!(
+                "  slurm job {}: {} done, {} running, {} pending, {} failed{}",
+                p.job_id,
+                p.done,
+                p.running,
+                p.pending,
+                p.failed,
+                if p.squeue_available {
+                    ""
+                } else {
+                    " (squeue unavailable: queued tasks count as failed)"
+                }
+            );
+            for l in &p.failed_logs {
+                println!("    failed task log: {}", l.display());
+            }
+        }
+    }
+}
+
+/// `status <targets>` and `reproduce-figure -n <targets>`.
+pub fn run(ctx: &Context, targets: &[String], profile: &str, force: bool, json_out: bool) -> Result<i32> {
+    let sel = Selection::resolve(ctx, targets, profile)?;
+    let d = dry_run(ctx, &sel, targets, profile, force);
+    // A Slurm submission is named after its one target.
+    let slurm = match targets {
+        [one] => {
+            let name = format!("{one}-{profile}");
+            crate::slurm::last_submission(ctx, &name).and_then(|sub| {
+                let store = Store::open(&ctx.cache).ok()?;
+                Some(crate::slurm::progress(ctx, &store, &name, &sub))
+            })
+        }
+        _ => None,
+    };
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&d.to_json(slurm.as_ref()))?);
+    } else {
+        d.print(slurm.as_ref());
+    }
+    Ok(0)
+}
