@@ -12,8 +12,11 @@ TEST_PYTHON := target/test-python
 figures: deps
 	$(CARGO) xtask reproduce-figure all
 
+# The attack list (tests/attack.rs) runs on its own so that its table of
+# attempts and outcomes is printed.
 test: deps deps-test
-	$(CARGO) test --workspace
+	$(CARGO) test --workspace -- --skip the_attack_list
+	$(CARGO) test -p workspace-tests --test attack -- --nocapture
 	$(CARGO) xtask regression-check
 
 lint: deps toolchain

@@ -14,7 +14,11 @@ fn committed_regression_data_passes_for_every_experiment() {
     // The maps' markers are other experiments (and other regression files);
     // without them the maps' own numbers are unchanged.
     s.edit("fig1d-stability-extensile.toml", "simulations = \"fig1d-markers\"", "");
-    s.edit("fig1e-stability-contractile.toml", "simulations = \"fig1e-markers\"", "");
+    s.edit(
+        "fig1e-stability-contractile.toml",
+        "simulations = \"fig1e-markers\"",
+        "",
+    );
     let r = s.cli(&["regression-check"]).ok();
     assert!(
         r.stdout.contains("regression-check: 3 passed, 0 failed"),
