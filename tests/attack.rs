@@ -44,24 +44,24 @@ fn sweep(id: &str, seeds: &[u64]) -> String {
 /// patterns, and its step count: what "the same result" means here.
 type Fingerprint = BTreeMap<String, Vec<u64>>;
 
-fn fingerprint(p: &Path) -> Fingerprint {
-    let f = hdf5::File::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+/// An unreadable file is an error here, not a panic, so that the table says
+/// which attempt left it so.
+fn fingerprint(p: &Path) -> Result<Fingerprint, String> {
+    let e = |e: hdf5::Error| format!("{}: {e}", p.display());
+    let f = hdf5::File::open(p).map_err(e)?;
     let mut out = BTreeMap::new();
     for group in ["fields", "series", "lines"] {
-        let g = f.group(group).unwrap();
-        for name in g.member_names().unwrap() {
-            let d = g.dataset(&name).unwrap();
-            let v: Vec<f64> = d.read_raw::<f64>().unwrap();
+        let g = f.group(group).map_err(e)?;
+        for name in g.member_names().map_err(e)? {
+            let v: Vec<f64> = g.dataset(&name).and_then(|d| d.read_raw::<f64>()).map_err(e)?;
             out.insert(format!("{group}/{name}"), v.into_iter().map(f64::to_bits).collect());
         }
     }
-    let t: Vec<f64> = f.dataset("time").unwrap().read_raw().unwrap();
+    let t: Vec<f64> = f.dataset("time").and_then(|d| d.read_raw()).map_err(e)?;
     out.insert("time".into(), t.into_iter().map(f64::to_bits).collect());
-    out.insert(
-        "steps".into(),
-        vec![f.attr("steps").unwrap().read_scalar::<u64>().unwrap()],
-    );
-    out
+    let steps = f.attr("steps").and_then(|a| a.read_scalar::<u64>()).map_err(e)?;
+    out.insert("steps".into(), vec![steps]);
+    Ok(out)
 }
 
 fn committed(cache: &Path) -> BTreeMap<String, PathBuf> {
@@ -132,6 +132,8 @@ impl Table {
 struct Attack {
     s: Scratch,
     table: Table,
+    /// Read errors met while comparing results.
+    unreadable: Vec<String>,
 }
 
 impl Attack {
@@ -174,11 +176,17 @@ impl Attack {
             .collect()
     }
 
-    /// Whether the cached result of `hash` is bit-identical to the reference.
-    fn same(&self, hash: &str, reference: &Fingerprint) -> bool {
-        committed(&self.cache())
-            .get(hash)
-            .is_some_and(|p| &fingerprint(p) == reference)
+    /// Whether the cached result of `hash` is bit-identical to the reference;
+    /// an unreadable one is not (and its error is kept for the table).
+    fn same(&mut self, hash: &str, reference: &Fingerprint) -> bool {
+        match committed(&self.cache()).get(hash).map(|p| fingerprint(p)) {
+            Some(Ok(f)) => &f == reference,
+            Some(Err(e)) => {
+                self.unreadable.push(e);
+                false
+            }
+            None => false,
+        }
     }
 }
 
@@ -211,7 +219,7 @@ fn reference(text: &str, id: &str) -> (String, Fingerprint, f64) {
         .ok();
     let wall = t0.elapsed().as_secs_f64();
     let (hash, path) = committed(&s.path("cache")).into_iter().next().unwrap();
-    (hash, fingerprint(&path), wall)
+    (hash, fingerprint(&path).unwrap(), wall)
 }
 
 #[test]
@@ -234,6 +242,7 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
     let mut a = Attack {
         s: scratch![],
         table: Table { rows: vec![] },
+        unreadable: vec![],
     };
     std::fs::write(a.s.manifest("long.toml"), &long).unwrap();
     std::fs::write(a.s.manifest("commit.toml"), &commit).unwrap();
@@ -547,6 +556,18 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
         changed.is_empty(),
     );
 
+    // A result the test cannot read: does the tool itself (a fresh process)
+    // find it damaged?
+    if !a.unreadable.is_empty() {
+        let v = a.s.cli(&["verify", "--json"]);
+        let rows = format!(
+            "{:?}; verify (exit {}): {}",
+            a.unreadable,
+            v.code,
+            v.stdout.replace('\n', " ")
+        );
+        a.table.row("results unreadable to the test", rows, false);
+    }
     let table = a.table.render();
     println!(
         "attack list (ATTACK_SEED={seed}; an uninterrupted long run takes {long_wall:.2} s; the attacks {:.0} s):\n{table}",

@@ -2,8 +2,8 @@
 //! crate (README, "Result files").
 
 use crate::context::Context;
-use crate::pipeline::{provenance, Resolved};
 use crate::progress;
+use crate::resolved::{provenance, Resolved};
 use anyhow::Result;
 use linear::stability_map::{closed_form_applies, onset_sample_angles, stability_map, Modes};
 use linear::{Activity, Geometry};

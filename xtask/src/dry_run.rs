@@ -6,7 +6,7 @@
 //! cache is only peeked at.
 
 use crate::context::Context;
-use crate::pipeline::Resolved;
+use crate::resolved::Resolved;
 use crate::selection::Selection;
 use crate::speed::{Basis, Query};
 use anyhow::Result;

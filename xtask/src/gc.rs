@@ -9,7 +9,7 @@
 //! cache.
 
 use crate::context::Context;
-use crate::pipeline::resolve;
+use crate::resolved::resolve;
 use anyhow::{bail, Context as _, Result};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

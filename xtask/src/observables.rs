@@ -2,7 +2,7 @@
 //! numbers regression data guards. Each carries the tolerance it is blessed
 //! with by default, and the reason for it.
 
-use crate::pipeline::Resolved;
+use crate::resolved::Resolved;
 use anyhow::Result;
 use results::linear::{LinearMode, Spectrum, StabilityMap};
 use results::simulation::Run;

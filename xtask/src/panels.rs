@@ -5,8 +5,7 @@
 //! classifier did not find.
 
 use crate::analyse::{analyse, diamonds_since, orientation_lines, series, timeline};
-use crate::pipeline::Resolved;
-use crate::render::sci;
+use crate::resolved::Resolved;
 use analysis::classify::{LineKind, OtherKind, State};
 use analysis::kymograph::Kymograph;
 use analysis::orientation::{nematic_difference, wrap_half_turn};
@@ -17,6 +16,7 @@ use figures::heatmap::{HeatPanel, Heatmap};
 use figures::polar_map::SimulationMarker;
 use figures::series::{Curve, Mark, TimeSeries};
 use figures::state_diagram::{StateCell, StateDiagram};
+use figures::style::sci;
 use figures::style::{DEFORMATION_ORANGE, NEMATIC_GREEN};
 use linear::domain::Domain;
 use linear::{Activity, Shell};
@@ -326,7 +326,7 @@ fn wave_text(c: &analysis::classify::Classification, line: LineKind) -> String {
                 line.name(),
                 v.dominant.mode,
                 v.wavelength,
-                crate::render::sci(v.speed()),
+                sci(v.speed()),
                 v.dominant.travelled_wavelengths,
                 if v.travelling {
                     ""

@@ -6,7 +6,7 @@
 //! never modification times, so a cache shared across nodes stays honest.
 
 use crate::context::Context;
-use crate::pipeline::{resolve, Resolved};
+use crate::resolved::{resolve, Resolved};
 use anyhow::{bail, Context as _, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

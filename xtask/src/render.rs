@@ -1,38 +1,15 @@
 //! Building each figure kind's drawing from stored results and saving it.
 
 use crate::context::Context;
-use crate::pipeline::Resolved;
+use crate::resolved::Resolved;
 use anyhow::{bail, Result};
 use figures::polar_map::{LabelledPoint, PolarMap};
 use figures::spectra::{Spectra, SpectrumCurve};
-use figures::style::{parse_hex, STABLE, UNSTABLE};
+use figures::style::{parse_hex, sci, STABLE, UNSTABLE};
 use figures::FigureMeta;
 use spec::{FigureKind, RunSpec};
 use std::path::PathBuf;
 use store::Store;
-
-/// `1.2e-5` as `1.2×10⁻⁵`, `−0.5` with a proper minus sign.
-pub fn sci(x: f64) -> String {
-    if x == 0.0 || (1e-2..1e3).contains(&x.abs()) {
-        // Four significant digits, no float noise.
-        let digits = 3 - x.abs().log10().floor() as i32;
-        let scale = 10f64.powi(digits.max(0));
-        return format!("{}", (x * scale).round() / scale).replace('-', "−");
-    }
-    let e = x.abs().log10().floor() as i32;
-    let m = x / 10f64.powi(e);
-    let sup: String = e
-        .to_string()
-        .chars()
-        .map(|c| match c {
-            '-' => '⁻',
-            d => ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'][d.to_digit(10).unwrap_or(0) as usize],
-        })
-        .collect();
-    let m = format!("{m:.3}");
-    let m = m.trim_end_matches('0').trim_end_matches('.').replace('-', "−");
-    format!("{m}×10{sup}")
-}
 
 fn q0_text(q0: f64) -> String {
     if (q0 - 0.5).abs() < 1e-15 {

@@ -5,7 +5,7 @@
 
 use crate::catalog::Catalog;
 use crate::context::Context;
-use crate::pipeline::{resolve, Resolved};
+use crate::resolved::{resolve, Resolved};
 use anyhow::{bail, Result};
 
 /// The targets, resolved, in catalog order.

@@ -5,7 +5,7 @@
 //! the error, and is never a cache hit. Layout: README, "Run files".
 
 use crate::context::Context;
-use crate::pipeline::{provenance, Resolved};
+use crate::resolved::{provenance, Resolved};
 use anyhow::{Context as _, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use results::simulation::{Failure, Outcome, RunAttrs};

@@ -10,6 +10,7 @@ pub mod checkpoint;
 pub mod rkc;
 pub mod run;
 pub mod scheme;
+pub mod stepping;
 
 pub use run::{run, Control, Progress, RunError, SimSpec, TimeSpec};
 pub use scheme::{Scheme, SCHEMES};

@@ -19,7 +19,7 @@
 //! Each stage is one fused sweep: the kernel's rates go straight into the
 //! stage combination, with no full-size temporary.
 
-use crate::scheme::{Scheme, StepFailure, BLOWUP_LIMIT};
+use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT};
 use model::rhs::{shared_fields, SharedRows};
 use model::{Field, Fields, Rhs, Sink};
 

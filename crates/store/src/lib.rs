@@ -4,16 +4,16 @@
 //! hashes any JSON value and stores named arrays and attributes.
 
 pub mod digest;
+pub mod error;
 pub mod hash;
 pub mod lock;
 pub mod provenance;
 pub mod result;
 pub mod scales;
 
+pub use error::StoreError;
 pub use hash::{canonical_json, content_hash};
 /// Element types a dataset may hold (`f64`, `f32`, `bool`, integers).
 pub use hdf5::H5Type;
 pub use provenance::{BuildInfo, Provenance};
-pub use result::{
-    EntryState, PendingResult, ResultReader, ResultWriter, Store, StoreError, Verification, FORMAT_VERSION,
-};
+pub use result::{EntryState, PendingResult, ResultReader, ResultWriter, Store, Verification, FORMAT_VERSION};

@@ -10,7 +10,7 @@
 //! starts over if they differ: whoever holds the lock on the file the name
 //! points at holds the hash.
 
-use crate::result::StoreError;
+use crate::error::StoreError;
 use std::fs::File;
 use std::os::unix::fs::MetadataExt;
 use std::os::unix::io::AsRawFd;

@@ -4,6 +4,7 @@
 //! interrupted write leaves the cache as it was.
 
 use crate::digest::{content_digest, DIGEST_ATTR};
+use crate::error::StoreError;
 use crate::Provenance;
 use hdf5::types::VarLenUnicode;
 use std::collections::HashSet;
@@ -20,25 +21,6 @@ use std::sync::{Arc, Mutex};
 ///   every dataset, dimension scales, counts as integers, flags as HDF5
 ///   booleans; the `results` crate writes and reads each kind.
 pub const FORMAT_VERSION: u64 = 3;
-
-#[derive(Debug, thiserror::Error)]
-pub enum StoreError {
-    #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
-    #[error("{path}: HDF5: {source}")]
-    Hdf5 { path: PathBuf, source: hdf5::Error },
-    #[error("{path}: {message}")]
-    Format { path: PathBuf, message: String },
-    #[error("{path}: another process is computing this hash (its lock is held)")]
-    Busy { path: PathBuf },
-    /// A result that failed verification, moved out of the cache.
-    #[error("{path}: {reason}; moved aside to {moved_to}")]
-    Damaged {
-        path: PathBuf,
-        reason: String,
-        moved_to: PathBuf,
-    },
-}
 
 /// What checking a result against its digest found.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -1,0 +1,50 @@
+//! What a time-stepping scheme is: the [`Scheme`] trait, its failure and the
+//! blow-up bound every scheme checks. A scheme advances the state by one step
+//! of its own choosing and says how far it went.
+
+use model::{Fields, Rhs};
+
+/// Values beyond this magnitude (or non-finite) stop a run as a blow-up:
+/// displacements of 10⁸ model lengths or nematic order of 10⁸ are no
+/// physical state of the shell, and Euler instabilities cross it within a
+/// few steps of appearing.
+pub const BLOWUP_LIMIT: f64 = 1e8;
+
+/// Why a step was refused.
+#[derive(Debug)]
+pub struct StepFailure;
+
+pub trait Scheme: Send {
+    fn name(&self) -> &'static str;
+    /// Called once before stepping with the run's *initial* state (also
+    /// when a run resumes from a checkpoint), so that anything a scheme
+    /// derives from the state, such as a stiffness estimate, is the same
+    /// in an interrupted and an uninterrupted run.
+    fn prepare(&mut self, _rhs: &Rhs, _initial: &Fields, _dt: f64) {}
+    /// Advances `state` by `dt`, using `next` as workspace. On failure
+    /// `state` still holds the last good state and `next` the bad one.
+    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure>;
+    /// An adaptive attempt of step `dt` with error tolerance `tol`: the
+    /// weighted RMS norm of the local error estimate (`≤ 1` means accepted,
+    /// and then `state` has advanced; otherwise it is unchanged). `None` for
+    /// schemes without an error estimate.
+    fn attempt(
+        &mut self,
+        _rhs: &Rhs,
+        _state: &mut Fields,
+        _next: &mut Fields,
+        _dt: f64,
+        _tol: f64,
+    ) -> Option<Result<f64, StepFailure>> {
+        None
+    }
+    /// Order of the method (the step controller's exponent is `1/(order + 1)`).
+    fn order(&self) -> u32 {
+        1
+    }
+    /// Right-hand-side evaluations per step, for multi-stage schemes (after
+    /// the first step, when it may depend on the state).
+    fn stages(&self) -> Option<usize> {
+        None
+    }
+}

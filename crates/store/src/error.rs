@@ -1,0 +1,23 @@
+//! The store's one error type, shared by the result files and the hash
+//! locks (so neither module imports the other).
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: HDF5: {source}")]
+    Hdf5 { path: PathBuf, source: hdf5::Error },
+    #[error("{path}: {message}")]
+    Format { path: PathBuf, message: String },
+    #[error("{path}: another process is computing this hash (its lock is held)")]
+    Busy { path: PathBuf },
+    /// A result that failed verification, moved out of the cache.
+    #[error("{path}: {reason}; moved aside to {moved_to}")]
+    Damaged {
+        path: PathBuf,
+        reason: String,
+        moved_to: PathBuf,
+    },
+}

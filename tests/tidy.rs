@@ -1,0 +1,111 @@
+//! Tidiness checks in the manner of rust-analyzer's `tidy.rs` (issue 12,
+//! item 8): every source file says what it holds in a `//!` line, and the
+//! README's "Layout and architecture" lists exactly the crates and `xtask`
+//! modules that exist — no more, no fewer.
+
+use std::path::{Path, PathBuf};
+use workspace_tests::repo;
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            let name = p.file_name().unwrap().to_string_lossy();
+            if name != "target" && !name.starts_with('.') {
+                rust_files(&p, out);
+            }
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_source_file_opens_with_a_module_doc_line() {
+    let mut files = vec![];
+    for d in ["crates", "xtask", "tests"] {
+        rust_files(&repo().join(d), &mut files);
+    }
+    assert!(files.len() > 50, "found only {} files", files.len());
+    let bare: Vec<String> = files
+        .iter()
+        .filter(|p| !std::fs::read_to_string(p).unwrap().starts_with("//!"))
+        .map(|p| p.strip_prefix(repo()).unwrap().display().to_string())
+        .collect();
+    assert!(bare.is_empty(), "files without a leading `//!` line: {bare:?}");
+}
+
+/// The fenced block under "## Layout and architecture".
+fn layout_block() -> String {
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let section = &readme[readme.find("## Layout and architecture").expect("the section")..];
+    let start = section.find("```\n").unwrap() + 4;
+    let end = start + section[start..].find("```").unwrap();
+    section[start..end].to_string()
+}
+
+#[test]
+fn the_readme_layout_lists_exactly_the_crates_and_xtask_modules() {
+    let block = layout_block();
+    let listed = |prefix: &str, suffix: &str| -> Vec<String> {
+        let mut v: Vec<String> = block
+            .lines()
+            .filter_map(|l| {
+                let w = l.split_whitespace().next()?;
+                w.strip_prefix(prefix)?.strip_suffix(suffix).map(str::to_string)
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let existing = |dir: &str, keep: &dyn Fn(&Path) -> Option<String>| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(repo().join(dir))
+            .unwrap()
+            .flatten()
+            .filter_map(|e| keep(&e.path()))
+            .collect();
+        v.sort();
+        v
+    };
+    let modules = existing("xtask/src", &|p| {
+        let stem = p.file_stem()?.to_str()?.to_string();
+        (p.extension().is_some_and(|x| x == "rs") && stem != "lib" && stem != "main").then_some(stem)
+    });
+    assert_eq!(
+        listed("src/", ".rs"),
+        modules,
+        "xtask/src modules in the README vs on disk"
+    );
+    let crates = existing("crates", &|p| {
+        p.join("Cargo.toml")
+            .is_file()
+            .then(|| p.file_name().unwrap().to_string_lossy().into_owned())
+    });
+    let mut in_readme: Vec<String> = block
+        .lines()
+        .filter(|l| l.starts_with("  ") && !l.starts_with("   "))
+        .filter_map(|l| l.split_whitespace().next()?.strip_suffix('/').map(str::to_string))
+        .filter(|w| !w.starts_with("src"))
+        .collect();
+    in_readme.sort();
+    assert_eq!(in_readme, crates, "crates in the README vs on disk");
+    // The commands directory: every command module named on its lines.
+    let commands = existing("xtask/src/commands", &|p| {
+        let stem = p.file_stem()?.to_str()?.to_string();
+        (stem != "mod").then_some(stem)
+    });
+    let text: String = block
+        .lines()
+        .skip_while(|l| !l.contains("src/commands/"))
+        .take_while(|l| l.contains("src/commands/") || l.starts_with("                        "))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let named: Vec<&str> = text
+        .split(|c: char| c == ',' || c.is_whitespace() || c == ':' || c == '(' || c == ')')
+        .collect();
+    let missing: Vec<&String> = commands.iter().filter(|c| !named.contains(&c.as_str())).collect();
+    assert!(
+        missing.is_empty(),
+        "command modules the README does not name: {missing:?}"
+    );
+}

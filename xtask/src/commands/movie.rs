@@ -1,0 +1,75 @@
+//! `movie`: an animation of a run's saved frames (see [`crate::movie`]).
+
+use crate::commands::one_simulation_point;
+use crate::context::Context;
+use crate::flags::MovieArgs;
+use anyhow::Result;
+use std::path::PathBuf;
+use store::Store;
+
+pub fn run(ctx: &Context, a: MovieArgs) -> Result<i32> {
+    movie(ctx, &a.experiment, a.point.as_deref(), &a.profile, a.fps, a.out, a.apng)
+}
+
+/// `cargo xtask movie`: computes the point's run if it is missing, then
+/// writes the animation.
+fn movie(
+    ctx: &Context,
+    experiment: &str,
+    point: Option<&str>,
+    profile: &str,
+    fps: u32,
+    out: Option<PathBuf>,
+    apng: bool,
+) -> Result<i32> {
+    let store = Store::open(&ctx.cache)?;
+    let (r, i, labels, sim) = one_simulation_point(ctx, &store, "movie", experiment, point, profile)?;
+    let sim = &sim;
+    let format = if apng {
+        crate::movie::Format::Apng
+    } else {
+        crate::movie::available_format()
+    };
+    let stem = match point {
+        Some(p) => format!(
+            "{}-{}",
+            r.experiment.id,
+            p.replace(|c: char| !c.is_ascii_alphanumeric() && c != '-' && c != '.', "_")
+        ),
+        None => r.experiment.id.clone(),
+    };
+    // Not `with_extension`: a point label may hold dots (`lambda=-0.05`).
+    let out = out.unwrap_or_else(|| {
+        let mut p = ctx.figure_stem(&stem, profile).into_os_string();
+        p.push(format!(".{}", format.extension()));
+        PathBuf::from(p)
+    });
+    let res = store.open_result(&r.hashes[i])?;
+    let a = crate::analyse::analyse(&res)?;
+    let text = crate::movie::MovieText {
+        title: {
+            let title = r.experiment.title.clone().unwrap_or_else(|| r.experiment.id.clone());
+            if labels[i] == r.experiment.id {
+                title
+            } else {
+                format!("{title} ({})", labels[i])
+            }
+        },
+        notes: vec![
+            crate::panels::run_line(sim, profile),
+            format!(
+                "classified at the end: {} ({})",
+                a.classification.state.name(),
+                a.classification.reason
+            ),
+        ],
+        comment: format!(
+            "active-shell {} commit {}; experiment {} point {} profile {profile}; result {}",
+            ctx.build.crate_version, ctx.build.git_commit, r.experiment.id, labels[i], r.hashes[i]
+        ),
+    };
+    let n = crate::movie::write(&res, &text, &out, format, fps, ctx.quiet)?;
+    println!("{}", out.display());
+    ctx.say(format!("{}: {n} frames at {fps} fps → {}", labels[i], out.display()));
+    Ok(0)
+}

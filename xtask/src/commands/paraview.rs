@@ -1,0 +1,24 @@
+//! `paraview`: the deformed shell of a run as an XDMF view for ParaView.
+
+use crate::commands::one_simulation_point;
+use crate::context::Context;
+use crate::flags::ParaviewArgs;
+use anyhow::Result;
+use store::Store;
+
+pub fn run(ctx: &Context, a: ParaviewArgs) -> Result<i32> {
+    paraview(ctx, &a.experiment, a.point.as_deref(), &a.profile)
+}
+
+/// `cargo xtask paraview`: the deformed shell of a run for ParaView.
+fn paraview(ctx: &Context, experiment: &str, point: Option<&str>, profile: &str) -> Result<i32> {
+    let store = Store::open(&ctx.cache)?;
+    let (r, i, labels, _) = one_simulation_point(ctx, &store, "paraview", experiment, point, profile)?;
+    let xmf = crate::xdmf::write_view(&store, &r.hashes[i])?;
+    println!("{}", xmf.display());
+    ctx.say(format!(
+        "{}: the deformed shell, w, ψ and the director for ParaView (open the .xmf with the XDMF reader)",
+        labels[i]
+    ));
+    Ok(0)
+}

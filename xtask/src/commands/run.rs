@@ -1,0 +1,79 @@
+//! `run`: every point of a manifest anywhere on disk, computed or found in
+//! the cache, optionally classified.
+
+use crate::commands::summary;
+use crate::context::Context;
+use crate::flags::RunArgs;
+use crate::pipeline::ensure;
+use crate::resolved::resolve;
+use anyhow::Result;
+use std::path::Path;
+use store::Store;
+
+pub fn run(ctx: &Context, a: RunArgs) -> Result<i32> {
+    run_manifest(ctx, &a.manifest, &a.profile, a.force, a.json, a.analyse, a.timeline)
+}
+
+fn run_manifest(
+    ctx: &Context,
+    manifest: &Path,
+    profile: &str,
+    force: bool,
+    json: bool,
+    analyse: bool,
+    timeline: Option<usize>,
+) -> Result<i32> {
+    let m = spec::load_manifest(manifest)?;
+    let r = resolve(&m, profile)?;
+    let store = Store::open(&ctx.cache)?;
+    let outcomes = ensure(ctx, &store, &r, force)?;
+    let analyses = outcomes
+        .iter()
+        .map(|o| {
+            (analyse && o.kind == "simulation")
+                .then(|| crate::analyse::analyse(&store.open_result(&o.hash)?))
+                .transpose()
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let timelines = outcomes
+        .iter()
+        .map(|o| match timeline {
+            Some(k) if o.kind == "simulation" => crate::analyse::timeline(&store.open_result(&o.hash)?, k).map(Some),
+            _ => Ok(None),
+        })
+        .collect::<Result<Vec<_>>>()?;
+    if json {
+        let rows: Vec<_> = outcomes
+            .iter()
+            .zip(&analyses)
+            .zip(&timelines)
+            .map(|((o, a), tl)| {
+                let mut v = serde_json::to_value(o).expect("serialisable");
+                if let Some(a) = a {
+                    v["analysis"] = serde_json::to_value(a).expect("serialisable");
+                }
+                if let Some(tl) = tl {
+                    v["timeline"] = serde_json::to_value(tl).expect("serialisable");
+                }
+                v
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        for ((o, a), tl) in outcomes.iter().zip(&analyses).zip(&timelines) {
+            println!("{}", o.path.display());
+            if let Some(a) = a {
+                println!("  {}", crate::analyse::one_line(a));
+            }
+            for r in tl.iter().flatten() {
+                println!("    {}", crate::analyse::frame_line(r));
+            }
+            if let Some(t) = tl.as_deref().and_then(crate::analyse::diamonds_since) {
+                println!("    diamonds in every frame read since t = {t}");
+            }
+        }
+        let (computed, cached) = summary(&outcomes);
+        ctx.say(format!("{}: {computed} computed, {cached} cached", r.experiment.id));
+    }
+    Ok(0)
+}

@@ -1,0 +1,82 @@
+//! `verify`: every cached result against its content digest (issue 11,
+//! item 2); damaged ones are moved to the quarantine.
+
+use crate::context::Context;
+use crate::flags::VerifyArgs;
+use anyhow::Result;
+use serde_json::json;
+use store::Store;
+
+pub fn run(ctx: &Context, a: VerifyArgs) -> Result<i32> {
+    verify(ctx, a.adopt, a.json)
+}
+
+/// `cargo xtask verify`: every result against its digest (issue 11, item
+/// 2). Exit 1 if any is damaged, or is a format-1 result not adopted.
+fn verify(ctx: &Context, adopt: bool, json_out: bool) -> Result<i32> {
+    if !ctx.cache.join("runs").is_dir() {
+        ctx.say(format!("{}: no cache", ctx.cache.display()));
+        return Ok(0);
+    }
+    let store = Store::open(&ctx.cache)?;
+    let mut rows = vec![];
+    let mut bad = 0;
+    for h in store.hashes()? {
+        let (kind, id) = store
+            .open_unverified(&h)
+            .map(|r| {
+                (
+                    r.attr_str("kind").unwrap_or_default(),
+                    r.attr_str("experiment_id").unwrap_or_default(),
+                )
+            })
+            .unwrap_or_default();
+        let (state, reason, moved_to) = match store.verify(&h) {
+            store::Verification::Intact => ("intact", String::new(), None),
+            store::Verification::Legacy if adopt => match store.adopt(&h) {
+                Ok(()) => (
+                    "adopted",
+                    "format 1: given the digest of its present content".to_string(),
+                    None,
+                ),
+                Err(e) => {
+                    bad += 1;
+                    ("legacy", e.to_string(), None)
+                }
+            },
+            store::Verification::Legacy => {
+                bad += 1;
+                (
+                    "legacy",
+                    "format 1, no digest: `verify --adopt` vouches for it; using it moves it aside".into(),
+                    None,
+                )
+            }
+            store::Verification::Damaged(r) => {
+                bad += 1;
+                ("damaged", r, Some(store.quarantine(&h)?))
+            }
+        };
+        if !json_out {
+            println!(
+                "{state:<8} {h} {kind:<22} {id}{}{}",
+                if reason.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {reason}")
+                },
+                moved_to
+                    .as_ref()
+                    .map_or(String::new(), |p| format!(" → {}", p.display()))
+            );
+        }
+        rows.push(
+            json!({"hash": h, "kind": kind, "experiment": id, "state": state, "reason": reason, "moved_to": moved_to}),
+        );
+    }
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    }
+    ctx.say(format!("verify: {} results, {bad} not intact", rows.len()));
+    Ok(i32::from(bad > 0))
+}
