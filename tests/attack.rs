@@ -416,17 +416,30 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
             v[3] *= 1.0001;
             d.write_raw(&v).unwrap();
         }),
-        ("the steps attribute", |p| {
-            rw(p).attr("steps").unwrap().write_scalar(&1u64).unwrap();
-        }),
+        ("the steps attribute", tamper_steps),
         ("a byte in a compressed chunk of /fields/w", |p| {
             let len = std::fs::metadata(p).unwrap().len() as usize;
             flip(p, len * 2 / 3)
         }),
         ("/fields/w deleted", |p| rw(p).unlink("fields/w").unwrap()),
     ];
+    // An up-to-date figure is not redrawn, so its results are not read (in a
+    // clean checkout; a dirty one always redraws): `verify` is what finds
+    // damage in results nobody uses. Checked first, then the figure is
+    // removed so that drawing it must read, check and recompute the result.
+    s_draw(&a);
+    tamper_steps(&committed(&a.cache())[&commit_hash]);
+    let v = a.s.cli(&["verify", "--json"]);
+    let caught = v.code == 1 && v.stdout.contains("\"damaged\"") && !committed(&a.cache()).contains_key(&commit_hash);
+    a.table.row(
+        "result: the steps attribute, figure up to date; verify",
+        format!("verify exit {}; found damaged and moved aside: {caught}", v.code),
+        caught,
+    );
     for (what, tamper) in result_tampers {
+        s_draw(&a);
         tamper(&committed(&a.cache())[&commit_hash]);
+        std::fs::remove_dir_all(a.s.path("figures")).unwrap();
         let r = a.s.cli(&["reproduce-figure", "commit"]);
         let ok = r.code == 0 && r.stderr.contains("moved aside to") && a.same(&commit_hash, &commit_ref);
         a.table.row(
@@ -439,7 +452,7 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
     a.table.row(
         "damaged results kept, not deleted",
         format!("{quarantined} file(s) in the quarantine"),
-        quarantined >= 4,
+        quarantined >= 5,
     );
 
     // 6. Overlapping sweeps started together: each shared hash computed
@@ -580,6 +593,15 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
         "only {} kills landed:\n{table}",
         kills + commit_kills
     );
+}
+
+fn tamper_steps(p: &Path) {
+    rw(p).attr("steps").unwrap().write_scalar(&1u64).unwrap();
+}
+
+/// The `commit` figure drawn (and its result present) before a tamper.
+fn s_draw(a: &Attack) {
+    a.s.cli(&["reproduce-figure", "commit"]).ok();
 }
 
 fn flip(p: &Path, at: usize) {
