@@ -180,3 +180,27 @@ fn map_markers_come_from_a_referenced_experiment_and_a_bad_reference_is_an_error
         "the markers' note is missing"
     );
 }
+
+/// The state diagram's axes are λ/E and ζ/E (issue 12, item 4): with
+/// E = 2 the runs at λ = ±0.02, ζ = −0.08 are the cells at ±0.01, −0.04,
+/// where the named point (given in the axes' units) finds them. Plotting
+/// raw λ, ζ would leave the marker with "no run at".
+#[test]
+fn the_state_diagram_plots_parameters_over_e() {
+    let s = scratch![];
+    let text = sim(
+        "stiff",
+        "[figure]\nkind = \"state-diagram\"\ntitle = \"T-stiff\"\nmarkers = [{ label = \"N\", lambda = 0.01, zeta = -0.04 }]\n",
+        "[sweep]\nlambda = [-0.02, 0.02]\n",
+    )
+    .replace("[model]\nzeta = -0.04\nlambda = 0.01\n", "[model]\nE = 2.0\nzeta = -0.08\nlambda = 0.02\n");
+    assert!(text.contains("E = 2.0"), "{text}");
+    std::fs::write(s.manifest("stiff.toml"), text).unwrap();
+    s.cli(&["reproduce-figure", "stiff"]).ok();
+    let svg = std::fs::read_to_string(s.path("figures/stiff.svg")).unwrap();
+    assert!(svg.contains("N (λ = "), "the named point's comparison is missing");
+    assert!(
+        !svg.contains("no run at"),
+        "the named point found no cell: axes not over E"
+    );
+}
