@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use workspace_tests::{scratch, Scratch};
+use workspace_tests::{open_rw, scratch, tamper_w_rms, Scratch};
 
 const BIN: &str = env!("CARGO_BIN_EXE_active-shell");
 
@@ -409,19 +409,13 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
     // 5. Tampering with a committed result: served only after it is moved
     // aside and recomputed.
     let result_tampers: [Tamper; 4] = [
-        ("a value of /series/w_rms", |p| {
-            let f = rw(p);
-            let d = f.dataset("series/w_rms").unwrap();
-            let mut v = d.read_raw::<f64>().unwrap();
-            v[3] *= 1.0001;
-            d.write_raw(&v).unwrap();
-        }),
+        ("a value of /series/w_rms", tamper_w_rms),
         ("the steps attribute", tamper_steps),
         ("a byte in a compressed chunk of /fields/w", |p| {
             let len = std::fs::metadata(p).unwrap().len() as usize;
             flip(p, len * 2 / 3)
         }),
-        ("/fields/w deleted", |p| rw(p).unlink("fields/w").unwrap()),
+        ("/fields/w deleted", |p| open_rw(p).unlink("fields/w").unwrap()),
     ];
     // An up-to-date figure is not redrawn, so its results are not read (in a
     // clean checkout; a dirty one always redraws): `verify` is what finds
@@ -596,7 +590,7 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
 }
 
 fn tamper_steps(p: &Path) {
-    rw(p).attr("steps").unwrap().write_scalar(&1u64).unwrap();
+    open_rw(p).attr("steps").unwrap().write_scalar(&1u64).unwrap();
 }
 
 /// The `commit` figure drawn (and its result present) before a tamper.
@@ -609,13 +603,6 @@ fn flip(p: &Path, at: usize) {
     let k = at.min(b.len() - 1);
     b[k] ^= 0x10;
     std::fs::write(p, b).unwrap();
-}
-
-fn rw(p: &Path) -> hdf5::File {
-    hdf5::File::with_options()
-        .with_fapl(|f| f.fclose_degree(hdf5::file::FileCloseDegree::Strong))
-        .open_rw(p)
-        .unwrap()
 }
 
 fn first_line(s: &str) -> String {

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use store::ResultReader;
-use workspace_tests::scratch;
+use workspace_tests::{open_rw, scratch, tamper_w_rms};
 
 /// A small simulation with a figure (a kymograph).
 const SIM: &str = r#"
@@ -46,13 +46,6 @@ fn result_of(s: &workspace_tests::Scratch) -> PathBuf {
         .expect("a result")
 }
 
-fn rw(p: &Path) -> hdf5::File {
-    hdf5::File::with_options()
-        .with_fapl(|f| f.fclose_degree(hdf5::file::FileCloseDegree::Strong))
-        .open_rw(p)
-        .unwrap()
-}
-
 /// Every dataset of a result as bit patterns.
 fn series(p: &Path) -> Vec<u64> {
     let r = ResultReader::open(p).unwrap();
@@ -71,15 +64,9 @@ fn a_tampered_result_is_moved_aside_and_recomputed_not_drawn_from() {
     let good = series(&path);
     type Tamper = (&'static str, fn(&Path));
     let tampers: [Tamper; 4] = [
-        ("a value of /series/w_rms", |p| {
-            let f = rw(p);
-            let d = f.dataset("series/w_rms").unwrap();
-            let mut v = d.read_raw::<f64>().unwrap();
-            v[3] *= 1.0001;
-            d.write_raw(&v).unwrap();
-        }),
+        ("a value of /series/w_rms", tamper_w_rms),
         ("the steps attribute", |p| {
-            rw(p).attr("steps").unwrap().write_scalar(&1.0f64).unwrap();
+            open_rw(p).attr("steps").unwrap().write_scalar(&1.0f64).unwrap();
         }),
         ("a byte in a compressed chunk of /fields/w", |p| {
             // The frames are most of the file.
@@ -89,7 +76,7 @@ fn a_tampered_result_is_moved_aside_and_recomputed_not_drawn_from() {
             std::fs::write(p, b).unwrap();
         }),
         ("the /fields/w dataset deleted", |p| {
-            rw(p).unlink("fields/w").unwrap();
+            open_rw(p).unlink("fields/w").unwrap();
         }),
     ];
     for (what, tamper) in tampers {
@@ -123,7 +110,7 @@ fn verify_checks_the_whole_cache() {
     let ok = s.cli(&["verify"]).ok();
     assert!(ok.stdout.starts_with("intact"), "{}", ok.stdout);
     let path = result_of(&s);
-    rw(&path).attr("steps").unwrap().write_scalar(&1.0f64).unwrap();
+    open_rw(&path).attr("steps").unwrap().write_scalar(&1.0f64).unwrap();
     let r = s.cli(&["verify", "--json"]);
     assert_eq!(r.code, 1, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
@@ -131,7 +118,7 @@ fn verify_checks_the_whole_cache() {
     assert!(!path.exists() && Path::new(v[0]["moved_to"].as_str().unwrap()).is_file());
     // A format-1 file (no digest) is legacy until adopted.
     s.cli(&["reproduce-figure", "tiny"]).ok();
-    rw(&path).delete_attr("content_digest").unwrap();
+    open_rw(&path).delete_attr("content_digest").unwrap();
     assert_eq!(s.cli(&["verify"]).code, 1);
     let adopted = s.cli(&["verify", "--adopt"]).ok();
     assert!(adopted.stdout.starts_with("adopted"), "{}", adopted.stdout);

@@ -101,3 +101,21 @@ impl Scratch {
         }
     }
 }
+
+/// A result file opened read-write for tampering, closed completely on drop
+/// (so the next process sees every change).
+pub fn open_rw(p: &Path) -> hdf5::File {
+    hdf5::File::with_options()
+        .with_fapl(|f| f.fclose_degree(hdf5::file::FileCloseDegree::Strong))
+        .open_rw(p)
+        .unwrap()
+}
+
+/// Tampering: one value of `/series/w_rms` scaled by 1.0001.
+pub fn tamper_w_rms(p: &Path) {
+    let f = open_rw(p);
+    let d = f.dataset("series/w_rms").unwrap();
+    let mut v = d.read_raw::<f64>().unwrap();
+    v[3] *= 1.0001;
+    d.write_raw(&v).unwrap();
+}
