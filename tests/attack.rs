@@ -48,7 +48,7 @@ type Fingerprint = BTreeMap<String, Vec<u64>>;
 /// which attempt left it so.
 fn fingerprint(p: &Path) -> Result<Fingerprint, String> {
     let e = |e: hdf5::Error| format!("{}: {e}", p.display());
-    let f = hdf5::File::open(p).map_err(e)?;
+    let f = store::open_h5(p, store::H5Mode::Read).map_err(e)?;
     let mut out = BTreeMap::new();
     for group in ["fields", "series", "lines"] {
         let g = f.group(group).map_err(e)?;

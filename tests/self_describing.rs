@@ -55,12 +55,7 @@ fn every_dataset_of_every_kind_is_described_scaled_and_typed() {
     let s = scratch![];
     for kind in KINDS {
         let path = run_now(&s, kind);
-        // With the store's close degree: HDF5 refuses to open a file twice
-        // under different ones.
-        let f = hdf5::File::with_options()
-            .with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong))
-            .open(&path)
-            .unwrap();
+        let f = store::open_h5(&path, store::H5Mode::Read).unwrap();
         let mut all = vec![];
         datasets(&f, "", &mut all);
         // A single mode is attributes only.

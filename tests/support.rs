@@ -105,10 +105,7 @@ impl Scratch {
 /// A result file opened read-write for tampering, closed completely on drop
 /// (so the next process sees every change).
 pub fn open_rw(p: &Path) -> hdf5::File {
-    hdf5::File::with_options()
-        .with_fapl(|f| f.fclose_degree(hdf5::file::FileCloseDegree::Strong))
-        .open_rw(p)
-        .unwrap()
+    store::open_h5(p, store::H5Mode::ReadWrite).unwrap()
 }
 
 /// Tampering: one value of `/series/w_rms` scaled by 1.0001.

@@ -39,7 +39,7 @@ pub enum Done {
 /// 11, item 3), waiting while another process holds it, and returns the
 /// result file; if the result appeared meanwhile it is not computed again.
 pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash: &str) -> Result<(PathBuf, Done)> {
-    let _lock = match store.lock(hash, false) {
+    let lock = match store.lock(hash, false) {
         Ok(l) => l,
         Err(store::StoreError::Busy { .. }) => {
             ctx.say(format!(
@@ -54,11 +54,19 @@ pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash:
     if store.is_cached(hash) {
         return Ok((store.path_of(hash), Done::FoundCached));
     }
-    Ok((compute_unlocked(ctx, store, r, i, hash)?, Done::Computed))
+    Ok((compute_locked(ctx, store, &lock, r, i, hash)?, Done::Computed))
 }
 
-/// [`compute_point`] for a caller that holds the hash's lock.
-pub fn compute_unlocked(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash: &str) -> Result<PathBuf> {
+/// [`compute_point`] for a caller that holds the hash's lock: `_held` is
+/// the proof (the run's work directory has no lock of its own).
+pub fn compute_locked(
+    ctx: &Context,
+    store: &Store,
+    _held: &store::lock::HashLock,
+    r: &Resolved,
+    i: usize,
+    hash: &str,
+) -> Result<PathBuf> {
     let spec = &r.experiment.points[i].spec;
     let label = r.label(i);
     let t0 = Instant::now();

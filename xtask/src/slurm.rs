@@ -65,7 +65,7 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &PlannedRun) -> Result<RunOut
     if store.is_cached(&run.hash) {
         return Ok(RunOutcome::AlreadyCached);
     }
-    crate::compute::compute_unlocked(ctx, store, &r, run.point, &run.hash)
+    crate::compute::compute_locked(ctx, store, &lock, &r, run.point, &run.hash)
         .with_context(|| format!("computing {} ({})", run.label, run.hash))?;
     drop(lock);
     Ok(RunOutcome::Computed)

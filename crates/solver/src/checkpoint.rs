@@ -3,7 +3,6 @@
 //! bit-identical to an uninterrupted run:
 //!
 //! ```text
-//! <work>/lock                 flock(2)-held while a process works here
 //! <work>/checkpoint.bin       position, state; replaced atomically (temp + rename)
 //! <work>/frames/NNNNNN.bin    one saved frame each, with its position, written atomically
 //! <work>/series.bin           fixed-size rows, each sealed, appended; truncated on resume
@@ -48,8 +47,6 @@ pub enum WorkError {
     Io { path: PathBuf, source: std::io::Error },
     #[error("{path}: {message}")]
     Corrupt { path: PathBuf, message: String },
-    #[error("{path}: another process is computing this run (lock held)")]
-    Busy { path: PathBuf },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WorkError + '_ {
@@ -62,7 +59,6 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WorkError + '_ {
 /// A locked work directory.
 pub struct WorkDir {
     pub path: PathBuf,
-    _lock: File,
 }
 
 /// Where a run stands, besides its state.
@@ -168,26 +164,13 @@ fn read_fields(bytes: &[u8], grid: Grid) -> Fields {
 }
 
 impl WorkDir {
-    /// Creates (or reopens) and locks a work directory.
+    /// Creates (or reopens) a work directory. Exclusive use is the
+    /// caller's: the pipeline holds the run's hash lock (`store::lock`)
+    /// from before it opens the directory until the result is committed.
     pub fn open(path: &Path) -> Result<WorkDir, WorkError> {
         std::fs::create_dir_all(path.join("frames")).map_err(io(path))?;
-        let lock_path = path.join("lock");
-        let lock = OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .map_err(io(&lock_path))?;
-        use std::os::unix::io::AsRawFd;
-        // SAFETY: flock on a file descriptor we own.
-        if unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
-            return Err(WorkError::Busy {
-                path: path.to_path_buf(),
-            });
-        }
         Ok(WorkDir {
             path: path.to_path_buf(),
-            _lock: lock,
         })
     }
 

@@ -13,6 +13,12 @@ pub enum StoreError {
     Format { path: PathBuf, message: String },
     #[error("{path}: another process is computing this hash (its lock is held)")]
     Busy { path: PathBuf },
+    /// The filesystem refused the lock itself (ENOLCK on some network
+    /// mounts), which says nothing about other processes.
+    #[error(
+        "{path}: cannot lock here ({source}); put the cache on a filesystem with flock(2), e.g. `--cache /tmp/cache`"
+    )]
+    LockUnavailable { path: PathBuf, source: std::io::Error },
     /// A result that failed verification, moved out of the cache.
     #[error("{path}: {reason}; moved aside to {moved_to}")]
     Damaged {

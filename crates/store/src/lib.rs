@@ -16,4 +16,6 @@ pub use hash::{canonical_json, content_hash};
 /// Element types a dataset may hold (`f64`, `f32`, `bool`, integers).
 pub use hdf5::H5Type;
 pub use provenance::{BuildInfo, Provenance};
-pub use result::{EntryState, PendingResult, ResultReader, ResultWriter, Store, Verification, FORMAT_VERSION};
+pub use result::{
+    open_h5, EntryState, H5Mode, PendingResult, ResultReader, ResultWriter, Store, Verification, FORMAT_VERSION,
+};

@@ -4,6 +4,10 @@
 //! asked for the same hash never both compute it — the second waits, then
 //! finds it cached.
 //!
+//! It is the only lock of a run: the run's work directory is used only by
+//! the holder of its hash's lock, which is also how `status` tells a
+//! running entry from an interrupted one.
+//!
 //! The file is removed by its holder before the lock is released. A waiter
 //! that then gets the lock holds it on a file no longer linked under the
 //! name, so after locking it compares the name's inode with its file's and
@@ -45,10 +49,17 @@ pub fn lock(path: &Path, wait: bool) -> Result<HashLock, StoreError> {
         } else {
             libc::LOCK_EX | libc::LOCK_NB
         };
-        // SAFETY: flock on a descriptor we own.
-        if unsafe { libc::flock(file.as_raw_fd(), mode) } != 0 {
-            return Err(StoreError::Busy {
-                path: path.to_path_buf(),
+        if let Err(source) = flock(&file, mode) {
+            return Err(if source.kind() == std::io::ErrorKind::WouldBlock {
+                StoreError::Busy {
+                    path: path.to_path_buf(),
+                }
+            } else {
+                // ENOLCK on some network filesystems: not "held elsewhere".
+                StoreError::LockUnavailable {
+                    path: path.to_path_buf(),
+                    source,
+                }
             });
         }
         let ours = file.metadata().map_err(io(path))?.ino();
@@ -65,11 +76,24 @@ pub fn lock(path: &Path, wait: bool) -> Result<HashLock, StoreError> {
     }
 }
 
-/// Whether a process holds the lock at `path` now.
+/// Whether a process holds the lock at `path` now. A filesystem without
+/// locks (ENOLCK) says no: nobody can hold one there, and the next taker
+/// gets [`StoreError::LockUnavailable`].
 pub fn held(path: &Path) -> bool {
     let Ok(f) = File::open(path) else { return false };
-    // SAFETY: flock on a descriptor we own; released when `f` closes.
-    unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) != 0 }
+    // Released when `f` closes.
+    matches!(flock(&f, libc::LOCK_EX | libc::LOCK_NB), Err(e) if e.kind() == std::io::ErrorKind::WouldBlock)
+}
+
+/// The workspace's one `flock(2)` call. Files opened by Rust are
+/// close-on-exec, so a lock taken here never leaks into a child process.
+fn flock(file: &File, mode: i32) -> std::io::Result<()> {
+    // SAFETY: flock on a descriptor owned by `file`, alive for the call.
+    if unsafe { libc::flock(file.as_raw_fd(), mode) } == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
 }
 
 impl Drop for HashLock {

@@ -59,18 +59,38 @@ fn location(file: &hdf5::File, path: &Path, object: &str) -> Result<hdf5::Locati
     Ok((*file.group(p).map_err(h5(path))?).clone())
 }
 
-/// Files are opened with the *strong* close degree: closing (or dropping)
-/// a file closes every object in it. Under HDF5's default (weak) degree a
-/// file whose last object outlives it stays open in the library, which
-/// identifies files by inode: a deleted file's inode reused by a new file
-/// would then be served from the stale entry.
-fn h5_open(path: &Path, create: bool) -> hdf5::Result<hdf5::File> {
+/// How [`open_h5`] opens a file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum H5Mode {
+    Read,
+    ReadWrite,
+    Create,
+}
+
+/// The one way every result file is opened (the store, the tools, the
+/// tests: HDF5 refuses a second open of a file under another access list).
+///
+/// *Strong close degree*: closing (or dropping) a file closes every object
+/// in it. Under HDF5's default (weak) degree a file whose last object
+/// outlives it stays open in the library, which identifies files by inode:
+/// a deleted file's inode reused by a new file would then be served from
+/// the stale entry.
+///
+/// *HDF5's own file locking off*: HDF5 takes `flock` on the open file
+/// description, which every child process forked while the file is open
+/// shares, so a `git` or `ffmpeg` started from another thread keeps a
+/// closed file locked until it exits and the next open of a good result
+/// fails ("unable to lock file, errno = 11") and looks damaged. The store
+/// does not rely on that lock: writers are serialised by the per-hash lock
+/// ([`crate::lock`]), a result appears only by rename when complete, and
+/// the one in-place change ([`Store::adopt`]) takes the hash lock.
+pub fn open_h5(path: &Path, mode: H5Mode) -> hdf5::Result<hdf5::File> {
     let mut b = hdf5::File::with_options();
-    b.with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong));
-    if create {
-        b.create(path)
-    } else {
-        b.open(path)
+    b.with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong).file_locking(false));
+    match mode {
+        H5Mode::Read => b.open(path),
+        H5Mode::ReadWrite => b.open_rw(path),
+        H5Mode::Create => b.create(path),
     }
 }
 
@@ -78,7 +98,7 @@ fn h5_open(path: &Path, create: bool) -> hdf5::Result<hdf5::File> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EntryState {
     Cached,
-    /// A process holds the work directory's lock now.
+    /// A process holds the hash's lock and works in its work directory.
     Running,
     /// A work directory without a live process: the next attempt resumes it.
     Interrupted,
@@ -97,16 +117,6 @@ impl EntryState {
             EntryState::Missing => "missing",
         }
     }
-}
-
-/// Whether another process holds an exclusive `flock` on `path`.
-fn locked_elsewhere(path: &Path) -> bool {
-    use std::os::unix::io::AsRawFd;
-    let Ok(f) = std::fs::OpenOptions::new().read(true).open(path) else {
-        return false;
-    };
-    // SAFETY: flock on a descriptor we own; a lock we take is released when `f` closes.
-    unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_SH | libc::LOCK_NB) != 0 }
 }
 
 /// A cache directory.
@@ -170,7 +180,7 @@ impl Store {
     /// using a result, which checks each once per process.
     pub fn verify(&self, hash: &str) -> Verification {
         let path = self.path_of(hash);
-        let file = match h5_open(&path, false) {
+        let file = match open_h5(&path, H5Mode::Read) {
             Ok(f) => f,
             Err(e) => return Verification::Damaged(format!("does not open: {e}")),
         };
@@ -266,16 +276,15 @@ impl Store {
     /// or does not say it is this hash.
     pub fn adopt(&self, hash: &str) -> Result<(), StoreError> {
         let path = self.path_of(hash);
+        // Under the hash's lock: no run commits this hash meanwhile.
+        let _held = self.lock(hash, true)?;
         if self.verify(hash) != Verification::Legacy {
             return Err(StoreError::Format {
                 path,
                 message: "not a format-1 result that opens and names its hash".into(),
             });
         }
-        let file = hdf5::File::with_options()
-            .with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong))
-            .open_rw(&path)
-            .map_err(h5(&path))?;
+        let file = open_h5(&path, H5Mode::ReadWrite).map_err(h5(&path))?;
         let digest = content_digest(&file).map_err(|message| StoreError::Format {
             path: path.clone(),
             message,
@@ -289,7 +298,7 @@ impl Store {
         if self.is_cached(hash) {
             EntryState::Cached
         } else if self.work_dir(hash).is_dir() {
-            if locked_elsewhere(&self.work_dir(hash).join("lock")) {
+            if crate::lock::held(&self.lock_path(hash)) {
                 EntryState::Running
             } else {
                 EntryState::Interrupted
@@ -387,7 +396,7 @@ impl Store {
             .root
             .join("runs")
             .join(format!(".{hash}.{}.{nanos}.partial", std::process::id()));
-        let file = h5_open(&tmp, true).map_err(h5(&tmp))?;
+        let file = open_h5(&tmp, H5Mode::Create).map_err(h5(&tmp))?;
         Ok(PendingResult {
             tmp,
             final_path,
@@ -450,7 +459,7 @@ impl PendingResult {
         let mut tmp = path.as_os_str().to_owned();
         tmp.push(".partial");
         let tmp = PathBuf::from(tmp);
-        let file = h5_open(&tmp, true).map_err(h5(&tmp))?;
+        let file = open_h5(&tmp, H5Mode::Create).map_err(h5(&tmp))?;
         Ok(PendingResult {
             tmp,
             final_path: path.to_path_buf(),
@@ -711,7 +720,7 @@ pub struct ResultReader {
 
 impl ResultReader {
     pub fn open(path: &Path) -> Result<ResultReader, StoreError> {
-        let file = h5_open(path, false).map_err(h5(path))?;
+        let file = open_h5(path, H5Mode::Read).map_err(h5(path))?;
         Ok(ResultReader {
             file,
             path: path.to_path_buf(),
@@ -938,14 +947,6 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path().join("runs")).unwrap().count(), 1);
     }
 
-    /// The tests that open result files read-write run one at a time: HDF5
-    /// is one process-wide library whose file locks (flock per open file)
-    /// make a second open of a file that a parallel test still holds fail
-    /// with "unable to lock file" — a fact of running these tests in
-    /// threads of one process, not of the store (a command opens each file
-    /// from one thread).
-    static SERIAL: Mutex<()> = Mutex::new(());
-
     /// A committed result with a chunked (compressed) dataset and attributes.
     fn committed(store: &Store, tag: &str) -> String {
         let hash = crate::content_hash(&serde_json::json!({ "verify": tag }));
@@ -960,18 +961,12 @@ mod tests {
 
     #[test]
     fn a_committed_result_verifies_and_any_change_is_caught() {
-        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
         let hash = committed(&store, "changes");
         assert_eq!(store.verify(&hash), Verification::Intact);
         let path = store.path_of(&hash);
-        let rw = || {
-            hdf5::File::with_options()
-                .with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong))
-                .open_rw(&path)
-                .unwrap()
-        };
+        let rw = || open_h5(&path, H5Mode::ReadWrite).unwrap();
         // A changed value of a small (contiguous) dataset.
         {
             let f = rw();
@@ -999,7 +994,6 @@ mod tests {
 
     #[test]
     fn a_flipped_byte_in_a_compressed_chunk_fails_its_fletcher32_check() {
-        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
         let hash = committed(&store, "chunk");
@@ -1024,15 +1018,11 @@ mod tests {
 
     #[test]
     fn a_result_without_a_digest_is_legacy_until_adopted() {
-        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
         let hash = committed(&store, "legacy");
         {
-            let f = hdf5::File::with_options()
-                .with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong))
-                .open_rw(store.path_of(&hash))
-                .unwrap();
+            let f = open_h5(&store.path_of(&hash), H5Mode::ReadWrite).unwrap();
             f.delete_attr(crate::digest::DIGEST_ATTR).unwrap();
         }
         assert_eq!(store.verify(&hash), Verification::Legacy);
@@ -1041,6 +1031,40 @@ mod tests {
         assert!(store.usable(&hash).unwrap());
         // An intact result is not adopted again.
         assert!(store.adopt(&hash).is_err());
+    }
+
+    /// A child process started while a result is open read-write (from
+    /// another thread, as `git` for provenance or `ffmpeg` for a movie)
+    /// shares the open file; had HDF5 locked it, the lock would outlive
+    /// the close until the child exits and the good result would not open.
+    #[test]
+    fn a_child_process_started_while_a_result_is_open_does_not_lock_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = committed(&store, "child");
+        let file = open_h5(&store.path_of(&hash), H5Mode::ReadWrite).unwrap();
+        let mut child = std::process::Command::new("sleep").arg("5").spawn().unwrap();
+        file.close().unwrap();
+        let seen = store.verify(&hash);
+        child.kill().unwrap();
+        child.wait().unwrap();
+        assert_eq!(seen, Verification::Intact);
+    }
+
+    /// The hash's lock is the run's only lock: held with a work directory
+    /// the entry is running, released it is interrupted.
+    #[test]
+    fn a_work_directory_is_running_while_its_hash_lock_is_held() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = crate::content_hash(&serde_json::json!({"state": 1}));
+        assert_eq!(store.state_of(&hash), EntryState::Missing);
+        std::fs::create_dir_all(store.work_dir(&hash)).unwrap();
+        let held = store.lock(&hash, false).unwrap();
+        assert_eq!(store.state_of(&hash), EntryState::Running);
+        assert!(store.remove_all(&hash).is_err(), "a running entry is not removed");
+        drop(held);
+        assert_eq!(store.state_of(&hash), EntryState::Interrupted);
     }
 
     #[test]
