@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use model::Field;
 use results::simulation::Run;
 use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use store::ResultReader;
 
@@ -185,10 +185,8 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
     if n == 0 {
         bail!("{}: no saved frames", res.path().display());
     }
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
-    }
-    let tmp = PathBuf::from(format!("{}.partial.{}", out.display(), format.extension()));
+    let partial = durable::Partial::beside(out)?;
+    let tmp = partial.path().to_path_buf();
     let pb = bar(n, quiet);
     let draw =
         |k: usize| render_rgb(&src.frame(k)?).map_err(|e| anyhow::anyhow!("drawing frame {k} of the movie: {e}"));
@@ -210,6 +208,8 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
                 ])
                 .args(["-metadata", &format!("title={}", text.title)])
                 .args(["-metadata", &format!("comment={}", text.comment)])
+                // The container is named, not guessed from the temporary's name.
+                .args(["-f", "mp4"])
                 .arg(&tmp)
                 .stdin(Stdio::piped())
                 .spawn()
@@ -252,7 +252,7 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
         }
     }
     pb.finish_and_clear();
-    std::fs::rename(&tmp, out).with_context(|| out.display().to_string())?;
+    partial.commit()?;
     Ok(n)
 }
 

@@ -86,9 +86,7 @@ pub fn write(ctx: &Context, p: &Plan) -> Result<PathBuf> {
     let dir = plans_dir(ctx);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let path = dir.join(format!("{}.json", p.name()));
-    let tmp = dir.join(format!(".{}.{}.tmp", p.name(), std::process::id()));
-    std::fs::write(&tmp, serde_json::to_string_pretty(p)?).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, &path).with_context(|| format!("renaming to {}", path.display()))?;
+    durable::write(&path, serde_json::to_string_pretty(p)?.as_bytes())?;
     Ok(path)
 }
 

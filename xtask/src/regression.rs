@@ -72,12 +72,7 @@ impl RegressionFile {
     /// in `previous` (they may have been tuned by hand).
     pub fn write(&self, path: &Path) -> Result<()> {
         let text = serde_json::to_string_pretty(self)? + "\n";
-        let tmp = path.with_extension("json.partial");
-        if let Some(d) = path.parent() {
-            std::fs::create_dir_all(d)?;
-        }
-        std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
+        durable::write(path, text.as_bytes())?;
         Ok(())
     }
 }

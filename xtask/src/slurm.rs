@@ -99,9 +99,7 @@ pub fn submit(
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
     let exe = std::env::current_exe().context("locating this binary")?;
     let bin = d.join("xtask");
-    let tmp = d.join(format!(".xtask.{}", std::process::id()));
-    std::fs::copy(&exe, &tmp).with_context(|| format!("copying {} to {}", exe.display(), tmp.display()))?;
-    std::fs::rename(&tmp, &bin)?;
+    durable::copy(&exe, &bin).with_context(|| format!("copying {}", exe.display()))?;
     let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     let script = format!(
         "#!/bin/sh\n\

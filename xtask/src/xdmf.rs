@@ -13,11 +13,11 @@
 //!   director angle `ψ` and the director as a 3D vector
 //!   `|Q|√2 (cos ψ e_z + sin ψ e_θ)` (float32).
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use model::Field;
 use results::simulation::Run;
 use solver::SimSpec;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use store::Store;
 
 /// XDMF of `/fields/*`, one uniform grid per saved frame.
@@ -51,18 +51,12 @@ pub fn fields_xdmf(h5_name: &str, sim: &SimSpec, times: &[f64]) -> String {
     x
 }
 
-fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = PathBuf::from(format!("{}.{}.partial", path.display(), std::process::id()));
-    std::fs::write(&tmp, text).with_context(|| tmp.display().to_string())?;
-    std::fs::rename(&tmp, path).with_context(|| path.display().to_string())
-}
-
 /// Writes `<hash>.xmf` for a committed simulation.
 pub fn write_fields_xdmf(store: &Store, hash: &str, sim: &SimSpec) -> Result<PathBuf> {
     let r = store.open_unverified(hash)?;
     let times = Run::open(&r)?.times().to_vec();
     let path = store.xdmf_path(hash);
-    write_atomic(&path, &fields_xdmf(&format!("{hash}.h5"), sim, &times))?;
+    durable::write(&path, fields_xdmf(&format!("{hash}.h5"), sim, &times).as_bytes())?;
     Ok(path)
 }
 
@@ -213,6 +207,6 @@ pub fn write_view(store: &Store, hash: &str) -> Result<PathBuf> {
     let mut prov = crate::fixture::provenance_of(&res, store.root())?;
     prov.experiment_id = format!("{} (ParaView view)", prov.experiment_id);
     pending.commit(&prov)?;
-    write_atomic(&xmf, &view_xdmf(&format!("{hash}.view.h5"), &times, nz, m))?;
+    durable::write(&xmf, view_xdmf(&format!("{hash}.view.h5"), &times, nz, m).as_bytes())?;
     Ok(xmf)
 }

@@ -14,6 +14,15 @@ pub enum FigureError {
     Draw { what: String, message: String },
 }
 
+impl From<durable::Error> for FigureError {
+    fn from(e: durable::Error) -> Self {
+        FigureError::Io {
+            path: e.path,
+            source: e.source,
+        }
+    }
+}
+
 /// What a figure file says about itself.
 #[derive(Clone, Debug, Default)]
 pub struct FigureMeta {
@@ -45,23 +54,6 @@ impl FigureMeta {
 pub trait Drawing {
     fn size(&self) -> (u32, u32);
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String>;
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FigureError> {
-    let io = |source| FigureError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let tmp = path.with_extension(format!(
-        "{}.partial-{}",
-        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
 }
 
 fn xml_escape(s: &str) -> String {
@@ -153,7 +145,7 @@ pub fn up_to_date(stem: &Path, key: &str) -> bool {
 pub fn save(fig: &impl Drawing, stem: &Path, meta: &FigureMeta) -> Result<(PathBuf, PathBuf), FigureError> {
     let png_path = stem.with_extension("png");
     let svg_path = stem.with_extension("svg");
-    write_atomic(&png_path, &render_png(fig, meta)?)?;
-    write_atomic(&svg_path, render_svg(fig, meta)?.as_bytes())?;
+    durable::write(&png_path, &render_png(fig, meta)?)?;
+    durable::write(&svg_path, render_svg(fig, meta)?.as_bytes())?;
     Ok((png_path, svg_path))
 }

@@ -49,6 +49,15 @@ pub enum WorkError {
     Corrupt { path: PathBuf, message: String },
 }
 
+impl From<durable::Error> for WorkError {
+    fn from(e: durable::Error) -> Self {
+        WorkError::Io {
+            path: e.path,
+            source: e.source,
+        }
+    }
+}
+
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WorkError + '_ {
     move |source| WorkError::Io {
         path: path.to_path_buf(),
@@ -79,16 +88,6 @@ pub struct Position {
 pub struct Checkpoint {
     pub at: Position,
     pub state: Fields,
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WorkError> {
-    let tmp = path.with_extension("tmp");
-    {
-        let mut f = File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-    }
-    std::fs::rename(&tmp, path).map_err(io(path))
 }
 
 fn sealed(mut body: Vec<u8>) -> Vec<u8> {
@@ -221,7 +220,7 @@ impl WorkDir {
         b.extend_from_slice(run_key.as_bytes());
         push_position(&mut b, at);
         push_fields(&mut b, state);
-        write_atomic(&self.checkpoint_path(), &sealed(b))
+        Ok(durable::write(&self.checkpoint_path(), &sealed(b))?)
     }
 
     /// Frame `k` with the position of the run right after it was saved
@@ -232,7 +231,7 @@ impl WorkDir {
         b.extend_from_slice(FRAME_MAGIC);
         push_position(&mut b, at);
         push_fields(&mut b, state);
-        write_atomic(&self.frame_path(k), &sealed(b))
+        Ok(durable::write(&self.frame_path(k), &sealed(b))?)
     }
 
     /// Frame `k` and the run's position when it was saved.
@@ -411,7 +410,7 @@ impl WorkDir {
         Ok(())
     }
 
-    /// Empties the directory for a fresh start (keeps the lock).
+    /// Empties the directory for a fresh start.
     pub fn reset(&self) -> Result<(), WorkError> {
         let _ = std::fs::remove_file(self.checkpoint_path());
         let _ = std::fs::remove_file(self.series_path());

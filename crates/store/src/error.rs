@@ -27,3 +27,12 @@ pub enum StoreError {
         moved_to: PathBuf,
     },
 }
+
+impl From<durable::Error> for StoreError {
+    fn from(e: durable::Error) -> Self {
+        StoreError::Io {
+            path: e.path,
+            source: e.source,
+        }
+    }
+}

@@ -389,19 +389,7 @@ impl Store {
 
     fn begin_as(&self, hash: &str, final_path: PathBuf) -> Result<PendingResult, StoreError> {
         assert!(is_hash(hash), "not a content hash: {hash:?}");
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos());
-        let tmp = self
-            .root
-            .join("runs")
-            .join(format!(".{hash}.{}.{nanos}.partial", std::process::id()));
-        let file = open_h5(&tmp, H5Mode::Create).map_err(h5(&tmp))?;
-        Ok(PendingResult {
-            tmp,
-            final_path,
-            file: Some(file),
-        })
+        PendingResult::at(&final_path)
     }
 
     /// A cached result, verified against its digest first (once per
@@ -447,30 +435,28 @@ impl Store {
 /// A result being written. Dropped without [`PendingResult::commit`], its
 /// temporary file is deleted.
 pub struct PendingResult {
-    tmp: PathBuf,
-    final_path: PathBuf,
+    // Fields drop in order: the file is closed before its temporary is removed.
     file: Option<hdf5::File>,
+    tmp: durable::Partial,
 }
 
 impl PendingResult {
-    /// A result file outside any store (test fixtures, exports), written as
-    /// `<path>.partial` and renamed to `path` on commit.
+    /// A result file outside any store (test fixtures, exports), written
+    /// beside `path` and renamed to it on commit.
     pub fn standalone(path: &Path) -> Result<PendingResult, StoreError> {
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".partial");
-        let tmp = PathBuf::from(tmp);
-        let file = open_h5(&tmp, H5Mode::Create).map_err(h5(&tmp))?;
-        Ok(PendingResult {
-            tmp,
-            final_path: path.to_path_buf(),
-            file: Some(file),
-        })
+        PendingResult::at(path)
+    }
+
+    fn at(final_path: &Path) -> Result<PendingResult, StoreError> {
+        let tmp = durable::Partial::beside(final_path)?;
+        let file = open_h5(tmp.path(), H5Mode::Create).map_err(h5(tmp.path()))?;
+        Ok(PendingResult { file: Some(file), tmp })
     }
 
     pub fn writer(&self) -> ResultWriter<'_> {
         ResultWriter {
             file: self.file.as_ref().expect("open until commit"),
-            path: &self.tmp,
+            path: self.tmp.path(),
         }
     }
 
@@ -494,34 +480,18 @@ impl PendingResult {
         }
         {
             let file = self.file.as_ref().expect("open until commit");
-            file.flush().map_err(h5(&self.tmp))?;
+            let tmp = self.tmp.path();
+            file.flush().map_err(h5(tmp))?;
             let digest = content_digest(file).map_err(|message| StoreError::Format {
-                path: self.tmp.clone(),
+                path: tmp.to_path_buf(),
                 message,
             })?;
-            write_str_attr(file, &self.tmp, DIGEST_ATTR, &digest)?;
+            write_str_attr(file, tmp, DIGEST_ATTR, &digest)?;
         }
         if let Some(f) = self.file.take() {
-            f.close().map_err(h5(&self.tmp))?;
+            f.close().map_err(h5(self.tmp.path()))?;
         }
-        std::fs::File::open(&self.tmp)
-            .and_then(|f| f.sync_all())
-            .map_err(io(&self.tmp))?;
-        std::fs::rename(&self.tmp, &self.final_path).map_err(io(&self.final_path))?;
-        if let Some(dir) = self.final_path.parent() {
-            // Make the rename itself durable; failure here loses nothing.
-            let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
-        }
-        Ok(self.final_path.clone())
-    }
-}
-
-impl Drop for PendingResult {
-    fn drop(&mut self) {
-        if let Some(f) = self.file.take() {
-            drop(f);
-            let _ = std::fs::remove_file(&self.tmp);
-        }
+        Ok(self.tmp.commit()?)
     }
 }
 
