@@ -78,92 +78,56 @@ impl Coefficients {
     }
 }
 
-/// Receives the rates row by row. [`Rhs::apply`] calls `q_row` and
-/// `uvw_row` exactly once for every row index per application, possibly from
-/// several threads at once for different rows; an implementation may rely
-/// on that to write row `i` of shared outputs without locking. Each returns
-/// `false` if what it wrote is not acceptable (non-finite, out of range).
+/// Receives the rates row by row, with the same row of the output array
+/// to write. [`Rhs::apply`] calls `q_row` and `uvw_row` exactly once for
+/// every row index per application, possibly from several threads at once
+/// for different rows; the output rows it hands out are disjoint `&mut`
+/// slices of one [`Fields`], so a sink needs neither locks nor `unsafe`.
+/// Each returns `false` if what it wrote is not acceptable (non-finite,
+/// out of range).
 pub trait Sink: Sync {
-    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool;
-    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool;
+    /// Row `i`: the rates of `q1, q2` and the rows of `out.q1, out.q2`.
+    fn q_row(&self, i: usize, rate: [&[f64]; 2], out: [&mut [f64]; 2]) -> bool;
+    /// Row `i`: the rates of `u, v, w` and the rows of `out.u, out.v, out.w`.
+    fn uvw_row(&self, i: usize, rate: [&[f64]; 3], out: [&mut [f64]; 3]) -> bool;
 }
 
-/// Rows of an array that different threads write disjointly (see [`Sink`]).
-#[derive(Clone, Copy)]
-pub struct SharedRows {
-    ptr: *mut f64,
-    rows: usize,
-    ns: usize,
-}
-
-// SAFETY: the pointer is only dereferenced through `row_mut`, whose contract
-// is that no two threads hold the same row at once.
-unsafe impl Send for SharedRows {}
-unsafe impl Sync for SharedRows {}
-
-impl SharedRows {
-    pub fn new(data: &mut [f64], ns: usize) -> SharedRows {
-        assert_eq!(data.len() % ns, 0);
-        SharedRows {
-            ptr: data.as_mut_ptr(),
-            rows: data.len() / ns,
-            ns,
-        }
-    }
-
-    /// # Safety
-    /// No other reference to row `i` may exist while the returned one lives,
-    /// and the array must outlive it; [`Sink`]'s contract provides both
-    /// inside [`Rhs::apply`].
-    #[allow(clippy::mut_from_ref)]
-    pub unsafe fn row_mut(&self, i: usize) -> &mut [f64] {
-        assert!(i < self.rows);
-        std::slice::from_raw_parts_mut(self.ptr.add(i * self.ns), self.ns)
-    }
-}
-
-/// The five fields of `f` as shared rows, in `u, v, w, q1, q2` order.
-pub fn shared_fields(f: &mut Fields) -> [SharedRows; 5] {
-    let ns = f.grid.ns;
-    [
-        SharedRows::new(&mut f.u, ns),
-        SharedRows::new(&mut f.v, ns),
-        SharedRows::new(&mut f.w, ns),
-        SharedRows::new(&mut f.q1, ns),
-        SharedRows::new(&mut f.q2, ns),
-    ]
-}
-
-/// Writes rates into five arrays (`u, v, w, q1, q2` order).
-pub struct RateSink {
-    out: [SharedRows; 5],
-}
-
-impl RateSink {
-    pub fn new(rates: &mut Fields) -> RateSink {
-        RateSink {
-            out: shared_fields(rates),
-        }
-    }
-}
+/// Writes the rates themselves.
+pub struct RateSink;
 
 impl Sink for RateSink {
-    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool {
-        // SAFETY: Sink contract, one call per row.
-        unsafe {
-            self.out[3].row_mut(i).copy_from_slice(rq1);
-            self.out[4].row_mut(i).copy_from_slice(rq2);
-        }
-        rq1.iter().chain(rq2).all(|x| x.is_finite())
+    fn q_row(&self, _: usize, rate: [&[f64]; 2], out: [&mut [f64]; 2]) -> bool {
+        copy_finite(&rate, out)
     }
-    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool {
-        // SAFETY: Sink contract, one call per row.
-        unsafe {
-            self.out[0].row_mut(i).copy_from_slice(ru);
-            self.out[1].row_mut(i).copy_from_slice(rv);
-            self.out[2].row_mut(i).copy_from_slice(rw);
-        }
-        ru.iter().chain(rv).chain(rw).all(|x| x.is_finite())
+    fn uvw_row(&self, _: usize, rate: [&[f64]; 3], out: [&mut [f64]; 3]) -> bool {
+        copy_finite(&rate, out)
+    }
+}
+
+fn copy_finite<const N: usize>(rate: &[&[f64]; N], out: [&mut [f64]; N]) -> bool {
+    let mut ok = true;
+    for (o, r) in out.into_iter().zip(rate) {
+        o.copy_from_slice(r);
+        ok &= r.iter().all(|x| x.is_finite());
+    }
+    ok
+}
+
+/// One strip's rows of the five output arrays (`u, v, w, q1, q2`), rows
+/// `r0..` of the whole; handed to one thread at a time.
+struct OutStrip<'a> {
+    r0: usize,
+    ns: usize,
+    rows: [&'a mut [f64]; 5],
+}
+
+impl OutStrip<'_> {
+    /// Global row `i` of fields `K..K + N`.
+    fn row<const K: usize, const N: usize>(&mut self, i: usize) -> [&mut [f64]; N] {
+        let lo = (i - self.r0) * self.ns;
+        let ns = self.ns;
+        let mut it = self.rows[K..K + N].iter_mut().map(|r| &mut r[lo..lo + ns]);
+        std::array::from_fn(|_| it.next().expect("N rows"))
     }
 }
 
@@ -337,20 +301,37 @@ impl Rhs {
         }
     }
 
-    /// Evaluates the right-hand side at `f`, handing every row of rates to
-    /// `sink`. Returns `false` if any sink call did. Allocates nothing.
-    pub fn apply<S: Sink>(&self, f: &Fields, sink: &S) -> bool {
+    /// Evaluates the right-hand side at `f`, handing every row of rates
+    /// with the same row of `out` to `sink`. Returns `false` if any sink
+    /// call did. Allocates nothing.
+    pub fn apply<S: Sink>(&self, f: &Fields, out: &mut Fields, sink: &S) -> bool {
         assert_eq!(f.grid, self.grid);
-        (0..self.scratch.len())
+        assert_eq!(out.grid, self.grid);
+        let ns = self.grid.ns;
+        let n = self.strip_rows * ns;
+        let Fields { u, v, w, q1, q2, .. } = out;
+        (
+            u.par_chunks_mut(n),
+            v.par_chunks_mut(n),
+            w.par_chunks_mut(n),
+            q1.par_chunks_mut(n),
+            q2.par_chunks_mut(n),
+        )
             .into_par_iter()
-            .map(|k| {
+            .enumerate()
+            .map(|(k, (u, v, w, q1, q2))| {
                 let mut guard = self.scratch[k].lock().unwrap_or_else(|e| e.into_inner());
-                self.strip(k, f, &mut guard, sink)
+                let strip = OutStrip {
+                    r0: k * self.strip_rows,
+                    ns,
+                    rows: [u, v, w, q1, q2],
+                };
+                self.strip(k, f, &mut guard, sink, strip)
             })
             .reduce(|| true, |a, b| a && b)
     }
 
-    fn strip<S: Sink>(&self, k: usize, f: &Fields, sc: &mut Scratch, sink: &S) -> bool {
+    fn strip<S: Sink>(&self, k: usize, f: &Fields, sc: &mut Scratch, sink: &S, mut out: OutStrip) -> bool {
         let nz = self.grid.nz;
         let r0 = k * self.strip_rows;
         let r1 = (r0 + self.strip_rows).min(nz);
@@ -362,13 +343,13 @@ impl Rhs {
             self.pass_a_row(f, i, a, own, sc);
             if own {
                 let [_, _, _, q1, q2] = &sc.r;
-                ok &= sink.q_row(i, q1, q2);
+                ok &= sink.q_row(i, [q1, q2], out.row::<3, 2>(i));
             }
         }
         for i in r0..r1 {
             self.pass_b_row(i - r0 + 1, sc);
             let [u, v, w, _, _] = &sc.r;
-            ok &= sink.uvw_row(i, u, v, w);
+            ok &= sink.uvw_row(i, [u, v, w], out.row::<0, 3>(i));
         }
         ok
     }
@@ -523,6 +504,6 @@ impl Rhs {
 
     /// The rates at `f` into `rates` (for diagnostics and multi-stage schemes).
     pub fn rates(&self, f: &Fields, rates: &mut Fields) -> bool {
-        self.apply(f, &RateSink::new(rates))
+        self.apply(f, rates, &RateSink)
     }
 }

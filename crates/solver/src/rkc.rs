@@ -20,7 +20,6 @@
 //! stage combination, with no full-size temporary.
 
 use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT};
-use model::rhs::{shared_fields, SharedRows};
 use model::{Field, Fields, Rhs, Sink};
 
 /// Damping parameter of the stability polynomial.
@@ -161,12 +160,11 @@ struct StageSink<'a> {
     y1: &'a Fields,
     y2: &'a Fields,
     f0: &'a Fields,
-    out: [SharedRows; 5],
     c: [f64; 5],
 }
 
 impl StageSink<'_> {
-    fn write(&self, k: usize, f: Field, i: usize, rate: &[f64]) -> bool {
+    fn write(&self, f: Field, i: usize, rate: &[f64], out: &mut [f64]) -> bool {
         let ns = self.y0.grid.ns;
         let r = i * ns..(i + 1) * ns;
         let (a, b, c, d) = (
@@ -175,8 +173,6 @@ impl StageSink<'_> {
             &self.y2.get(f)[r.clone()],
             &self.f0.get(f)[r],
         );
-        // SAFETY: the Sink contract gives this call exclusive use of row i.
-        let out = unsafe { self.out[k].row_mut(i) };
         let [c0, mu, nu, mth, gth] = self.c;
         let mut bad = 0u64;
         for j in 0..ns {
@@ -191,11 +187,23 @@ impl StageSink<'_> {
 }
 
 impl Sink for StageSink<'_> {
-    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool {
-        self.write(3, Field::Q1, i, rq1) & self.write(4, Field::Q2, i, rq2)
+    fn q_row(&self, i: usize, [r1, r2]: [&[f64]; 2], [o1, o2]: [&mut [f64]; 2]) -> bool {
+        self.write(Field::Q1, i, r1, o1) & self.write(Field::Q2, i, r2, o2)
     }
-    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool {
-        self.write(0, Field::U, i, ru) & self.write(1, Field::V, i, rv) & self.write(2, Field::W, i, rw)
+    fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
+        self.write(Field::U, i, ru, ou) & self.write(Field::V, i, rv, ov) & self.write(Field::W, i, rw, ow)
+    }
+}
+
+/// `stage[out]` to write, and the other stages to read (`None` at `out`).
+fn write_one(stage: &mut [Fields], out: usize) -> (&mut Fields, [Option<&Fields>; 3]) {
+    let [a, b, c] = stage else {
+        unreachable!("three stage buffers")
+    };
+    match out {
+        0 => (a, [None, Some(b), Some(c)]),
+        1 => (b, [Some(a), None, Some(c)]),
+        _ => (c, [Some(a), Some(b), None]),
     }
 }
 
@@ -374,21 +382,18 @@ impl Rkc2 {
         // Indices of Yⱼ₋₁, Yⱼ₋₂ (None: Y0 = yₙ itself) and the output buffer.
         let (mut prev, mut prev2, mut out): (usize, Option<usize>, usize) = (0, None, 1);
         for &(mu, nu, mt, gt) in &c.stages {
-            let target = shared_fields(&mut self.stage[out]);
-            let y2 = match prev2 {
-                Some(k) => &self.stage[k],
-                None => state,
-            };
+            let (target, read) = write_one(&mut self.stage, out);
+            let y1 = read[prev].expect("Yⱼ₋₁ is not the output");
+            let y2 = prev2.map_or(state, |k| read[k].expect("Yⱼ₋₂ is not the output"));
             let sink = StageSink {
                 y0: state,
-                y1: &self.stage[prev],
+                y1,
                 y2,
                 f0,
-                out: target,
                 c: [1.0 - mu - nu, mu, nu, mt * dt, gt * dt],
             };
-            if !rhs.apply(&self.stage[prev], &sink) {
-                next.clone_from(&self.stage[out]);
+            if !rhs.apply(y1, target, &sink) {
+                next.clone_from(target);
                 return Err(StepFailure);
             }
             let free = prev2.unwrap_or(3 - prev - out);

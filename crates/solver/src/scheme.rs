@@ -2,7 +2,6 @@
 //! implements lives in [`crate::stepping`], so schemes in modules of their
 //! own (`rkc`) import it without importing the registry that names them.
 
-use model::rhs::{shared_fields, SharedRows};
 use model::{Fields, Rhs, Sink};
 
 pub use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT};
@@ -12,16 +11,13 @@ pub struct Fd2Euler;
 
 struct EulerSink<'a> {
     old: &'a Fields,
-    new: [SharedRows; 5],
     dt: f64,
 }
 
 impl EulerSink<'_> {
-    fn write(&self, k: usize, i: usize, old: &[f64], r: &[f64]) -> bool {
+    fn write(&self, i: usize, old: &[f64], r: &[f64], out: &mut [f64]) -> bool {
         let ns = self.old.grid.ns;
         let o = &old[i * ns..(i + 1) * ns];
-        // SAFETY: the Sink contract gives this call exclusive use of row i.
-        let out = unsafe { self.new[k].row_mut(i) };
         // `!(|x| ≤ limit)` is true for NaN, ±Inf and blow-ups alike in one
         // comparison; an OR of comparisons vectorises, where a floating-point
         // max or sum would be a serial chain.
@@ -37,11 +33,11 @@ impl EulerSink<'_> {
 }
 
 impl Sink for EulerSink<'_> {
-    fn q_row(&self, i: usize, rq1: &[f64], rq2: &[f64]) -> bool {
-        self.write(3, i, &self.old.q1, rq1) & self.write(4, i, &self.old.q2, rq2)
+    fn q_row(&self, i: usize, [r1, r2]: [&[f64]; 2], [o1, o2]: [&mut [f64]; 2]) -> bool {
+        self.write(i, &self.old.q1, r1, o1) & self.write(i, &self.old.q2, r2, o2)
     }
-    fn uvw_row(&self, i: usize, ru: &[f64], rv: &[f64], rw: &[f64]) -> bool {
-        self.write(0, i, &self.old.u, ru) & self.write(1, i, &self.old.v, rv) & self.write(2, i, &self.old.w, rw)
+    fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
+        self.write(i, &self.old.u, ru, ou) & self.write(i, &self.old.v, rv, ov) & self.write(i, &self.old.w, rw, ow)
     }
 }
 
@@ -51,14 +47,7 @@ impl Scheme for Fd2Euler {
     }
 
     fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
-        let ok = rhs.apply(
-            state,
-            &EulerSink {
-                old: state,
-                new: shared_fields(next),
-                dt,
-            },
-        );
+        let ok = rhs.apply(state, next, &EulerSink { old: state, dt });
         if !ok {
             return Err(StepFailure);
         }
