@@ -1,6 +1,6 @@
 //! Time integration of the `fd2` semi-discretisation of the model crate.
 //!
-//! Schemes sit in one registry ([`scheme::SCHEMES`]) behind the [`Scheme`]
+//! Schemes sit in one registry ([`scheme::SCHEMES`], entries of data) behind the [`Scheme`]
 //! trait and are chosen by the manifest's `time.scheme`; tests loop over all
 //! of them. [`run::run`] drives a scheme from an initial state to `t_end`
 //! with field frames, series, checkpoints and blow-up detection, in a work

@@ -19,7 +19,7 @@
 //! Each stage is one fused sweep: the kernel's rates go straight into the
 //! stage combination, with no full-size temporary.
 
-use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT};
+use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT, C};
 use model::{Field, Fields, Rhs, Sink};
 
 /// Damping parameter of the stability polynomial.
@@ -97,8 +97,7 @@ impl Coefficients {
     /// The amplification `R(z)` of one step for `y′ = λy`, `z = hλ`, by the
     /// method's own stage recurrence (so it is exactly what a run does to a
     /// linear mode).
-    pub fn amplification(&self, z: nalgebra_free::C) -> nalgebra_free::C {
-        use nalgebra_free::C;
+    pub fn amplification(&self, z: C) -> C {
         let y0 = C::ONE;
         let f0 = z * y0;
         let mut prev2 = y0;
@@ -109,48 +108,6 @@ impl Coefficients {
             prev = next;
         }
         prev
-    }
-}
-
-/// A minimal complex number, so the amplification needs no dependency.
-pub mod nalgebra_free {
-    #[derive(Clone, Copy, Debug, PartialEq)]
-    pub struct C {
-        pub re: f64,
-        pub im: f64,
-    }
-    impl C {
-        pub const ONE: C = C { re: 1.0, im: 0.0 };
-        pub fn norm(self) -> f64 {
-            self.re.hypot(self.im)
-        }
-    }
-    impl std::ops::Add for C {
-        type Output = C;
-        fn add(self, o: C) -> C {
-            C {
-                re: self.re + o.re,
-                im: self.im + o.im,
-            }
-        }
-    }
-    impl std::ops::Mul for C {
-        type Output = C;
-        fn mul(self, o: C) -> C {
-            C {
-                re: self.re * o.re - self.im * o.im,
-                im: self.re * o.im + self.im * o.re,
-            }
-        }
-    }
-    impl std::ops::Mul<f64> for C {
-        type Output = C;
-        fn mul(self, k: f64) -> C {
-            C {
-                re: self.re * k,
-                im: self.im * k,
-            }
-        }
     }
 }
 
@@ -282,10 +239,6 @@ impl Rkc2 {
 }
 
 impl Scheme for Rkc2 {
-    fn name(&self) -> &'static str {
-        "fd2-rkc2"
-    }
-
     fn stages(&self) -> Option<usize> {
         self.coefficients().map(|c| c.s)
     }
@@ -300,8 +253,8 @@ impl Scheme for Rkc2 {
         self.stage = (0..3).map(|_| Fields::zeros(initial.grid)).collect();
     }
 
-    fn order(&self) -> u32 {
-        2
+    fn amplification(&self, z: C) -> C {
+        self.coefficients().expect("prepared").amplification(z)
     }
 
     fn attempt(
@@ -435,8 +388,8 @@ fn weighted_error(y0: &Fields, y1: &Fields, f0: &Fields, f1: &Fields, dt: f64, t
 
 #[cfg(test)]
 mod tests {
-    use super::nalgebra_free::C;
     use super::*;
+    use crate::stepping::C;
 
     #[test]
     fn stability_interval_grows_like_0653_s_squared() {

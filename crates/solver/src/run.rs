@@ -8,7 +8,7 @@
 //! frame at worst and ends bit-identical to an uninterrupted one.
 
 use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
-use crate::scheme::{by_name, BLOWUP_LIMIT};
+use crate::scheme::{entry, BLOWUP_LIMIT};
 use model::diagnostics::{deformation_texture, dissipation, free_energy, kymograph_lines, summary, uniformity};
 use model::initial::Initial;
 use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};
@@ -73,6 +73,8 @@ pub enum RunError {
     Work(#[from] WorkError),
     #[error("unknown scheme {0:?}")]
     UnknownScheme(String),
+    #[error("{0} has no error estimate: time.tolerance needs one of {adaptive:?}", adaptive = crate::scheme::adaptive_names())]
+    NoErrorEstimate(&'static str),
     /// Stopped on request after a checkpoint at `time`.
     #[error("interrupted at t = {time}; rerun to resume")]
     Interrupted { time: f64 },
@@ -162,7 +164,11 @@ fn interrupted(control: &Control) -> bool {
 pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Progress) -> Result<Finished, RunError> {
     let grid = spec.grid;
     let t = &spec.time;
-    let mut scheme = by_name(&t.scheme).ok_or_else(|| RunError::UnknownScheme(t.scheme.clone()))?;
+    let entry = entry(&t.scheme).ok_or_else(|| RunError::UnknownScheme(t.scheme.clone()))?;
+    if t.tolerance.is_some() && !entry.adaptive {
+        return Err(RunError::NoErrorEstimate(entry.name));
+    }
+    let mut scheme = (entry.make)();
     let initial = spec.initial.build(grid);
     let pressure = resolve_pressure(&spec.model, &initial);
     let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
@@ -253,7 +259,7 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
             // Adaptive steps: each attempt is clipped so that output times
             // (k·save_every, k·series_every, t_end) are hit exactly.
             let dt_max = t.dt_max.unwrap_or(f64::INFINITY);
-            let order = scheme.order();
+            let order = entry.order;
             progress.started((at.time / t.t_end * 1e4) as u64, 10_000);
             let checkpoint_interval = control.checkpoint_every_steps.map(|c| c as f64 * t.dt);
             let mut last_checkpoint = at.time;
@@ -264,7 +270,7 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                 let h = at.dt.min(dt_max).min(target - at.time);
                 let clipped = h < at.dt.min(dt_max);
                 let err = match scheme.attempt(&rhs, &mut state, &mut next, h, tol) {
-                    None => return Err(RunError::UnknownScheme(format!("{} has no error estimate", t.scheme))),
+                    None => unreachable!("{} is registered as adaptive", entry.name),
                     Some(Err(_)) => return Err(blow_up(at.step + 1, at.time + h, h, &next, state)),
                     Some(Ok(e)) => e,
                 };

@@ -4,7 +4,7 @@
 
 use model::{Fields, Rhs, Sink};
 
-pub use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT};
+pub use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT, C};
 
 /// Forward Euler on the fd2 right-hand side: the paper's scheme.
 pub struct Fd2Euler;
@@ -42,8 +42,8 @@ impl Sink for EulerSink<'_> {
 }
 
 impl Scheme for Fd2Euler {
-    fn name(&self) -> &'static str {
-        "fd2-euler"
+    fn amplification(&self, z: C) -> C {
+        C::ONE + z
     }
 
     fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
@@ -56,18 +56,52 @@ impl Scheme for Fd2Euler {
     }
 }
 
-/// Makes a fresh scheme.
-pub type Constructor = fn() -> Box<dyn Scheme>;
+/// One scheme as data: all that validation, the runner and the physics
+/// tests need to know of it. A new scheme is a module implementing
+/// [`Scheme`] and one entry in [`SCHEMES`]; `tests/physics.rs` then checks
+/// it for growth, dissipation, symmetries, order and determinism.
+pub struct SchemeEntry {
+    /// Its `time.scheme` name.
+    pub name: &'static str,
+    /// Order of accuracy in time (the step controller's exponent is
+    /// `1/(order + 1)`; the temporal-order test expects it).
+    pub order: u32,
+    /// Whether [`Scheme::attempt`] gives an error estimate, so that the
+    /// scheme accepts `time.tolerance`.
+    pub adaptive: bool,
+    /// A step inside the scheme's stability region at which the physics
+    /// tests measure single-mode growth (MODEL.md §5, 64 × 256 grid).
+    pub test_dt: f64,
+    pub make: fn() -> Box<dyn Scheme>,
+}
 
-/// Every scheme: `(time.scheme name, constructor)`.
-pub const SCHEMES: &[(&str, Constructor)] = &[
-    ("fd2-euler", || Box::new(Fd2Euler)),
-    ("fd2-rkc2", || Box::new(crate::rkc::Rkc2::default())),
+/// Every scheme (a static: one address per entry).
+pub static SCHEMES: &[SchemeEntry] = &[
+    SchemeEntry {
+        name: "fd2-euler",
+        order: 1,
+        adaptive: false,
+        test_dt: 0.1,
+        make: || Box::new(Fd2Euler),
+    },
+    SchemeEntry {
+        name: "fd2-rkc2",
+        order: 2,
+        adaptive: true,
+        test_dt: 1.0,
+        make: || Box::new(crate::rkc::Rkc2::default()),
+    },
 ];
 
-/// Schemes with an error estimate, which accept `time.tolerance`.
-pub const ADAPTIVE: &[&str] = &["fd2-rkc2"];
+pub fn entry(name: &str) -> Option<&'static SchemeEntry> {
+    SCHEMES.iter().find(|e| e.name == name)
+}
 
 pub fn by_name(name: &str) -> Option<Box<dyn Scheme>> {
-    SCHEMES.iter().find(|(n, _)| *n == name).map(|(_, make)| make())
+    entry(name).map(|e| (e.make)())
+}
+
+/// Names of the schemes that accept `time.tolerance`.
+pub fn adaptive_names() -> Vec<&'static str> {
+    SCHEMES.iter().filter(|e| e.adaptive).map(|e| e.name).collect()
 }

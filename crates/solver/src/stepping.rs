@@ -4,6 +4,8 @@
 
 use model::{Fields, Rhs};
 
+pub use complex::C;
+
 /// Values beyond this magnitude (or non-finite) stop a run as a blow-up:
 /// displacements of 10⁸ model lengths or nematic order of 10⁸ are no
 /// physical state of the shell, and Euler instabilities cross it within a
@@ -15,7 +17,6 @@ pub const BLOWUP_LIMIT: f64 = 1e8;
 pub struct StepFailure;
 
 pub trait Scheme: Send {
-    fn name(&self) -> &'static str;
     /// Called once before stepping with the run's *initial* state (also
     /// when a run resumes from a checkpoint), so that anything a scheme
     /// derives from the state, such as a stiffness estimate, is the same
@@ -38,13 +39,55 @@ pub trait Scheme: Send {
     ) -> Option<Result<f64, StepFailure>> {
         None
     }
-    /// Order of the method (the step controller's exponent is `1/(order + 1)`).
-    fn order(&self) -> u32 {
-        1
-    }
+    /// The amplification `R(z)` of one step for `y′ = λy`, `z = dt·λ`
+    /// (after [`Scheme::prepare`]): what the scheme does to a linear mode,
+    /// which the physics tests compare with a measured single-mode growth.
+    fn amplification(&self, z: C) -> C;
     /// Right-hand-side evaluations per step, for multi-stage schemes (after
     /// the first step, when it may depend on the state).
     fn stages(&self) -> Option<usize> {
         None
+    }
+}
+
+/// A minimal complex number, so stability polynomials need no dependency.
+pub mod complex {
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct C {
+        pub re: f64,
+        pub im: f64,
+    }
+    impl C {
+        pub const ONE: C = C { re: 1.0, im: 0.0 };
+        pub fn norm(self) -> f64 {
+            self.re.hypot(self.im)
+        }
+    }
+    impl std::ops::Add for C {
+        type Output = C;
+        fn add(self, o: C) -> C {
+            C {
+                re: self.re + o.re,
+                im: self.im + o.im,
+            }
+        }
+    }
+    impl std::ops::Mul for C {
+        type Output = C;
+        fn mul(self, o: C) -> C {
+            C {
+                re: self.re * o.re - self.im * o.im,
+                im: self.re * o.im + self.im * o.re,
+            }
+        }
+    }
+    impl std::ops::Mul<f64> for C {
+        type Output = C;
+        fn mul(self, k: f64) -> C {
+            C {
+                re: self.re * k,
+                im: self.im * k,
+            }
+        }
     }
 }

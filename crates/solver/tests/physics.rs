@@ -3,12 +3,12 @@
 //! dissipation identity, symmetries, determinism and convergence. Every test
 //! loops over all registered schemes where the property holds for them.
 
-use linear::discrete::{euler_rate, leading_eigenvalue, operator, slaved_rate, Spacing, Symbols};
+use linear::discrete::{leading_eigenvalue, operator, slaved_rate, Spacing, Symbols};
 use model::diagnostics::{dissipation, free_energy};
 use model::initial::{Initial, Mode};
 use model::{Coefficients, Fields, Grid, ModelParams, Pressure, Rhs};
 use solver::run::resolve_pressure;
-use solver::scheme::{by_name, Fd2Euler, Scheme};
+use solver::scheme::{by_name, entry, Fd2Euler, Scheme, SchemeEntry, C};
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
 fn mode(field: &str, amplitude: f64, m: i64, n: i64, phase: f64) -> Mode {
@@ -50,14 +50,25 @@ fn amplitude(f: &Fields, m: i64, n: i64) -> f64 {
     (re * re + im * im).sqrt()
 }
 
+/// A registered scheme, prepared for `rhs` from `initial` as a run does.
+fn prepared(e: &SchemeEntry, rhs: &Rhs, initial: &Fields, dt: f64) -> Box<dyn Scheme> {
+    let mut scheme = (e.make)();
+    scheme.prepare(rhs, initial, dt);
+    scheme
+}
+
 fn advance(scheme: &mut dyn Scheme, rhs: &Rhs, f: &mut Fields, next: &mut Fields, dt: f64, steps: usize) {
     for _ in 0..steps {
         scheme.step(rhs, f, next, dt).expect("stable step");
     }
 }
 
+/// MODEL.md §5 in the scheme's own discretisation: a single mode on the
+/// uniform state grows, per step, by the scheme's amplification `R(dt·λ)`
+/// of the exact eigenvalues `λ` of the fd2 linear operator (to 1e-6), and
+/// that rate tends to `λ` at the scheme's order.
 #[test]
-fn single_mode_growth_equals_the_discrete_eigenvalue() {
+fn single_mode_growth_is_each_schemes_amplification_of_the_discrete_eigenvalues() {
     // (ζ, ψ°, m, n): axial, circumferential and helical modes, extensile and
     // contractile, ψ ∈ {0, 30, ±45, 60, 90}; balanced pressure, λ = 0.
     let cases = [
@@ -72,61 +83,77 @@ fn single_mode_growth_equals_the_discrete_eigenvalue() {
         (0.03, 10.0, 3, 5),
     ];
     let grid = Grid::new(64, 256, 64.0, 100.0);
-    let dt = 0.1;
-    for (zeta, psi_deg, m, n) in cases {
-        let params = ModelParams {
-            zeta,
-            lambda: 0.0,
-            pressure: Pressure::Balanced,
-            ..ModelParams::default()
-        };
-        let s = Setup {
-            params,
-            grid,
-            initial: Initial {
-                director_deg: psi_deg,
-                q0: FRAC_1_SQRT_2,
-                disorder: None,
-                modes: vec![mode("w", 1e-8, m, n, 0.3)],
-                noise: None,
-            },
-        };
-        let mut f = s.initial.build(grid);
-        let rhs = s.rhs(&f);
-        let mut next = Fields::zeros(grid);
-        let mut scheme = Fd2Euler;
-        // Let the in-plane transients (rates ≲ −0.05) die out, then fit.
-        advance(&mut scheme, &rhs, &mut f, &mut next, dt, 4000);
-        let a1 = amplitude(&f, m, n);
-        advance(&mut scheme, &rhs, &mut f, &mut next, dt, 2000);
-        let a2 = amplitude(&f, m, n);
-        let measured = (a2 / a1).ln() / (2000.0 * dt);
-        let sp = Spacing {
-            dz: grid.dz(),
-            ds: grid.ds(),
-            lz: grid.lz,
-        };
-        let sym = Symbols::fd2(&sp, grid.radius, m, n);
-        let op = operator(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
-        let expected = euler_rate(&op, dt);
-        assert!(expected > 0.0, "case {zeta} {psi_deg} {m} {n} should grow");
-        let rel = (measured - expected).abs() / expected.abs();
-        assert!(
-            rel <= 1e-6,
-            "ζ={zeta} ψ={psi_deg} ({m},{n}): measured {measured:.12e}, I+dtM gives {expected:.12e} (rel {rel:.1e})"
-        );
-        // The Euler rate tends to the eigenvalue of M at O(dt).
-        let lambda = leading_eigenvalue(&op).re;
-        assert!(
-            (expected - lambda).abs() <= dt * lambda * lambda,
-            "{expected} vs {lambda}"
-        );
-        // MODEL.md §5 with the scheme's symbols (in-plane slaved, director frozen).
-        let slaved = slaved_rate(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
-        assert!(
-            (lambda - slaved).abs() <= 0.01 * slaved.abs(),
-            "§5 limit: {lambda} vs slaved {slaved}"
-        );
+    for e in solver::SCHEMES {
+        let dt = e.test_dt;
+        for (zeta, psi_deg, m, n) in cases {
+            let params = ModelParams {
+                zeta,
+                lambda: 0.0,
+                pressure: Pressure::Balanced,
+                ..ModelParams::default()
+            };
+            let s = Setup {
+                params,
+                grid,
+                initial: Initial {
+                    director_deg: psi_deg,
+                    q0: FRAC_1_SQRT_2,
+                    disorder: None,
+                    modes: vec![mode("w", 1e-8, m, n, 0.3)],
+                    noise: None,
+                },
+            };
+            let mut f = s.initial.build(grid);
+            let rhs = s.rhs(&f);
+            let mut next = Fields::zeros(grid);
+            let mut scheme = prepared(e, &rhs, &f, dt);
+            // Let the in-plane transients (rates ≲ −0.05) die out over 400
+            // time units, then fit over 200.
+            let (warm, fit) = ((400.0 / dt) as usize, (200.0 / dt) as usize);
+            advance(scheme.as_mut(), &rhs, &mut f, &mut next, dt, warm);
+            let a1 = amplitude(&f, m, n);
+            advance(scheme.as_mut(), &rhs, &mut f, &mut next, dt, fit);
+            let measured = (amplitude(&f, m, n) / a1).ln() / (fit as f64 * dt);
+            let sym = Symbols::fd2(
+                &Spacing {
+                    dz: grid.dz(),
+                    ds: grid.ds(),
+                    lz: grid.lz,
+                },
+                grid.radius,
+                m,
+                n,
+            );
+            let op = operator(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
+            let expected = op
+                .complex_eigenvalues()
+                .iter()
+                .map(|l| {
+                    let z = C {
+                        re: dt * l.re,
+                        im: dt * l.im,
+                    };
+                    scheme.amplification(z).norm().ln() / dt
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            let case = format!("{}: ζ={zeta} ψ={psi_deg} ({m},{n}) dt={dt}", e.name);
+            assert!(expected > 0.0, "{case} should grow");
+            let rel = (measured - expected).abs() / expected.abs();
+            assert!(
+                rel <= 1e-6,
+                "{case}: measured {measured:.12e}, R(dt·λ) gives {expected:.12e} (rel {rel:.1e})"
+            );
+            // The scheme's rate tends to the eigenvalue at its order.
+            let lambda = leading_eigenvalue(&op).re;
+            let bound = dt.powi(e.order as i32) * lambda.abs().powi(e.order as i32 + 1);
+            assert!((expected - lambda).abs() <= bound, "{case}: {expected} vs {lambda}");
+            // MODEL.md §5 with the scheme's symbols (in-plane slaved, director frozen).
+            let slaved = slaved_rate(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
+            assert!(
+                (lambda - slaved).abs() <= 0.01 * slaved.abs(),
+                "§5 limit: {lambda} vs slaved {slaved}"
+            );
+        }
     }
 }
 
@@ -219,11 +246,12 @@ fn gradient_flow_obeys_the_dissipation_identity() {
 fn gradient_flow_free_energy_never_increases() {
     let grid = Grid::new(32, 48, 32.0, 8.0);
     let params = gradient_flow_params();
-    for (name, make) in solver::SCHEMES {
-        let mut scheme = make();
+    for e in solver::SCHEMES {
+        let name = e.name;
         let mut f = smooth_random_state(grid).build(grid);
         let coef = Coefficients::new(&params, 0.0);
         let rhs = Rhs::new(grid, coef);
+        let mut scheme = prepared(e, &rhs, &f, 0.02);
         let mut next = Fields::zeros(grid);
         let mut last = free_energy(&f, &coef);
         let first = last;
@@ -273,11 +301,13 @@ fn mirrored(f: &Fields) -> Fields {
     out
 }
 
-fn evolve(params: &ModelParams, f0: &Fields, steps: usize) -> Fields {
+/// `steps` steps of 0.05 of a registered scheme.
+fn evolve(e: &SchemeEntry, params: &ModelParams, f0: &Fields, steps: usize) -> Fields {
     let mut f = f0.clone();
     let rhs = Rhs::new(f.grid, Coefficients::new(params, resolve_pressure(params, f0)));
     let mut next = Fields::zeros(f.grid);
-    advance(&mut Fd2Euler, &rhs, &mut f, &mut next, 0.05, steps);
+    let mut scheme = prepared(e, &rhs, f0, 0.05);
+    advance(scheme.as_mut(), &rhs, &mut f, &mut next, 0.05, steps);
     f
 }
 
@@ -304,22 +334,27 @@ fn translations_and_the_mirror_commute_with_the_dynamics_exactly() {
         seed: 3,
     });
     let f0 = init.build(grid);
-    let ref_end = evolve(&params, &f0, 300);
-    assert_eq!(
-        bits(&evolve(&params, &shifted(&f0, 5, 0), 300)),
-        bits(&shifted(&ref_end, 5, 0)),
-        "z translation"
-    );
-    assert_eq!(
-        bits(&evolve(&params, &shifted(&f0, 0, 7), 300)),
-        bits(&shifted(&ref_end, 0, 7)),
-        "s translation"
-    );
-    assert_eq!(
-        bits(&evolve(&params, &mirrored(&f0), 300)),
-        bits(&mirrored(&ref_end)),
-        "mirror s → −s, v → −v, q2 → −q2"
-    );
+    for e in solver::SCHEMES {
+        let ref_end = evolve(e, &params, &f0, 300);
+        assert_eq!(
+            bits(&evolve(e, &params, &shifted(&f0, 5, 0), 300)),
+            bits(&shifted(&ref_end, 5, 0)),
+            "{}: z translation",
+            e.name
+        );
+        assert_eq!(
+            bits(&evolve(e, &params, &shifted(&f0, 0, 7), 300)),
+            bits(&shifted(&ref_end, 0, 7)),
+            "{}: s translation",
+            e.name
+        );
+        assert_eq!(
+            bits(&evolve(e, &params, &mirrored(&f0), 300)),
+            bits(&mirrored(&ref_end)),
+            "{}: mirror s → −s, v → −v, q2 → −q2",
+            e.name
+        );
+    }
 }
 
 #[test]
@@ -337,12 +372,14 @@ fn one_and_two_threads_give_bit_identical_fields() {
         amplitude: 1e-3,
         seed: 7,
     });
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| bits(&evolve(&params, &init.build(grid), 500)))
-    };
-    assert_eq!(run(1), run(2));
-    assert_eq!(run(2), run(3));
+    for e in solver::SCHEMES {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| bits(&evolve(e, &params, &init.build(grid), 500)))
+        };
+        assert_eq!(run(1), run(2), "{}", e.name);
+        assert_eq!(run(2), run(3), "{}", e.name);
+    }
 }
 
 #[test]
@@ -397,95 +434,33 @@ fn spatial_convergence_is_second_order() {
     );
 }
 
+/// The registry's data agree with the schemes: names unique and found,
+/// and exactly the entries marked adaptive give an error estimate.
 #[test]
-fn every_registered_scheme_is_constructible_by_name() {
-    for (name, _) in solver::SCHEMES {
-        assert_eq!(by_name(name).unwrap().name(), *name);
+fn every_registry_entry_is_what_its_scheme_does() {
+    let grid = Grid::new(16, 16, 16.0, 4.0);
+    let params = ModelParams::default();
+    let mut f = smooth_random_state(grid).build(grid);
+    let rhs = Rhs::new(grid, Coefficients::new(&params, resolve_pressure(&params, &f)));
+    let mut next = Fields::zeros(grid);
+    for (k, e) in solver::SCHEMES.iter().enumerate() {
+        assert!(std::ptr::eq(entry(e.name).unwrap(), e), "{} found as itself", e.name);
+        assert!(
+            solver::SCHEMES[..k].iter().all(|o| o.name != e.name),
+            "{} twice",
+            e.name
+        );
+        let mut scheme = prepared(e, &rhs, &f, 0.05);
+        let estimate = scheme.attempt(&rhs, &mut f, &mut next, 0.05, 1e-5);
+        assert_eq!(estimate.is_some(), e.adaptive, "{}: error estimate", e.name);
+        assert!(e.order >= 1 && e.test_dt > 0.0);
     }
     assert!(by_name("rk4").is_none());
 }
 
 mod rkc2 {
     use super::*;
-    use linear::discrete::operator;
-    use solver::rkc::nalgebra_free::C;
     use solver::rkc::Rkc2;
-
-    #[test]
-    fn single_mode_growth_is_the_stability_polynomial_of_the_discrete_eigenvalues() {
-        // dt = 1 is 3× Euler's stability limit on this grid.
-        let grid = Grid::new(64, 256, 64.0, 100.0);
-        let dt = 1.0;
-        for (zeta, psi_deg, m, n) in [
-            (0.04, 0.0, 4, 0),
-            (-0.04, 0.0, 0, 39),
-            (-0.04, 60.0, 4, -23),
-            (0.04, 45.0, 3, 20),
-        ] {
-            let params = ModelParams {
-                zeta,
-                lambda: 0.0,
-                pressure: Pressure::Balanced,
-                ..ModelParams::default()
-            };
-            let s = Setup {
-                params,
-                grid,
-                initial: Initial {
-                    director_deg: psi_deg,
-                    q0: FRAC_1_SQRT_2,
-                    disorder: None,
-                    modes: vec![mode("w", 1e-8, m, n, 0.3)],
-                    noise: None,
-                },
-            };
-            let mut f = s.initial.build(grid);
-            let rhs = s.rhs(&f);
-            let mut next = Fields::zeros(grid);
-            let mut scheme = Rkc2::default();
-            advance(&mut scheme, &rhs, &mut f, &mut next, dt, 400);
-            let a1 = amplitude(&f, m, n);
-            advance(&mut scheme, &rhs, &mut f, &mut next, dt, 200);
-            let measured = (amplitude(&f, m, n) / a1).ln() / (200.0 * dt);
-            let coef = scheme.coefficients().unwrap();
-            assert!(coef.s >= 3, "stages {}", coef.s);
-            let sym = Symbols::fd2(
-                &Spacing {
-                    dz: grid.dz(),
-                    ds: grid.ds(),
-                    lz: grid.lz,
-                },
-                grid.radius,
-                m,
-                n,
-            );
-            let op = operator(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
-            let expected = op
-                .complex_eigenvalues()
-                .iter()
-                .map(|l| {
-                    coef.amplification(C {
-                        re: dt * l.re,
-                        im: dt * l.im,
-                    })
-                    .norm()
-                    .ln()
-                        / dt
-                })
-                .fold(f64::NEG_INFINITY, f64::max);
-            let rel = (measured - expected).abs() / expected.abs();
-            assert!(
-                rel <= 1e-6,
-                "({m},{n}) ψ={psi_deg}: measured {measured:.12e}, R(dt·λ) gives {expected:.12e} ({rel:.1e})"
-            );
-            // Second order: the rate is the eigenvalue up to O(dt²).
-            let lambda = leading_eigenvalue(&op).re;
-            assert!(
-                (expected - lambda).abs() <= dt * dt * lambda.abs().powi(3),
-                "{expected} vs {lambda}"
-            );
-        }
-    }
 
     fn smooth_problem() -> (Setup, f64) {
         let grid = Grid::new(32, 48, 32.0, 8.0);
@@ -509,6 +484,7 @@ mod rkc2 {
         let (s, t_end) = smooth_problem();
         let mut f = s.initial.build(s.grid);
         let rhs = s.rhs(&f);
+        scheme.prepare(&rhs, &f, dt);
         let mut next = Fields::zeros(s.grid);
         advance(scheme, &rhs, &mut f, &mut next, dt, (t_end / dt).round() as usize);
         f
@@ -521,22 +497,28 @@ mod rkc2 {
             .fold(0.0, f64::max)
     }
 
+    /// Every scheme converges in time at its registered order on a smooth
+    /// nonlinear problem: errors against its own run at dt = 0.0025 over
+    /// three halvings from 0.2.
     #[test]
-    fn temporal_order_is_two_over_three_halvings() {
-        // From dt = 0.4 the first halving is not yet asymptotic (order 1.4
-        // measured there: the stage count, and so the error constant, changes
-        // with dt); from 0.2 down it is.
-        let reference = solve(&mut Rkc2::default(), 0.0025);
-        let errors: Vec<f64> = [0.2, 0.1, 0.05, 0.025]
-            .iter()
-            .map(|&dt| max_diff(&solve(&mut Rkc2::default(), dt), &reference))
-            .collect();
-        for k in 0..3 {
-            let order = (errors[k] / errors[k + 1]).log2();
-            assert!(
-                (order - 2.0).abs() < 0.3,
-                "dt halving {k}: order {order:.2} (errors {errors:?})"
-            );
+    fn temporal_order_is_each_schemes_order_over_three_halvings() {
+        // From dt = 0.4 the first RKC2 halving is not yet asymptotic (order
+        // 1.4 measured there: the stage count, and so the error constant,
+        // changes with dt); from 0.2 down it is.
+        for e in solver::SCHEMES {
+            let reference = solve((e.make)().as_mut(), 0.0025);
+            let errors: Vec<f64> = [0.2, 0.1, 0.05, 0.025]
+                .iter()
+                .map(|&dt| max_diff(&solve((e.make)().as_mut(), dt), &reference))
+                .collect();
+            for k in 0..3 {
+                let order = (errors[k] / errors[k + 1]).log2();
+                assert!(
+                    (order - f64::from(e.order)).abs() < 0.3,
+                    "{}: dt halving {k}: order {order:.2} (errors {errors:?})",
+                    e.name
+                );
+            }
         }
     }
 

@@ -228,7 +228,7 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), Manifes
     c.count("grid.ns", g.ns.unwrap_or(614), 4)?;
     let lz = c.positive("grid.lz", g.lz.unwrap_or(614.0))?;
     let t = &m.time;
-    let schemes: Vec<&str> = solver::SCHEMES.iter().map(|s| s.0).collect();
+    let schemes: Vec<&str> = solver::SCHEMES.iter().map(|s| s.name).collect();
     c.word("time.scheme", t.scheme.as_deref().unwrap_or("fd2-euler"), &schemes)?;
     let dt = c.positive("time.dt", t.dt.unwrap_or(0.05))?;
     let t_end = c.positive("time.t_end", t.t_end.unwrap_or(25_000.0))?;
@@ -239,12 +239,12 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), Manifes
     let scheme = t.scheme.as_deref().unwrap_or("fd2-euler");
     if let Some(tol) = t.tolerance {
         c.positive("time.tolerance", tol)?;
-        if !solver::scheme::ADAPTIVE.contains(&scheme) {
+        if !solver::scheme::entry(scheme).is_some_and(|e| e.adaptive) {
             return Err(c.err(
                 "time.tolerance",
                 format!(
                     "{scheme:?} has no error estimate; adaptive stepping needs one of {:?}",
-                    solver::scheme::ADAPTIVE
+                    solver::scheme::adaptive_names()
                 ),
             ));
         }
