@@ -161,6 +161,116 @@ fn interrupted(control: &Control) -> bool {
         .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed) != 0)
 }
 
+/// What falls due after an accepted step.
+struct Due {
+    series: bool,
+    frame: bool,
+    /// The control's checkpoint interval has passed (a frame always
+    /// checkpoints).
+    checkpoint: bool,
+    last: bool,
+    /// Progress to report, in the units given to `Progress::started`.
+    report: Option<u64>,
+}
+
+/// The one output schedule of fixed and adaptive stepping alike: the series
+/// row and the frame when due, a checkpoint with every frame and at the
+/// control's interval, progress, and the stop on request (after a
+/// checkpoint) — so both kinds of run write the same files the same way.
+struct Outputs<'a> {
+    work: &'a WorkDir,
+    control: &'a Control,
+    progress: &'a dyn Progress,
+    rhs: &'a Rhs,
+    model: &'a ModelParams,
+    rates: Fields,
+}
+
+impl Outputs<'_> {
+    fn series(&mut self, at: &mut Position, state: &Fields, dt: f64) -> Result<(), RunError> {
+        let row = series_row(self.rhs, self.model, state, &mut self.rates, at.time, dt);
+        self.work.append_series(&row)?;
+        at.series_rows += 1;
+        Ok(())
+    }
+
+    fn frame(&mut self, at: &mut Position, state: &Fields) -> Result<(), RunError> {
+        at.frames += 1;
+        self.work.write_frame(at.frames - 1, at, state)?;
+        Ok(())
+    }
+
+    fn after_step(&mut self, at: &mut Position, state: &Fields, dt: f64, due: Due) -> Result<(), RunError> {
+        if due.series {
+            self.series(at, state, dt)?;
+        }
+        if due.frame {
+            self.frame(at, state)?;
+        }
+        if due.frame || due.checkpoint {
+            self.work.save_checkpoint(&self.control.run_key, at, state)?;
+        }
+        if let Some(r) = due.report {
+            self.progress.advanced(r, at.time);
+        }
+        if !due.last && interrupted(self.control) {
+            self.work.save_checkpoint(&self.control.run_key, at, state)?;
+            return Err(RunError::Interrupted { time: at.time });
+        }
+        Ok(())
+    }
+}
+
+/// The state to start from: the last good checkpoint of the work directory
+/// (later files discarded, and said so), or `initial` in an emptied one.
+fn start(
+    work: &WorkDir,
+    control: &Control,
+    progress: &dyn Progress,
+    initial: Fields,
+    dt: f64,
+) -> Result<(Fields, Position, Option<u64>), RunError> {
+    let grid = initial.grid;
+    let (checkpoint, notes) = work.recover(grid, &control.run_key)?;
+    for n in &notes {
+        progress.note(n);
+    }
+    Ok(match checkpoint {
+        Some(c) => {
+            work.rewind(c.at.frames, c.at.series_rows, grid)?;
+            (c.state, c.at, Some(c.at.step))
+        }
+        None => {
+            work.reset()?;
+            let at = Position {
+                step: 0,
+                frames: 0,
+                series_rows: 0,
+                rejected: 0,
+                time: 0.0,
+                dt,
+            };
+            (initial, at, None)
+        }
+    })
+}
+
+/// The blow-up of the step to `time`: where `next` first went bad, and the
+/// last good `state`.
+fn blow_up(step: u64, time: f64, dt: f64, next: &Fields, state: Fields) -> RunError {
+    let (field, i, j, value) = next.find_bad(BLOWUP_LIMIT).unwrap_or((Field::W, 0, 0, f64::NAN));
+    RunError::BlowUp {
+        step,
+        time,
+        dt,
+        field: field.name(),
+        i,
+        j,
+        value,
+        last_good: Box::new(state),
+    }
+}
+
 pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Progress) -> Result<Finished, RunError> {
     let grid = spec.grid;
     let t = &spec.time;
@@ -174,52 +284,20 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
     scheme.prepare(&rhs, &initial, t.dt);
     let n_steps = steps_of(t.t_end, t.dt);
-    let (checkpoint, notes) = work.recover(grid, &control.run_key)?;
-    for n in &notes {
-        progress.note(n);
-    }
-    let (mut state, mut at, resumed_from) = match checkpoint {
-        Some(c) => {
-            work.rewind(c.at.frames, c.at.series_rows, grid)?;
-            (c.state, c.at, Some(c.at.step))
-        }
-        None => {
-            work.reset()?;
-            (
-                initial,
-                Position {
-                    step: 0,
-                    frames: 0,
-                    series_rows: 0,
-                    rejected: 0,
-                    time: 0.0,
-                    dt: t.dt,
-                },
-                None,
-            )
-        }
-    };
+    let (mut state, mut at, resumed_from) = start(work, control, progress, initial, t.dt)?;
     let mut next = Fields::zeros(grid);
-    let mut rates = Fields::zeros(grid);
-    if at.step == 0 && at.frames == 0 {
-        work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, 0.0, t.dt))?;
-        at.series_rows += 1;
-        at.frames += 1;
-        work.write_frame(0, &at, &state)?;
-    }
-    let blow_up = |step: u64, time: f64, dt: f64, next: &Fields, state: Fields| {
-        let (field, i, j, value) = next.find_bad(BLOWUP_LIMIT).unwrap_or((Field::W, 0, 0, f64::NAN));
-        RunError::BlowUp {
-            step,
-            time,
-            dt,
-            field: field.name(),
-            i,
-            j,
-            value,
-            last_good: Box::new(state),
-        }
+    let mut out = Outputs {
+        work,
+        control,
+        progress,
+        rhs: &rhs,
+        model: &spec.model,
+        rates: Fields::zeros(grid),
     };
+    if at.step == 0 && at.frames == 0 {
+        out.series(&mut at, &state, t.dt)?;
+        out.frame(&mut at, &state)?;
+    }
     match t.tolerance {
         None => {
             // Fixed steps, counted: t = step·dt exactly.
@@ -234,25 +312,14 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                 at.step += 1;
                 at.time = at.step as f64 * t.dt;
                 let last = at.step == n_steps;
-                if at.step % per_series == 0 || last {
-                    work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, at.time, t.dt))?;
-                    at.series_rows += 1;
-                }
-                let framed = at.step % per_save == 0 || last;
-                if framed {
-                    at.frames += 1;
-                    work.write_frame(at.frames - 1, &at, &state)?;
-                }
-                if framed || control.checkpoint_every_steps.is_some_and(|c| at.step % c == 0) {
-                    work.save_checkpoint(&control.run_key, &at, &state)?;
-                }
-                if at.step % report_every == 0 || last {
-                    progress.advanced(at.step, at.time);
-                }
-                if !last && interrupted(control) {
-                    work.save_checkpoint(&control.run_key, &at, &state)?;
-                    return Err(RunError::Interrupted { time: at.time });
-                }
+                let due = Due {
+                    series: at.step % per_series == 0 || last,
+                    frame: at.step % per_save == 0 || last,
+                    checkpoint: control.checkpoint_every_steps.is_some_and(|c| at.step % c == 0),
+                    last,
+                    report: (at.step % report_every == 0 || last).then_some(at.step),
+                };
+                out.after_step(&mut at, &state, t.dt, due)?;
             }
         }
         Some(tol) => {
@@ -287,24 +354,17 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                     at.time + h
                 };
                 at.dt = if clipped { at.dt.max(proposal) } else { proposal };
-                if at.time == next_series {
-                    work.append_series(&series_row(&rhs, &spec.model, &state, &mut rates, at.time, h))?;
-                    at.series_rows += 1;
-                }
-                let framed = at.time == next_frame;
-                if framed {
-                    at.frames += 1;
-                    work.write_frame(at.frames - 1, &at, &state)?;
-                }
-                if framed || checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c) {
-                    work.save_checkpoint(&control.run_key, &at, &state)?;
+                let due = Due {
+                    series: at.time == next_series,
+                    frame: at.time == next_frame,
+                    checkpoint: checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c),
+                    last: at.time >= t.t_end,
+                    report: Some((at.time / t.t_end * 1e4) as u64),
+                };
+                if due.frame || due.checkpoint {
                     last_checkpoint = at.time;
                 }
-                progress.advanced((at.time / t.t_end * 1e4) as u64, at.time);
-                if at.time < t.t_end && interrupted(control) {
-                    work.save_checkpoint(&control.run_key, &at, &state)?;
-                    return Err(RunError::Interrupted { time: at.time });
-                }
+                out.after_step(&mut at, &state, h, due)?;
             }
         }
     }
