@@ -441,7 +441,7 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
         };
         sim0.get_or_insert(sim);
         let a = analyse(&store.open_result(h)?)?;
-        let (x, y) = (sim.model.lambda / sim.model.E, sim.model.zeta / sim.model.E);
+        let (x, y) = (sim.model.lambda_over_e(), sim.model.zeta_over_e());
         let k = match cells
             .iter()
             .position(|c| (c.x - x).abs() < 1e-12 && (c.y - y).abs() < 1e-12)
@@ -555,7 +555,7 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
         let RunSpec::Simulation { sim, .. } = &p.spec else {
             bail!("{}: simulation markers come from simulations", d.experiment.id)
         };
-        let zeta = sim.model.zeta / sim.model.E;
+        let zeta = sim.model.zeta_over_e();
         if zeta * activity.sign() <= 0.0 {
             continue;
         }
@@ -570,8 +570,8 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
         };
         let sigma_prime = domain.max_growth(&sh, zeta, psi).0;
         let predicted = sigma_prime > 0.0;
-        // Eq. (11)'s σ′ in model time units: σ = σ′ h E / (γ R²).
-        let sigma = sigma_prime * sim.model.h * sim.model.E / (sim.model.gamma * sim.model.R * sim.model.R);
+        // Eq. (11)'s σ′ in model time units.
+        let sigma = sigma_prime * sim.model.rate_unit();
         total += 1;
         if predicted == unstable {
             agree += 1;

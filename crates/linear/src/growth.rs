@@ -137,7 +137,7 @@ pub fn growth_rate_dimensional(p: &ModelParams, alpha: f64, n: f64, psi: f64, q0
 
 /// Converts a dimensional growth rate to the paper's `σ' = σγR²/(hE)`.
 pub fn to_dimensionless_rate(p: &ModelParams, sigma: f64) -> f64 {
-    sigma * p.gamma * p.R * p.R / (p.h * p.E)
+    sigma / p.rate_unit()
 }
 
 #[cfg(test)]

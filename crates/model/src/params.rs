@@ -63,6 +63,46 @@ impl Default for ModelParams {
 }
 
 impl ModelParams {
+    /// The names of the scalar parameters, in the order of
+    /// [`ModelParams::scalars`]: the one list the result files' `model_*`
+    /// attributes and the sweepable `[model]` keys are made from.
+    pub const SCALAR_NAMES: [&'static str; 11] =
+        ["E", "nu", "h", "R", "L", "A", "eta", "gamma", "Gamma", "zeta", "lambda"];
+
+    /// The scalar parameters, in the order of [`ModelParams::SCALAR_NAMES`].
+    pub fn scalars(&self) -> [f64; 11] {
+        [
+            self.E,
+            self.nu,
+            self.h,
+            self.R,
+            self.L,
+            self.A,
+            self.eta,
+            self.gamma,
+            self.Gamma,
+            self.zeta,
+            self.lambda,
+        ]
+    }
+
+    /// The activity `ζ/E` of MODEL.md §5 and the paper's Fig. 1–2 axes
+    /// (`ζ` is stored in absolute units).
+    pub fn zeta_over_e(&self) -> f64 {
+        self.zeta / self.E
+    }
+
+    /// The coupling `λ/E` of the paper's Fig. 2 state diagram.
+    pub fn lambda_over_e(&self) -> f64 {
+        self.lambda / self.E
+    }
+
+    /// The paper's rate unit `hE/(γR²)`: a growth rate is `σ = σ′ · rate_unit`
+    /// with `σ′` of eq. (11).
+    pub fn rate_unit(&self) -> f64 {
+        self.h * self.E / (self.gamma * self.R * self.R)
+    }
+
     /// Flexural rigidity `D = E h³ / (12 (1 − ν²))` (MODEL.md §2).
     pub fn rigidity(&self) -> f64 {
         self.E * self.h.powi(3) / (12.0 * (1.0 - self.nu * self.nu))

@@ -134,12 +134,6 @@ fn line_axis(name: &str) -> Option<model::diagnostics::LineAxis> {
         .map(|(_, a)| *a)
 }
 
-const MODEL_ATTRS: [&str; 11] = ["E", "nu", "h", "R", "L", "A", "eta", "gamma", "Gamma", "zeta", "lambda"];
-
-fn model_values(m: &ModelParams) -> [f64; 11] {
-    [m.E, m.nu, m.h, m.R, m.L, m.A, m.eta, m.gamma, m.Gamma, m.zeta, m.lambda]
-}
-
 /// Writes a simulation result's datasets and root attributes (provenance
 /// comes with [`store::PendingResult::commit`]).
 pub struct Writer<'a> {
@@ -175,7 +169,7 @@ impl<'a> Writer<'a> {
         if let Some(tol) = a.tolerance {
             w.attr_f64("/", "tolerance", tol)?;
         }
-        for (k, v) in MODEL_ATTRS.iter().zip(model_values(&a.model)) {
+        for (k, v) in ModelParams::SCALAR_NAMES.iter().zip(a.model.scalars()) {
             w.attr_f64("/", &format!("model_{k}"), v)?;
         }
         Ok(Writer { w, grid: g })

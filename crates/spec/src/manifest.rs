@@ -75,6 +75,20 @@ pub struct GridSection {
     pub lz: Option<f64>,
 }
 
+/// The grid defaults, in one place: the paper's 614 × 614 points on
+/// `Lz = 614`.
+impl GridSection {
+    pub fn nz(&self) -> i64 {
+        self.nz.unwrap_or(614)
+    }
+    pub fn ns(&self) -> i64 {
+        self.ns.unwrap_or(614)
+    }
+    pub fn lz(&self) -> f64 {
+        self.lz.unwrap_or(614.0)
+    }
+}
+
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
@@ -90,6 +104,29 @@ pub struct TimeSection {
     pub tolerance: Option<f64>,
     /// Largest adaptive step.
     pub dt_max: Option<f64>,
+}
+
+/// The time defaults, in one place: the paper's scheme, 500 000 Euler
+/// steps of 0.05 to T = 25 000, a frame every 50.
+impl TimeSection {
+    pub fn scheme(&self) -> &str {
+        self.scheme.as_deref().unwrap_or("fd2-euler")
+    }
+    pub fn dt(&self) -> f64 {
+        self.dt.unwrap_or(0.05)
+    }
+    pub fn t_end(&self) -> f64 {
+        self.t_end.unwrap_or(25_000.0)
+    }
+    pub fn save_every(&self) -> f64 {
+        self.save_every.unwrap_or(50.0)
+    }
+    /// Ten series samples per frame, at least one per step.
+    pub fn series_every(&self) -> f64 {
+        let (dt, save) = (self.dt(), self.save_every());
+        self.series_every
+            .unwrap_or_else(|| (save / dt / 10.0).round().max(1.0) * dt)
+    }
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]

@@ -344,6 +344,22 @@ pub fn apply(file: &Path, table: &mut toml::Table, point: &SweepPoint) -> Result
 mod tests {
     use super::*;
 
+    /// The model's one list of parameter names is what `[model]` accepts
+    /// and what a sweep may vary (with `pressure`, which is not a scalar).
+    #[test]
+    fn model_keys_are_the_models_own_list() {
+        let swept: Vec<&str> = SWEEPABLE.iter().filter(|s| s.1 == "model").map(|s| s.0).collect();
+        let mut want = model::ModelParams::SCALAR_NAMES.to_vec();
+        want.push("pressure");
+        assert_eq!(swept, want);
+        let table: String = model::ModelParams::SCALAR_NAMES
+            .iter()
+            .map(|k| format!("{k} = 0.1\n"))
+            .collect();
+        let parsed: Result<crate::manifest::ModelSection, _> = toml::from_str(&table);
+        assert!(parsed.is_ok(), "{parsed:?}");
+    }
+
     fn sweep(src: &str) -> Result<Sweep, ManifestError> {
         parse(Path::new("m.toml"), &src.parse::<toml::Table>().unwrap())
     }

@@ -224,19 +224,19 @@ fn nematic(c: &Check, i: &crate::manifest::InitialSection) -> Result<Nematic, Ma
 /// Checks `[grid]`, `[time]`, `[initial]`; returns `(lz, nematic)`.
 fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), ManifestError> {
     let g = &m.grid;
-    c.count("grid.nz", g.nz.unwrap_or(614), 4)?;
-    c.count("grid.ns", g.ns.unwrap_or(614), 4)?;
-    let lz = c.positive("grid.lz", g.lz.unwrap_or(614.0))?;
+    c.count("grid.nz", g.nz(), 4)?;
+    c.count("grid.ns", g.ns(), 4)?;
+    let lz = c.positive("grid.lz", g.lz())?;
     let t = &m.time;
     let schemes: Vec<&str> = solver::SCHEMES.iter().map(|s| s.name).collect();
-    c.word("time.scheme", t.scheme.as_deref().unwrap_or("fd2-euler"), &schemes)?;
-    let dt = c.positive("time.dt", t.dt.unwrap_or(0.05))?;
-    let t_end = c.positive("time.t_end", t.t_end.unwrap_or(25_000.0))?;
-    let save_every = c.positive("time.save_every", t.save_every.unwrap_or(50.0))?;
+    c.word("time.scheme", t.scheme(), &schemes)?;
+    let dt = c.positive("time.dt", t.dt())?;
+    let t_end = c.positive("time.t_end", t.t_end())?;
+    let save_every = c.positive("time.save_every", t.save_every())?;
     if dt > t_end {
         return Err(c.err("time.dt", format!("the step {dt} exceeds t_end = {t_end}")));
     }
-    let scheme = t.scheme.as_deref().unwrap_or("fd2-euler");
+    let scheme = t.scheme();
     if let Some(tol) = t.tolerance {
         c.positive("time.tolerance", tol)?;
         if !solver::scheme::entry(scheme).is_some_and(|e| e.adaptive) {
@@ -380,7 +380,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
             }
             Ok(RunSpec::LinearMode {
                 shell,
-                zeta: params.zeta / params.E,
+                zeta: params.zeta_over_e(),
                 psi_deg: director_deg,
                 alpha_prime,
                 n,
@@ -425,7 +425,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
             }
             Ok(RunSpec::LinearSpectrum {
                 shell,
-                zeta: params.zeta / params.E,
+                zeta: params.zeta_over_e(),
                 psi_deg: director_deg,
                 phi_count,
             })
@@ -482,13 +482,8 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
     let model = model_params(c, m)?;
     let (lz, nematic) = check_run_sections(c, m)?;
     let (g, t, i) = (&m.grid, &m.time, &m.initial);
-    let dt = t.dt.unwrap_or(0.05);
-    let save_every = t.save_every.unwrap_or(50.0);
-    // Default: ten series samples per frame, at least one per step.
-    let series_every = t
-        .series_every
-        .unwrap_or_else(|| ((save_every / dt / 10.0).round().max(1.0)) * dt);
-    let (nz, ns) = (g.nz.unwrap_or(614) as u64, g.ns.unwrap_or(614) as u64);
+    let dt = t.dt();
+    let (nz, ns) = (g.nz() as u64, g.ns() as u64);
     check_memory(
         c,
         "grid.nz",
@@ -522,11 +517,11 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
         model,
         grid,
         time: solver::TimeSpec {
-            scheme: t.scheme.clone().unwrap_or_else(|| "fd2-euler".into()),
+            scheme: t.scheme().to_string(),
             dt,
-            t_end: t.t_end.unwrap_or(25_000.0),
-            save_every,
-            series_every,
+            t_end: t.t_end(),
+            save_every: t.save_every(),
+            series_every: t.series_every(),
             tolerance: t.tolerance,
             dt_max: t.dt_max,
         },
