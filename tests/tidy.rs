@@ -1,7 +1,8 @@
 //! Tidiness checks in the manner of rust-analyzer's `tidy.rs` (issue 12,
 //! item 8): every source file says what it holds in a `//!` line, and the
 //! README's "Layout and architecture" lists exactly the crates and `xtask`
-//! modules that exist — no more, no fewer.
+//! modules that exist — no more, no fewer — and every manifest key the
+//! code accepts is in its manifest reference.
 
 use std::path::{Path, PathBuf};
 use workspace_tests::repo;
@@ -107,5 +108,64 @@ fn the_readme_layout_lists_exactly_the_crates_and_xtask_modules() {
     assert!(
         missing.is_empty(),
         "command modules the README does not name: {missing:?}"
+    );
+}
+
+/// The keys a manifest section accepts, read from the code itself: serde's
+/// `deny_unknown_fields` error for a probe key lists every field.
+fn accepted_keys(toml_with_probe: &str) -> Vec<String> {
+    let e = toml::from_str::<spec::manifest::Manifest>(toml_with_probe)
+        .expect_err("the probe key is unknown")
+        .to_string();
+    let list = e
+        .split("expected one of ")
+        .nth(1)
+        .or_else(|| e.split("expected ").nth(1))
+        .unwrap_or_else(|| panic!("no list of fields in: {e}"));
+    list.split('`').skip(1).step_by(2).map(str::to_string).collect()
+}
+
+/// Every key the manifest structs accept is in README's manifest reference
+/// as `` `section.key` ``, so a new key cannot land undocumented.
+#[test]
+fn every_manifest_key_is_in_the_readme_reference() {
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let base = "[experiment]\nid = \"x\"\n";
+    let sections = [
+        ("experiment", "[experiment]\nid = \"x\"\nzz_probe = 1\n".to_string()),
+        ("model", format!("{base}[model]\nzz_probe = 1\n")),
+        ("grid", format!("{base}[grid]\nzz_probe = 1\n")),
+        ("time", format!("{base}[time]\nzz_probe = 1\n")),
+        ("initial", format!("{base}[initial]\nzz_probe = 1\n")),
+        ("initial.disorder", format!("{base}[initial.disorder]\nzz_probe = 1\n")),
+        ("initial.noise", format!("{base}[initial.noise]\nzz_probe = 1\n")),
+        ("initial.modes[]", format!("{base}[[initial.modes]]\nzz_probe = 1\n")),
+        ("linear", format!("{base}[linear]\nzz_probe = 1\n")),
+        ("figure", format!("{base}[figure]\nzz_probe = 1\n")),
+        (
+            "figure.markers[]",
+            format!("{base}[figure]\nkind = \"state-diagram\"\n[[figure.markers]]\nzz_probe = 1\n"),
+        ),
+    ];
+    let mut missing = vec![];
+    let mut seen = 0;
+    for (path, src) in &sections {
+        let keys = accepted_keys(src);
+        assert!(keys.len() >= 2, "{path}: read {keys:?}");
+        for k in keys {
+            seen += 1;
+            let entry = format!("`{path}.{k}`");
+            if !readme.contains(&entry) {
+                missing.push(entry);
+            }
+        }
+    }
+    assert!(
+        seen > 60,
+        "only {seen} keys read: the probe no longer reaches the sections"
+    );
+    assert!(
+        missing.is_empty(),
+        "manifest keys not in README's reference: {missing:?}"
     );
 }
