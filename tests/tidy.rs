@@ -2,7 +2,8 @@
 //! item 8): every source file says what it holds in a `//!` line, and the
 //! README's "Layout and architecture" lists exactly the crates and `xtask`
 //! modules that exist — no more, no fewer — and every manifest key the
-//! code accepts is in its manifest reference.
+//! code accepts is in its manifest reference, and no library `pub fn` is
+//! unused outside its crate.
 
 use std::path::{Path, PathBuf};
 use workspace_tests::repo;
@@ -167,5 +168,62 @@ fn every_manifest_key_is_in_the_readme_reference() {
     assert!(
         missing.is_empty(),
         "manifest keys not in README's reference: {missing:?}"
+    );
+}
+
+fn has_word(text: &str, word: &str) -> bool {
+    let ident = |c: char| c.is_alphanumeric() || c == '_';
+    text.match_indices(word).any(|(k, _)| {
+        let before = text[..k].chars().next_back();
+        let after = text[k + word.len()..].chars().next();
+        !before.is_some_and(ident) && !after.is_some_and(ident)
+    })
+}
+
+/// No `pub fn` of a library crate is unused outside it: what only the crate
+/// itself calls is `pub(crate)`, so a crate's public surface is what others
+/// use (by name: a conservative check, a name used elsewhere counts).
+#[test]
+fn no_pub_fn_is_unused_outside_its_crate() {
+    let root = repo();
+    let mut all: Vec<PathBuf> = vec![];
+    for d in ["crates", "xtask", "tests"] {
+        rust_files(&root.join(d), &mut all);
+    }
+    let text: Vec<(PathBuf, String)> = all
+        .iter()
+        .map(|p| (p.clone(), std::fs::read_to_string(p).unwrap()))
+        .collect();
+    let mut unused = vec![];
+    let mut checked = 0;
+    for krate in std::fs::read_dir(root.join("crates")).unwrap() {
+        let src = krate.unwrap().path().join("src");
+        let outside: String = text
+            .iter()
+            .filter(|(p, _)| !p.starts_with(&src))
+            .map(|(_, t)| t.as_str())
+            .collect();
+        for (p, t) in text.iter().filter(|(p, _)| p.starts_with(&src)) {
+            for (k, line) in t.lines().enumerate() {
+                let Some(rest) = line.trim_start().strip_prefix("pub fn ") else {
+                    continue;
+                };
+                let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+                checked += 1;
+                if !has_word(&outside, &name) {
+                    unused.push(format!(
+                        "{}:{}: {name}",
+                        p.strip_prefix(&root).unwrap().display(),
+                        k + 1
+                    ));
+                }
+            }
+        }
+    }
+    assert!(checked > 100, "only {checked} pub fns seen");
+    assert!(
+        unused.is_empty(),
+        "pub but used only inside their crate (make them pub(crate)):\n{}",
+        unused.join("\n")
     );
 }

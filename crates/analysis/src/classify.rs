@@ -155,7 +155,7 @@ impl LineKind {
         }
     }
 
-    pub fn is_director(self) -> bool {
+    pub(crate) fn is_director(self) -> bool {
         matches!(self, LineKind::DirectorAlongZ | LineKind::DirectorAlongS)
     }
 }

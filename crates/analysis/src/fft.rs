@@ -4,7 +4,7 @@ use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 
 /// Forward 2D DFT of a real `[rows, cols]` array, unnormalised.
-pub fn forward_2d(rows: usize, cols: usize, data: &[f64]) -> Vec<Complex64> {
+pub(crate) fn forward_2d(rows: usize, cols: usize, data: &[f64]) -> Vec<Complex64> {
     assert_eq!(data.len(), rows * cols, "array of {rows}×{cols} expected");
     let mut planner = FftPlanner::new();
     let mut x: Vec<Complex64> = data.iter().map(|&v| Complex64::new(v, 0.0)).collect();
@@ -26,15 +26,8 @@ pub fn forward_2d(rows: usize, cols: usize, data: &[f64]) -> Vec<Complex64> {
     x
 }
 
-/// Forward 1D DFT of a real sequence, unnormalised.
-pub fn forward_1d(data: &[f64]) -> Vec<Complex64> {
-    let mut x: Vec<Complex64> = data.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-    FftPlanner::new().plan_fft_forward(x.len()).process(&mut x);
-    x
-}
-
 /// Forward 1D DFT, unnormalised, of every row of `n` values (one plan).
-pub fn forward_rows(n: usize, data: &[Complex64]) -> Vec<Vec<Complex64>> {
+pub(crate) fn forward_rows(n: usize, data: &[Complex64]) -> Vec<Vec<Complex64>> {
     let fft = FftPlanner::new().plan_fft_forward(n);
     data.chunks_exact(n)
         .map(|row| {
@@ -46,7 +39,7 @@ pub fn forward_rows(n: usize, data: &[Complex64]) -> Vec<Vec<Complex64>> {
 }
 
 /// The signed frequency index of DFT bin `k` of `n`: `0, 1, …, −1`.
-pub fn signed_index(k: usize, n: usize) -> i64 {
+pub(crate) fn signed_index(k: usize, n: usize) -> i64 {
     if k <= n / 2 {
         k as i64
     } else {

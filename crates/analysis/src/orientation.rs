@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 
 /// Local director angle `ψ = ½ atan2(q2, q1)` at every point.
-pub fn director_angles(q1: &[f64], q2: &[f64]) -> Vec<f64> {
+pub(crate) fn director_angles(q1: &[f64], q2: &[f64]) -> Vec<f64> {
     q1.iter().zip(q2).map(|(a, b)| 0.5 * b.atan2(*a)).collect()
 }
 

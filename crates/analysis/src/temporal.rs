@@ -107,7 +107,7 @@ pub fn behaviour(t: &[f64], x: &[f64], steady_range: f64) -> Behaviour {
 }
 
 /// Least-squares line `x ≈ mean + rate·(t − t̄)`: `(rate, rms residual)`.
-pub fn trend(t: &[f64], x: &[f64]) -> (f64, f64) {
+pub(crate) fn trend(t: &[f64], x: &[f64]) -> (f64, f64) {
     let (mt, mx) = (mean(t), mean(x));
     let sxy: f64 = t.iter().zip(x).map(|(a, b)| (a - mt) * (b - mx)).sum();
     let sxx: f64 = t.iter().map(|a| (a - mt) * (a - mt)).sum();

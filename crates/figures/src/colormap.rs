@@ -45,7 +45,7 @@ pub fn cyclic_half_turn(angle: f64) -> RGBColor {
 
 /// A vertical colour bar in `area` (its full height), `map` over
 /// `[lo, hi]`, with `ticks` labelled by `fmt` and a rotated `label`.
-pub fn colour_bar<DB: DrawingBackend>(
+pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     map: &dyn Fn(f64) -> RGBColor,
     (lo, hi): (f64, f64),
@@ -102,7 +102,7 @@ pub fn colour_bar<DB: DrawingBackend>(
 }
 
 /// The smallest of `{1, 2, 2.5, 5}·10ᵏ` at least `x` (a colour-bar limit).
-pub fn nice_ceiling(x: f64) -> f64 {
+pub(crate) fn nice_ceiling(x: f64) -> f64 {
     if x <= 0.0 || !x.is_finite() {
         return 1.0;
     }

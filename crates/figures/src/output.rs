@@ -83,7 +83,7 @@ fn paint<DB: DrawingBackend>(
 }
 
 /// Renders to an RGB buffer and encodes a PNG with `iTXt` chunks.
-pub fn render_png(fig: &impl Drawing, meta: &FigureMeta) -> Result<Vec<u8>, FigureError> {
+pub(crate) fn render_png(fig: &impl Drawing, meta: &FigureMeta) -> Result<Vec<u8>, FigureError> {
     crate::style::register_fonts();
     let (w, h) = fig.size();
     let mut rgb = vec![255u8; (w * h * 3) as usize];
@@ -109,7 +109,7 @@ pub fn render_png(fig: &impl Drawing, meta: &FigureMeta) -> Result<Vec<u8>, Figu
 }
 
 /// Renders SVG and inserts a `<metadata>` element right after `<svg …>`.
-pub fn render_svg(fig: &impl Drawing, meta: &FigureMeta) -> Result<String, FigureError> {
+pub(crate) fn render_svg(fig: &impl Drawing, meta: &FigureMeta) -> Result<String, FigureError> {
     crate::style::register_fonts();
     let mut svg = String::new();
     paint(

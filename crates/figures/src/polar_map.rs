@@ -75,7 +75,7 @@ fn ring_step(r_max: f64) -> f64 {
 }
 
 /// Formats a tick without float noise: `0.005`, `0.01`.
-pub fn tick_label(x: f64) -> String {
+pub(crate) fn tick_label(x: f64) -> String {
     if x.abs() < 1e-12 {
         return "0".into();
     }

@@ -31,7 +31,7 @@ pub struct Spectra {
 /// Splits a polyline into the pieces inside `lo ≤ y ≤ hi`, with the
 /// crossing points interpolated, so clipped curves end at the frame instead
 /// of running along it.
-pub fn clip_to_band(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+pub(crate) fn clip_to_band(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
     let inside = |y: f64| y >= lo && y <= hi;
     let cross = |a: (f64, f64), b: (f64, f64), level: f64| {
         let t = (level - a.1) / (b.1 - a.1);

@@ -10,7 +10,7 @@ pub const FONT: &str = "sans-serif";
 static REGISTER: Once = Once::new();
 
 /// Registers the embedded font; idempotent.
-pub fn register_fonts() {
+pub(crate) fn register_fonts() {
     REGISTER.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
         if plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_err() {
@@ -31,7 +31,7 @@ pub struct Sizes {
 }
 
 impl Sizes {
-    pub fn for_width(width: u32) -> Sizes {
+    pub(crate) fn for_width(width: u32) -> Sizes {
         let s = |frac: f64| ((width as f64 * frac).round() as u32).max(10);
         Sizes {
             title: s(0.030),
@@ -73,7 +73,7 @@ pub fn parse_hex(s: &str) -> Option<RGBColor> {
 }
 
 /// A drawing error as the [`crate::Drawing`] trait reports it.
-pub fn draw_err<E: std::fmt::Debug>(e: E) -> String {
+pub(crate) fn draw_err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
@@ -97,7 +97,7 @@ pub fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
 
 /// ASCII hyphens used as minus signs (`-5.8`, `(-0.04`, `= -1`) as U+2212;
 /// hyphens inside words (`fd2-rkc2`) stay.
-pub fn proper_minus(s: &str) -> String {
+pub(crate) fn proper_minus(s: &str) -> String {
     let chars: Vec<char> = s.chars().collect();
     let mut out = String::with_capacity(s.len());
     for (k, &c) in chars.iter().enumerate() {
@@ -115,7 +115,7 @@ pub fn proper_minus(s: &str) -> String {
 /// The figure's title on top of `root` (with room above it, its font
 /// shrunk until it fits the width), the area below it and the sizes for a
 /// figure `width` pixels wide.
-pub fn titled<DB: plotters::prelude::DrawingBackend>(
+pub(crate) fn titled<DB: plotters::prelude::DrawingBackend>(
     root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     width: u32,
@@ -139,7 +139,7 @@ pub fn titled<DB: plotters::prelude::DrawingBackend>(
 
 /// An axis tick without float noise and with a proper minus sign: `5000`,
 /// `150 000` (thin-space groups), `0.25`, `1.5e−5`.
-pub fn tick(v: &f64) -> String {
+pub(crate) fn tick(v: &f64) -> String {
     let v = *v;
     // Below 1e-12, a tick on a range of order 1e-2 is zero plus rounding.
     let s = if v.abs() < 1e-12 {
@@ -200,7 +200,7 @@ pub fn wrap<DB: plotters::prelude::DrawingBackend>(
 /// A white figure with the title on top and `notes`, one per line (wrapped
 /// to the figure's width), at the bottom; returns the area between them and
 /// the sizes.
-pub fn framed<DB: plotters::prelude::DrawingBackend>(
+pub(crate) fn framed<DB: plotters::prelude::DrawingBackend>(
     root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     notes: &[String],
@@ -251,7 +251,7 @@ fn chart_on<'a, DB: plotters::prelude::DrawingBackend>(
 
 /// A cartesian chart on `area` with labelled axes in the house style
 /// (ticks without float noise; a light grid unless `grid` is false).
-pub fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
+pub(crate) fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
     area: &'a plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     x: std::ops::Range<f64>,
     y: std::ops::Range<f64>,
@@ -279,7 +279,7 @@ pub fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
 /// [`cartesian`] with the y ticks exactly at `ticks` (wrapped angles at
 /// −90, −45, 0, 45, 90), drawn by hand because plotters picks its own; or
 /// plotters' ticks when `None`.
-pub fn cartesian_with_ticks<'a, DB: plotters::prelude::DrawingBackend>(
+pub(crate) fn cartesian_with_ticks<'a, DB: plotters::prelude::DrawingBackend>(
     area: &'a plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     x: std::ops::Range<f64>,
     y: std::ops::Range<f64>,

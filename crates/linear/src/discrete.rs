@@ -112,8 +112,10 @@ pub fn leading_eigenvalue(m: &Matrix5<f64>) -> Complex<f64> {
 
 /// Forward Euler multiplies a mode by `I + dt·M` per step; its leading
 /// eigenvalue `μ` gives the rate a run measures, `ln|μ|/dt`, which tends to
-/// `Re λ` as `dt → 0`.
-pub fn euler_rate(m: &Matrix5<f64>, dt: f64) -> f64 {
+/// `Re λ` as `dt → 0` (the solver's tests use each scheme's own
+/// amplification instead).
+#[cfg(test)]
+fn euler_rate(m: &Matrix5<f64>, dt: f64) -> f64 {
     let step = Matrix5::identity() + m * dt;
     step.complex_eigenvalues()
         .iter()

@@ -35,7 +35,7 @@ impl Domain {
 
     /// Every distinct mode with `0 < k' ≤ k_max`: `(m, n)` and `(−m, −n)` are
     /// one real wave, so `m > 0`, or `m = 0` and `n > 0`.
-    pub fn modes_within(&self, k_max: f64) -> Vec<Mode> {
+    pub(crate) fn modes_within(&self, k_max: f64) -> Vec<Mode> {
         let m_max = (k_max * self.lz_over_r / (2.0 * std::f64::consts::PI)).floor() as i64;
         let n_max = k_max.floor() as i64;
         let mut modes = Vec::new();

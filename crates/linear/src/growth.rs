@@ -2,6 +2,7 @@
 //! (dimensional), eq. (11) (dimensionless) and the flat-plate limit of the
 //! End Matter.
 
+#[cfg(test)]
 use model::ModelParams;
 use serde::{Deserialize, Serialize};
 
@@ -58,7 +59,7 @@ impl Shell {
 
     /// The membrane-curvature cost `cos⁴φ` (zero for the flat plate).
     #[inline]
-    pub fn stretching_cost(&self, phi: f64) -> f64 {
+    pub(crate) fn stretching_cost(&self, phi: f64) -> f64 {
         match self.geometry {
             Geometry::Cylinder => phi.cos().powi(4),
             Geometry::FlatPlate => 0.0,
@@ -80,7 +81,7 @@ impl Shell {
     /// `a = q₀ζ cos 2(ψ−φ)`; for `a ≤ 0` the supremum is the `k → 0` limit.
     /// Returns `(σ_max, k_at_max)`.
     #[inline]
-    pub fn max_over_k(&self, phi: f64, zeta: f64, psi: f64) -> (f64, f64) {
+    pub(crate) fn max_over_k(&self, phi: f64, zeta: f64, psi: f64) -> (f64, f64) {
         let a = self.q0 * zeta * (2.0 * (psi - phi)).cos();
         let c = self.stretching_cost(phi);
         if a > 0.0 {
@@ -93,7 +94,7 @@ impl Shell {
     /// Critical wavenumber `k*² = cos²φ/√h` minimising the onset activity at
     /// fixed `φ` (paper, text before eq. 15). Zero for the flat plate.
     #[inline]
-    pub fn k_star(&self, phi: f64) -> f64 {
+    pub(crate) fn k_star(&self, phi: f64) -> f64 {
         (self.stretching_cost(phi).sqrt() / self.h_prime.sqrt()).sqrt()
     }
 
@@ -121,7 +122,9 @@ impl Shell {
 /// `alpha` is the axial wavenumber (1/length), `n` the azimuthal mode number
 /// (real, so that continuous spectra can use it too); `ζ` and `γ` are taken
 /// from `p`. Returns `σ` in 1/time.
-pub fn growth_rate_dimensional(p: &ModelParams, alpha: f64, n: f64, psi: f64, q0: f64) -> f64 {
+// Only the eq. (11) reduction test uses the dimensional form.
+#[cfg(test)]
+pub(crate) fn growth_rate_dimensional(p: &ModelParams, alpha: f64, n: f64, psi: f64, q0: f64) -> f64 {
     let beta = n / p.R;
     let k2 = alpha * alpha + beta * beta;
     let (q1, q2) = (q0 * (2.0 * psi).cos(), q0 * (2.0 * psi).sin());
@@ -136,7 +139,8 @@ pub fn growth_rate_dimensional(p: &ModelParams, alpha: f64, n: f64, psi: f64, q0
 }
 
 /// Converts a dimensional growth rate to the paper's `σ' = σγR²/(hE)`.
-pub fn to_dimensionless_rate(p: &ModelParams, sigma: f64) -> f64 {
+#[cfg(test)]
+fn to_dimensionless_rate(p: &ModelParams, sigma: f64) -> f64 {
     sigma / p.rate_unit()
 }
 

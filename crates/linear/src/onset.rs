@@ -49,7 +49,7 @@ fn min_over_k(shell: &Shell, phi: f64, psi: f64, s: f64) -> (f64, f64) {
 /// `s`, with `φ` scanned over the admissible interval (`|φ − ψ| < π/4` extensile,
 /// `|φ − ψ − π/2| < π/4` contractile; outside it `cos 2(ψ−φ)` has the wrong sign)
 /// and refined by Brent.
-pub fn onset_continuum(shell: &Shell, psi: f64, activity: Activity) -> Onset {
+pub(crate) fn onset_continuum(shell: &Shell, psi: f64, activity: Activity) -> Onset {
     let s = activity.sign();
     let centre = match activity {
         Activity::Extensile => psi,

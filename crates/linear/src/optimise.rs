@@ -16,7 +16,7 @@ pub struct Minimum {
 ///
 /// Finds a local minimum; callers bracket it first (every caller in this
 /// crate scans a grid and refines the best cell).
-pub fn brent_minimise(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> Minimum {
+pub(crate) fn brent_minimise(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> Minimum {
     const GOLDEN: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
     let sqrt_eps = f64::EPSILON.sqrt();
     let (mut a, mut b) = if a < b { (a, b) } else { (b, a) };
@@ -94,7 +94,7 @@ pub fn brent_minimise(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -
 /// refines the best with Brent inside its neighbouring cells. Robust for
 /// functions with one deep minimum and possibly several shallow ones, as long
 /// as the grid resolves the basin of the deepest.
-pub fn grid_then_brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, count: usize, tol: f64) -> Minimum {
+pub(crate) fn grid_then_brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, count: usize, tol: f64) -> Minimum {
     assert!(count >= 3, "grid_then_brent needs at least 3 points");
     let step = (b - a) / (count - 1) as f64;
     let (mut best_i, mut best_f) = (0, f64::INFINITY);

@@ -49,7 +49,7 @@ pub fn spectrum(shell: &Shell, zeta: f64, psi: f64, count: usize) -> Spectrum {
 /// `max_φ` (numerical: grid + Brent over 1.5 periods, so the peak is
 /// interior) of the closed-form `max_k` of [`Shell::max_over_k`].
 /// Returns `(σ_max, φ_at_max)`.
-pub fn max_growth_continuum(shell: &Shell, zeta: f64, psi: f64) -> (f64, f64) {
+pub(crate) fn max_growth_continuum(shell: &Shell, zeta: f64, psi: f64) -> (f64, f64) {
     let best = grid_then_brent(|p| -shell.max_over_k(p, zeta, psi).0, -0.75 * PI, 0.75 * PI, 541, 1e-10);
     (-best.f, wrap_half_turn(best.x))
 }

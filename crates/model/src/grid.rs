@@ -34,7 +34,7 @@ impl Grid {
         2.0 * std::f64::consts::PI * self.radius / self.ns as f64
     }
     /// Area element `dz·ds` of the discrete integrals.
-    pub fn cell_area(&self) -> f64 {
+    pub(crate) fn cell_area(&self) -> f64 {
         self.dz() * self.ds()
     }
     pub fn z(&self) -> Vec<f64> {

@@ -52,7 +52,7 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    pub fn rejected_fraction(&self) -> f64 {
+    pub(crate) fn rejected_fraction(&self) -> f64 {
         self.rejected_steps as f64 / (self.steps + self.rejected_steps).max(1) as f64
     }
 }
@@ -70,7 +70,7 @@ pub struct Failure {
 }
 
 /// `/fields/<name>`'s meaning (MODEL.md §1).
-pub fn field_quantity(f: Field) -> Quantity {
+pub(crate) fn field_quantity(f: Field) -> Quantity {
     let (long_name, units) = match f {
         Field::U => ("axial displacement u", "length"),
         Field::V => ("circumferential displacement v", "length"),
@@ -102,7 +102,7 @@ const S: Quantity = Quantity {
 };
 
 /// `/lines/<name>`'s meaning: `q1_savg`, `w_z0`, … (model::diagnostics::LINES).
-pub fn line_quantity(name: &'static str) -> Option<Quantity> {
+pub(crate) fn line_quantity(name: &'static str) -> Option<Quantity> {
     let (field, at) = name.split_once('_')?;
     let units = match field {
         "q1" | "q2" => "1",

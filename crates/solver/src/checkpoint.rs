@@ -177,7 +177,7 @@ impl WorkDir {
         self.path.join("checkpoint.bin")
     }
 
-    pub fn frame_path(&self, k: u64) -> PathBuf {
+    pub(crate) fn frame_path(&self, k: u64) -> PathBuf {
         self.path.join("frames").join(format!("{k:06}.bin"))
     }
 
@@ -186,7 +186,7 @@ impl WorkDir {
     }
 
     /// The last checkpoint, if there is a valid one for this grid and run.
-    pub fn load_checkpoint(&self, grid: Grid, run_key: &str) -> Result<Option<Checkpoint>, WorkError> {
+    pub(crate) fn load_checkpoint(&self, grid: Grid, run_key: &str) -> Result<Option<Checkpoint>, WorkError> {
         let p = self.checkpoint_path();
         let bytes = match std::fs::read(&p) {
             Ok(b) => b,
@@ -209,7 +209,7 @@ impl WorkDir {
     }
 
     /// Writes a checkpoint after making the series durable up to `at.series_rows`.
-    pub fn save_checkpoint(&self, run_key: &str, at: &Position, state: &Fields) -> Result<(), WorkError> {
+    pub(crate) fn save_checkpoint(&self, run_key: &str, at: &Position, state: &Fields) -> Result<(), WorkError> {
         let sp = self.series_path();
         if let Ok(f) = File::open(&sp) {
             f.sync_all().map_err(io(&sp))?;
@@ -225,7 +225,7 @@ impl WorkDir {
 
     /// Frame `k` with the position of the run right after it was saved
     /// (`at.frames == k + 1`), so that it can serve as a checkpoint.
-    pub fn write_frame(&self, k: u64, at: &Position, state: &Fields) -> Result<(), WorkError> {
+    pub(crate) fn write_frame(&self, k: u64, at: &Position, state: &Fields) -> Result<(), WorkError> {
         debug_assert_eq!(at.frames, k + 1, "a frame's position counts the frame itself");
         let mut b = Vec::with_capacity(8 + POSITION_BYTES + 40 * state.grid.len() + 32);
         b.extend_from_slice(FRAME_MAGIC);
@@ -235,7 +235,7 @@ impl WorkDir {
     }
 
     /// Frame `k` and the run's position when it was saved.
-    pub fn read_frame_at(&self, k: u64, grid: Grid) -> Result<(Position, Fields), WorkError> {
+    pub(crate) fn read_frame_at(&self, k: u64, grid: Grid) -> Result<(Position, Fields), WorkError> {
         let p = self.frame_path(k);
         let body = unseal(&p, &std::fs::read(&p).map_err(io(&p))?)?;
         if body.len() != 8 + POSITION_BYTES + 40 * grid.len() || &body[..8] != FRAME_MAGIC {
@@ -257,7 +257,7 @@ impl WorkDir {
 
     /// Appends one sealed row in a single write (a torn row lies beyond the
     /// checkpoint's count and is cut off on resume).
-    pub fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
+    pub(crate) fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
         let p = self.series_path();
         let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(io(&p))?;
         let mut b = Vec::with_capacity(8 * (COLUMNS.len() + row.lines.len()) + 32);
@@ -317,7 +317,7 @@ impl WorkDir {
     /// fresh start. Returns the resume point and what was discarded, in
     /// words, for the user. Files beyond the resume point are left for
     /// [`WorkDir::rewind`] to cut off.
-    pub fn recover(&self, grid: Grid, run_key: &str) -> Result<(Option<Checkpoint>, Vec<String>), WorkError> {
+    pub(crate) fn recover(&self, grid: Grid, run_key: &str) -> Result<(Option<Checkpoint>, Vec<String>), WorkError> {
         let mut notes = vec![];
         let mut point = match self.load_checkpoint(grid, run_key) {
             Ok(c) => c,
@@ -379,7 +379,7 @@ impl WorkDir {
     }
 
     /// Drops everything written after the checkpoint's counts.
-    pub fn rewind(&self, frames: u64, series_rows: u64, grid: Grid) -> Result<(), WorkError> {
+    pub(crate) fn rewind(&self, frames: u64, series_rows: u64, grid: Grid) -> Result<(), WorkError> {
         self.truncate(frames, series_rows, series_rows * row_bytes(grid))
     }
 
@@ -411,7 +411,7 @@ impl WorkDir {
     }
 
     /// Empties the directory for a fresh start.
-    pub fn reset(&self) -> Result<(), WorkError> {
+    pub(crate) fn reset(&self) -> Result<(), WorkError> {
         let _ = std::fs::remove_file(self.checkpoint_path());
         let _ = std::fs::remove_file(self.series_path());
         self.truncate(0, 0, 0)

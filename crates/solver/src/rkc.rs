@@ -86,7 +86,7 @@ impl Coefficients {
     }
 
     /// The fewest stages whose stability interval covers `dt·ρ`.
-    pub fn for_stiffness(dt_rho: f64) -> Coefficients {
+    pub(crate) fn for_stiffness(dt_rho: f64) -> Coefficients {
         let mut s = ((dt_rho / 0.653).sqrt().ceil() as usize).max(2);
         while Coefficients::new(s).beta < dt_rho {
             s += 1;
@@ -183,7 +183,7 @@ fn norm(f: &Fields) -> f64 {
 
 /// Spectral radius of the Jacobian of `rhs` at `y` by a nonlinear power
 /// iteration on difference quotients `(F(y + δv) − F(y))/δ`.
-pub fn spectral_radius(rhs: &Rhs, y: &Fields) -> f64 {
+pub(crate) fn spectral_radius(rhs: &Rhs, y: &Fields) -> f64 {
     let g = y.grid;
     let mut v = Fields::zeros(g);
     // A fixed, rough start vector: every wavenumber present, no randomness.
@@ -233,7 +233,7 @@ pub struct Rkc2 {
 
 impl Rkc2 {
     /// The coefficients in use (after the first step).
-    pub fn coefficients(&self) -> Option<&Coefficients> {
+    pub(crate) fn coefficients(&self) -> Option<&Coefficients> {
         self.coef.as_ref().map(|(_, c)| c)
     }
 }

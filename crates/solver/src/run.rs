@@ -122,7 +122,14 @@ pub fn resolve_pressure(m: &ModelParams, initial: &Fields) -> f64 {
 }
 
 /// One series row ([`model::series::Columns`]).
-pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields, time: f64, dt: f64) -> SeriesRow {
+pub(crate) fn series_row(
+    rhs: &Rhs,
+    m: &ModelParams,
+    state: &Fields,
+    rates: &mut Fields,
+    time: f64,
+    dt: f64,
+) -> SeriesRow {
     rhs.rates(state, rates);
     let s = summary(state);
     let tex = deformation_texture(state);
@@ -146,7 +153,7 @@ pub fn series_row(rhs: &Rhs, m: &ModelParams, state: &Fields, rates: &mut Fields
 }
 
 /// Step-size controller: `dt·min(5, max(0.2, 0.8·err^(−1/(p+1))))`.
-pub fn next_dt(dt: f64, err: f64, order: u32) -> f64 {
+pub(crate) fn next_dt(dt: f64, err: f64, order: u32) -> f64 {
     let factor = if err > 0.0 {
         0.8 * err.powf(-1.0 / (order as f64 + 1.0))
     } else {

@@ -28,7 +28,7 @@ fn profile_note(profile: &Option<String>) -> String {
 }
 
 impl ManifestError {
-    pub fn invalid(file: &std::path::Path, key: impl Into<String>, message: impl Into<String>) -> Self {
+    pub(crate) fn invalid(file: &std::path::Path, key: impl Into<String>, message: impl Into<String>) -> Self {
         ManifestError::Invalid {
             file: file.to_path_buf(),
             key: key.into(),

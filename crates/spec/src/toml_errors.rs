@@ -19,7 +19,7 @@ fn key_before_equals(lhs: &str) -> Option<&str> {
 /// enclosing `[table]` header, inline-table names on the line, and the key.
 /// `toml` reports a line and column but not the path, and "unknown field
 /// `figure`" is much clearer as `profiles.quick.figure`.
-pub fn key_path_at(text: &str, span: std::ops::Range<usize>, message: &str) -> Option<String> {
+pub(crate) fn key_path_at(text: &str, span: std::ops::Range<usize>, message: &str) -> Option<String> {
     let start = span.start.min(text.len());
     let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
     let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
@@ -74,7 +74,7 @@ fn bounded(s: &str) -> String {
 }
 
 /// A TOML syntax or schema error, with the dotted key when it can be found.
-pub fn toml_error(file: &Path, text: &str, e: toml::de::Error) -> ManifestError {
+pub(crate) fn toml_error(file: &Path, text: &str, e: toml::de::Error) -> ManifestError {
     let key = e
         .span()
         .and_then(|sp| key_path_at(text, sp, e.message()))

@@ -83,7 +83,7 @@ impl Check<'_> {
 
 /// Whether `s` can name a file: 1–100 characters of `[A-Za-z0-9._-]`, not
 /// starting with `.` and without `..` (so no path can escape a directory).
-pub fn is_file_name(s: &str) -> bool {
+pub(crate) fn is_file_name(s: &str) -> bool {
     let ok_chars = s.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
     !s.is_empty() && s.len() <= 100 && ok_chars && !s.starts_with('.') && !s.contains("..")
 }
@@ -97,7 +97,7 @@ fn shown(s: &str) -> String {
 }
 
 /// `[experiment] id`: it names files, so it must be a plain file name.
-pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
+pub(crate) fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
     if !is_file_name(id) {
         return Err(ManifestError::invalid(
             file,
@@ -113,7 +113,7 @@ pub fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
 
 /// A profile's name names a directory of figures (`figures/<profile>/`)
 /// and plan files: the same rule as ids (issue 11, item 5).
-pub fn check_profile_name(file: &Path, name: &str) -> Result<(), ManifestError> {
+pub(crate) fn check_profile_name(file: &Path, name: &str) -> Result<(), ManifestError> {
     if !is_file_name(name) {
         return Err(ManifestError::invalid(
             file,
@@ -439,7 +439,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
 pub const SIMULATION_BYTES_PER_POINT: u64 = 400;
 
 /// This machine's memory (`MemTotal` of /proc/meminfo), if known.
-pub fn machine_memory() -> Option<u64> {
+pub(crate) fn machine_memory() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let kb: u64 = text
         .lines()
@@ -536,7 +536,7 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
 
 /// Builds the run spec of one point: a linear-stability result when the
 /// manifest has a `[linear]` section, else a simulation.
-pub fn run_spec(file: &Path, m: &Manifest) -> Result<RunSpec, ManifestError> {
+pub(crate) fn run_spec(file: &Path, m: &Manifest) -> Result<RunSpec, ManifestError> {
     let c = Check { file };
     check_id(file, &m.experiment.id)?;
     match &m.linear {
@@ -556,7 +556,7 @@ fn check_color(c: &Check, key: &str, v: &Option<String>) -> Result<(), ManifestE
 }
 
 /// Checks `[figure]` against what the points are.
-pub fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Result<(), ManifestError> {
+pub(crate) fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -> Result<(), ManifestError> {
     let c = Check { file };
     for (k, v) in [("figure.width", f.width), ("figure.height", f.height)] {
         if let Some(px) = v {

@@ -25,7 +25,7 @@ fn git(dir: &Path, args: &[&str]) -> Option<String> {
 }
 
 /// The machine's host name, without a dependency: the kernel publishes it.
-pub fn host_name() -> String {
+pub(crate) fn host_name() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|s| s.trim().to_string())
         .ok()
@@ -78,7 +78,7 @@ pub fn now_utc() -> String {
 impl Provenance {
     /// `(name, value)` pairs of the string attributes (`git_dirty`, a
     /// flag, is written apart).
-    pub fn string_attrs(&self) -> Vec<(&'static str, String)> {
+    pub(crate) fn string_attrs(&self) -> Vec<(&'static str, String)> {
         vec![
             ("hash", self.hash.clone()),
             ("kind", self.kind.clone()),

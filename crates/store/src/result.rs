@@ -207,7 +207,7 @@ impl Store {
     }
 
     /// Where damaged results go: `<root>/quarantine/`, never deleted by the tool.
-    pub fn quarantine_dir(&self) -> PathBuf {
+    pub(crate) fn quarantine_dir(&self) -> PathBuf {
         self.root.join("quarantine")
     }
 
@@ -308,34 +308,6 @@ impl Store {
         } else {
             EntryState::Missing
         }
-    }
-
-    /// Removes a result and everything that belongs to it (sidecar, failed
-    /// record, an abandoned work directory); refuses while a run holds it.
-    pub fn remove_all(&self, hash: &str) -> Result<(), StoreError> {
-        if self.state_of(hash) == EntryState::Running {
-            return Err(StoreError::Format {
-                path: self.work_dir(hash),
-                message: "a run holds this entry".into(),
-            });
-        }
-        let [view, view_xmf] = self.view_paths(hash);
-        for p in [
-            self.path_of(hash),
-            self.xdmf_path(hash),
-            self.failed_path(hash),
-            view,
-            view_xmf,
-        ] {
-            if p.exists() {
-                std::fs::remove_file(&p).map_err(io(&p))?;
-            }
-        }
-        let w = self.work_dir(hash);
-        if w.is_dir() {
-            std::fs::remove_dir_all(&w).map_err(io(&w))?;
-        }
-        Ok(())
     }
 
     /// Every hash with anything in the store (results, failures, work).
@@ -731,13 +703,13 @@ impl ResultReader {
         location(&self.file, &self.path, object)
     }
 
-    pub fn attr_str_at(&self, object: &str, name: &str) -> Result<String, StoreError> {
+    pub(crate) fn attr_str_at(&self, object: &str, name: &str) -> Result<String, StoreError> {
         let a = self.location(object)?.attr(name).map_err(h5(&self.path))?;
         let v: VarLenUnicode = a.read_scalar().map_err(h5(&self.path))?;
         Ok(v.as_str().to_string())
     }
 
-    pub fn attr_f64_at(&self, object: &str, name: &str) -> Result<f64, StoreError> {
+    pub(crate) fn attr_f64_at(&self, object: &str, name: &str) -> Result<f64, StoreError> {
         let a = self.location(object)?.attr(name).map_err(h5(&self.path))?;
         a.read_scalar().map_err(h5(&self.path))
     }
@@ -765,7 +737,7 @@ impl ResultReader {
 
     /// A count: an integer attribute, or (formats 1 and 2) an `f64` that
     /// holds a non-negative integer.
-    pub fn attr_u64_at(&self, object: &str, name: &str) -> Result<u64, StoreError> {
+    pub(crate) fn attr_u64_at(&self, object: &str, name: &str) -> Result<u64, StoreError> {
         use hdf5::types::TypeDescriptor as T;
         let a = self.location(object)?.attr(name).map_err(h5(&self.path))?;
         let td = a.dtype().and_then(|d| d.to_descriptor()).map_err(h5(&self.path))?;
@@ -1032,7 +1004,6 @@ mod tests {
         std::fs::create_dir_all(store.work_dir(&hash)).unwrap();
         let held = store.lock(&hash, false).unwrap();
         assert_eq!(store.state_of(&hash), EntryState::Running);
-        assert!(store.remove_all(&hash).is_err(), "a running entry is not removed");
         drop(held);
         assert_eq!(store.state_of(&hash), EntryState::Interrupted);
     }

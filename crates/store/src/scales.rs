@@ -42,7 +42,7 @@ pub fn set_scale(ds: &hdf5::Dataset, name: &str) -> Result<(), String> {
 }
 
 /// Attaches the scale `scale` to dimension `dim` of `ds`.
-pub fn attach(ds: &hdf5::Dataset, scale: &hdf5::Dataset, dim: usize) -> Result<(), String> {
+pub(crate) fn attach(ds: &hdf5::Dataset, scale: &hdf5::Dataset, dim: usize) -> Result<(), String> {
     let dim = c_uint::try_from(dim).map_err(|e| e.to_string())?;
     // SAFETY: two live dataset ids, under HDF5's lock.
     let rc = hdf5::sync::sync(|| unsafe { H5DSattach_scale(ds.id(), scale.id(), dim) });
@@ -65,7 +65,7 @@ unsafe extern "C" fn push_name(_dset: hid_t, _dim: c_uint, scale: hid_t, data: *
 
 /// The paths of the scales attached to each dimension of `ds` (empty
 /// lists for a dataset without scales).
-pub fn attached(ds: &hdf5::Dataset) -> Result<Vec<Vec<String>>, String> {
+pub(crate) fn attached(ds: &hdf5::Dataset) -> Result<Vec<Vec<String>>, String> {
     let mut out = Vec::new();
     for dim in 0..ds.ndim() {
         let d = dim as c_uint;
