@@ -50,6 +50,65 @@ fn amplitude(f: &Fields, m: i64, n: i64) -> f64 {
     (re * re + im * im).sqrt()
 }
 
+/// A throwaway scheme, as a contributor would add one (README
+/// "Extending"): Heun's explicit trapezoid rule, order 2, in a few lines
+/// and one registry entry. It is not registered in the solver, but every
+/// test here runs it with the registered ones, which shows that a new
+/// scheme is checked by everything without writing a test.
+mod heun {
+    use model::{Fields, Rhs};
+    use solver::scheme::{Scheme, SchemeEntry, StepFailure, C};
+
+    #[derive(Default)]
+    pub struct Heun {
+        k1: Option<Fields>,
+        k2: Option<Fields>,
+    }
+
+    impl Scheme for Heun {
+        fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
+            let k1 = self.k1.get_or_insert_with(|| Fields::zeros(state.grid));
+            let k2 = self.k2.get_or_insert_with(|| Fields::zeros(state.grid));
+            if !rhs.rates(state, k1) {
+                return Err(StepFailure);
+            }
+            for f in model::Field::ALL {
+                for ((n, y), k) in next.get_mut(f).iter_mut().zip(state.get(f)).zip(k1.get(f)) {
+                    *n = y + dt * k;
+                }
+            }
+            if !rhs.rates(next, k2) {
+                return Err(StepFailure);
+            }
+            for f in model::Field::ALL {
+                let (a, b) = (k1.get(f), k2.get(f));
+                for (j, n) in next.get_mut(f).iter_mut().enumerate() {
+                    *n = state.get(f)[j] + 0.5 * dt * (a[j] + b[j]);
+                }
+            }
+            std::mem::swap(state, next);
+            Ok(())
+        }
+
+        fn amplification(&self, z: C) -> C {
+            C::ONE + z + z * z * 0.5
+        }
+    }
+
+    pub static ENTRY: SchemeEntry = SchemeEntry {
+        name: "test-heun",
+        order: 2,
+        adaptive: false,
+        test_dt: 0.1,
+        make: || Box::new(Heun::default()),
+    };
+}
+
+/// The registered schemes and the throwaway one.
+fn schemes() -> Vec<&'static SchemeEntry> {
+    solver::SCHEMES.iter().chain([&heun::ENTRY]).collect()
+}
+
 /// A registered scheme, prepared for `rhs` from `initial` as a run does.
 fn prepared(e: &SchemeEntry, rhs: &Rhs, initial: &Fields, dt: f64) -> Box<dyn Scheme> {
     let mut scheme = (e.make)();
@@ -83,7 +142,7 @@ fn single_mode_growth_is_each_schemes_amplification_of_the_discrete_eigenvalues(
         (0.03, 10.0, 3, 5),
     ];
     let grid = Grid::new(64, 256, 64.0, 100.0);
-    for e in solver::SCHEMES {
+    for e in schemes() {
         let dt = e.test_dt;
         for (zeta, psi_deg, m, n) in cases {
             let params = ModelParams {
@@ -246,7 +305,7 @@ fn gradient_flow_obeys_the_dissipation_identity() {
 fn gradient_flow_free_energy_never_increases() {
     let grid = Grid::new(32, 48, 32.0, 8.0);
     let params = gradient_flow_params();
-    for e in solver::SCHEMES {
+    for e in schemes() {
         let name = e.name;
         let mut f = smooth_random_state(grid).build(grid);
         let coef = Coefficients::new(&params, 0.0);
@@ -334,7 +393,7 @@ fn translations_and_the_mirror_commute_with_the_dynamics_exactly() {
         seed: 3,
     });
     let f0 = init.build(grid);
-    for e in solver::SCHEMES {
+    for e in schemes() {
         let ref_end = evolve(e, &params, &f0, 300);
         assert_eq!(
             bits(&evolve(e, &params, &shifted(&f0, 5, 0), 300)),
@@ -372,7 +431,7 @@ fn one_and_two_threads_give_bit_identical_fields() {
         amplitude: 1e-3,
         seed: 7,
     });
-    for e in solver::SCHEMES {
+    for e in schemes() {
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| bits(&evolve(e, &params, &init.build(grid), 500)))
@@ -505,7 +564,7 @@ mod rkc2 {
         // From dt = 0.4 the first RKC2 halving is not yet asymptotic (order
         // 1.4 measured there: the stage count, and so the error constant,
         // changes with dt); from 0.2 down it is.
-        for e in solver::SCHEMES {
+        for e in schemes() {
             let reference = solve((e.make)().as_mut(), 0.0025);
             let errors: Vec<f64> = [0.2, 0.1, 0.05, 0.025]
                 .iter()
