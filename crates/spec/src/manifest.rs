@@ -134,9 +134,8 @@ impl TimeSection {
 pub struct InitialSection {
     pub director_deg: Option<f64>,
     pub q0: Option<f64>,
-    /// `"ordered"` (default: uniform director `director_deg`, order `q0`)
-    /// or `"disordered"` (`q1, q2` from `disorder`).
-    pub nematic: Option<String>,
+    /// Uniform director (default) or a disordered start.
+    pub nematic: Option<NematicStart>,
     /// The disordered start's amplitude and seed.
     pub disorder: Option<DisorderSpec>,
     pub modes: Option<Vec<ModeSpec>>,
@@ -155,7 +154,7 @@ pub struct DisorderSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModeSpec {
-    pub field: String,
+    pub field: FieldName,
     pub amplitude: f64,
     pub m: i64,
     pub n: i64,
@@ -166,7 +165,7 @@ pub struct ModeSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NoiseSpec {
-    pub fields: Vec<String>,
+    pub fields: Vec<FieldName>,
     pub amplitude: f64,
     pub seed: u64,
 }
@@ -174,16 +173,15 @@ pub struct NoiseSpec {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinearSection {
-    /// `"stability-map"` or `"spectrum"`.
-    pub task: Option<String>,
+    pub task: Option<LinearTask>,
     /// Dimensionless thickness `h'`; else derived from `model.h`, `model.R`, `model.nu`.
     pub h_prime: Option<f64>,
-    /// `"cylinder"` (default) or `"flat-plate"`.
-    pub geometry: Option<String>,
-    /// `"continuous"` (default) or `"domain"` (`α = 2πm/grid.lz`, integer `n`).
-    pub modes: Option<String>,
-    /// Stability map: `"extensile"` or `"contractile"`.
-    pub activity: Option<String>,
+    /// Default: the cylinder.
+    pub geometry: Option<linear::Geometry>,
+    /// Default: the continuum of eq. (11).
+    pub modes: Option<ModeSet>,
+    /// Stability map: the sign of `ζ`.
+    pub activity: Option<linear::Activity>,
     pub zeta_max: Option<f64>,
     pub zeta_count: Option<i64>,
     pub psi_count: Option<i64>,
@@ -192,6 +190,63 @@ pub struct LinearSection {
     /// Mode: dimensionless axial wavenumber `α' = αR` and circumferential number `n`.
     pub alpha_prime: Option<f64>,
     pub n: Option<i64>,
+}
+
+/// `initial.nematic`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NematicStart {
+    /// A uniform director `director_deg` with order `q0`.
+    #[default]
+    Ordered,
+    /// `q0 ≈ 0` with `q1, q2` from `initial.disorder`.
+    Disordered,
+}
+
+/// A field of MODEL.md §1, as manifests name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FieldName {
+    U,
+    V,
+    W,
+    Q1,
+    Q2,
+}
+
+impl FieldName {
+    /// The name the model's initial conditions use (and the run hash holds).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FieldName::U => "u",
+            FieldName::V => "v",
+            FieldName::W => "w",
+            FieldName::Q1 => "q1",
+            FieldName::Q2 => "q2",
+        }
+    }
+}
+
+/// `linear.task`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LinearTask {
+    /// Fig. 1d/1e.
+    StabilityMap,
+    /// Fig. 1f.
+    Spectrum,
+    /// Fig. 1a–c.
+    Mode,
+}
+
+/// `linear.modes`: the continuum of eq. (11), or the modes of the periodic
+/// domain (`α = 2πm/grid.lz`, integer `n`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModeSet {
+    #[default]
+    Continuous,
+    Domain,
 }
 
 /// An overlay: the same sections, every key optional, applied over the base.

@@ -52,10 +52,15 @@ pub(crate) fn key_path_at(text: &str, span: std::ops::Range<usize>, message: &st
         rest = &rest[i + 1..];
     }
     let here = text.get(span)?;
+    // An element of an array on this line (`fields = ["w", "theta"]`)
+    // belongs to the key before the array's opening bracket.
+    let open_array = before.rfind('[').filter(|&i| !before[i..].contains(']'));
     let key = if is_bare_key(here) && !before.trim_end().ends_with('=') {
         here.to_string()
+    } else if let Some(k) = key_before_equals(before) {
+        k.to_string()
     } else {
-        key_before_equals(before)?.to_string()
+        key_before_equals(&before[..open_array?])?.to_string()
     };
     parts.push(key);
     Some(parts.join("."))
@@ -130,6 +135,21 @@ mod tests {
         assert_eq!(
             key_of(&format!("{head}[simulation]\nsteps = 1\n")).as_deref(),
             Some("simulation")
+        );
+        // A bad element of an array, in an inline table and in a table.
+        assert_eq!(
+            key_of(&format!(
+                "{head}[initial]\nnoise = {{ fields = [\"w\", \"theta\"], amplitude = 1e-3, seed = 1 }}\n"
+            ))
+            .as_deref(),
+            Some("initial.noise.fields")
+        );
+        assert_eq!(
+            key_of(&format!(
+                "{head}[[initial.modes]]\nfield = \"x\"\namplitude = 1.0\nm = 1\nn = 0\n"
+            ))
+            .as_deref(),
+            Some("initial.modes.field")
         );
     }
 }

@@ -3,15 +3,15 @@
 //! Every check runs on every section present, used by the task or not, so a
 //! bad value never hides in a section that happens to be ignored today.
 
-use crate::manifest::{FigureKind, FigureSection, LinearSection, Manifest, PressureValue};
+use crate::manifest::{
+    FigureKind, FigureSection, LinearSection, LinearTask, Manifest, ModeSet, NematicStart, PressureValue,
+};
 use crate::{ManifestError, RunSpec};
 use linear::domain::Domain;
 use linear::stability_map::{MapGrid, Modes};
-use linear::{Activity, Geometry, Shell};
+use linear::{Geometry, Shell};
 use model::{ModelParams, Pressure};
 use std::path::Path;
-
-const FIELDS: &[&str] = &["u", "v", "w", "q1", "q2"];
 
 struct Check<'a> {
     file: &'a Path,
@@ -176,12 +176,8 @@ struct Nematic {
 fn nematic(c: &Check, i: &crate::manifest::InitialSection) -> Result<Nematic, ManifestError> {
     let director_deg = c.finite("initial.director_deg", i.director_deg.unwrap_or(0.0))?;
     let q0 = c.non_negative("initial.q0", i.q0.unwrap_or(std::f64::consts::FRAC_1_SQRT_2))?;
-    match c.word(
-        "initial.nematic",
-        i.nematic.as_deref().unwrap_or("ordered"),
-        &["ordered", "disordered"],
-    )? {
-        "ordered" => {
+    match i.nematic.unwrap_or_default() {
+        NematicStart::Ordered => {
             if i.disorder.is_some() {
                 return Err(c.err(
                     "initial.disorder",
@@ -194,7 +190,7 @@ fn nematic(c: &Check, i: &crate::manifest::InitialSection) -> Result<Nematic, Ma
                 disorder: None,
             })
         }
-        _ => {
+        NematicStart::Disordered => {
             for (key, given) in [
                 ("initial.director_deg", i.director_deg.is_some()),
                 ("initial.q0", i.q0.is_some()),
@@ -268,14 +264,10 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), Manifes
     let i = &m.initial;
     let nematic = nematic(c, i)?;
     for (k, mode) in i.modes.iter().flatten().enumerate() {
-        c.word(&format!("initial.modes[{k}].field"), &mode.field, FIELDS)?;
         c.finite(&format!("initial.modes[{k}].amplitude"), mode.amplitude)?;
         c.finite(&format!("initial.modes[{k}].phase"), mode.phase)?;
     }
     if let Some(n) = &i.noise {
-        for f in &n.fields {
-            c.word("initial.noise.fields", f, FIELDS)?;
-        }
         c.non_negative("initial.noise.amplitude", n.amplitude)?;
     }
     Ok((lz, nematic))
@@ -294,16 +286,12 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
     if q0 == 0.0 {
         return Err(c.err("initial.q0", "linear theory needs an ordered state, q0 > 0"));
     }
-    let task = c.word(
-        "linear.task",
-        l.task.as_deref().ok_or_else(|| {
-            c.err(
-                "linear.task",
-                "missing: expected \"stability-map\", \"spectrum\" or \"mode\"",
-            )
-        })?,
-        &["stability-map", "spectrum", "mode"],
-    )?;
+    let task = l.task.ok_or_else(|| {
+        c.err(
+            "linear.task",
+            "missing: expected \"stability-map\", \"spectrum\" or \"mode\"",
+        )
+    })?;
     let h_prime = match l.h_prime {
         Some(h) => {
             for (k, given) in [("h", m.model.h), ("R", m.model.R), ("nu", m.model.nu)] {
@@ -315,22 +303,11 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
         }
         None => params.h_prime(),
     };
-    let geometry = match c.word(
-        "linear.geometry",
-        l.geometry.as_deref().unwrap_or("cylinder"),
-        &["cylinder", "flat-plate"],
-    )? {
-        "cylinder" => Geometry::Cylinder,
-        _ => Geometry::FlatPlate,
-    };
+    let geometry = l.geometry.unwrap_or(Geometry::Cylinder);
     let shell = Shell { h_prime, q0, geometry };
-    let modes = match c.word(
-        "linear.modes",
-        l.modes.as_deref().unwrap_or("continuous"),
-        &["continuous", "domain"],
-    )? {
-        "continuous" => Modes::Continuous,
-        _ => Modes::Domain(Domain {
+    let modes = match l.modes.unwrap_or_default() {
+        ModeSet::Continuous => Modes::Continuous,
+        ModeSet::Domain => Modes::Domain(Domain {
             lz_over_r: lz / params.R,
         }),
     };
@@ -351,7 +328,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
         &format!("a spectrum of {phi_count} samples"),
         (phi_count as u64).saturating_mul(16),
     )?;
-    if task != "mode" {
+    if task != LinearTask::Mode {
         for (k, given) in [
             ("linear.alpha_prime", l.alpha_prime.is_some()),
             ("linear.n", l.n.is_some()),
@@ -362,7 +339,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
         }
     }
     match task {
-        "mode" => {
+        LinearTask::Mode => {
             let alpha_prime = l
                 .alpha_prime
                 .ok_or_else(|| c.err("linear.alpha_prime", "missing: a mode needs α' = αR ≥ 0"))?;
@@ -386,18 +363,12 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
                 n,
             })
         }
-        "stability-map" => {
-            let activity = match l.activity.as_deref() {
-                None => {
-                    return Err(c.err(
-                        "linear.activity",
-                        "missing: a stability map needs \"extensile\" or \"contractile\"",
-                    ))
-                }
-                Some(a) => match c.word("linear.activity", a, &["extensile", "contractile"])? {
-                    "extensile" => Activity::Extensile,
-                    _ => Activity::Contractile,
-                },
+        LinearTask::StabilityMap => {
+            let Some(activity) = l.activity else {
+                return Err(c.err(
+                    "linear.activity",
+                    "missing: a stability map needs \"extensile\" or \"contractile\"",
+                ));
             };
             Ok(RunSpec::LinearStabilityMap {
                 shell,
@@ -410,7 +381,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
                 },
             })
         }
-        _ => {
+        LinearTask::Spectrum => {
             if modes != Modes::Continuous {
                 return Err(c.err(
                     "linear.modes",
@@ -500,7 +471,7 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
             .iter()
             .flatten()
             .map(|md| model::initial::Mode {
-                field: md.field.clone(),
+                field: md.field.as_str().to_string(),
                 amplitude: md.amplitude,
                 m: md.m,
                 n: md.n,
@@ -508,7 +479,7 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
             })
             .collect(),
         noise: i.noise.as_ref().map(|n| model::initial::Noise {
-            fields: n.fields.clone(),
+            fields: n.fields.iter().map(|f| f.as_str().to_string()).collect(),
             amplitude: n.amplitude,
             seed: n.seed,
         }),
