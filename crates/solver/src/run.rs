@@ -152,14 +152,39 @@ pub(crate) fn series_row(
     }
 }
 
-/// Step-size controller: `dt·min(5, max(0.2, 0.8·err^(−1/(p+1))))`.
-pub(crate) fn next_dt(dt: f64, err: f64, order: u32) -> f64 {
-    let factor = if err > 0.0 {
-        0.8 * err.powf(-1.0 / (order as f64 + 1.0))
-    } else {
-        5.0
-    };
-    dt * factor.clamp(0.2, 5.0)
+/// The step-size controller's tuning (Hairer–Nørsett–Wanner's standard
+/// choices): the next step is `dt·clamp(safety·err^(−1/(p+1)), shrink, grow)`
+/// for a method of order `p`. These move the numbers of adaptive runs, so
+/// making them configurable means making them part of the hashed
+/// [`TimeSpec`]; until then they are fixed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct StepControl {
+    safety: f64,
+    /// Smallest factor a step may shrink by at once.
+    shrink: f64,
+    /// Largest factor a step may grow by at once (also after `err = 0`).
+    grow: f64,
+}
+
+impl Default for StepControl {
+    fn default() -> Self {
+        StepControl {
+            safety: 0.8,
+            shrink: 0.2,
+            grow: 5.0,
+        }
+    }
+}
+
+impl StepControl {
+    fn next_dt(&self, dt: f64, err: f64, order: u32) -> f64 {
+        let factor = if err > 0.0 {
+            self.safety * err.powf(-1.0 / (order as f64 + 1.0))
+        } else {
+            self.grow
+        };
+        dt * factor.clamp(self.shrink, self.grow)
+    }
 }
 
 fn interrupted(control: &Control) -> bool {
@@ -348,7 +373,7 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
                     Some(Err(_)) => return Err(blow_up(at.step + 1, at.time + h, h, &next, state)),
                     Some(Ok(e)) => e,
                 };
-                let proposal = next_dt(h, err, order).min(dt_max);
+                let proposal = StepControl::default().next_dt(h, err, order).min(dt_max);
                 if err > 1.0 {
                     at.rejected += 1;
                     at.dt = proposal;
