@@ -5,6 +5,7 @@ use crate::context::Context;
 use crate::resolved::Resolved;
 use anyhow::{Context as _, Result};
 use serde::Serialize;
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::time::Instant;
 use store::Store;
@@ -91,8 +92,6 @@ type Computed = Result<(PathBuf, f64, bool)>;
 /// the first failure stops the batch (what was computed stays cached).
 pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -> Result<Vec<Vec<Outcome>>> {
     let missing = missing(store, rs, force);
-    let cores = rayon::current_num_threads();
-    let together = batch_side_by_side(rs, &missing);
     let compute = |(e, i): (usize, usize), ctx: &Context| -> Computed {
         let (r, hash) = (rs[e], &rs[e].hashes[i]);
         let t0 = Instant::now();
@@ -100,9 +99,77 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
             .with_context(|| format!("computing {} ({hash})", r.label(i)))?;
         Ok((path, t0.elapsed().as_secs_f64(), done == crate::compute::Done::Computed))
     };
-    let mut done: std::collections::HashMap<String, Computed> = std::collections::HashMap::new();
-    if together {
-        // One bar for the batch instead of interleaved per-run bars.
+    let executor: &dyn Executor = if batch_side_by_side(rs, &missing) {
+        &SideBySide
+    } else {
+        &OneAtATime
+    };
+    let mut done = executor.execute(ctx, rs, &missing, &compute);
+    // The first error, in the order of the experiments and their points.
+    let failed = missing
+        .iter()
+        .map(|&(e, i)| &rs[e].hashes[i])
+        .find(|h| matches!(done.get(*h), Some(Err(_))))
+        .cloned();
+    if let Some(Some(Err(err))) = failed.map(|h| done.remove(&h)) {
+        return Err(err);
+    }
+    Ok(outcomes(store, rs, &missing, &done))
+}
+
+/// A point's computation, as executors run it.
+type Compute<'a> = dyn Fn((usize, usize), &Context) -> Computed + Sync + 'a;
+
+/// How this machine computes the missing points `(experiment, point)`:
+/// each returns what every point it ran gave, by hash. The Slurm executor
+/// (`slurm.rs`) runs the same points as array tasks instead.
+pub trait Executor {
+    fn execute(
+        &self,
+        ctx: &Context,
+        rs: &[&Resolved],
+        missing: &[(usize, usize)],
+        compute: &Compute,
+    ) -> HashMap<String, Computed>;
+}
+
+/// One point after another, each on every core; stops at the first failure.
+pub struct OneAtATime;
+
+impl Executor for OneAtATime {
+    fn execute(
+        &self,
+        ctx: &Context,
+        rs: &[&Resolved],
+        missing: &[(usize, usize)],
+        compute: &Compute,
+    ) -> HashMap<String, Computed> {
+        let mut done = HashMap::new();
+        for &point in missing {
+            let res = compute(point, ctx);
+            let failed = res.is_err();
+            done.insert(rs[point.0].hashes[point.1].clone(), res);
+            if failed {
+                break;
+            }
+        }
+        done
+    }
+}
+
+/// Small points side by side, one per core, each on a one-thread kernel
+/// (bit-identical to [`OneAtATime`]: the kernels do not depend on the
+/// thread count); one progress bar for the batch.
+pub struct SideBySide;
+
+impl Executor for SideBySide {
+    fn execute(
+        &self,
+        ctx: &Context,
+        rs: &[&Resolved],
+        missing: &[(usize, usize)],
+        compute: &Compute,
+    ) -> HashMap<String, Computed> {
         let quiet_ctx = Context {
             quiet: true,
             ..ctx.clone()
@@ -116,7 +183,7 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
         let next = std::sync::atomic::AtomicUsize::new(0);
         let results = std::sync::Mutex::new(Vec::new());
         std::thread::scope(|scope| {
-            for _ in 0..cores.min(missing.len()) {
+            for _ in 0..rayon::current_num_threads().min(missing.len()) {
                 scope.spawn(|| {
                     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build();
                     loop {
@@ -133,28 +200,23 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
             }
         });
         bar.finish_and_clear();
-        for ((e, i), res) in results.into_inner().expect("threads joined") {
-            done.insert(rs[e].hashes[i].clone(), res);
-        }
-    } else {
-        for &point in &missing {
-            let res = compute(point, ctx);
-            let failed = res.is_err();
-            done.insert(rs[point.0].hashes[point.1].clone(), res);
-            if failed {
-                break;
-            }
-        }
+        results
+            .into_inner()
+            .expect("threads joined")
+            .into_iter()
+            .map(|((e, i), res)| (rs[e].hashes[i].clone(), res))
+            .collect()
     }
-    // The first error, in the order of the experiments and their points.
-    let failed = missing
-        .iter()
-        .map(|&(e, i)| &rs[e].hashes[i])
-        .find(|h| matches!(done.get(*h), Some(Err(_))))
-        .cloned();
-    if let Some(Some(Err(err))) = failed.map(|h| done.remove(&h)) {
-        return Err(err);
-    }
+}
+
+/// The reduce stage: every point of every experiment with where its result
+/// is and whether this call computed it.
+fn outcomes(
+    store: &Store,
+    rs: &[&Resolved],
+    missing: &[(usize, usize)],
+    done: &HashMap<String, Computed>,
+) -> Vec<Vec<Outcome>> {
     let mut all = Vec::with_capacity(rs.len());
     for (e, r) in rs.iter().enumerate() {
         let mut out = Vec::with_capacity(r.hashes.len());
@@ -182,5 +244,5 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
         }
         all.push(out);
     }
-    Ok(all)
+    all
 }
