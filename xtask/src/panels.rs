@@ -440,8 +440,12 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
             bail!("{}: a state diagram draws simulations", r.experiment.id)
         };
         sim0.get_or_insert(sim);
-        let a = analyse(&store.open_result(h)?)?;
-        let (x, y) = (sim.model.lambda_over_e(), sim.model.zeta_over_e());
+        let res = store.open_result(h)?;
+        // The cell's place from the result's own parameters (the hashed
+        // resolved spec it carries), not from today's reading of the manifest.
+        let model = results::simulation::model_params(&res)?;
+        let a = analyse(&res)?;
+        let (x, y) = (model.lambda_over_e(), model.zeta_over_e());
         let k = match cells
             .iter()
             .position(|c| (c.x - x).abs() < 1e-12 && (c.y - y).abs() < 1e-12)
@@ -555,14 +559,17 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
         let RunSpec::Simulation { sim, .. } = &p.spec else {
             bail!("{}: simulation markers come from simulations", d.experiment.id)
         };
-        let zeta = sim.model.zeta_over_e();
-        if zeta * activity.sign() <= 0.0 {
+        // The other activity's runs are not drawn here (and not opened).
+        if sim.model.zeta_over_e() * activity.sign() <= 0.0 {
             continue;
         }
         let res = store.open_result(h)?;
+        // Parameters from the result file itself (its hashed resolved spec).
+        let model = results::simulation::model_params(&res)?;
+        let zeta = model.zeta_over_e();
         let a = analyse(&res)?;
         let unstable = run_is_unstable(&a);
-        let sh = Shell::cylinder(sim.model.h_prime(), sim.initial.q0);
+        let sh = Shell::cylinder(model.h_prime(), sim.initial.q0);
         shell = Some(sh);
         let psi = sim.initial.director_deg.to_radians();
         let domain = Domain {
@@ -571,7 +578,7 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
         let sigma_prime = domain.max_growth(&sh, zeta, psi).0;
         let predicted = sigma_prime > 0.0;
         // Eq. (11)'s σ′ in model time units.
-        let sigma = sigma_prime * sim.model.rate_unit();
+        let sigma = sigma_prime * model.rate_unit();
         total += 1;
         if predicted == unstable {
             agree += 1;
