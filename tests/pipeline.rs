@@ -282,3 +282,59 @@ fn run_takes_a_manifest_from_anywhere_and_reports_json() {
     let plain = s.cli(&["run", elsewhere.to_str().unwrap()]).ok();
     assert_eq!(plain.stdout.lines().count(), 2);
 }
+
+/// A throwaway executor, as a contributor would add one (README
+/// "Extending"): it runs the missing points in reverse order. Through
+/// `pipeline::ensure_with` it gives every point the same result, under the
+/// same hash, as the built-in one, and a second call finds all cached.
+#[test]
+fn a_new_executor_plugs_into_the_pipeline() {
+    use std::collections::HashMap;
+    use xtask::context::Context;
+    use xtask::pipeline::{ensure_with, missing, point_computer, Compute, Computed, Executor, Status};
+    use xtask::resolved::{resolve, Resolved};
+
+    struct Reversed;
+    impl Executor for Reversed {
+        fn execute(
+            &self,
+            ctx: &Context,
+            rs: &[&Resolved],
+            missing: &[(usize, usize)],
+            compute: &Compute,
+        ) -> HashMap<String, Computed> {
+            missing
+                .iter()
+                .rev()
+                .map(|&(e, i)| (rs[e].hashes[i].clone(), compute((e, i), ctx)))
+                .collect()
+        }
+    }
+
+    let dir = tempfile::tempdir().unwrap();
+    let root = workspace_tests::repo();
+    let ctx = Context {
+        root: root.clone(),
+        experiments: root.join("experiments"),
+        cache: dir.path().join("cache"),
+        figures: dir.path().join("figures"),
+        regression: root.join("tests/regression"),
+        build: store::BuildInfo::collect(&root),
+        quiet: true,
+    };
+    let store = store::Store::open(&ctx.cache).unwrap();
+    let m = spec::load_manifest(&root.join("experiments").join(SPECTRA)).unwrap();
+    let r = resolve(&m, "quick").unwrap();
+    let rs = [&r];
+    let todo = missing(&store, &rs, false);
+    assert_eq!(todo.len(), r.hashes.len(), "a fresh cache misses every point");
+    assert!(todo.len() >= 2, "the order must matter");
+    let compute = point_computer(&store, &rs);
+    let out = ensure_with(&ctx, &store, &rs, &todo, &Reversed, &compute).unwrap();
+    assert!(out[0].iter().all(|o| o.status == Status::Computed));
+    for (o, h) in out[0].iter().zip(&r.hashes) {
+        assert_eq!(&o.hash, h);
+        assert!(store.usable(h).unwrap(), "{} verifies", o.label);
+    }
+    assert!(missing(&store, &rs, false).is_empty(), "all cached afterwards");
+}

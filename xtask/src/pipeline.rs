@@ -82,7 +82,9 @@ pub fn ensure(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result
 }
 
 /// The result file, the wall time, and whether this process computed it.
-type Computed = Result<(PathBuf, f64, bool)>;
+/// What computing one point gave: its result file, the wall time, and whether
+/// this process computed it (`false`: another did while this one waited).
+pub type Computed = Result<(PathBuf, f64, bool)>;
 
 /// Makes every point of several experiments present, computing each missing
 /// hash once (experiments and sweep points share results). Several small
@@ -92,19 +94,26 @@ type Computed = Result<(PathBuf, f64, bool)>;
 /// the first failure stops the batch (what was computed stays cached).
 pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -> Result<Vec<Vec<Outcome>>> {
     let missing = missing(store, rs, force);
-    let compute = |(e, i): (usize, usize), ctx: &Context| -> Computed {
-        let (r, hash) = (rs[e], &rs[e].hashes[i]);
-        let t0 = Instant::now();
-        let (path, done) = crate::compute::compute_point(ctx, store, r, i, hash)
-            .with_context(|| format!("computing {} ({hash})", r.label(i)))?;
-        Ok((path, t0.elapsed().as_secs_f64(), done == crate::compute::Done::Computed))
-    };
+    let compute = point_computer(store, rs);
     let executor: &dyn Executor = if batch_side_by_side(rs, &missing) {
         &SideBySide
     } else {
         &OneAtATime
     };
-    let mut done = executor.execute(ctx, rs, &missing, &compute);
+    ensure_with(ctx, store, rs, &missing, executor, &compute)
+}
+
+/// [`ensure_all`] with a given executor: the extension point for a new way
+/// of running points (README "Extending").
+pub fn ensure_with(
+    ctx: &Context,
+    store: &Store,
+    rs: &[&Resolved],
+    missing: &[(usize, usize)],
+    executor: &dyn Executor,
+    compute: &Compute,
+) -> Result<Vec<Vec<Outcome>>> {
+    let mut done = executor.execute(ctx, rs, missing, compute);
     // The first error, in the order of the experiments and their points.
     let failed = missing
         .iter()
@@ -114,11 +123,25 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
     if let Some(Some(Err(err))) = failed.map(|h| done.remove(&h)) {
         return Err(err);
     }
-    Ok(outcomes(store, rs, &missing, &done))
+    Ok(outcomes(store, rs, missing, &done))
+}
+
+/// Computes point `(e, i)` of `rs` into `store` under its hash's lock.
+pub fn point_computer<'a>(
+    store: &'a Store,
+    rs: &'a [&'a Resolved],
+) -> impl Fn((usize, usize), &Context) -> Computed + Sync + 'a {
+    move |(e, i), ctx| {
+        let (r, hash) = (rs[e], &rs[e].hashes[i]);
+        let t0 = Instant::now();
+        let (path, done) = crate::compute::compute_point(ctx, store, r, i, hash)
+            .with_context(|| format!("computing {} ({hash})", r.label(i)))?;
+        Ok((path, t0.elapsed().as_secs_f64(), done == crate::compute::Done::Computed))
+    }
 }
 
 /// A point's computation, as executors run it.
-type Compute<'a> = dyn Fn((usize, usize), &Context) -> Computed + Sync + 'a;
+pub type Compute<'a> = dyn Fn((usize, usize), &Context) -> Computed + Sync + 'a;
 
 /// How this machine computes the missing points `(experiment, point)`:
 /// each returns what every point it ran gave, by hash. The Slurm executor
