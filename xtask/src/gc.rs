@@ -66,9 +66,30 @@ fn size_of(p: &Path) -> u64 {
     }
 }
 
-/// The hash a `.partial` name belongs to: `.<hash>.<pid>.<nanos>.partial`.
+/// The hash a `.partial` name belongs to: `.<hash>.<pid>.<nanos>.partial`
+/// (before `crates/durable`) or `.<hash>.<ext>.<pid>.<nanos>.<k>.partial`.
 fn partial_hash(name: &str) -> Option<&str> {
     name.strip_prefix('.')?.strip_suffix(".partial")?.split('.').next()
+}
+
+/// The pid of the process writing a `.partial`: the first of the trailing
+/// numeric components (`<pid>.<nanos>[.<k>]`).
+fn partial_pid(name: &str) -> Option<u32> {
+    let parts: Vec<&str> = name.strip_suffix(".partial")?.split('.').collect();
+    let numeric = parts
+        .iter()
+        .rev()
+        .take_while(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
+        .count();
+    (numeric >= 2)
+        .then(|| parts[parts.len() - numeric].parse().ok())
+        .flatten()
+}
+
+/// Whether process `pid` exists on this machine (a writer on another node
+/// of a shared cache is not seen; its results are covered by the hash lock).
+fn alive(pid: u32) -> bool {
+    Path::new("/proc").join(pid.to_string()).exists()
 }
 
 struct Plan {
@@ -113,8 +134,9 @@ fn plan(store: &Store, reachable: &BTreeSet<String>) -> Result<Plan> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         if let Some(h) = partial_hash(&name) {
-            // A commit in progress holds the hash's lock.
-            if !store::lock::held(&store.lock_path(h)) {
+            // A commit in progress holds the hash's lock; a derived file
+            // being written (a ParaView view) has a live writer.
+            if !store::lock::held(&store.lock_path(h)) && !partial_pid(&name).is_some_and(alive) {
                 debris.push(p);
             }
         } else if let Some(h) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".lock")) {
@@ -197,7 +219,17 @@ pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
             .find(|t| !t.exists())
             .expect("an unused name");
         std::fs::create_dir_all(&trash).with_context(|| trash.display().to_string())?;
-        for (_, files) in &p.unreachable {
+        for (h, files) in &p.unreachable {
+            // Under the hash's lock: a run that started (or resumed) since
+            // the plan keeps its files.
+            let _held = match store.lock(h, false) {
+                Ok(l) => l,
+                Err(store::StoreError::Busy { .. }) => {
+                    println!("kept        {h}: a run took it since");
+                    continue;
+                }
+                Err(e) => return Err(e.into()),
+            };
             for f in files {
                 let to = trash.join(f.file_name().expect("a file name"));
                 std::fs::rename(f, &to).with_context(|| format!("moving {} to {}", f.display(), to.display()))?;
@@ -223,7 +255,11 @@ pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn a_partial_name_names_its_hash() {
+    fn a_partial_name_names_its_hash_and_writer() {
+        assert_eq!(super::partial_pid(".abc.123.456.partial"), Some(123));
+        assert_eq!(super::partial_pid(".abc.view.h5.77.456.0.partial"), Some(77));
+        assert_eq!(super::partial_pid(".abc.h5.partial"), None);
+        assert!(super::alive(std::process::id()));
         assert_eq!(super::partial_hash(".abc.123.456.partial"), Some("abc"));
         assert_eq!(super::partial_hash("abc.h5"), None);
     }

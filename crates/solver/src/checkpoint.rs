@@ -168,6 +168,13 @@ impl WorkDir {
     /// from before it opens the directory until the result is committed.
     pub fn open(path: &Path) -> Result<WorkDir, WorkError> {
         std::fs::create_dir_all(path.join("frames")).map_err(io(path))?;
+        // A checkpoint being written when a process was killed: debris,
+        // since only the holder of the hash's lock writes here.
+        for e in std::fs::read_dir(path).map_err(io(path))?.flatten() {
+            if e.file_name().to_string_lossy().ends_with(".partial") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
         Ok(WorkDir {
             path: path.to_path_buf(),
         })
@@ -415,5 +422,24 @@ impl WorkDir {
         let _ = std::fs::remove_file(self.checkpoint_path());
         let _ = std::fs::remove_file(self.series_path());
         self.truncate(0, 0, 0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::WorkDir;
+
+    /// A checkpoint temporary left by a kill mid-write is cleared when the
+    /// next holder of the hash's lock opens the directory; finished files stay.
+    #[test]
+    fn opening_clears_temporaries_a_kill_left() {
+        let dir = tempfile::tempdir().unwrap();
+        WorkDir::open(dir.path()).unwrap();
+        let debris = dir.path().join(".checkpoint.bin.4242.1.0.partial");
+        std::fs::write(&debris, vec![0u8; 100]).unwrap();
+        std::fs::write(dir.path().join("series.bin"), b"kept").unwrap();
+        WorkDir::open(dir.path()).unwrap();
+        assert!(!debris.exists());
+        assert!(dir.path().join("series.bin").exists());
     }
 }

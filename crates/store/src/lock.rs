@@ -54,6 +54,12 @@ pub fn lock(path: &Path, wait: bool) -> Result<HashLock, StoreError> {
                 StoreError::Busy {
                     path: path.to_path_buf(),
                 }
+            } else if source.kind() == std::io::ErrorKind::Interrupted {
+                // A signal while waiting: the caller stops (and says why).
+                StoreError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                }
             } else {
                 // ENOLCK on some network filesystems: not "held elsewhere".
                 StoreError::LockUnavailable {
