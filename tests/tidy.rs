@@ -2,7 +2,7 @@
 //! item 8): every source file says what it holds in a `//!` line, and the
 //! README's "Layout and architecture" lists exactly the crates and `xtask`
 //! modules that exist — no more, no fewer — and every manifest key the
-//! code accepts is in its manifest reference, and no library `pub fn` is
+//! code accepts is in its manifest reference, and no library `pub fn`/const is
 //! unused outside its crate.
 
 use std::path::{Path, PathBuf};
@@ -180,11 +180,13 @@ fn has_word(text: &str, word: &str) -> bool {
     })
 }
 
-/// No `pub fn` of a library crate is unused outside it: what only the crate
-/// itself calls is `pub(crate)`, so a crate's public surface is what others
-/// use (by name: a conservative check, a name used elsewhere counts).
+/// No `pub fn`, `pub const` or `pub static` of a library crate is unused
+/// outside it: what only the crate itself uses is `pub(crate)`, so a
+/// crate's public surface is what others use (by name: a conservative
+/// check, a name used elsewhere counts). Types are not checked: one that
+/// appears in a public signature must stay `pub` even if nobody names it.
 #[test]
-fn no_pub_fn_is_unused_outside_its_crate() {
+fn no_pub_fn_or_const_is_unused_outside_its_crate() {
     let root = repo();
     let mut all: Vec<PathBuf> = vec![];
     for d in ["crates", "xtask", "tests"] {
@@ -205,7 +207,11 @@ fn no_pub_fn_is_unused_outside_its_crate() {
             .collect();
         for (p, t) in text.iter().filter(|(p, _)| p.starts_with(&src)) {
             for (k, line) in t.lines().enumerate() {
-                let Some(rest) = line.trim_start().strip_prefix("pub fn ") else {
+                let t = line.trim_start();
+                let Some(rest) = ["pub fn ", "pub const ", "pub static "]
+                    .iter()
+                    .find_map(|p| t.strip_prefix(p))
+                else {
                     continue;
                 };
                 let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
@@ -220,7 +226,7 @@ fn no_pub_fn_is_unused_outside_its_crate() {
             }
         }
     }
-    assert!(checked > 100, "only {checked} pub fns seen");
+    assert!(checked > 100, "only {checked} pub items seen");
     assert!(
         unused.is_empty(),
         "pub but used only inside their crate (make them pub(crate)):\n{}",

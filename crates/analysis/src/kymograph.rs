@@ -172,7 +172,7 @@ impl Wave {
 }
 
 /// Below this share the weaker of `±m` is leakage: the wave is one-sided.
-pub const ONE_SIDED_SHARE: f64 = 0.2;
+pub(crate) const ONE_SIDED_SHARE: f64 = 0.2;
 
 fn phase_line(t: &[f64], spectra: &[Vec<Complex64>], index: usize, mode: i64, length: f64) -> PhaseLine {
     let phase: Vec<f64> = spectra.iter().map(|s| s[index].arg()).collect();

@@ -27,7 +27,7 @@ pub struct SimulationMarker {
 }
 
 /// The colour of the simulations' own onset curve.
-pub const RUNS_BOUNDARY: RGBColor = RGBColor(0xff, 0xa5, 0x00);
+pub(crate) const RUNS_BOUNDARY: RGBColor = RGBColor(0xff, 0xa5, 0x00);
 
 #[derive(Clone, Debug)]
 pub struct PolarMap {

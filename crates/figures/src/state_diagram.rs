@@ -12,7 +12,7 @@ use plotters::prelude::*;
 /// `analysis::classify::State::ALL` order (stable, stripes, diamonds,
 /// oscillating, travelling wave, rotating, domain mosaic), then the kinds
 /// of "other" (drifting, evolving, irregular) in greys.
-pub const STATE_COLOURS: [RGBColor; 10] = [
+pub(crate) const STATE_COLOURS: [RGBColor; 10] = [
     RGBColor(0xe8, 0xe8, 0xe8),
     RGBColor(0x00, 0x72, 0xb2),
     RGBColor(0x00, 0x9e, 0x73),

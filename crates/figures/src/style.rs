@@ -6,7 +6,7 @@
 use plotters::style::{FontStyle, RGBColor};
 use std::sync::Once;
 
-pub const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 static REGISTER: Once = Once::new();
 
 /// Registers the embedded font; idempotent.
@@ -22,7 +22,7 @@ pub(crate) fn register_fonts() {
 /// Font sizes in pixels for a figure of `width` pixels: sized so a figure
 /// printed one column wide (≈ 8.5 cm) keeps labels near 8–9 pt.
 #[derive(Clone, Copy, Debug)]
-pub struct Sizes {
+pub(crate) struct Sizes {
     pub title: u32,
     pub label: u32,
     pub tick: u32,
@@ -51,7 +51,7 @@ pub const UNSTABLE: RGBColor = RGBColor(0x1f, 0x2a, 0x6b);
 pub const NEMATIC_GREEN: RGBColor = RGBColor(0x1b, 0x9e, 0x4b);
 pub const DEFORMATION_ORANGE: RGBColor = RGBColor(0xe6, 0x7e, 0x00);
 /// Colour-blind-safe series colours (Okabe–Ito).
-pub const SERIES: [RGBColor; 8] = [
+pub(crate) const SERIES: [RGBColor; 8] = [
     RGBColor(0x00, 0x72, 0xb2),
     RGBColor(0xd5, 0x5e, 0x00),
     RGBColor(0x00, 0x9e, 0x73),

@@ -5,7 +5,7 @@
 
 /// Result of a bracketed minimisation.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Minimum {
+pub(crate) struct Minimum {
     pub x: f64,
     pub f: f64,
     pub evaluations: usize,

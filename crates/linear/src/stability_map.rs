@@ -142,7 +142,7 @@ pub fn stability_map(
 }
 
 /// Number of regression sample angles.
-pub const ONSET_SAMPLES: usize = 16;
+pub(crate) const ONSET_SAMPLES: usize = 16;
 
 /// Sample angles spread evenly over the open lobe where eq. (15) applies:
 /// `ψ_i = c − π/4 + (i + ½)·(π/2)/16` with `c = 0` (extensile) or `π/2`.

@@ -93,7 +93,7 @@ pub trait Sink: Sync {
 }
 
 /// Writes the rates themselves.
-pub struct RateSink;
+pub(crate) struct RateSink;
 
 impl Sink for RateSink {
     fn q_row(&self, _: usize, rate: [&[f64]; 2], out: [&mut [f64]; 2]) -> bool {

@@ -72,7 +72,7 @@ pub struct WorkDir {
 
 /// Where a run stands, besides its state.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Position {
+pub(crate) struct Position {
     /// Accepted steps.
     pub step: u64,
     pub frames: u64,
@@ -85,7 +85,7 @@ pub struct Position {
 }
 
 /// What a valid checkpoint holds.
-pub struct Checkpoint {
+pub(crate) struct Checkpoint {
     pub at: Position,
     pub state: Fields,
 }

@@ -8,7 +8,8 @@
 //! frame at worst and ends bit-identical to an uninterrupted one.
 
 use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
-use crate::scheme::{entry, BLOWUP_LIMIT};
+use crate::scheme::entry;
+use crate::stepping::BLOWUP_LIMIT;
 use model::diagnostics::{deformation_texture, dissipation, free_energy, kymograph_lines, summary, uniformity};
 use model::initial::Initial;
 use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};

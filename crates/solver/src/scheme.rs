@@ -4,7 +4,8 @@
 
 use model::{Fields, Rhs, Sink};
 
-pub use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT, C};
+use crate::stepping::BLOWUP_LIMIT;
+pub use crate::stepping::{Scheme, StepFailure, C};
 
 /// Forward Euler on the fd2 right-hand side: the paper's scheme.
 pub struct Fd2Euler;

@@ -10,7 +10,7 @@ pub use complex::C;
 /// displacements of 10⁸ model lengths or nematic order of 10⁸ are no
 /// physical state of the shell, and Euler instabilities cross it within a
 /// few steps of appearing.
-pub const BLOWUP_LIMIT: f64 = 1e8;
+pub(crate) const BLOWUP_LIMIT: f64 = 1e8;
 
 /// Why a step was refused.
 #[derive(Debug)]

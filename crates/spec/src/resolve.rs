@@ -13,7 +13,7 @@ pub const DEFAULT_PROFILE: &str = "quick";
 /// written. The base is the paper's configuration; simulation manifests
 /// overlay `paper` with the fast scheme and leave `paper-scheme` as the
 /// paper's own `fd2-euler` at `dt = 0.05`.
-pub const STANDARD_PROFILES: &[&str] = &["quick", "paper", "paper-scheme"];
+pub(crate) const STANDARD_PROFILES: &[&str] = &["quick", "paper", "paper-scheme"];
 
 /// A parsed manifest with its source, kept for provenance.
 #[derive(Clone, Debug)]
@@ -56,7 +56,7 @@ fn parse_error(file: &Path, e: impl std::fmt::Display) -> ManifestError {
 /// A manifest larger than this is refused before it is parsed: a manifest
 /// is a page of TOML, and a path to `/dev/zero` must not be read until
 /// memory runs out (issue 11, item 6).
-pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
+pub(crate) const MAX_MANIFEST_BYTES: u64 = 1 << 20;
 
 fn read_bounded(path: &Path) -> Result<String, ManifestError> {
     use std::io::Read;

@@ -51,7 +51,7 @@ pub const SWEEPABLE: &[(&str, &str, ValueKind)] = &[
 ];
 
 /// The most points one manifest may expand to.
-pub const MAX_POINTS: usize = 10_000;
+pub(crate) const MAX_POINTS: usize = 10_000;
 
 /// The tables under `[initial]` whose `seed` a `seed` axis sets.
 const SEEDED: [&str; 2] = ["noise", "disorder"];

@@ -407,7 +407,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
 /// Working memory of a simulation per grid point: the state, the next
 /// state and the rates (5 fields of f64 each), and `fd2-rkc2`'s five more
 /// state-sized buffers, ~10 × 40 bytes.
-pub const SIMULATION_BYTES_PER_POINT: u64 = 400;
+pub(crate) const SIMULATION_BYTES_PER_POINT: u64 = 400;
 
 /// This machine's memory (`MemTotal` of /proc/meminfo), if known.
 pub(crate) fn machine_memory() -> Option<u64> {

@@ -20,7 +20,7 @@ use hdf5::types::{FloatSize, IntSize, TypeDescriptor, VarLenUnicode};
 use sha2::{Digest, Sha256};
 
 /// The root attribute holding the digest.
-pub const DIGEST_ATTR: &str = "content_digest";
+pub(crate) const DIGEST_ATTR: &str = "content_digest";
 
 fn type_name(t: &TypeDescriptor) -> Result<&'static str, String> {
     Ok(match t {

@@ -23,7 +23,7 @@ extern "C" {
 /// The attributes through which HDF5 keeps dimension scales. They hold
 /// object references (file addresses), so the content digest reads the
 /// attachments through [`attached`] instead of these bytes.
-pub const RESERVED_ATTRS: [&str; 4] = ["CLASS", "NAME", "REFERENCE_LIST", "DIMENSION_LIST"];
+pub(crate) const RESERVED_ATTRS: [&str; 4] = ["CLASS", "NAME", "REFERENCE_LIST", "DIMENSION_LIST"];
 
 fn check(what: &str, rc: herr_t) -> Result<(), String> {
     if rc < 0 {
