@@ -47,25 +47,12 @@ pub enum RunOutcome {
 }
 
 /// Computes one planned run into the store, under the hash's lock.
-/// The hash's lock, or `Busy` if another process computes it. `status`
-/// probes a lock by taking it for an instant, so a refusal is retried for a
-/// second before it counts as "held".
-fn lock_unless_computing(store: &Store, hash: &str) -> Result<store::lock::HashLock, store::StoreError> {
-    for _ in 0..10 {
-        match store.lock(hash, false) {
-            Err(store::StoreError::Busy { .. }) => std::thread::sleep(std::time::Duration::from_millis(100)),
-            other => return other,
-        }
-    }
-    store.lock(hash, false)
-}
-
 pub fn run_hash(ctx: &Context, store: &Store, run: &PlannedRun) -> Result<RunOutcome> {
     if store.is_cached(&run.hash) {
         return Ok(RunOutcome::AlreadyCached);
     }
     let r = crate::plan::resolve_run(run)?;
-    let lock = match lock_unless_computing(store, &run.hash) {
+    let lock = match store.lock(&run.hash, false) {
         Ok(l) => l,
         Err(store::StoreError::Busy { path }) => bail!(
             "{} ({}): another process is computing this hash ({} is locked); not computing it twice",

@@ -34,9 +34,12 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
     }
 }
 
-/// Takes the lock at `path`: waits for it when `wait`, else fails at once
-/// with [`StoreError::Busy`] while another process holds it.
+/// Takes the lock at `path`: waits for it when `wait`, else fails with
+/// [`StoreError::Busy`] while another process holds it. [`held`] probes by
+/// taking the lock for an instant, so a refusal is retried for 200 ms
+/// before it counts as "held".
 pub fn lock(path: &Path, wait: bool) -> Result<HashLock, StoreError> {
+    let mut tries = 0;
     loop {
         let file = std::fs::OpenOptions::new()
             .create(true)
@@ -50,6 +53,11 @@ pub fn lock(path: &Path, wait: bool) -> Result<HashLock, StoreError> {
             libc::LOCK_EX | libc::LOCK_NB
         };
         if let Err(source) = flock(&file, mode) {
+            if source.kind() == std::io::ErrorKind::WouldBlock && tries < 10 {
+                tries += 1;
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                continue;
+            }
             return Err(if source.kind() == std::io::ErrorKind::WouldBlock {
                 StoreError::Busy {
                     path: path.to_path_buf(),
@@ -135,5 +143,20 @@ mod tests {
         assert!(p.exists() && held(&p));
         drop(second);
         assert!(!p.exists() && !held(&p));
+    }
+
+    /// A lock held for an instant (as `held` probes it) is not "busy".
+    #[test]
+    fn a_lock_held_for_an_instant_is_taken_not_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(".h.lock");
+        let probe = lock(&p, false).unwrap();
+        let releaser = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            drop(probe);
+        });
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        assert!(lock(&p, false).is_ok(), "refused while held for 50 ms");
+        releaser.join().unwrap();
     }
 }
