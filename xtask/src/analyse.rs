@@ -29,6 +29,8 @@ pub struct RunAnalysis {
     pub w_rms_final: f64,
     pub psi_final: f64,
     pub phi_final: f64,
+    /// The run's `[model]`, from its hashed resolved spec.
+    pub model: model::ModelParams,
 }
 
 /// The series a classifier and the Fig. 2 panels read.
@@ -188,6 +190,7 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     );
     let last = s.t.len() - 1;
     Ok(RunAnalysis {
+        model: params,
         classification: c,
         pattern: pat,
         band,

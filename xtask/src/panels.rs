@@ -440,12 +440,10 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
             bail!("{}: a state diagram draws simulations", r.experiment.id)
         };
         sim0.get_or_insert(sim);
-        let res = store.open_result(h)?;
+        let a = analyse(&store.open_result(h)?)?;
         // The cell's place from the result's own parameters (the hashed
         // resolved spec it carries), not from today's reading of the manifest.
-        let model = results::simulation::model_params(&res)?;
-        let a = analyse(&res)?;
-        let (x, y) = (model.lambda_over_e(), model.zeta_over_e());
+        let (x, y) = (a.model.lambda_over_e(), a.model.zeta_over_e());
         let k = match cells
             .iter()
             .position(|c| (c.x - x).abs() < 1e-12 && (c.y - y).abs() < 1e-12)
@@ -564,10 +562,10 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
             continue;
         }
         let res = store.open_result(h)?;
-        // Parameters from the result file itself (its hashed resolved spec).
-        let model = results::simulation::model_params(&res)?;
-        let zeta = model.zeta_over_e();
         let a = analyse(&res)?;
+        // Parameters from the result file itself (its hashed resolved spec).
+        let model = a.model;
+        let zeta = model.zeta_over_e();
         let unstable = run_is_unstable(&a);
         let sh = Shell::cylinder(model.h_prime(), sim.initial.q0);
         shell = Some(sh);
