@@ -67,7 +67,7 @@ fn readme_documents_every_manifest_key() {
             }
         }
     }
-    for key in spec::sweep::SWEEPABLE.iter().map(|s| s.0) {
+    for key in spec::sweep::SWEEPABLE.iter().map(|s| s.name) {
         if !readme.contains(&format!("`{key}`")) {
             missing.push(format!("sweep axis `{key}`"));
         }

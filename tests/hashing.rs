@@ -149,3 +149,26 @@ fn explicit_defaults_hash_like_omitted_ones() {
     let explicit = SPECTRUM.replace("zeta = 0.014", "zeta = 0.014\nE = 1.0\nnu = 0.3\nh = 1.0\nR = 100.0");
     assert_eq!(hashes_of(&explicit, "quick"), s);
 }
+
+/// A job carries its spec to another machine as JSON (issue 12, item 1):
+/// for every point of every manifest under every profile, the job read
+/// back is the job written, and its spec hashes to the job's hash (exact
+/// float round trip included; `Job::check` is what a Slurm task runs).
+#[test]
+fn every_job_survives_the_plan_file_and_keeps_its_hash() {
+    let catalog = xtask::catalog::Catalog::load(&workspace_tests::repo().join("experiments")).unwrap();
+    let mut checked = 0;
+    for m in &catalog.manifests {
+        for profile in m.profiles() {
+            let r = xtask::resolved::resolve(m, &profile).unwrap();
+            for i in 0..r.hashes.len() {
+                let job = xtask::job::Job::of(&r, i);
+                let back: xtask::job::Job = serde_json::from_str(&serde_json::to_string(&job).unwrap()).unwrap();
+                assert_eq!(back, job, "{} under {profile}", job.label);
+                back.check().unwrap();
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 500, "only {checked} jobs");
+}

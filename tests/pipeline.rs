@@ -291,22 +291,16 @@ fn run_takes_a_manifest_from_anywhere_and_reports_json() {
 fn a_new_executor_plugs_into_the_pipeline() {
     use std::collections::HashMap;
     use xtask::context::Context;
-    use xtask::pipeline::{ensure_with, missing, point_computer, Compute, Computed, Executor, Status};
-    use xtask::resolved::{resolve, Resolved};
+    use xtask::job::Job;
+    use xtask::pipeline::{ensure_with, missing, run_job, Computed, Executor, Status};
+    use xtask::resolved::resolve;
 
     struct Reversed;
     impl Executor for Reversed {
-        fn execute(
-            &self,
-            ctx: &Context,
-            rs: &[&Resolved],
-            missing: &[(usize, usize)],
-            compute: &Compute,
-        ) -> HashMap<String, Computed> {
-            missing
-                .iter()
+        fn execute(&self, ctx: &Context, store: &store::Store, jobs: &[Job]) -> HashMap<String, Computed> {
+            jobs.iter()
                 .rev()
-                .map(|&(e, i)| (rs[e].hashes[i].clone(), compute((e, i), ctx)))
+                .map(|j| (j.hash.clone(), run_job(ctx, store, j)))
                 .collect()
         }
     }
@@ -329,12 +323,71 @@ fn a_new_executor_plugs_into_the_pipeline() {
     let todo = missing(&store, &rs, false);
     assert_eq!(todo.len(), r.hashes.len(), "a fresh cache misses every point");
     assert!(todo.len() >= 2, "the order must matter");
-    let compute = point_computer(&store, &rs);
-    let out = ensure_with(&ctx, &store, &rs, &todo, &Reversed, &compute).unwrap();
+    let out = ensure_with(&ctx, &store, &rs, &todo, &Reversed).unwrap();
     assert!(out[0].iter().all(|o| o.status == Status::Computed));
     for (o, h) in out[0].iter().zip(&r.hashes) {
         assert_eq!(&o.hash, h);
         assert!(store.usable(h).unwrap(), "{} verifies", o.label);
     }
     assert!(missing(&store, &rs, false).is_empty(), "all cached afterwards");
+}
+
+/// A plan is enough to compute its runs (issue 12, item 1): with the
+/// manifest removed after planning, `run-hash --plan` still computes the
+/// planned spec under its hash, and records the manifest as planned; a
+/// plan whose spec was changed by hand is refused, not stored under a
+/// hash it is not the hash of.
+#[test]
+fn a_task_computes_from_the_plan_alone() {
+    let s = scratch![SPECTRA];
+    let plan_json = s.cli(&["plan", "fig1f", "--json"]).ok().stdout;
+    let plan: serde_json::Value = serde_json::from_str(&plan_json).unwrap();
+    let n = plan["runs"].as_array().unwrap().len();
+    assert!(n >= 2, "{plan_json}");
+    let planned_text = std::fs::read_to_string(s.manifest(SPECTRA)).unwrap();
+    let path = s.path("cache/plans/fig1f-quick.json");
+    assert!(path.is_file());
+
+    // Tampered: the first run's spec changed, its hash kept.
+    let mut bad = plan.clone();
+    let zeta = bad["runs"][0]["spec"]["zeta"].as_f64().unwrap();
+    bad["runs"][0]["spec"]["zeta"] = serde_json::json!(zeta * 1.5);
+    let bad_path = s.path("bad-plan.json");
+    std::fs::write(&bad_path, serde_json::to_string(&bad).unwrap()).unwrap();
+    let r = s.cli(&[
+        "run-hash",
+        "--plan",
+        bad_path.to_str().unwrap(),
+        "--task-index",
+        "0",
+        "--chunk",
+        "1",
+    ]);
+    assert_eq!(r.code, 1, "{}\n{}", r.stdout, r.stderr);
+    assert!(r.stderr.contains("plan again"), "{}", r.stderr);
+    let first = plan["runs"][0]["hash"].as_str().unwrap();
+    assert!(!s.path(&format!("cache/runs/{first}.h5")).exists());
+
+    // The manifest is gone after planning: the plan's runs are still computed.
+    std::fs::remove_file(s.manifest(SPECTRA)).unwrap();
+    let chunk = n.to_string();
+    let r = s
+        .cli(&[
+            "run-hash",
+            "--plan",
+            path.to_str().unwrap(),
+            "--task-index",
+            "0",
+            "--chunk",
+            &chunk,
+        ])
+        .ok();
+    assert_eq!(r.stdout.matches(": computed").count(), n, "{}", r.stdout);
+    let store = store::Store::open(&s.path("cache")).unwrap();
+    for run in plan["runs"].as_array().unwrap() {
+        let h = run["hash"].as_str().unwrap();
+        assert!(store.usable(h).unwrap(), "{h} verifies");
+        let recorded = store.open_result(h).unwrap().attr_str("manifest_text").unwrap();
+        assert_eq!(recorded, planned_text, "provenance records the manifest as planned");
+    }
 }

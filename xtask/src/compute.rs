@@ -2,8 +2,8 @@
 //! crate (README, "Result files").
 
 use crate::context::Context;
+use crate::job::Job;
 use crate::progress;
-use crate::resolved::{provenance, Resolved};
 use anyhow::Result;
 use linear::stability_map::{closed_form_applies, onset_sample_angles, stability_map, Modes};
 use linear::{Activity, Geometry};
@@ -35,16 +35,17 @@ pub enum Done {
     FoundCached,
 }
 
-/// Computes point `i` of `r` into the store under the hash's lock (issue
-/// 11, item 3), waiting while another process holds it, and returns the
-/// result file; if the result appeared meanwhile it is not computed again.
-pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash: &str) -> Result<(PathBuf, Done)> {
+/// Computes `job` into the store under its hash's lock (issue 11, item
+/// 3), waiting while another process holds it, and returns the result
+/// file; if the result appeared meanwhile it is not computed again.
+pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, Done)> {
+    let hash = &job.hash;
     let lock = match store.lock(hash, false) {
         Ok(l) => l,
         Err(store::StoreError::Busy { .. }) => {
             ctx.say(format!(
                 "{} ({}): another process is computing it; waiting",
-                r.label(i),
+                job.label,
                 &hash[..12]
             ));
             store.lock(hash, true)?
@@ -54,31 +55,19 @@ pub fn compute_point(ctx: &Context, store: &Store, r: &Resolved, i: usize, hash:
     if store.is_cached(hash) {
         return Ok((store.path_of(hash), Done::FoundCached));
     }
-    Ok((compute_locked(ctx, store, &lock, r, i, hash)?, Done::Computed))
+    Ok((compute_locked(ctx, store, &lock, job)?, Done::Computed))
 }
 
-/// [`compute_point`] for a caller that holds the hash's lock: `_held` is
+/// [`compute_job`] for a caller that holds the hash's lock: `_held` is
 /// the proof (the run's work directory has no lock of its own).
-pub fn compute_locked(
-    ctx: &Context,
-    store: &Store,
-    _held: &store::lock::HashLock,
-    r: &Resolved,
-    i: usize,
-    hash: &str,
-) -> Result<PathBuf> {
-    let spec = &r.experiment.points[i].spec;
-    let label = r.label(i);
+pub fn compute_locked(ctx: &Context, store: &Store, _held: &store::lock::HashLock, job: &Job) -> Result<PathBuf> {
     let t0 = Instant::now();
-    match spec {
-        RunSpec::Simulation {
-            sim,
-            checkpoint_every_steps,
-        } => crate::simulate::simulate(ctx, store, r, i, sim, *checkpoint_every_steps),
-        _ => {
-            let pending = store.begin(hash)?;
-            compute_linear(spec, &pending.writer(), &label, ctx.quiet)?;
-            Ok(pending.commit(&provenance(ctx, r, i, t0.elapsed().as_secs_f64()))?)
+    match &job.spec {
+        RunSpec::Simulation { sim } => crate::simulate::simulate(ctx, store, job, sim),
+        spec => {
+            let pending = store.begin(&job.hash)?;
+            compute_linear(spec, &pending.writer(), &job.label, ctx.quiet)?;
+            Ok(pending.commit(&job.provenance(ctx, t0.elapsed().as_secs_f64()))?)
         }
     }
 }

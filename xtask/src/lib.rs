@@ -13,6 +13,7 @@ pub mod dry_run;
 pub mod fixture;
 pub mod flags;
 pub mod gc;
+pub mod job;
 pub mod linear_panels;
 pub mod movie;
 pub mod observables;

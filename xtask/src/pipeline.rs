@@ -2,6 +2,7 @@
 //! function of its spec, so a cache hit is exactly as good as a recomputation.
 
 use crate::context::Context;
+use crate::job::Job;
 use crate::resolved::Resolved;
 use anyhow::{Context as _, Result};
 use serde::Serialize;
@@ -81,8 +82,7 @@ pub fn ensure(ctx: &Context, store: &Store, r: &Resolved, force: bool) -> Result
     Ok(ensure_all(ctx, store, &[r], force)?.remove(0))
 }
 
-/// The result file, the wall time, and whether this process computed it.
-/// What computing one point gave: its result file, the wall time, and whether
+/// What computing one job gave: its result file, the wall time, and whether
 /// this process computed it (`false`: another did while this one waited).
 pub type Computed = Result<(PathBuf, f64, bool)>;
 
@@ -94,30 +94,32 @@ pub type Computed = Result<(PathBuf, f64, bool)>;
 /// the first failure stops the batch (what was computed stays cached).
 pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -> Result<Vec<Vec<Outcome>>> {
     let missing = missing(store, rs, force);
-    let compute = point_computer(store, rs);
     let executor: &dyn Executor = if batch_side_by_side(rs, &missing) {
         &SideBySide
     } else {
         &OneAtATime
     };
-    ensure_with(ctx, store, rs, &missing, executor, &compute)
+    ensure_with(ctx, store, rs, &missing, executor)
 }
 
-/// [`ensure_all`] with a given executor: the extension point for a new way
-/// of running points (README "Extending").
+/// The execute and reduce stages with a given executor: the missing points
+/// become jobs, the executor runs them, and every point of `rs` gets its
+/// outcome. The extension point for a new way of running jobs (README
+/// "Extending"). A job the executor left out (not run, or still queued on a
+/// cluster) has no outcome; the first failure, in the order of the
+/// experiments and their points, is the error.
 pub fn ensure_with(
     ctx: &Context,
     store: &Store,
     rs: &[&Resolved],
     missing: &[(usize, usize)],
     executor: &dyn Executor,
-    compute: &Compute,
 ) -> Result<Vec<Vec<Outcome>>> {
-    let mut done = executor.execute(ctx, rs, missing, compute);
-    // The first error, in the order of the experiments and their points.
-    let failed = missing
+    let jobs = Job::all_of(rs, missing);
+    let mut done = executor.execute(ctx, store, &jobs);
+    let failed = jobs
         .iter()
-        .map(|&(e, i)| &rs[e].hashes[i])
+        .map(|j| &j.hash)
         .find(|h| matches!(done.get(*h), Some(Err(_))))
         .cloned();
     if let Some(Some(Err(err))) = failed.map(|h| done.remove(&h)) {
@@ -126,52 +128,32 @@ pub fn ensure_with(
     Ok(outcomes(store, rs, missing, &done))
 }
 
-/// Computes point `(e, i)` of `rs` into `store` under its hash's lock.
-pub fn point_computer<'a>(
-    store: &'a Store,
-    rs: &'a [&'a Resolved],
-) -> impl Fn((usize, usize), &Context) -> Computed + Sync + 'a {
-    move |(e, i), ctx| {
-        let (r, hash) = (rs[e], &rs[e].hashes[i]);
-        let t0 = Instant::now();
-        let (path, done) = crate::compute::compute_point(ctx, store, r, i, hash)
-            .with_context(|| format!("computing {} ({hash})", r.label(i)))?;
-        Ok((path, t0.elapsed().as_secs_f64(), done == crate::compute::Done::Computed))
-    }
+/// Computes `job` here, into `store`, under its hash's lock: what the local
+/// executors run for every job, and a Slurm task for its own.
+pub fn run_job(ctx: &Context, store: &Store, job: &Job) -> Computed {
+    let t0 = Instant::now();
+    let (path, done) = crate::compute::compute_job(ctx, store, job)
+        .with_context(|| format!("computing {} ({})", job.label, job.hash))?;
+    Ok((path, t0.elapsed().as_secs_f64(), done == crate::compute::Done::Computed))
 }
 
-/// A point's computation, as executors run it.
-pub type Compute<'a> = dyn Fn((usize, usize), &Context) -> Computed + Sync + 'a;
-
-/// How this machine computes the missing points `(experiment, point)`:
-/// each returns what every point it ran gave, by hash. The Slurm executor
-/// (`slurm.rs`) runs the same points as array tasks instead.
+/// A way of running jobs (each a distinct hash that was not cached when
+/// planned): here one after another, here side by side, or on a cluster
+/// (`slurm::Slurm`). Returns what every job it ran gave, by hash.
 pub trait Executor {
-    fn execute(
-        &self,
-        ctx: &Context,
-        rs: &[&Resolved],
-        missing: &[(usize, usize)],
-        compute: &Compute,
-    ) -> HashMap<String, Computed>;
+    fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> HashMap<String, Computed>;
 }
 
-/// One point after another, each on every core; stops at the first failure.
+/// One job after another, each on every core; stops at the first failure.
 pub struct OneAtATime;
 
 impl Executor for OneAtATime {
-    fn execute(
-        &self,
-        ctx: &Context,
-        rs: &[&Resolved],
-        missing: &[(usize, usize)],
-        compute: &Compute,
-    ) -> HashMap<String, Computed> {
+    fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> HashMap<String, Computed> {
         let mut done = HashMap::new();
-        for &point in missing {
-            let res = compute(point, ctx);
+        for job in jobs {
+            let res = run_job(ctx, store, job);
             let failed = res.is_err();
-            done.insert(rs[point.0].hashes[point.1].clone(), res);
+            done.insert(job.hash.clone(), res);
             if failed {
                 break;
             }
@@ -180,55 +162,49 @@ impl Executor for OneAtATime {
     }
 }
 
-/// Small points side by side, one per core, each on a one-thread kernel
+/// Small jobs side by side, one per core, each on a one-thread kernel
 /// (bit-identical to [`OneAtATime`]: the kernels do not depend on the
 /// thread count); one progress bar for the batch.
 pub struct SideBySide;
 
 impl Executor for SideBySide {
-    fn execute(
-        &self,
-        ctx: &Context,
-        rs: &[&Resolved],
-        missing: &[(usize, usize)],
-        compute: &Compute,
-    ) -> HashMap<String, Computed> {
+    fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> HashMap<String, Computed> {
         let quiet_ctx = Context {
             quiet: true,
             ..ctx.clone()
         };
-        let what = if rs.len() == 1 {
-            rs[0].experiment.id.clone()
-        } else {
-            format!("{} experiments", rs.len())
+        let mut experiments: Vec<&str> = jobs.iter().map(|j| j.experiment.as_str()).collect();
+        experiments.sort_unstable();
+        experiments.dedup();
+        let what = match experiments[..] {
+            [one] => one.to_string(),
+            _ => format!("{} experiments", experiments.len()),
         };
-        let bar = crate::progress::bar(missing.len() as u64, &format!("{what}: runs"), ctx.quiet);
+        let bar = crate::progress::bar(jobs.len() as u64, &format!("{what}: runs"), ctx.quiet);
         let next = std::sync::atomic::AtomicUsize::new(0);
-        let results = std::sync::Mutex::new(Vec::new());
+        let results = std::sync::Mutex::new(HashMap::new());
         std::thread::scope(|scope| {
-            for _ in 0..rayon::current_num_threads().min(missing.len()) {
+            for _ in 0..rayon::current_num_threads().min(jobs.len()) {
                 scope.spawn(|| {
                     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build();
                     loop {
                         let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                        let Some(&point) = missing.get(k) else { break };
+                        let Some(job) = jobs.get(k) else { break };
                         let res = match &pool {
-                            Ok(p) => p.install(|| compute(point, &quiet_ctx)),
+                            Ok(p) => p.install(|| run_job(&quiet_ctx, store, job)),
                             Err(e) => Err(anyhow::anyhow!("a one-thread pool: {e}")),
                         };
                         bar.inc(1);
-                        results.lock().expect("no panics while held").push((point, res));
+                        results
+                            .lock()
+                            .expect("no panics while held")
+                            .insert(job.hash.clone(), res);
                     }
                 });
             }
         });
         bar.finish_and_clear();
-        results
-            .into_inner()
-            .expect("threads joined")
-            .into_iter()
-            .map(|((e, i), res)| (rs[e].hashes[i].clone(), res))
-            .collect()
+        results.into_inner().expect("threads joined")
     }
 }
 
@@ -253,7 +229,8 @@ fn outcomes(
                 (Some(k), Some(Ok((p, w, true)))) => {
                     (p.clone(), Status::Computed, if missing[k] == (e, i) { *w } else { 0.0 })
                 }
-                // Not reached: the batch stopped at an earlier failure.
+                // Not run: the batch stopped at an earlier failure, or the
+                // job is queued on a cluster.
                 (Some(_), _) => continue,
             };
             out.push(Outcome {

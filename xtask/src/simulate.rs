@@ -5,7 +5,7 @@
 //! the error, and is never a cache hit. Layout: README, "Run files".
 
 use crate::context::Context;
-use crate::resolved::{provenance, Resolved};
+use crate::job::Job;
 use anyhow::{Context as _, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use results::simulation::{Failure, Outcome, RunAttrs};
@@ -92,21 +92,16 @@ fn write_run(w: &ResultWriter, sim: &SimSpec, work: &WorkDir, fin: &Finished) ->
     Ok(())
 }
 
-pub fn simulate(
-    ctx: &Context,
-    store: &Store,
-    r: &Resolved,
-    i: usize,
-    sim: &SimSpec,
-    checkpoint_every_steps: Option<u64>,
-) -> Result<PathBuf> {
-    let hash = &r.hashes[i];
+/// Runs the simulation `sim` of `job` in its work directory (resuming a
+/// checkpoint) and stores the run file, or the failure of a blow-up.
+pub fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Result<PathBuf> {
+    let hash = &job.hash;
     let t0 = Instant::now();
     let work_path = store.work_dir(hash);
     let work = WorkDir::open(&work_path)?;
-    let bar = Bar::new(&r.label(i), ctx.quiet);
+    let bar = Bar::new(&job.label, ctx.quiet);
     let control = Control {
-        checkpoint_every_steps,
+        checkpoint_every_steps: job.checkpoint_every_steps,
         run_key: hash.clone(),
         interrupt: Some(&crate::signals::RECEIVED),
     };
@@ -115,7 +110,7 @@ pub fn simulate(
     match outcome {
         Ok(fin) => {
             if let Some(s) = fin.resumed_from {
-                ctx.say(format!("{}: resumed from the checkpoint at step {s}", r.label(i)));
+                ctx.say(format!("{}: resumed from the checkpoint at step {s}", job.label));
             }
             if fin.resumed_from.is_none() {
                 crate::speed::record(
@@ -127,13 +122,13 @@ pub fn simulate(
                         t_end: sim.time.t_end,
                         wall_s: t0.elapsed().as_secs_f64(),
                         threads: rayon::current_num_threads(),
-                        experiment: Some(r.experiment.id.clone()),
+                        experiment: Some(job.experiment.clone()),
                     },
                 );
             }
             let pending = store.begin(hash)?;
             write_run(&pending.writer(), sim, &work, &fin)?;
-            let path = pending.commit(&provenance(ctx, r, i, t0.elapsed().as_secs_f64()))?;
+            let path = pending.commit(&job.provenance(ctx, t0.elapsed().as_secs_f64()))?;
             crate::xdmf::write_fields_xdmf(store, hash, sim)?;
             drop(work);
             std::fs::remove_dir_all(&work_path).with_context(|| format!("removing {}", work_path.display()))?;
@@ -173,7 +168,7 @@ pub fn simulate(
                     value,
                 })?;
             }
-            let failed = pending.commit(&provenance(ctx, r, i, t0.elapsed().as_secs_f64()))?;
+            let failed = pending.commit(&job.provenance(ctx, t0.elapsed().as_secs_f64()))?;
             drop(work);
             let _ = std::fs::remove_dir_all(&work_path);
             anyhow::bail!(

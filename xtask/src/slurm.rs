@@ -18,7 +18,9 @@
 //! second fails, says why, and a resubmission picks up what is still missing.
 
 use crate::context::Context;
-use crate::plan::{Plan, PlannedRun};
+use crate::job::Job;
+use crate::pipeline::{Computed, Executor};
+use crate::plan::Plan;
 use anyhow::{bail, Context as _, Result};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -46,12 +48,13 @@ pub enum RunOutcome {
     Computed,
 }
 
-/// Computes one planned run into the store, under the hash's lock.
-pub fn run_hash(ctx: &Context, store: &Store, run: &PlannedRun) -> Result<RunOutcome> {
+/// Computes one job of a plan into the store, under the hash's lock, from
+/// the job alone (no manifest is read).
+pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
     if store.is_cached(&run.hash) {
         return Ok(RunOutcome::AlreadyCached);
     }
-    let r = crate::plan::resolve_run(run)?;
+    run.check()?;
     let lock = match store.lock(&run.hash, false) {
         Ok(l) => l,
         Err(store::StoreError::Busy { path }) => bail!(
@@ -65,14 +68,14 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &PlannedRun) -> Result<RunOut
     if store.is_cached(&run.hash) {
         return Ok(RunOutcome::AlreadyCached);
     }
-    crate::compute::compute_locked(ctx, store, &lock, &r, run.point, &run.hash)
+    crate::compute::compute_locked(ctx, store, &lock, run)
         .with_context(|| format!("computing {} ({})", run.label, run.hash))?;
     drop(lock);
     Ok(RunOutcome::Computed)
 }
 
 /// The runs of array task `index` with `chunk` runs per task.
-pub fn task_runs(plan: &Plan, index: usize, chunk: usize) -> &[PlannedRun] {
+pub fn task_runs(plan: &Plan, index: usize, chunk: usize) -> &[Job] {
     let start = (index * chunk).min(plan.runs.len());
     let end = (start + chunk).min(plan.runs.len());
     &plan.runs[start..end]
@@ -155,6 +158,83 @@ pub fn submit(
         .open(d.join("submissions.jsonl"))?;
     f.write_all(format!("{}\n", serde_json::to_string(&sub)?).as_bytes())?;
     Ok((sub, wait.then(|| out.status.success())))
+}
+
+/// The Slurm executor: the jobs become a plan (`<selection>-<profile>`)
+/// and one array job whose task `i` runs jobs `i·chunk …` through
+/// `run-hash`. With `wait` it returns what every job gave once the array
+/// has ended (a job whose result is not in the store failed, and its error
+/// names the task's log); without, it returns nothing: the jobs are queued
+/// and a later call finds them cached.
+pub struct Slurm {
+    pub selection: String,
+    pub profile: String,
+    pub chunk: usize,
+    pub sbatch_args: Vec<String>,
+    pub wait: bool,
+}
+
+impl Slurm {
+    fn submit_jobs(&self, ctx: &Context, jobs: &[Job]) -> Result<(Submission, Option<bool>)> {
+        let plan = Plan {
+            format: crate::plan::PLAN_FORMAT.into(),
+            selection: self.selection.clone(),
+            profile: self.profile.clone(),
+            created_utc: store::provenance::now_utc(),
+            runs: jobs.to_vec(),
+        };
+        let path = crate::plan::write(ctx, &plan)?;
+        let (sub, ok) = submit(ctx, &plan, &path, self.chunk, &self.sbatch_args, self.wait)?;
+        println!(
+            "{}: submitted job {} ({} task(s) for {} run(s)); logs in {}",
+            plan.name(),
+            sub.job_id,
+            jobs.len().div_ceil(self.chunk),
+            jobs.len(),
+            dir(ctx, &plan.name()).join("logs").display()
+        );
+        Ok((sub, ok))
+    }
+
+    /// The log of the task that ran job `k` of a submission.
+    fn log_of(&self, ctx: &Context, sub: &Submission, k: usize) -> PathBuf {
+        let name = format!("{}-{}", self.selection, self.profile);
+        dir(ctx, &name)
+            .join("logs")
+            .join(format!("task-{}_{}.log", sub.job_id, k / sub.chunk.max(1)))
+    }
+}
+
+impl Executor for Slurm {
+    fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> std::collections::HashMap<String, Computed> {
+        let mut done = std::collections::HashMap::new();
+        let sub = match self.submit_jobs(ctx, jobs) {
+            Ok((sub, Some(_))) => sub,
+            Ok((_, None)) => return done,
+            Err(e) => {
+                // Nothing was submitted: every job failed the same way.
+                let why = format!("{e:#}");
+                for j in jobs {
+                    done.insert(j.hash.clone(), Err(anyhow::anyhow!("{}: {why}", j.label)));
+                }
+                return done;
+            }
+        };
+        for (k, j) in jobs.iter().enumerate() {
+            let res = if store.is_cached(&j.hash) {
+                Ok((store.path_of(&j.hash), 0.0, true))
+            } else {
+                Err(anyhow::anyhow!(
+                    "{} ({}): its Slurm task did not store it; see {}",
+                    j.label,
+                    j.hash,
+                    self.log_of(ctx, &sub, k).display()
+                ))
+            };
+            done.insert(j.hash.clone(), res);
+        }
+        done
+    }
 }
 
 pub fn last_submission(ctx: &Context, name: &str) -> Option<Submission> {

@@ -13,9 +13,9 @@ use crate::stepping::BLOWUP_LIMIT;
 use model::diagnostics::{deformation_texture, dissipation, free_energy, kymograph_lines, summary, uniformity};
 use model::initial::Initial;
 use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TimeSpec {
     pub scheme: String,
     /// The step; with `tolerance`, the first step tried.
@@ -33,7 +33,7 @@ pub struct TimeSpec {
 }
 
 /// Everything that determines a simulation's numbers.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimSpec {
     pub model: ModelParams,
     pub grid: Grid,

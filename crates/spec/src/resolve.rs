@@ -29,6 +29,8 @@ pub struct LoadedManifest {
 pub struct Point {
     pub label: Option<String>,
     pub spec: RunSpec,
+    /// Extra checkpoints every this many steps (simulations; not hashed).
+    pub checkpoint_every_steps: Option<u64>,
 }
 
 /// A manifest resolved under one profile.
@@ -160,34 +162,38 @@ impl LoadedManifest {
             },
             other => other,
         };
-        let points = match table.get("sweep") {
-            Some(toml::Value::Table(s)) => sweep::parse(file, s).map_err(with_profile)?.points(),
-            Some(_) => return Err(ManifestError::invalid(file, "sweep", "expected a table")),
+        // The overlaid table becomes a typed manifest once; sweep points
+        // are set on typed values (issue 12, item 3).
+        let base: Manifest = toml::Value::Table(table).try_into().map_err(|e| parse_error(file, e))?;
+        let points = match &base.sweep {
+            Some(s) => sweep::parse(file, s).map_err(with_profile)?.points(),
             None => vec![sweep::SweepPoint {
                 label: None,
                 values: vec![],
             }],
         };
         let mut out = Vec::with_capacity(points.len());
-        let mut figure = None;
         for p in &points {
-            let mut t = table.clone();
-            sweep::apply(file, &mut t, p).map_err(with_profile)?;
-            let m: Manifest = toml::Value::Table(t).try_into().map_err(|e| parse_error(file, e))?;
+            let mut m = base.clone();
+            sweep::apply(file, &mut m, p).map_err(with_profile)?;
             let spec = validate::run_spec(file, &m).map_err(with_profile)?;
-            figure = m.figure.clone();
             // Unlabelled sweep points are named by their axis values.
             let label = p.label.clone().or_else(|| {
                 (!p.values.is_empty()).then(|| {
                     p.values
                         .iter()
-                        .map(|(key, _, _, v)| format!("{key}={v}"))
+                        .map(|(param, v)| format!("{}={v}", param.name))
                         .collect::<Vec<_>>()
                         .join(",")
                 })
             });
-            out.push(Point { label, spec });
+            out.push(Point {
+                label,
+                spec,
+                checkpoint_every_steps: validate::checkpoint_every_steps(&m),
+            });
         }
+        let figure = base.figure.clone();
         if let Some(f) = &figure {
             let specs: Vec<&RunSpec> = out.iter().map(|p| &p.spec).collect();
             validate::check_figure(file, f, &specs).map_err(with_profile)?;

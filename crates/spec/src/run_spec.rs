@@ -4,10 +4,13 @@
 
 use linear::stability_map::{MapGrid, Modes};
 use linear::{Activity, Shell};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
+/// Deserialises from what it serialises to, so a job carries its spec to
+/// another machine in a plan (issue 12, item 1); the content hash of the
+/// read-back spec is checked against the job's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RunSpec {
     /// Fig. 1d/1e: numerical maximum growth rate on a polar grid, onset curves.
     LinearStabilityMap {
@@ -35,9 +38,6 @@ pub enum RunSpec {
     Simulation {
         #[serde(flatten)]
         sim: Box<solver::SimSpec>,
-        /// How often to checkpoint: changes no number, so not hashed.
-        #[serde(skip)]
-        checkpoint_every_steps: Option<u64>,
     },
 }
 

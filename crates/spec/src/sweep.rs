@@ -11,6 +11,7 @@
 //! Axes are named by their bare manifest key; each key lives in exactly one
 //! section ([`SWEEPABLE`]).
 
+use crate::manifest::{Manifest, PressureValue};
 use crate::ManifestError;
 use std::path::Path;
 
@@ -21,40 +22,123 @@ pub enum ValueKind {
     Float,
 }
 
-/// Every sweepable key: `(name, section, kind)`.
-pub const SWEEPABLE: &[(&str, &str, ValueKind)] = &[
-    ("E", "model", ValueKind::Float),
-    ("nu", "model", ValueKind::Float),
-    ("h", "model", ValueKind::Float),
-    ("R", "model", ValueKind::Float),
-    ("L", "model", ValueKind::Float),
-    ("A", "model", ValueKind::Float),
-    ("eta", "model", ValueKind::Float),
-    ("gamma", "model", ValueKind::Float),
-    ("Gamma", "model", ValueKind::Float),
-    ("zeta", "model", ValueKind::Float),
-    ("lambda", "model", ValueKind::Float),
-    ("pressure", "model", ValueKind::Float),
-    ("nz", "grid", ValueKind::Int),
-    ("ns", "grid", ValueKind::Int),
-    ("lz", "grid", ValueKind::Float),
-    ("dt", "time", ValueKind::Float),
-    ("t_end", "time", ValueKind::Float),
-    ("save_every", "time", ValueKind::Float),
-    ("series_every", "time", ValueKind::Float),
-    ("director_deg", "initial", ValueKind::Float),
-    ("q0", "initial", ValueKind::Float),
+/// A key a sweep may vary: its bare name, the section it lives in, whether
+/// it is an integer, and how an axis value is written into a parsed
+/// manifest (typed: no TOML table is edited or converted per point).
+pub struct Sweepable {
+    pub name: &'static str,
+    pub section: &'static str,
+    pub kind: ValueKind,
+    set: fn(&mut Manifest, f64) -> Result<(), &'static str>,
+}
+
+impl std::fmt::Debug for Sweepable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}.{}", self.section, self.name)
+    }
+}
+
+impl PartialEq for Sweepable {
+    fn eq(&self, other: &Self) -> bool {
+        (self.name, self.section) == (other.name, other.section)
+    }
+}
+
+macro_rules! float {
+    ($name:literal, $section:ident . $field:ident) => {
+        Sweepable {
+            name: $name,
+            section: stringify!($section),
+            kind: ValueKind::Float,
+            set: |m, v| {
+                m.$section.$field = Some(v);
+                Ok(())
+            },
+        }
+    };
+}
+
+macro_rules! int {
+    ($name:literal, $section:ident . $field:ident) => {
+        Sweepable {
+            name: $name,
+            section: stringify!($section),
+            kind: ValueKind::Int,
+            set: |m, v| {
+                m.$section.$field = Some(v as i64);
+                Ok(())
+            },
+        }
+    };
+}
+
+/// Every sweepable key.
+pub const SWEEPABLE: &[Sweepable] = &[
+    float!("E", model.E),
+    float!("nu", model.nu),
+    float!("h", model.h),
+    float!("R", model.R),
+    float!("L", model.L),
+    float!("A", model.A),
+    float!("eta", model.eta),
+    float!("gamma", model.gamma),
+    float!("Gamma", model.Gamma),
+    float!("zeta", model.zeta),
+    float!("lambda", model.lambda),
+    Sweepable {
+        name: "pressure",
+        section: "model",
+        kind: ValueKind::Float,
+        set: |m, v| {
+            m.model.pressure = Some(PressureValue::Number(v));
+            Ok(())
+        },
+    },
+    int!("nz", grid.nz),
+    int!("ns", grid.ns),
+    float!("lz", grid.lz),
+    float!("dt", time.dt),
+    float!("t_end", time.t_end),
+    float!("save_every", time.save_every),
+    float!("series_every", time.series_every),
+    float!("director_deg", initial.director_deg),
+    float!("q0", initial.q0),
     // The seeds of `initial.noise` and `initial.disorder`, whichever are
     // given: one axis makes an ensemble of realisations.
-    ("seed", "initial", ValueKind::Int),
-    ("h_prime", "linear", ValueKind::Float),
+    Sweepable {
+        name: "seed",
+        section: "initial",
+        kind: ValueKind::Int,
+        set: |m, v| {
+            let i = &mut m.initial;
+            if i.noise.is_none() && i.disorder.is_none() {
+                return Err("a seed axis needs initial.noise or initial.disorder to seed");
+            }
+            if let Some(n) = &mut i.noise {
+                n.seed = v as u64;
+            }
+            if let Some(d) = &mut i.disorder {
+                d.seed = v as u64;
+            }
+            Ok(())
+        },
+    },
+    Sweepable {
+        name: "h_prime",
+        section: "linear",
+        kind: ValueKind::Float,
+        set: |m, v| match &mut m.linear {
+            Some(l) => {
+                l.h_prime = Some(v);
+                Ok(())
+            }
+            None => Err("a linear-theory parameter; this manifest has no [linear] section"),
+        },
+    },
 ];
 
 /// The most points one manifest may expand to.
 pub(crate) const MAX_POINTS: usize = 10_000;
-
-/// The tables under `[initial]` whose `seed` a `seed` axis sets.
-const SEEDED: [&str; 2] = ["noise", "disorder"];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SweepMode {
@@ -66,9 +150,7 @@ pub enum SweepMode {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axis {
-    pub key: &'static str,
-    pub section: &'static str,
-    pub kind: ValueKind,
+    pub param: &'static Sweepable,
     pub values: Vec<f64>,
 }
 
@@ -79,11 +161,11 @@ pub struct Sweep {
     pub axes: Vec<Axis>,
 }
 
-/// One expanded point: the label (if any) and `(axis, value)` pairs.
+/// One expanded point: the label (if any) and `(parameter, value)` pairs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepPoint {
     pub label: Option<String>,
-    pub values: Vec<(&'static str, &'static str, ValueKind, f64)>,
+    pub values: Vec<(&'static Sweepable, f64)>,
 }
 
 fn numbers(file: &Path, key: &str, v: &toml::Value) -> Result<Vec<f64>, ManifestError> {
@@ -184,8 +266,8 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
                 );
             }
             _ => {
-                let &(name, section, kind) = SWEEPABLE.iter().find(|(n, _, _)| n == key).ok_or_else(|| {
-                    let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.0).collect();
+                let param = SWEEPABLE.iter().find(|s| s.name == key).ok_or_else(|| {
+                    let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.name).collect();
                     ManifestError::invalid(
                         file,
                         format!("sweep.{key}"),
@@ -196,7 +278,7 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
                     )
                 })?;
                 let values = numbers(file, key, value)?;
-                if kind == ValueKind::Int {
+                if param.kind == ValueKind::Int {
                     if let Some(v) = values.iter().find(|v| v.fract() != 0.0) {
                         return Err(ManifestError::invalid(
                             file,
@@ -204,13 +286,16 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
                             format!("`{key}` is an integer, got {v}"),
                         ));
                     }
+                    // A seed is unsigned; other integers are checked by validation.
+                    if let Some(v) = values.iter().find(|v| param.name == "seed" && **v < 0.0) {
+                        return Err(ManifestError::invalid(
+                            file,
+                            format!("sweep.{key}"),
+                            format!("a seed is a non-negative integer, got {v}"),
+                        ));
+                    }
                 }
-                axes.push(Axis {
-                    key: name,
-                    section,
-                    kind,
-                    values,
-                });
+                axes.push(Axis { param, values });
             }
         }
     }
@@ -240,12 +325,12 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
         if let Some(a) = sweep.axes.iter().find(|a| a.values.len() != n) {
             return Err(ManifestError::invalid(
                 file,
-                format!("sweep.{}", a.key),
+                format!("sweep.{}", a.param.name),
                 format!(
                     "zip sweeps need axes of equal length: `{}` has {}, `{}` has {n}",
-                    a.key,
+                    a.param.name,
                     a.values.len(),
-                    sweep.axes[0].key
+                    sweep.axes[0].param.name
                 ),
             ));
         }
@@ -278,16 +363,12 @@ impl Sweep {
         (0..self.len())
             .map(|i| {
                 let values = match self.mode {
-                    SweepMode::Zip => self
-                        .axes
-                        .iter()
-                        .map(|a| (a.key, a.section, a.kind, a.values[i]))
-                        .collect(),
+                    SweepMode::Zip => self.axes.iter().map(|a| (a.param, a.values[i])).collect(),
                     SweepMode::Product => {
                         let mut rest = i;
                         let mut out = Vec::with_capacity(self.axes.len());
                         for a in self.axes.iter().rev() {
-                            out.push((a.key, a.section, a.kind, a.values[rest % a.values.len()]));
+                            out.push((a.param, a.values[rest % a.values.len()]));
                             rest /= a.values.len();
                         }
                         out.reverse();
@@ -303,39 +384,11 @@ impl Sweep {
     }
 }
 
-/// Writes a point's values into a manifest table, creating sections as
-/// needed. A `seed` goes to every seeded table of `[initial]` and is an
-/// error when there is none.
-pub fn apply(file: &Path, table: &mut toml::Table, point: &SweepPoint) -> Result<(), ManifestError> {
-    for &(key, section, kind, value) in &point.values {
-        let sec = table
-            .entry(section)
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        let toml::Value::Table(t) = sec else {
-            return Err(ManifestError::invalid(file, section, "expected a table"));
-        };
-        let v = match kind {
-            ValueKind::Int => toml::Value::Integer(value as i64),
-            ValueKind::Float => toml::Value::Float(value),
-        };
-        if key == "seed" {
-            let mut seeded = 0;
-            for name in SEEDED {
-                if let Some(toml::Value::Table(inner)) = t.get_mut(name) {
-                    inner.insert(key.to_string(), v.clone());
-                    seeded += 1;
-                }
-            }
-            if seeded == 0 {
-                return Err(ManifestError::invalid(
-                    file,
-                    "sweep.seed",
-                    "a seed axis needs initial.noise or initial.disorder to seed",
-                ));
-            }
-        } else {
-            t.insert(key.to_string(), v);
-        }
+/// Writes a point's values into a parsed manifest. A `seed` goes to every
+/// seeded table of `[initial]` and is an error when there is none.
+pub fn apply(file: &Path, m: &mut Manifest, point: &SweepPoint) -> Result<(), ManifestError> {
+    for &(param, value) in &point.values {
+        (param.set)(m, value).map_err(|why| ManifestError::invalid(file, format!("sweep.{}", param.name), why))?;
     }
     Ok(())
 }
@@ -348,7 +401,11 @@ mod tests {
     /// and what a sweep may vary (with `pressure`, which is not a scalar).
     #[test]
     fn model_keys_are_the_models_own_list() {
-        let swept: Vec<&str> = SWEEPABLE.iter().filter(|s| s.1 == "model").map(|s| s.0).collect();
+        let swept: Vec<&str> = SWEEPABLE
+            .iter()
+            .filter(|s| s.section == "model")
+            .map(|s| s.name)
+            .collect();
         let mut want = model::ModelParams::SCALAR_NAMES.to_vec();
         want.push("pressure");
         assert_eq!(swept, want);
@@ -369,7 +426,7 @@ mod tests {
         let s = sweep("zeta = [1, 2]\ndirector_deg = { from = 0.0, to = 90.0, count = 3 }").unwrap();
         let pts = s.points();
         assert_eq!(pts.len(), 6);
-        let flat: Vec<(f64, f64)> = pts.iter().map(|p| (p.values[0].3, p.values[1].3)).collect();
+        let flat: Vec<(f64, f64)> = pts.iter().map(|p| (p.values[0].1, p.values[1].1)).collect();
         assert_eq!(
             flat,
             vec![
@@ -388,22 +445,88 @@ mod tests {
         let s = sweep("mode = \"zip\"\nlabels = [\"A\", \"B\"]\nzeta = [1, 2]\ndirector_deg = [10, 20]").unwrap();
         let p = s.points();
         assert_eq!(p[1].label.as_deref(), Some("B"));
-        assert_eq!((p[1].values[0].3, p[1].values[1].3), (2.0, 20.0));
+        assert_eq!((p[1].values[0].1, p[1].values[1].1), (2.0, 20.0));
     }
 
     #[test]
     fn a_seed_axis_seeds_noise_and_disorder() {
         let s = sweep("seed = [5, 6]").unwrap();
-        let mut t: toml::Table = "[initial]\nnoise = { fields = [\"w\"], amplitude = 1e-3, seed = 1 }\ndisorder = { amplitude = 0.1, seed = 1 }"
-            .parse()
-            .unwrap();
-        apply(Path::new("m.toml"), &mut t, &s.points()[1]).unwrap();
-        for name in SEEDED {
-            assert_eq!(t["initial"][name]["seed"].as_integer(), Some(6), "{name}");
-        }
-        let mut bare: toml::Table = "[initial]\ndirector_deg = 90.0".parse().unwrap();
+        let mut m = manifest(
+            "[initial]\nnoise = { fields = [\"w\"], amplitude = 1e-3, seed = 1 }\ndisorder = { amplitude = 0.1, seed = 1 }",
+        );
+        apply(Path::new("m.toml"), &mut m, &s.points()[1]).unwrap();
+        assert_eq!(m.initial.noise.map(|n| n.seed), Some(6));
+        assert_eq!(m.initial.disorder.map(|d| d.seed), Some(6));
+        let mut bare = manifest("[initial]\ndirector_deg = 90.0");
         let e = apply(Path::new("m.toml"), &mut bare, &s.points()[0]).unwrap_err();
         assert_eq!(e.key(), Some("sweep.seed"), "{e}");
+    }
+
+    fn manifest(body: &str) -> Manifest {
+        toml::from_str(&format!("[experiment]\nid = \"t\"\n{body}")).unwrap()
+    }
+
+    /// Every axis writes the key it names: the value read back from the
+    /// typed manifest by its section and name (through TOML, as a user
+    /// would have written it) is the axis value.
+    #[test]
+    fn every_axis_sets_its_own_key() {
+        for p in SWEEPABLE {
+            let mut m = manifest("[initial]\ndisorder = { amplitude = 0.1, seed = 1 }\n[linear]\ntask = \"mode\"");
+            let point = SweepPoint {
+                label: None,
+                values: vec![(p, 7.0)],
+            };
+            apply(Path::new("m.toml"), &mut m, &point).unwrap();
+            let v = match (p.section, p.name) {
+                ("model", "pressure") => match m.model.pressure {
+                    Some(PressureValue::Number(x)) => Some(x),
+                    _ => None,
+                },
+                ("model", name) => model_scalar(&m.model, name),
+                ("grid", "nz") => m.grid.nz.map(|x| x as f64),
+                ("grid", "ns") => m.grid.ns.map(|x| x as f64),
+                ("grid", "lz") => m.grid.lz,
+                ("time", "dt") => m.time.dt,
+                ("time", "t_end") => m.time.t_end,
+                ("time", "save_every") => m.time.save_every,
+                ("time", "series_every") => m.time.series_every,
+                ("initial", "director_deg") => m.initial.director_deg,
+                ("initial", "q0") => m.initial.q0,
+                ("initial", "seed") => m.initial.disorder.map(|d| d.seed as f64),
+                ("linear", "h_prime") => m.linear.and_then(|l| l.h_prime),
+                other => panic!("no check for {other:?}"),
+            };
+            assert_eq!(v, Some(7.0), "{p:?}");
+        }
+    }
+
+    /// A model scalar by its manifest name: a list written apart from the
+    /// setters, so a setter writing the wrong field is caught.
+    fn model_scalar(m: &crate::manifest::ModelSection, name: &str) -> Option<f64> {
+        let fields = [
+            ("E", m.E),
+            ("nu", m.nu),
+            ("h", m.h),
+            ("R", m.R),
+            ("L", m.L),
+            ("A", m.A),
+            ("eta", m.eta),
+            ("gamma", m.gamma),
+            ("Gamma", m.Gamma),
+            ("zeta", m.zeta),
+            ("lambda", m.lambda),
+        ];
+        fields.iter().find(|(n, _)| *n == name).and_then(|(_, v)| *v)
+    }
+
+    #[test]
+    fn a_linear_axis_on_a_simulation_is_an_error() {
+        let s = sweep("h_prime = [1e-5]").unwrap();
+        let mut m = manifest("[model]\nzeta = -0.04");
+        let e = apply(Path::new("m.toml"), &mut m, &s.points()[0]).unwrap_err();
+        assert_eq!(e.key(), Some("sweep.h_prime"), "{e}");
+        assert!(m.linear.is_none(), "a simulation must not turn into a linear task");
     }
 
     #[test]
@@ -413,6 +536,7 @@ mod tests {
             ("zeta = []", "sweep.zeta"),
             ("colour = [1]", "sweep.colour"),
             ("nz = [10.5]", "sweep.nz"),
+            ("seed = [-1]", "sweep.seed"),
             ("mode = \"zip\"\nzeta = [1, 2]\nlambda = [1]", "sweep.lambda"),
             ("labels = [\"A\"]\nzeta = [1, 2]", "sweep.labels"),
         ] {

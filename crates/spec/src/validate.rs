@@ -498,11 +498,17 @@ fn simulation_spec(c: &Check, m: &Manifest) -> Result<RunSpec, ManifestError> {
         },
         initial,
     };
-    let checkpoint_every_steps = t.checkpoint_every.map(|ce| solver::run::steps_of(ce, dt));
-    Ok(RunSpec::Simulation {
-        sim: Box::new(sim),
-        checkpoint_every_steps,
-    })
+    Ok(RunSpec::Simulation { sim: Box::new(sim) })
+}
+
+/// `time.checkpoint_every` in steps of a simulation: how a run is carried
+/// out, not what it computes, so it is outside the run spec and its hash.
+pub(crate) fn checkpoint_every_steps(m: &Manifest) -> Option<u64> {
+    let t = &m.time;
+    m.linear
+        .is_none()
+        .then(|| t.checkpoint_every.map(|ce| solver::run::steps_of(ce, t.dt())))
+        .flatten()
 }
 
 /// Builds the run spec of one point: a linear-stability result when the

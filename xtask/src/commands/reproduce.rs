@@ -35,6 +35,8 @@ pub fn run(ctx: &Context, a: ReproduceFigureArgs) -> Result<i32> {
     }
 }
 
+/// The same plan as a local run, executed by [`crate::slurm::Slurm`]; draws
+/// when every run is stored (at once with `--wait`, else on a later call).
 fn reproduce_slurm(
     ctx: &Context,
     which: &str,
@@ -46,55 +48,53 @@ fn reproduce_slurm(
     let sel = Selection::resolve(ctx, &[which], profile)?;
     let store = Store::open(&ctx.cache)?;
     let batch = sel.batch();
-    let p = crate::plan::plan(&store, which, profile, &batch);
-    if p.runs.is_empty() {
-        ctx.say(format!("{}: nothing missing; drawing from the cache", p.name()));
+    let name = format!("{which}-{profile}");
+    let missing = crate::pipeline::missing(&store, &batch, false);
+    if missing.is_empty() {
+        ctx.say(format!("{name}: nothing missing; drawing from the cache"));
         return reproduce(ctx, &[which.to_string()], profile, false);
     }
-    if let Some(last) = crate::slurm::last_submission(ctx, &p.name()) {
+    if let Some(last) = crate::slurm::last_submission(ctx, &name) {
         let queued = crate::slurm::queued_tasks(&last.job_id).unwrap_or_default();
-        if !queued.is_empty() && p.runs.iter().any(|r| last.hashes.contains(&r.hash)) {
+        if !queued.is_empty() && missing.iter().any(|&(e, i)| last.hashes.contains(&batch[e].hashes[i])) {
             println!(
-                "{}: job {} still has {} task(s) queued or running; not submitting again (`status {which}` to follow)",
-                p.name(),
+                "{name}: job {} still has {} task(s) queued or running; not submitting again (`status {which}` to follow)",
                 last.job_id,
                 queued.len()
             );
             return Ok(0);
         }
     }
-    let path = crate::plan::write(ctx, &p)?;
-    let (sub, ok) = crate::slurm::submit(ctx, &p, &path, chunk, sbatch_args, wait)?;
-    let tasks = p.runs.len().div_ceil(chunk);
-    let logs = crate::slurm::dir(ctx, &p.name()).join("logs");
-    println!(
-        "{}: submitted job {} ({tasks} task(s) for {} run(s)); logs in {}",
-        p.name(),
-        sub.job_id,
-        p.runs.len(),
-        logs.display()
-    );
-    if ok.is_none() {
-        println!("run the same command again when it has ended (or add --wait) to draw; `status {which}` to follow");
-        return Ok(0);
+    let slurm = crate::slurm::Slurm {
+        selection: which.to_string(),
+        profile: profile.to_string(),
+        chunk,
+        sbatch_args: sbatch_args.to_vec(),
+        wait,
+    };
+    match crate::pipeline::ensure_with(ctx, &store, &batch, &missing, &slurm) {
+        Ok(_) if !wait => {
+            println!(
+                "run the same command again when it has ended (or add --wait) to draw; `status {which}` to follow"
+            );
+            Ok(0)
+        }
+        Ok(_) => reproduce(ctx, &[which.to_string()], profile, false),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            let still = crate::pipeline::missing(&store, &batch, false).len();
+            let logs = crate::slurm::last_submission(ctx, &name)
+                .map(|sub| crate::slurm::progress(ctx, &store, &name, &sub).failed_logs)
+                .unwrap_or_default();
+            let logs: Vec<String> = logs.iter().map(|l| l.display().to_string()).collect();
+            println!(
+                "{name}: {still} of {} run(s) failed; see {}; submitting again runs only those",
+                missing.len(),
+                logs.join(", ")
+            );
+            Ok(1)
+        }
     }
-    let still = crate::plan::plan(&store, which, profile, &batch);
-    if still.runs.is_empty() {
-        return reproduce(ctx, &[which.to_string()], profile, false);
-    }
-    let prog = crate::slurm::progress(ctx, &store, &p.name(), &sub);
-    println!(
-        "{}: {} of {} run(s) failed; see {}; submitting again runs only those",
-        p.name(),
-        still.runs.len(),
-        p.runs.len(),
-        prog.failed_logs
-            .iter()
-            .map(|l| l.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    Ok(1)
 }
 
 /// Whether an error chain holds a result that failed verification (and

@@ -3,6 +3,7 @@
 use crate::catalog::Catalog;
 use crate::context::Context;
 use crate::flags::RunHashArgs;
+use crate::job::Job;
 use crate::resolved::resolve;
 use anyhow::{bail, Result};
 use std::path::Path;
@@ -19,15 +20,14 @@ pub fn run(ctx: &Context, a: RunHashArgs) -> Result<i32> {
     )
 }
 
-/// Finds `hash` among the points of every experiment under `profile`.
 /// Finds `hash` among the points of every experiment under `profile`
 /// (cached or not: `run-hash` then reports it cached).
-fn find_planned(ctx: &Context, hash: &str, profile: &str) -> Result<crate::plan::PlannedRun> {
+fn find_job(ctx: &Context, hash: &str, profile: &str) -> Result<Job> {
     let catalog = Catalog::load(&ctx.experiments)?;
     for m in &catalog.manifests {
         let r = resolve(m, profile)?;
         if let Some(i) = r.hashes.iter().position(|h| h == hash) {
-            return Ok(crate::plan::planned_run(&r, i));
+            return Ok(Job::of(&r, i));
         }
     }
     bail!(
@@ -45,7 +45,7 @@ fn run_hash_cmd(
     profile: &str,
 ) -> Result<i32> {
     let store = Store::open(&ctx.cache)?;
-    let runs: Vec<crate::plan::PlannedRun> = match (plan, task) {
+    let runs: Vec<Job> = match (plan, task) {
         (Some(p), Some(t)) => {
             let plan = crate::plan::read(p)?;
             crate::slurm::task_runs(&plan, t, chunk).to_vec()
@@ -65,7 +65,7 @@ fn run_hash_cmd(
         }
         (None, _) => hashes
             .iter()
-            .map(|h| find_planned(ctx, h, profile))
+            .map(|h| find_job(ctx, h, profile))
             .collect::<Result<_>>()?,
     };
     if runs.is_empty() {
