@@ -33,6 +33,18 @@ pub struct RunAnalysis {
     pub model: model::ModelParams,
 }
 
+impl RunAnalysis {
+    /// A run counts as unstable when its fitted growth rate of rms `w` is
+    /// positive (or, with no linear window, when rms `w` grew): the Fig.
+    /// 1d/1e marker, and a regression observable.
+    pub fn is_unstable(&self) -> bool {
+        match self.classification.growth {
+            Some(g) => g.rate > 0.0,
+            None => self.w_rms_final > self.w_rms_initial,
+        }
+    }
+}
+
 /// The series a classifier and the Fig. 2 panels read.
 pub struct Series {
     pub t: Vec<f64>,

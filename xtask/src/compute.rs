@@ -113,47 +113,7 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             activity,
             modes,
             grid,
-        } => {
-            let pb = progress::bar(grid.psi_count as u64, &format!("{label} map rows"), quiet);
-            let map = stability_map(shell, *activity, modes, grid, &|| pb.inc(1));
-            pb.finish_and_clear();
-            let col =
-                |v: &[linear::onset::Onset], f: fn(&linear::onset::Onset) -> f64| v.iter().map(f).collect::<Vec<f64>>();
-            let angles = onset_sample_angles(*activity);
-            let samples: Vec<_> = angles.iter().map(|&p| modes.onset(shell, p, *activity)).collect();
-            StabilityMap {
-                onset: Onset {
-                    zeta_c: col(&map.onset, |o| o.zeta_c),
-                    phi: col(&map.onset, |o| o.phi),
-                    k: col(&map.onset, |o| o.k),
-                    closed_form: map.onset_closed_form.clone(),
-                },
-                closed_form_applies: map.psi.iter().map(|&p| closed_form_applies(p, *activity)).collect(),
-                samples: Onset {
-                    zeta_c: col(&samples, |o| o.zeta_c),
-                    phi: col(&samples, |o| o.phi),
-                    k: col(&samples, |o| o.k),
-                    closed_form: angles.iter().map(|&p| shell.onset_closed_form(p)).collect(),
-                },
-                samples_psi: angles,
-                activity: activity_name(*activity).into(),
-                modes: match modes {
-                    Modes::Continuous => "continuous",
-                    Modes::Domain(_) => "domain",
-                }
-                .into(),
-                lz_over_r: match modes {
-                    Modes::Domain(d) => Some(d.lz_over_r),
-                    Modes::Continuous => None,
-                },
-                shell: shell_attrs(shell),
-                psi: map.psi,
-                zeta_abs: map.zeta_abs,
-                sigma_max: map.sigma_max,
-                phi_at_max: map.phi_at_max,
-            }
-            .write(w)
-        }
+        } => map_result(shell, *activity, modes, grid, label, quiet).write(w),
         RunSpec::LinearSpectrum {
             shell,
             zeta,
@@ -174,5 +134,54 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             }
             .write(w)
         }
+    }
+}
+
+/// Fig. 1d/1e: the stability map on its polar grid with the onset curves,
+/// numerical and closed-form, and the onset at the sample angles.
+fn map_result(
+    shell: &linear::Shell,
+    activity: Activity,
+    modes: &Modes,
+    grid: &linear::stability_map::MapGrid,
+    label: &str,
+    quiet: bool,
+) -> StabilityMap {
+    let pb = progress::bar(grid.psi_count as u64, &format!("{label} map rows"), quiet);
+    let map = stability_map(shell, activity, modes, grid, &|| pb.inc(1));
+    pb.finish_and_clear();
+    let col = |v: &[linear::onset::Onset], f: fn(&linear::onset::Onset) -> f64| v.iter().map(f).collect::<Vec<f64>>();
+    let angles = onset_sample_angles(activity);
+    let samples: Vec<_> = angles.iter().map(|&p| modes.onset(shell, p, activity)).collect();
+    StabilityMap {
+        onset: Onset {
+            zeta_c: col(&map.onset, |o| o.zeta_c),
+            phi: col(&map.onset, |o| o.phi),
+            k: col(&map.onset, |o| o.k),
+            closed_form: map.onset_closed_form.clone(),
+        },
+        closed_form_applies: map.psi.iter().map(|&p| closed_form_applies(p, activity)).collect(),
+        samples: Onset {
+            zeta_c: col(&samples, |o| o.zeta_c),
+            phi: col(&samples, |o| o.phi),
+            k: col(&samples, |o| o.k),
+            closed_form: angles.iter().map(|&p| shell.onset_closed_form(p)).collect(),
+        },
+        samples_psi: angles,
+        activity: activity_name(activity).into(),
+        modes: match modes {
+            Modes::Continuous => "continuous",
+            Modes::Domain(_) => "domain",
+        }
+        .into(),
+        lz_over_r: match modes {
+            Modes::Domain(d) => Some(d.lz_over_r),
+            Modes::Continuous => None,
+        },
+        shell: shell_attrs(shell),
+        psi: map.psi,
+        zeta_abs: map.zeta_abs,
+        sigma_max: map.sigma_max,
+        phi_at_max: map.phi_at_max,
     }
 }

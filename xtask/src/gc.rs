@@ -212,32 +212,11 @@ pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
     for d in &p.debris {
         remove(d)?;
     }
-    if !p.unreachable.is_empty() {
-        let stamp = store::provenance::now_utc().replace(':', "");
-        let trash = (0..)
-            .map(|k| trash_root.join(format!("{stamp}.{k}")))
-            .find(|t| !t.exists())
-            .expect("an unused name");
-        std::fs::create_dir_all(&trash).with_context(|| trash.display().to_string())?;
-        for (h, files) in &p.unreachable {
-            // Under the hash's lock: a run that started (or resumed) since
-            // the plan keeps its files.
-            let _held = match store.lock(h, false) {
-                Ok(l) => l,
-                Err(store::StoreError::Busy { .. }) => {
-                    println!("kept        {h}: a run took it since");
-                    continue;
-                }
-                Err(e) => return Err(e.into()),
-            };
-            for f in files {
-                let to = trash.join(f.file_name().expect("a file name"));
-                std::fs::rename(f, &to).with_context(|| format!("moving {} to {}", f.display(), to.display()))?;
-            }
-        }
-        println!("gc: {summary}; unreachable moved to {}", trash.display());
-    } else {
+    if p.unreachable.is_empty() {
         println!("gc: {summary}");
+    } else {
+        let trash = move_to_trash(&store, &trash_root, &p.unreachable)?;
+        println!("gc: {summary}; unreachable moved to {}", trash.display());
     }
     if purge && trash_root.is_dir() {
         let bytes = size_of(&trash_root);
@@ -250,6 +229,33 @@ pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
         );
     }
     Ok(0)
+}
+
+/// Moves the files of unreachable hashes into a new directory of the
+/// trash, each hash under its lock: a run that started (or resumed) since
+/// the plan keeps its files.
+fn move_to_trash(store: &Store, trash_root: &Path, unreachable: &[(String, Vec<PathBuf>)]) -> Result<PathBuf> {
+    let stamp = store::provenance::now_utc().replace(':', "");
+    let trash = (0..)
+        .map(|k| trash_root.join(format!("{stamp}.{k}")))
+        .find(|t| !t.exists())
+        .expect("an unused name");
+    std::fs::create_dir_all(&trash).with_context(|| trash.display().to_string())?;
+    for (h, files) in unreachable {
+        let _held = match store.lock(h, false) {
+            Ok(l) => l,
+            Err(store::StoreError::Busy { .. }) => {
+                println!("kept        {h}: a run took it since");
+                continue;
+            }
+            Err(e) => return Err(e.into()),
+        };
+        for f in files {
+            let to = trash.join(f.file_name().expect("a file name"));
+            std::fs::rename(f, &to).with_context(|| format!("moving {} to {}", f.display(), to.display()))?;
+        }
+    }
+    Ok(trash)
 }
 
 #[cfg(test)]

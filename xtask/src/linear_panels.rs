@@ -35,22 +35,14 @@ pub fn stability_map(
 ) -> Result<PolarMap> {
     let title = title.to_string();
     let short = short_hashes(r);
-    let (
-        RunSpec::LinearStabilityMap {
-            shell,
-            activity,
-            modes,
-            grid,
-        },
-        Some(hash),
-    ) = (&r.experiment.points[0].spec, r.hashes.first())
-    else {
+    let (RunSpec::LinearStabilityMap { .. }, Some(hash)) = (&r.experiment.points[0].spec, r.hashes.first()) else {
         bail!(
             "{}: a polar-stability-map figure needs one stability-map result",
             r.experiment.id
         )
     };
     let res = store.open_result(hash)?;
+    // Every parameter from the result itself (issue 12, item 4).
     let stored = results::linear::StabilityMap::read(&res)?;
     let (sigma, zc, cf, applies) = (
         &stored.sigma_max,
@@ -58,33 +50,23 @@ pub fn stability_map(
         &stored.onset.closed_form,
         &stored.closed_form_applies,
     );
+    let activity = match stored.activity.as_str() {
+        "extensile" => linear::Activity::Extensile,
+        _ => linear::Activity::Contractile,
+    };
     let sign = activity.sign();
-    let q0 = q0_text(shell.q0);
-    let psi_cells = &stored.psi;
+    let q0 = q0_text(stored.shell.q0);
     let markers = deps
         .first()
-        .map(|d| crate::panels::markers(store, d, *activity, psi_cells))
+        .map(|d| crate::panels::markers(store, d, activity, &stored.psi))
         .transpose()?;
     let footer = markers.as_ref().map(|m| m.notes.clone()).unwrap_or_default();
+    let mut notes = map_notes(&stored, sign);
+    notes.push(format!("profile: {}", r.experiment.profile));
+    notes.push(format!("result: {}…", short[0]));
     let map = PolarMap {
         title,
-        notes: vec![
-            format!("h′ = {}, q₀ = {q0}", sci(shell.h_prime)),
-            format!(
-                "{} (ζ {} 0)",
-                if sign > 0.0 { "extensile" } else { "contractile" },
-                if sign > 0.0 { ">" } else { "<" }
-            ),
-            match modes {
-                linear::stability_map::Modes::Continuous => "modes: continuum (k, φ)".into(),
-                linear::stability_map::Modes::Domain(d) => {
-                    format!("modes: α = 2πm/Lz, Lz/R = {}", d.lz_over_r)
-                }
-            },
-            format!("grid: {} ψ × {} |ζ| cells", grid.psi_count, grid.zeta_count),
-            format!("profile: {}", r.experiment.profile),
-            format!("result: {}…", short[0]),
-        ],
+        notes,
         footer,
         width: fig.width.unwrap_or(1500),
         height: fig.height.unwrap_or(if deps.is_empty() { 1100 } else { 1400 }),
@@ -93,7 +75,7 @@ pub fn stability_map(
         unstable: sigma.iter().map(|&s| s > 0.0).collect(),
         onset_numeric: zc.iter().map(|z| (sign * z).max(0.0)).collect(),
         onset_closed_form: cf.iter().zip(applies).map(|(&c, &a)| a.then_some(sign * c)).collect(),
-        closed_form_label: if shell.q0 == 0.5 {
+        closed_form_label: if stored.shell.q0 == 0.5 {
             "eq. (15): ζc = 4√h′ cos 2ψ".into()
         } else {
             format!("eq. (15): ζc = 2√h′ cos 2ψ / q₀, q₀ = {q0}")
@@ -113,6 +95,19 @@ pub fn stability_map(
         unstable_color: fig.unstable_color.as_deref().and_then(parse_hex).unwrap_or(UNSTABLE),
     };
     Ok(map)
+}
+
+/// The map's parameters as its side panel states them, read from the result.
+fn map_notes(stored: &results::linear::StabilityMap, sign: f64) -> Vec<String> {
+    vec![
+        format!("h′ = {}, q₀ = {}", sci(stored.shell.h_prime), q0_text(stored.shell.q0)),
+        format!("{} (ζ {} 0)", stored.activity, if sign > 0.0 { ">" } else { "<" }),
+        match stored.lz_over_r {
+            None => "modes: continuum (k, φ)".into(),
+            Some(l) => format!("modes: α = 2πm/Lz, Lz/R = {l}"),
+        },
+        format!("grid: {} ψ × {} |ζ| cells", stored.psi.len(), stored.zeta_abs.len()),
+    ]
 }
 
 /// Fig. 1f: `σ(k*, φ)` of every `spectrum` point of `r`.

@@ -461,47 +461,11 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
         };
         cells[k].counts[display_category(&a.classification)] += 1;
     }
-    let mut comparisons = vec![];
-    for m in &fig.markers {
-        let Some(l) = m.lambda else { continue };
-        let Some(cell) = cells
-            .iter_mut()
-            .find(|c| (c.x - l).abs() < 1e-12 && (c.y - m.zeta).abs() < 1e-12)
-        else {
-            comparisons.push(format!("{}: no run at λ = {l}, ζ = {}", m.label, m.zeta));
-            continue;
-        };
-        cell.name = Some(m.label.clone());
-        let total: usize = cell.counts.iter().sum();
-        let found: Vec<String> = cell
-            .counts
-            .iter()
-            .enumerate()
-            .filter(|(_, n)| **n > 0)
-            .map(|(k, n)| format!("{n}/{total} {}", names[k]))
-            .collect();
-        let verdict = match &m.paper {
-            Some(paper) => {
-                let agree = names.iter().position(|n| n == paper).map_or(0, |k| cell.counts[k]);
-                format!(
-                    "paper: {paper}; {} — {}",
-                    found.join(", "),
-                    match agree {
-                        0 => "differs".to_string(),
-                        n if n == total => "agrees".to_string(),
-                        n => format!("agrees in {n} of {total}"),
-                    }
-                )
-            }
-            None => found.join(", "),
-        };
-        comparisons.push(format!(
-            "{} (λ = {}, ζ = {}): {verdict}",
-            m.label,
-            signed(l),
-            signed(m.zeta)
-        ));
-    }
+    let comparisons: Vec<String> = fig
+        .markers
+        .iter()
+        .filter_map(|m| m.lambda.map(|l| name_and_compare(&mut cells, &names, m, l)))
+        .collect();
     let sim0 = sim0.ok_or_else(|| anyhow::anyhow!("{}: no runs", r.experiment.id))?;
     let seeds = r.experiment.points.len() / cells.len().max(1);
     let mut notes = vec![
@@ -529,6 +493,42 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
     })
 }
 
+/// Names the cell of the paper's point `m` (at `λ = l`) and says what the
+/// runs there are, against the paper's state where it names one.
+fn name_and_compare(cells: &mut [StateCell], names: &[String], m: &spec::manifest::MarkerSpec, l: f64) -> String {
+    let Some(cell) = cells
+        .iter_mut()
+        .find(|c| (c.x - l).abs() < 1e-12 && (c.y - m.zeta).abs() < 1e-12)
+    else {
+        return format!("{}: no run at λ = {l}, ζ = {}", m.label, m.zeta);
+    };
+    cell.name = Some(m.label.clone());
+    let total: usize = cell.counts.iter().sum();
+    let found: Vec<String> = cell
+        .counts
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| **n > 0)
+        .map(|(k, n)| format!("{n}/{total} {}", names[k]))
+        .collect();
+    let verdict = match &m.paper {
+        Some(paper) => {
+            let agree = names.iter().position(|n| n == paper).map_or(0, |k| cell.counts[k]);
+            format!(
+                "paper: {paper}; {} — {}",
+                found.join(", "),
+                match agree {
+                    0 => "differs".to_string(),
+                    n if n == total => "agrees".to_string(),
+                    n => format!("agrees in {n} of {total}"),
+                }
+            )
+        }
+        None => found.join(", "),
+    };
+    format!("{} (λ = {}, ζ = {}): {verdict}", m.label, signed(l), signed(m.zeta))
+}
+
 /// Fig. 1d/1e markers from an experiment of nonlinear runs, with the onset
 /// of the runs' own linear theory (their `q₀` and `h′`) and the fraction of
 /// markers on its predicted side.
@@ -537,15 +537,6 @@ pub struct Markers {
     pub boundary: Vec<Option<f64>>,
     pub boundary_label: String,
     pub notes: Vec<String>,
-}
-
-/// A run counts as unstable when its fitted growth rate of rms `w` is
-/// positive (or, with no linear window, when rms `w` grew).
-pub fn run_is_unstable(a: &crate::analyse::RunAnalysis) -> bool {
-    match a.classification.growth {
-        Some(g) => g.rate > 0.0,
-        None => a.w_rms_final > a.w_rms_initial,
-    }
 }
 
 pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64]) -> Result<Markers> {
@@ -566,7 +557,7 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
         // Parameters from the result file itself (its hashed resolved spec).
         let model = a.model;
         let zeta = model.zeta_over_e();
-        let unstable = run_is_unstable(&a);
+        let unstable = a.is_unstable();
         let sh = Shell::cylinder(model.h_prime(), sim.initial.q0);
         shell = Some(sh);
         let psi = sim.initial.director_deg.to_radians();

@@ -136,39 +136,8 @@ pub fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Resul
             Ok(path)
         }
         Err(err @ RunError::BlowUp { .. }) => {
-            let RunError::BlowUp {
-                step,
-                time,
-                dt,
-                field,
-                i: gi,
-                j: gj,
-                value,
-                ref last_good,
-            } = err
-            else {
-                unreachable!()
-            };
-            let pending = store.begin_failed(hash)?;
-            {
-                let w = pending.writer();
-                let out = results::simulation::Writer::new(&w, &RunAttrs::of(sim))?;
-                let frames = out.frames(1)?;
-                frames.write(0, last_good)?;
-                out.times(&[time - dt])?;
-                frames.finish()?;
-                out.series_rows(&work.read_series(sim.grid)?)?;
-                out.failure(&Failure {
-                    error: err.to_string(),
-                    step,
-                    time,
-                    field: field.to_string(),
-                    i: gi as u64,
-                    j: gj as u64,
-                    value,
-                })?;
-            }
-            let failed = pending.commit(&job.provenance(ctx, t0.elapsed().as_secs_f64()))?;
+            let failed = write_failure(store, job, sim, &work, &err)
+                .and_then(|pending| Ok(pending.commit(&job.provenance(ctx, t0.elapsed().as_secs_f64()))?))?;
             drop(work);
             let _ = std::fs::remove_dir_all(&work_path);
             anyhow::bail!(
@@ -178,4 +147,49 @@ pub fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Resul
         }
         Err(e) => Err(e.into()),
     }
+}
+
+/// The failed record of a blow-up, ready to commit: the last good state as
+/// its one frame, the series so far, and where and how the run blew up.
+fn write_failure(
+    store: &Store,
+    job: &Job,
+    sim: &SimSpec,
+    work: &WorkDir,
+    err: &RunError,
+) -> Result<store::PendingResult> {
+    let RunError::BlowUp {
+        step,
+        time,
+        dt,
+        field,
+        i,
+        j,
+        value,
+        last_good,
+    } = err
+    else {
+        unreachable!("only a blow-up leaves a failed record")
+    };
+    let pending = store.begin_failed(&job.hash)?;
+    {
+        // The writer's handles close at the end of this block, before the commit.
+        let w = pending.writer();
+        let out = results::simulation::Writer::new(&w, &RunAttrs::of(sim))?;
+        let frames = out.frames(1)?;
+        frames.write(0, last_good)?;
+        out.times(&[time - dt])?;
+        frames.finish()?;
+        out.series_rows(&work.read_series(sim.grid)?)?;
+        out.failure(&Failure {
+            error: err.to_string(),
+            step: *step,
+            time: *time,
+            field: field.to_string(),
+            i: *i as u64,
+            j: *j as u64,
+            value: *value,
+        })?;
+    }
+    Ok(pending)
 }

@@ -288,6 +288,97 @@ fn start(
     })
 }
 
+/// Fixed steps, counted: `t = step·dt` exactly.
+fn fixed_steps(
+    scheme: &mut dyn crate::Scheme,
+    out: &mut Outputs,
+    at: &mut Position,
+    mut state: Fields,
+    t: &TimeSpec,
+) -> Result<(), RunError> {
+    let n_steps = steps_of(t.t_end, t.dt);
+    let per_save = steps_of(t.save_every, t.dt);
+    let per_series = steps_of(t.series_every, t.dt);
+    out.progress.started(at.step, n_steps);
+    let report_every = (n_steps / 1000).max(1);
+    let mut next = Fields::zeros(state.grid);
+    while at.step < n_steps {
+        if scheme.step(out.rhs, &mut state, &mut next, t.dt).is_err() {
+            return Err(blow_up(at.step + 1, (at.step + 1) as f64 * t.dt, t.dt, &next, state));
+        }
+        at.step += 1;
+        at.time = at.step as f64 * t.dt;
+        let last = at.step == n_steps;
+        let due = Due {
+            series: at.step.is_multiple_of(per_series) || last,
+            frame: at.step.is_multiple_of(per_save) || last,
+            checkpoint: out
+                .control
+                .checkpoint_every_steps
+                .is_some_and(|c| at.step.is_multiple_of(c)),
+            last,
+            report: (at.step.is_multiple_of(report_every) || last).then_some(at.step),
+        };
+        out.after_step(at, &state, t.dt, due)?;
+    }
+    Ok(())
+}
+
+/// Adaptive steps: each attempt is clipped so that output times
+/// (`k·save_every`, `k·series_every`, `t_end`) are hit exactly.
+fn adaptive_steps(
+    scheme: &mut dyn crate::Scheme,
+    entry: &crate::scheme::SchemeEntry,
+    out: &mut Outputs,
+    at: &mut Position,
+    mut state: Fields,
+    t: &TimeSpec,
+    tol: f64,
+) -> Result<(), RunError> {
+    let dt_max = t.dt_max.unwrap_or(f64::INFINITY);
+    out.progress.started((at.time / t.t_end * 1e4) as u64, 10_000);
+    let checkpoint_interval = out.control.checkpoint_every_steps.map(|c| c as f64 * t.dt);
+    let mut last_checkpoint = at.time;
+    let mut next = Fields::zeros(state.grid);
+    while at.time < t.t_end {
+        let next_frame = (at.frames as f64 * t.save_every).min(t.t_end);
+        let next_series = (at.series_rows as f64 * t.series_every).min(t.t_end);
+        let target = next_frame.min(next_series);
+        let h = at.dt.min(dt_max).min(target - at.time);
+        let clipped = h < at.dt.min(dt_max);
+        let err = match scheme.attempt(out.rhs, &mut state, &mut next, h, tol) {
+            None => unreachable!("{} is registered as adaptive", entry.name),
+            Some(Err(_)) => return Err(blow_up(at.step + 1, at.time + h, h, &next, state)),
+            Some(Ok(e)) => e,
+        };
+        let proposal = StepControl::default().next_dt(h, err, entry.order).min(dt_max);
+        if err > 1.0 {
+            at.rejected += 1;
+            at.dt = proposal;
+            continue;
+        }
+        at.step += 1;
+        at.time = if (at.time + h - target).abs() <= 1e-12 * target.max(1.0) {
+            target
+        } else {
+            at.time + h
+        };
+        at.dt = if clipped { at.dt.max(proposal) } else { proposal };
+        let due = Due {
+            series: at.time == next_series,
+            frame: at.time == next_frame,
+            checkpoint: checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c),
+            last: at.time >= t.t_end,
+            report: Some((at.time / t.t_end * 1e4) as u64),
+        };
+        if due.frame || due.checkpoint {
+            last_checkpoint = at.time;
+        }
+        out.after_step(at, &state, h, due)?;
+    }
+    Ok(())
+}
+
 /// The blow-up of the step to `time`: where `next` first went bad, and the
 /// last good `state`.
 fn blow_up(step: u64, time: f64, dt: f64, next: &Fields, state: Fields) -> RunError {
@@ -316,9 +407,7 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let pressure = resolve_pressure(&spec.model, &initial);
     let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
     scheme.prepare(&rhs, &initial, t.dt);
-    let n_steps = steps_of(t.t_end, t.dt);
-    let (mut state, mut at, resumed_from) = start(work, control, progress, initial, t.dt)?;
-    let mut next = Fields::zeros(grid);
+    let (state, mut at, resumed_from) = start(work, control, progress, initial, t.dt)?;
     let mut out = Outputs {
         work,
         control,
@@ -332,74 +421,8 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
         out.frame(&mut at, &state)?;
     }
     match t.tolerance {
-        None => {
-            // Fixed steps, counted: t = step·dt exactly.
-            let per_save = steps_of(t.save_every, t.dt);
-            let per_series = steps_of(t.series_every, t.dt);
-            progress.started(at.step, n_steps);
-            let report_every = (n_steps / 1000).max(1);
-            while at.step < n_steps {
-                if scheme.step(&rhs, &mut state, &mut next, t.dt).is_err() {
-                    return Err(blow_up(at.step + 1, (at.step + 1) as f64 * t.dt, t.dt, &next, state));
-                }
-                at.step += 1;
-                at.time = at.step as f64 * t.dt;
-                let last = at.step == n_steps;
-                let due = Due {
-                    series: at.step % per_series == 0 || last,
-                    frame: at.step % per_save == 0 || last,
-                    checkpoint: control.checkpoint_every_steps.is_some_and(|c| at.step % c == 0),
-                    last,
-                    report: (at.step % report_every == 0 || last).then_some(at.step),
-                };
-                out.after_step(&mut at, &state, t.dt, due)?;
-            }
-        }
-        Some(tol) => {
-            // Adaptive steps: each attempt is clipped so that output times
-            // (k·save_every, k·series_every, t_end) are hit exactly.
-            let dt_max = t.dt_max.unwrap_or(f64::INFINITY);
-            let order = entry.order;
-            progress.started((at.time / t.t_end * 1e4) as u64, 10_000);
-            let checkpoint_interval = control.checkpoint_every_steps.map(|c| c as f64 * t.dt);
-            let mut last_checkpoint = at.time;
-            while at.time < t.t_end {
-                let next_frame = (at.frames as f64 * t.save_every).min(t.t_end);
-                let next_series = (at.series_rows as f64 * t.series_every).min(t.t_end);
-                let target = next_frame.min(next_series);
-                let h = at.dt.min(dt_max).min(target - at.time);
-                let clipped = h < at.dt.min(dt_max);
-                let err = match scheme.attempt(&rhs, &mut state, &mut next, h, tol) {
-                    None => unreachable!("{} is registered as adaptive", entry.name),
-                    Some(Err(_)) => return Err(blow_up(at.step + 1, at.time + h, h, &next, state)),
-                    Some(Ok(e)) => e,
-                };
-                let proposal = StepControl::default().next_dt(h, err, order).min(dt_max);
-                if err > 1.0 {
-                    at.rejected += 1;
-                    at.dt = proposal;
-                    continue;
-                }
-                at.step += 1;
-                at.time = if (at.time + h - target).abs() <= 1e-12 * target.max(1.0) {
-                    target
-                } else {
-                    at.time + h
-                };
-                at.dt = if clipped { at.dt.max(proposal) } else { proposal };
-                let due = Due {
-                    series: at.time == next_series,
-                    frame: at.time == next_frame,
-                    checkpoint: checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c),
-                    last: at.time >= t.t_end,
-                    report: Some((at.time / t.t_end * 1e4) as u64),
-                };
-                if due.frame || due.checkpoint {
-                    last_checkpoint = at.time;
-                }
-                out.after_step(&mut at, &state, h, due)?;
-            }
-        }
+        None => fixed_steps(scheme.as_mut(), &mut out, &mut at, state, t)?,
+        Some(tol) => adaptive_steps(scheme.as_mut(), entry, &mut out, &mut at, state, t, tol)?,
     }
     Ok(Finished {
         steps: at.step,
