@@ -4,7 +4,7 @@ use crate::context::Context;
 use crate::resolved::Resolved;
 use anyhow::Result;
 use figures::FigureMeta;
-use spec::FigureKind;
+use spec::{FigureKind, FigureSection};
 use std::path::PathBuf;
 use store::Store;
 
@@ -42,11 +42,61 @@ pub enum Drawn {
     Drawn(PathBuf, PathBuf),
 }
 
+/// What a figure kind's panel function is given: the experiment's stored
+/// results (and those of the experiments it draws besides), its `[figure]`
+/// section and its title.
+pub struct PanelInput<'a> {
+    pub store: &'a Store,
+    pub r: &'a Resolved,
+    pub deps: &'a [Resolved],
+    pub fig: &'a FigureSection,
+    pub title: &'a str,
+}
+
 /// Draws the experiment's figure unless the files on disk already carry
-/// its [`figure_key`] (`force` redraws regardless).
-/// `deps` are the resolved experiments the figure draws besides its own
-/// (the simulation markers of a stability map).
+/// its [`figure_key`] (`force` redraws regardless): the panel of its
+/// `figure.kind`. `deps` are the resolved experiments the figure draws
+/// besides its own (the simulation markers of a stability map).
 pub fn draw(ctx: &Context, store: &Store, r: &Resolved, deps: &[Resolved], force: bool) -> Result<Drawn> {
+    let Some(fig) = &r.experiment.figure else {
+        return Ok(Drawn::NoFigure);
+    };
+    match fig.kind {
+        FigureKind::PolarStabilityMap => draw_with(ctx, store, r, deps, force, |p| {
+            crate::linear_panels::stability_map(p.store, p.r, p.deps, p.fig, p.title)
+        }),
+        FigureKind::GrowthSpectra => draw_with(ctx, store, r, deps, force, |p| {
+            crate::linear_panels::growth_spectra(p.store, p.r, p.fig, p.title)
+        }),
+        FigureKind::ModeRender => draw_with(ctx, store, r, deps, force, |p| {
+            crate::panels::mode_render(p.store, p.r, p.fig, p.title)
+        }),
+        FigureKind::SurfaceRender => draw_with(ctx, store, r, deps, force, |p| {
+            crate::panels::surface_render(p.store, p.r, p.fig, p.title)
+        }),
+        FigureKind::OrientationSeries => draw_with(ctx, store, r, deps, force, |p| {
+            crate::panels::orientation_series(p.store, p.r, p.fig, p.title)
+        }),
+        FigureKind::Kymograph => draw_with(ctx, store, r, deps, force, |p| {
+            crate::panels::kymograph(p.store, p.r, p.fig, p.title)
+        }),
+        FigureKind::StateDiagram => draw_with(ctx, store, r, deps, force, |p| {
+            crate::panels::state_diagram(p.store, p.r, p.fig, p.title)
+        }),
+    }
+}
+
+/// [`draw`] with a given panel: the up-to-date check, the title, the
+/// provenance and the PNG and SVG are the same for every figure kind; a new
+/// kind brings only its panel (README "Extending").
+pub fn draw_with<D: figures::Drawing>(
+    ctx: &Context,
+    store: &Store,
+    r: &Resolved,
+    deps: &[Resolved],
+    force: bool,
+    panel: impl FnOnce(&PanelInput) -> Result<D>,
+) -> Result<Drawn> {
     let Some(fig) = &r.experiment.figure else {
         return Ok(Drawn::NoFigure);
     };
@@ -71,26 +121,13 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, deps: &[Resolved], force
         ),
         figure_key: key,
     };
-    let paths = match fig.kind {
-        FigureKind::PolarStabilityMap => figures::save(
-            &crate::linear_panels::stability_map(store, r, deps, fig, &title)?,
-            &stem,
-            &meta,
-        )?,
-        FigureKind::GrowthSpectra => figures::save(
-            &crate::linear_panels::growth_spectra(store, r, fig, &title)?,
-            &stem,
-            &meta,
-        )?,
-        FigureKind::ModeRender => figures::save(&crate::panels::mode_render(store, r, fig, &title)?, &stem, &meta)?,
-        FigureKind::SurfaceRender => {
-            figures::save(&crate::panels::surface_render(store, r, fig, &title)?, &stem, &meta)?
-        }
-        FigureKind::OrientationSeries => {
-            figures::save(&crate::panels::orientation_series(store, r, fig, &title)?, &stem, &meta)?
-        }
-        FigureKind::Kymograph => figures::save(&crate::panels::kymograph(store, r, fig, &title)?, &stem, &meta)?,
-        FigureKind::StateDiagram => figures::save(&crate::panels::state_diagram(store, r, fig, &title)?, &stem, &meta)?,
+    let input = PanelInput {
+        store,
+        r,
+        deps,
+        fig,
+        title: &title,
     };
-    Ok(Drawn::Drawn(paths.0, paths.1))
+    let (png, svg) = figures::save(&panel(&input)?, &stem, &meta)?;
+    Ok(Drawn::Drawn(png, svg))
 }

@@ -1,0 +1,188 @@
+//! README "Extending", checked by doing it: a throwaway figure kind's panel
+//! drawn from stored results through `render::draw_with`, and a throwaway
+//! analysis of a stored run guarded by the regression check. (The scheme
+//! and the executor have theirs in `crates/solver/tests/physics.rs` and
+//! `tests/pipeline.rs`.)
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use xtask::context::Context;
+use xtask::observables::Observable;
+use xtask::render::{draw_with, Drawn};
+use xtask::resolved::resolve;
+
+fn context(dir: &std::path::Path, experiments: std::path::PathBuf) -> Context {
+    let root = workspace_tests::repo();
+    Context {
+        root: root.clone(),
+        experiments,
+        cache: dir.join("cache"),
+        figures: dir.join("figures"),
+        regression: root.join("tests/regression"),
+        build: store::BuildInfo::collect(&root),
+        quiet: true,
+    }
+}
+
+/// The throwaway panel: the peak growth rate of every spectrum, by point.
+struct PeakGrowth {
+    peaks: Vec<f64>,
+}
+
+impl figures::Drawing for PeakGrowth {
+    fn size(&self) -> (u32, u32) {
+        (640, 400)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let e = |e: &dyn std::fmt::Display| e.to_string();
+        area.fill(&WHITE).map_err(|x| e(&x))?;
+        let top = self.peaks.iter().cloned().fold(0.0, f64::max) * 1.1;
+        let mut chart = ChartBuilder::on(area)
+            .margin(20)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-0.5..self.peaks.len() as f64 - 0.5, 0.0..top)
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc("point")
+            .y_desc("peak σ R²/(E h)")
+            .draw()
+            .map_err(|x| e(&x))?;
+        let dots = self
+            .peaks
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| Circle::new((k as f64, p), 5, BLUE.filled()));
+        chart.draw_series(dots).map_err(|x| e(&x))?;
+        Ok(())
+    }
+}
+
+/// A new figure kind brings its panel only: `draw_with` gives it the
+/// stored results, and saves PNG and SVG with the provenance (title,
+/// every result hash) and the up-to-date key every figure carries.
+#[test]
+fn a_new_figure_kind_is_drawn_from_stored_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let ctx = context(dir.path(), workspace_tests::repo().join("experiments"));
+    let store = store::Store::open(&ctx.cache).unwrap();
+    let m = spec::load_manifest(&ctx.experiments.join("fig1f-spectra.toml")).unwrap();
+    let r = resolve(&m, "quick").unwrap();
+    xtask::pipeline::ensure(&ctx, &store, &r, false).unwrap();
+    let mut seen = 0;
+    let drawn = draw_with(&ctx, &store, &r, &[], false, |p| {
+        let peaks =
+            p.r.hashes
+                .iter()
+                .map(|h| Ok(results::linear::Spectrum::read(&p.store.open_result(h)?)?.peak_sigma))
+                .collect::<anyhow::Result<Vec<f64>>>()?;
+        seen = peaks.len();
+        Ok(PeakGrowth { peaks })
+    })
+    .unwrap();
+    assert_eq!(seen, r.hashes.len(), "the panel saw every result");
+    let Drawn::Drawn(png, svg) = drawn else {
+        panic!("a fresh figures directory has nothing up to date")
+    };
+    assert_eq!(png, ctx.figure_stem("fig1f", "quick").with_extension("png"));
+    let bytes = std::fs::read(&png).unwrap();
+    let info = png::Decoder::new(std::io::Cursor::new(&bytes)).read_info().unwrap();
+    assert_eq!((info.info().width, info.info().height), (640, 400));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for h in &r.hashes {
+        assert!(text.contains(h.as_str()), "the SVG's provenance names result {h}");
+    }
+    assert!(text.contains(r.experiment.title.as_deref().unwrap()));
+}
+
+const TINY: &str = r#"[experiment]
+id = "tiny"
+
+[model]
+zeta = -0.04
+lambda = 0.01
+
+[grid]
+nz = 16
+ns = 32
+lz = 32.0
+
+[time]
+scheme = "fd2-rkc2"
+dt = 0.1
+tolerance = 1e-5
+t_end = 200.0
+save_every = 100.0
+series_every = 20.0
+
+[initial]
+director_deg = 45.0
+noise = { fields = ["w"], amplitude = 1e-2, seed = 1 }
+"#;
+
+/// The throwaway analysis: a pure function on one frame's array.
+fn peak_to_peak(frame: &[f64]) -> f64 {
+    let (lo, hi) = frame.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+        (lo.min(v), hi.max(v))
+    });
+    hi - lo
+}
+
+/// A new analysis of a stored run becomes a regression observable with no
+/// other change: blessed, it passes against a rerun of the same spec, and
+/// a value off by more than its tolerance fails.
+#[test]
+fn a_new_analysis_is_guarded_by_the_regression_check() {
+    assert_eq!(peak_to_peak(&[1.0, -2.0, 0.5]), 3.0);
+    let dir = tempfile::tempdir().unwrap();
+    let experiments = dir.path().join("experiments");
+    std::fs::create_dir_all(&experiments).unwrap();
+    std::fs::write(experiments.join("tiny.toml"), TINY).unwrap();
+    let ctx = context(dir.path(), experiments.clone());
+    let m = spec::load_manifest(&experiments.join("tiny.toml")).unwrap();
+    let r = resolve(&m, "quick").unwrap();
+    let observe = |cache: &str| -> Observable {
+        let store = store::Store::open(&dir.path().join(cache)).unwrap();
+        let ctx = Context {
+            cache: dir.path().join(cache),
+            ..ctx.clone()
+        };
+        xtask::pipeline::ensure(&ctx, &store, &r, false).unwrap();
+        let res = store.open_result(&r.hashes[0]).unwrap();
+        let run = results::simulation::Run::open(&res).unwrap();
+        let w = run.frame(model::Field::W, -1).unwrap();
+        Observable {
+            name: "tiny.final.w_peak_to_peak".into(),
+            value: peak_to_peak(&w),
+            atol: 1e-12,
+            rtol: 1e-9,
+        }
+    };
+    let first = observe("cache-a");
+    assert!(first.value > 0.0, "{first:?}");
+    let header = xtask::regression::Header {
+        blessed_utc: store::provenance::now_utc(),
+        git_commit: "test".into(),
+        git_dirty: None,
+        crate_version: "0".into(),
+        rustc_version: "test".into(),
+        host: "test".into(),
+        result_hashes: r.hashes.clone(),
+    };
+    let blessed = xtask::regression::bless("tiny", "quick", header, std::slice::from_ref(&first), None);
+    // A second, independent computation (another cache) reproduces it.
+    let again = observe("cache-b");
+    let rows = xtask::regression::check(&blessed, std::slice::from_ref(&again));
+    assert!(rows.iter().all(|r| r.pass), "{rows:?}");
+    let off = Observable {
+        value: again.value * (1.0 + 1e-6),
+        ..again
+    };
+    let rows = xtask::regression::check(&blessed, &[off]);
+    assert!(
+        rows.iter().any(|r| !r.pass),
+        "a change beyond the tolerance must fail: {rows:?}"
+    );
+}
