@@ -323,7 +323,7 @@ fn a_new_executor_plugs_into_the_pipeline() {
     let todo = missing(&store, &rs, false);
     assert_eq!(todo.len(), r.hashes.len(), "a fresh cache misses every point");
     assert!(todo.len() >= 2, "the order must matter");
-    let out = ensure_with(&ctx, &store, &rs, &todo, &Reversed).unwrap();
+    let out = ensure_with(&ctx, &store, &rs, &Job::all_of(&rs, &todo, false), &Reversed).unwrap();
     assert!(out[0].iter().all(|o| o.status == Status::Computed));
     for (o, h) in out[0].iter().zip(&r.hashes) {
         assert_eq!(&o.hash, h);
@@ -389,5 +389,37 @@ fn a_task_computes_from_the_plan_alone() {
         assert!(store.usable(h).unwrap(), "{h} verifies");
         let recorded = store.open_result(h).unwrap().attr_str("manifest_text").unwrap();
         assert_eq!(recorded, planned_text, "provenance records the manifest as planned");
+    }
+}
+
+/// `--force` recomputes what is cached (the re-check under the hash's lock,
+/// which spares a run another process finished meanwhile, must not turn
+/// it into a cache hit): every point is computed again and its file
+/// replaced, with the same numbers.
+#[test]
+fn force_recomputes_cached_results() {
+    let s = scratch![SPECTRA];
+    let m = s.manifest(SPECTRA);
+    let m = m.to_str().unwrap();
+    let first = json(&s.cli(&["run", m, "--json"]).ok().stdout);
+    let runs = first.as_array().unwrap();
+    assert!(runs.iter().all(|r| r["status"] == "computed"));
+    let created = |r: &serde_json::Value| {
+        ResultReader::open(Path::new(r["path"].as_str().unwrap()))
+            .unwrap()
+            .attr_str("created_utc")
+            .unwrap()
+    };
+    let before: Vec<String> = runs.iter().map(created).collect();
+    let cached = json(&s.cli(&["run", m, "--json"]).ok().stdout);
+    assert!(cached.as_array().unwrap().iter().all(|r| r["status"] == "cached"));
+    std::thread::sleep(std::time::Duration::from_millis(1100));
+    let forced = json(&s.cli(&["run", m, "--json", "--force"]).ok().stdout);
+    let forced = forced.as_array().unwrap();
+    assert!(forced.iter().all(|r| r["status"] == "computed"), "{forced:?}");
+    for (r, b) in forced.iter().zip(&before) {
+        assert_ne!(&created(r), b, "{} was not rewritten", r["label"]);
+        let store = store::Store::open(&s.path("cache")).unwrap();
+        assert!(store.usable(r["hash"].as_str().unwrap()).unwrap());
     }
 }

@@ -37,7 +37,8 @@ pub enum Done {
 
 /// Computes `job` into the store under its hash's lock (issue 11, item
 /// 3), waiting while another process holds it, and returns the result
-/// file; if the result appeared meanwhile it is not computed again.
+/// file; if the result appeared meanwhile it is not computed again (unless
+/// the job asks to recompute: `--force`).
 pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, Done)> {
     let hash = &job.hash;
     let lock = match store.lock(hash, false) {
@@ -52,7 +53,7 @@ pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, 
         }
         Err(e) => return Err(e.into()),
     };
-    if store.is_cached(hash) {
+    if !job.recompute && store.is_cached(hash) {
         return Ok((store.path_of(hash), Done::FoundCached));
     }
     Ok((compute_locked(ctx, store, &lock, job)?, Done::Computed))

@@ -27,6 +27,9 @@ pub struct Job {
     pub spec: RunSpec,
     /// Extra checkpoints every this many steps; changes no number.
     pub checkpoint_every_steps: Option<u64>,
+    /// Computed even when already cached (`--force`).
+    #[serde(default)]
+    pub recompute: bool,
 }
 
 impl Job {
@@ -43,12 +46,20 @@ impl Job {
             manifest_text: r.experiment.manifest_text.clone(),
             spec: point.spec.clone(),
             checkpoint_every_steps: point.checkpoint_every_steps,
+            recompute: false,
         }
     }
 
-    /// The jobs of `(experiment, point)` pairs of `rs`.
-    pub fn all_of(rs: &[&Resolved], points: &[(usize, usize)]) -> Vec<Job> {
-        points.iter().map(|&(e, i)| Job::of(rs[e], i)).collect()
+    /// The jobs of `(experiment, point)` pairs of `rs`, recomputed even if
+    /// cached with `force`.
+    pub fn all_of(rs: &[&Resolved], points: &[(usize, usize)], force: bool) -> Vec<Job> {
+        points
+            .iter()
+            .map(|&(e, i)| Job {
+                recompute: force,
+                ..Job::of(rs[e], i)
+            })
+            .collect()
     }
 
     pub fn kind(&self) -> &'static str {

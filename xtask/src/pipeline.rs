@@ -99,12 +99,12 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
     } else {
         &OneAtATime
     };
-    ensure_with(ctx, store, rs, &missing, executor)
+    ensure_with(ctx, store, rs, &Job::all_of(rs, &missing, force), executor)
 }
 
-/// The execute and reduce stages with a given executor: the missing points
-/// become jobs, the executor runs them, and every point of `rs` gets its
-/// outcome. The extension point for a new way of running jobs (README
+/// The execute and reduce stages with a given executor: it runs the jobs
+/// (the missing points of `rs`, [`Job::all_of`]), and every point of `rs`
+/// gets its outcome. The extension point for a new way of running jobs (README
 /// "Extending"). A job the executor left out (not run, or still queued on a
 /// cluster) has no outcome; the first failure, in the order of the
 /// experiments and their points, is the error.
@@ -112,11 +112,10 @@ pub fn ensure_with(
     ctx: &Context,
     store: &Store,
     rs: &[&Resolved],
-    missing: &[(usize, usize)],
+    jobs: &[Job],
     executor: &dyn Executor,
 ) -> Result<Vec<Vec<Outcome>>> {
-    let jobs = Job::all_of(rs, missing);
-    let mut done = executor.execute(ctx, store, &jobs);
+    let mut done = executor.execute(ctx, store, jobs);
     let failed = jobs
         .iter()
         .map(|j| &j.hash)
@@ -125,7 +124,7 @@ pub fn ensure_with(
     if let Some(Some(Err(err))) = failed.map(|h| done.remove(&h)) {
         return Err(err);
     }
-    Ok(outcomes(store, rs, missing, &done))
+    Ok(outcomes(store, rs, jobs, &done))
 }
 
 /// Computes `job` here, into `store`, under its hash's lock: what the local
@@ -210,24 +209,20 @@ impl Executor for SideBySide {
 
 /// The reduce stage: every point of every experiment with where its result
 /// is and whether this call computed it.
-fn outcomes(
-    store: &Store,
-    rs: &[&Resolved],
-    missing: &[(usize, usize)],
-    done: &HashMap<String, Computed>,
-) -> Vec<Vec<Outcome>> {
+fn outcomes(store: &Store, rs: &[&Resolved], jobs: &[Job], done: &HashMap<String, Computed>) -> Vec<Vec<Outcome>> {
     let mut all = Vec::with_capacity(rs.len());
-    for (e, r) in rs.iter().enumerate() {
+    for r in rs {
         let mut out = Vec::with_capacity(r.hashes.len());
         for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
-            let first = missing.iter().position(|&(f, j)| rs[f].hashes[j] == *hash);
-            let (path, status, wall) = match (first, done.get(hash)) {
+            let job = jobs.iter().find(|j| j.hash == *hash);
+            let (path, status, wall) = match (job, done.get(hash)) {
                 (None, _) => (store.path_of(hash), Status::Cached, 0.0),
                 // Another process computed it while this one waited.
                 (Some(_), Some(Ok((p, _, false)))) => (p.clone(), Status::Cached, 0.0),
                 // The point that computed it carries the wall time; others share.
-                (Some(k), Some(Ok((p, w, true)))) => {
-                    (p.clone(), Status::Computed, if missing[k] == (e, i) { *w } else { 0.0 })
+                (Some(j), Some(Ok((p, w, true)))) => {
+                    let own = j.experiment == r.experiment.id && j.point == i;
+                    (p.clone(), Status::Computed, if own { *w } else { 0.0 })
                 }
                 // Not run: the batch stopped at an earlier failure, or the
                 // job is queued on a cluster.

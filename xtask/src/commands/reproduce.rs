@@ -72,7 +72,8 @@ fn reproduce_slurm(
         sbatch_args: sbatch_args.to_vec(),
         wait,
     };
-    match crate::pipeline::ensure_with(ctx, &store, &batch, &missing, &slurm) {
+    let jobs = crate::job::Job::all_of(&batch, &missing, false);
+    match crate::pipeline::ensure_with(ctx, &store, &batch, &jobs, &slurm) {
         Ok(_) if !wait => {
             println!(
                 "run the same command again when it has ended (or add --wait) to draw; `status {which}` to follow"
