@@ -21,6 +21,7 @@ fn context(dir: &std::path::Path, experiments: std::path::PathBuf) -> Context {
         regression: root.join("tests/regression"),
         build: store::BuildInfo::collect(&root),
         quiet: true,
+        overrides: spec::Overrides::default(),
     }
 }
 

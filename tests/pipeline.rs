@@ -315,6 +315,7 @@ fn a_new_executor_plugs_into_the_pipeline() {
         regression: root.join("tests/regression"),
         build: store::BuildInfo::collect(&root),
         quiet: true,
+        overrides: spec::Overrides::default(),
     };
     let store = store::Store::open(&ctx.cache).unwrap();
     let m = spec::load_manifest(&root.join("experiments").join(SPECTRA)).unwrap();

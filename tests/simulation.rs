@@ -435,3 +435,47 @@ fn checkpoint_frequency_is_not_part_of_the_hash_but_dt_is() {
     assert_ne!(hash(manifest(200.0, 0.1, "series_every = 10.0")), base);
     assert_ne!(hash(manifest(200.0, 0.1, "").replace("seed = 11", "seed = 12")), base);
 }
+
+/// Progress in a log (issue 13, item 8): with stderr a file, not a
+/// terminal, a run prints plain lines (no control characters) at the
+/// interval asked for, and an adaptive run counts its real steps — the
+/// last line says the number of steps stored in the run file, not a
+/// fraction scaled to 10 000.
+#[test]
+fn progress_in_a_log_is_plain_lines_with_the_real_step_count() {
+    let s = scratch![];
+    let m = s.manifest("sim.toml");
+    std::fs::write(
+        &m,
+        manifest_with(200.0, 0.1, "tolerance = 1e-5\nseries_every = 10.0", "fd2-rkc2"),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_active-shell"))
+        .args([
+            "--cache-dir",
+            s.path("cache").to_str().unwrap(),
+            "run",
+            m.to_str().unwrap(),
+            "--json",
+        ])
+        .env("ACTIVE_SHELL_PROGRESS_EVERY", "0")
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !err.contains('\u{1b}') && !err.contains('\r'),
+        "control characters in a log: {err:?}"
+    );
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("sim: step ")).collect();
+    assert!(lines.len() >= 2, "{err}");
+    let last = lines.last().unwrap();
+    assert!(last.contains("t = 200.0 of 200 (100.0 %)"), "{last}");
+    let steps: u64 = last["sim: step ".len()..].split(',').next().unwrap().parse().unwrap();
+    let path = run_path(&String::from_utf8_lossy(&out.stdout));
+    let reader = ResultReader::open(&path).unwrap();
+    let outcome = results::simulation::Run::open(&reader).unwrap().outcome().unwrap();
+    assert_eq!(steps, outcome.steps, "{last}");
+    assert!(outcome.steps < 10_000);
+}

@@ -69,6 +69,7 @@ fn context(cli: &Cli) -> Context {
             .unwrap_or_else(|| root.join("tests").join("regression")),
         build: store::BuildInfo::collect(&root),
         quiet: cli.quiet,
+        overrides: spec::Overrides::default(),
         root,
     }
 }
@@ -80,7 +81,15 @@ fn run(cli: Cli) -> Result<i32> {
         }
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
     }
-    let ctx = context(&cli);
+    let mut ctx = context(&cli);
+    ctx.overrides = spec::Overrides::parse(&cli.set)?;
+    let as_written = matches!(
+        cli.command,
+        Command::Gc(_) | Command::Bless(_) | Command::RegressionCheck(_)
+    );
+    if !ctx.overrides.is_empty() && as_written {
+        bail!("--set: gc, bless and regression-check work on the manifests as written; leave out --set");
+    }
     crate::signals::install(vec![ctx.cache.join("runs"), ctx.figures.clone()]);
     match cli.command {
         Command::ReproduceFigure(a) => commands::reproduce::run(&ctx, a),

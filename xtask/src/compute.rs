@@ -27,7 +27,7 @@ fn geometry_name(g: Geometry) -> &'static str {
     }
 }
 
-/// What [`compute_point`] did.
+/// What [`compute_job`] did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Done {
     Computed,

@@ -14,6 +14,8 @@ pub struct Context {
     pub regression: PathBuf,
     pub build: BuildInfo,
     pub quiet: bool,
+    /// `--set key=value`: applied to every manifest after its profile.
+    pub overrides: spec::Overrides,
 }
 
 /// The workspace this binary was built from (`xtask/..`).

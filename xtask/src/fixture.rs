@@ -90,6 +90,7 @@ pub fn provenance_of(res: &ResultReader, workspace: &Path) -> Result<Provenance>
         profile: res.attr_str("profile")?,
         manifest_path: res.attr_str("manifest_path")?,
         manifest_text: res.attr_str("manifest_text")?,
+        overrides: res.attr_str("overrides").unwrap_or_default(),
         threads: res.attr_u64("threads")? as usize,
         wall_time_s: res.attr_f64("wall_time_s")?,
         created_utc: store::provenance::now_utc(),

@@ -31,6 +31,10 @@ pub struct Cli {
     /// No progress or status lines on stderr
     #[arg(long, short, global = true)]
     pub quiet: bool,
+    /// Override a manifest key after the profile, e.g. --set model.zeta=-0.03 (repeatable;
+    /// validated and hashed like the manifest's own keys; figures go to figures/<profile>+set-<digest>/)
+    #[arg(long = "set", global = true, value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -87,6 +91,12 @@ pub struct ReproduceFigureArgs {
     /// List what would be computed (as `status` does) and stop
     #[arg(long, short = 'n')]
     pub dry_run: bool,
+    /// When a target fails, finish the others, then exit 2
+    #[arg(long)]
+    pub keep_going: bool,
+    /// Compute nothing: redraw every target from cached results (an error names what is missing)
+    #[arg(long, conflicts_with_all = ["force", "dry_run"])]
+    pub redraw_only: bool,
     /// Where missing runs are computed: here, or as a Slurm job array
     #[arg(long, value_enum, default_value = "local")]
     pub executor: Executor,

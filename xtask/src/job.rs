@@ -24,6 +24,9 @@ pub struct Job {
     pub manifest_path: PathBuf,
     /// The manifest as it was when the job was made (provenance).
     pub manifest_text: String,
+    /// Command-line overrides applied after the profile (`key=value`).
+    #[serde(default)]
+    pub overrides: Vec<String>,
     pub spec: RunSpec,
     /// Extra checkpoints every this many steps; changes no number.
     pub checkpoint_every_steps: Option<u64>,
@@ -44,6 +47,7 @@ impl Job {
             point: i,
             manifest_path: r.experiment.manifest_path.clone(),
             manifest_text: r.experiment.manifest_text.clone(),
+            overrides: r.experiment.overrides.clone(),
             spec: point.spec.clone(),
             checkpoint_every_steps: point.checkpoint_every_steps,
             recompute: false,
@@ -94,6 +98,7 @@ impl Job {
             profile: self.profile.clone(),
             manifest_path: self.manifest_path.display().to_string(),
             manifest_text: self.manifest_text.clone(),
+            overrides: self.overrides.join("\n"),
             threads: rayon::current_num_threads(),
             wall_time_s: wall,
             created_utc: store::provenance::now_utc(),

@@ -24,6 +24,7 @@ pub mod progress;
 pub mod regression;
 pub mod render;
 pub mod resolved;
+pub mod run_progress;
 pub mod selection;
 pub mod signals;
 pub mod simulate;

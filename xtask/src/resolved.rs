@@ -12,7 +12,12 @@ pub struct Resolved {
 }
 
 pub fn resolve(m: &LoadedManifest, profile: &str) -> Result<Resolved> {
-    let experiment = m.resolve(profile)?;
+    resolve_set(m, profile, &spec::Overrides::default())
+}
+
+/// [`resolve`] with command-line overrides (`--set`) after the profile.
+pub fn resolve_set(m: &LoadedManifest, profile: &str, set: &spec::Overrides) -> Result<Resolved> {
+    let experiment = m.resolve_with(profile, set)?;
     let hashes = experiment
         .points
         .iter()

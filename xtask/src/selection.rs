@@ -5,7 +5,7 @@
 
 use crate::catalog::Catalog;
 use crate::context::Context;
-use crate::resolved::{resolve, Resolved};
+use crate::resolved::{resolve_set, Resolved};
 use anyhow::{bail, Result};
 
 /// The targets, resolved, in catalog order.
@@ -14,7 +14,7 @@ pub fn resolve_targets<S: AsRef<str>>(ctx: &Context, targets: &[S], profile: &st
     catalog
         .select_many(targets)?
         .into_iter()
-        .map(|m| resolve(m, profile))
+        .map(|m| resolve_set(m, profile, &ctx.overrides))
         .collect()
 }
 
@@ -61,7 +61,7 @@ pub fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Re
     };
     let catalog = Catalog::load(&ctx.experiments)?;
     match catalog.manifests.iter().find(|m| &m.manifest.experiment.id == id) {
-        Some(m) => Ok(vec![resolve(m, profile)?]),
+        Some(m) => Ok(vec![resolve_set(m, profile, &ctx.overrides)?]),
         None => bail!(
             "{}: figure.simulations: no experiment with id {id:?} in {}",
             r.experiment.manifest_path.display(),

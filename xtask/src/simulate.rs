@@ -7,66 +7,13 @@
 use crate::context::Context;
 use crate::job::Job;
 use anyhow::{Context as _, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use results::simulation::{Failure, Outcome, RunAttrs};
 use solver::checkpoint::WorkDir;
 use solver::run::{Finished, RunError};
-use solver::{Control, Progress, SimSpec};
-use std::io::IsTerminal;
+use solver::{Control, SimSpec};
 use std::path::PathBuf;
 use std::time::Instant;
 use store::{ResultWriter, Store};
-
-/// Step, simulated time, steps/s and time left, on a terminal only.
-struct Bar {
-    pb: ProgressBar,
-    label: String,
-    quiet: bool,
-}
-
-impl Bar {
-    fn new(label: &str, quiet: bool) -> Bar {
-        let bar = |pb| Bar {
-            pb,
-            label: label.to_string(),
-            quiet,
-        };
-        if quiet || !std::io::stderr().is_terminal() {
-            return bar(ProgressBar::hidden());
-        }
-        let pb = ProgressBar::new(1);
-        pb.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:28}] step {pos}/{len} {msg} {per_sec} eta {eta}")
-                .expect("static template")
-                .progress_chars("=> "),
-        );
-        pb.set_prefix(label.to_string());
-        bar(pb)
-    }
-}
-
-impl Progress for Bar {
-    fn started(&self, step: u64, n_steps: u64) {
-        self.pb.set_length(n_steps);
-        self.pb.set_position(step);
-        self.pb.reset_eta();
-    }
-    fn advanced(&self, step: u64, time: f64) {
-        self.pb.set_position(step);
-        self.pb.set_message(format!("t = {time:.1}"));
-    }
-    fn note(&self, message: &str) {
-        if self.quiet {
-            return;
-        }
-        let line = format!("{}: {message}", self.label);
-        if self.pb.is_hidden() {
-            eprintln!("{line}");
-        } else {
-            self.pb.println(line);
-        }
-    }
-}
 
 /// The run file from a finished work directory, frame by frame (one frame
 /// in memory at a time), in the layout of [`results::simulation`].
@@ -99,14 +46,14 @@ pub fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Resul
     let t0 = Instant::now();
     let work_path = store.work_dir(hash);
     let work = WorkDir::open(&work_path)?;
-    let bar = Bar::new(&job.label, ctx.quiet);
+    let bar = crate::run_progress::RunProgress::new(&job.label, ctx.quiet);
     let control = Control {
         checkpoint_every_steps: job.checkpoint_every_steps,
         run_key: hash.clone(),
         interrupt: Some(&crate::signals::RECEIVED),
     };
     let outcome = solver::run(sim, &work, &control, &bar);
-    bar.pb.finish_and_clear();
+    bar.finish();
     match outcome {
         Ok(fin) => {
             if let Some(s) = fin.resumed_from {

@@ -54,9 +54,12 @@ pub struct Control {
     pub interrupt: Option<&'static std::sync::atomic::AtomicUsize>,
 }
 
-/// Called as the run advances.
+/// Called as the run advances. Steps are real, accepted steps: a fixed-step
+/// run knows their number in advance (`n_steps`), an adaptive one does not,
+/// and its progress is its simulated time out of `t_end`.
 pub trait Progress {
-    fn started(&self, _step: u64, _n_steps: u64) {}
+    /// The run starts, or resumes, at `step` and `time`.
+    fn started(&self, _step: u64, _time: f64, _t_end: f64, _n_steps: Option<u64>) {}
     fn advanced(&self, step: u64, time: f64);
     /// Something the user should know (damaged work files discarded).
     fn note(&self, _message: &str) {}
@@ -202,8 +205,9 @@ struct Due {
     /// checkpoints).
     checkpoint: bool,
     last: bool,
-    /// Progress to report, in the units given to `Progress::started`.
-    report: Option<u64>,
+    /// Report the progress (every step of an adaptive run, every
+    /// thousandth of a fixed-step one).
+    report: bool,
 }
 
 /// The one output schedule of fixed and adaptive stepping alike: the series
@@ -243,8 +247,8 @@ impl Outputs<'_> {
         if due.frame || due.checkpoint {
             self.work.save_checkpoint(&self.control.run_key, at, state)?;
         }
-        if let Some(r) = due.report {
-            self.progress.advanced(r, at.time);
+        if due.report {
+            self.progress.advanced(at.step, at.time);
         }
         if !due.last && interrupted(self.control) {
             self.work.save_checkpoint(&self.control.run_key, at, state)?;
@@ -299,7 +303,7 @@ fn fixed_steps(
     let n_steps = steps_of(t.t_end, t.dt);
     let per_save = steps_of(t.save_every, t.dt);
     let per_series = steps_of(t.series_every, t.dt);
-    out.progress.started(at.step, n_steps);
+    out.progress.started(at.step, at.time, t.t_end, Some(n_steps));
     let report_every = (n_steps / 1000).max(1);
     let mut next = Fields::zeros(state.grid);
     while at.step < n_steps {
@@ -317,7 +321,7 @@ fn fixed_steps(
                 .checkpoint_every_steps
                 .is_some_and(|c| at.step.is_multiple_of(c)),
             last,
-            report: (at.step.is_multiple_of(report_every) || last).then_some(at.step),
+            report: at.step.is_multiple_of(report_every) || last,
         };
         out.after_step(at, &state, t.dt, due)?;
     }
@@ -336,7 +340,7 @@ fn adaptive_steps(
     tol: f64,
 ) -> Result<(), RunError> {
     let dt_max = t.dt_max.unwrap_or(f64::INFINITY);
-    out.progress.started((at.time / t.t_end * 1e4) as u64, 10_000);
+    out.progress.started(at.step, at.time, t.t_end, None);
     let checkpoint_interval = out.control.checkpoint_every_steps.map(|c| c as f64 * t.dt);
     let mut last_checkpoint = at.time;
     let mut next = Fields::zeros(state.grid);
@@ -369,7 +373,7 @@ fn adaptive_steps(
             frame: at.time == next_frame,
             checkpoint: checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c),
             last: at.time >= t.t_end,
-            report: Some((at.time / t.t_end * 1e4) as u64),
+            report: true,
         };
         if due.frame || due.checkpoint {
             last_checkpoint = at.time;

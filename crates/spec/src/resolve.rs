@@ -4,7 +4,7 @@
 
 use crate::manifest::{FigureSection, Manifest};
 use crate::toml_errors::toml_error;
-use crate::{sweep, validate, ManifestError, RunSpec};
+use crate::{sweep, validate, ManifestError, Overrides, RunSpec};
 use std::path::{Path, PathBuf};
 
 /// The profile used when none is named: small enough for CI and a first try.
@@ -39,7 +39,10 @@ pub struct Experiment {
     pub id: String,
     pub title: Option<String>,
     pub paper_figure: Option<String>,
+    /// The profile, or `<profile>+set-<digest>` with overrides.
     pub profile: String,
+    /// Command-line overrides applied (`key=value`), recorded in provenance.
+    pub overrides: Vec<String>,
     pub points: Vec<Point>,
     pub figure: Option<FigureSection>,
     pub manifest_path: PathBuf,
@@ -135,6 +138,12 @@ impl LoadedManifest {
     }
 
     pub fn resolve(&self, profile: &str) -> Result<Experiment, ManifestError> {
+        self.resolve_with(profile, &Overrides::default())
+    }
+
+    /// [`LoadedManifest::resolve`] with command-line overrides applied after
+    /// the profile ([`Overrides`]).
+    pub fn resolve_with(&self, profile: &str, set: &Overrides) -> Result<Experiment, ManifestError> {
         let file = self.path.as_path();
         validate::check_profile_name(file, profile)?;
         let mut table = self.raw.clone();
@@ -162,11 +171,19 @@ impl LoadedManifest {
             },
             other => other,
         };
+        set.apply(file, &mut table)?;
         // The overlaid table becomes a typed manifest once; sweep points
         // are set on typed values (issue 12, item 3).
-        let base: Manifest = toml::Value::Table(table).try_into().map_err(|e| parse_error(file, e))?;
+        let base: Manifest = toml::Value::Table(table).try_into().map_err(|e| match set.is_empty() {
+            true => parse_error(file, e),
+            false => parse_error(file, format!("with --set {}: {e}", set.texts().join(" "))),
+        })?;
         let points = match &base.sweep {
-            Some(s) => sweep::parse(file, s).map_err(with_profile)?.points(),
+            Some(s) => {
+                let sweep = sweep::parse(file, s).map_err(with_profile)?;
+                set.check_not_swept(file, &sweep.axes)?;
+                sweep.points()
+            }
             None => vec![sweep::SweepPoint {
                 label: None,
                 values: vec![],
@@ -202,7 +219,8 @@ impl LoadedManifest {
             id: self.id().to_string(),
             title: self.manifest.experiment.title.clone(),
             paper_figure: self.manifest.experiment.figure.clone(),
-            profile: profile.to_string(),
+            profile: set.label(profile),
+            overrides: set.texts(),
             points: out,
             figure,
             manifest_path: self.path.clone(),

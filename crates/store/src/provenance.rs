@@ -63,6 +63,9 @@ pub struct Provenance {
     pub profile: String,
     pub manifest_path: String,
     pub manifest_text: String,
+    /// Command-line overrides applied after the profile (`key=value`, one a
+    /// line; empty when none).
+    pub overrides: String,
     pub threads: usize,
     pub wall_time_s: f64,
     /// RFC 3339, UTC.
@@ -87,6 +90,7 @@ impl Provenance {
             ("profile", self.profile.clone()),
             ("manifest_path", self.manifest_path.clone()),
             ("manifest_text", self.manifest_text.clone()),
+            ("overrides", self.overrides.clone()),
             ("created_utc", self.created_utc.clone()),
             ("crate_version", self.build.crate_version.clone()),
             ("rustc_version", self.build.rustc_version.clone()),

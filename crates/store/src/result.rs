@@ -852,6 +852,7 @@ mod tests {
             profile: "quick".into(),
             manifest_path: "m.toml".into(),
             manifest_text: "[experiment]\nid = \"t\"\n".into(),
+            overrides: String::new(),
             threads: 2,
             wall_time_s: 0.5,
             created_utc: crate::provenance::now_utc(),

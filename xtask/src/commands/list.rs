@@ -3,7 +3,7 @@
 use crate::catalog::Catalog;
 use crate::context::Context;
 use crate::flags::ListArgs;
-use crate::resolved::resolve;
+use crate::resolved::resolve_set;
 use anyhow::Result;
 use serde_json::json;
 
@@ -19,7 +19,7 @@ fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
     let catalog = Catalog::load(&ctx.experiments)?;
     let mut rows = vec![];
     for m in &catalog.manifests {
-        let r = resolve(m, profile)?;
+        let r = resolve_set(m, profile, &ctx.overrides)?;
         let cached = r.hashes.iter().filter(|h| peek_cached(ctx, h)).count();
         let state = if cached == r.hashes.len() {
             "cached".to_string()

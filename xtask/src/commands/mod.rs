@@ -20,7 +20,7 @@ pub mod verify;
 use crate::catalog::Catalog;
 use crate::context::Context;
 use crate::pipeline::{ensure, Outcome, Status};
-use crate::resolved::{resolve, Resolved};
+use crate::resolved::{resolve_set, Resolved};
 use anyhow::Result;
 use std::path::Path;
 use store::Store;
@@ -50,7 +50,7 @@ pub(crate) fn one_simulation_point(
         anyhow::ensure!(sel.len() == 1, "{command}: name one experiment, not {experiment:?}");
         sel.remove(0).clone()
     };
-    let r = resolve(&m, profile)?;
+    let r = resolve_set(&m, profile, &ctx.overrides)?;
     let labels: Vec<String> = (0..r.hashes.len()).map(|i| r.label(i)).collect();
     let i = match point {
         Some(p) => labels.iter().position(|l| l == p).ok_or_else(|| {

@@ -4,6 +4,7 @@
 use crate::commands::summary;
 use crate::context::Context;
 use crate::flags::{Executor, ReproduceFigureArgs};
+use crate::pipeline::Outcome;
 use crate::render::Drawn;
 use crate::resolved::Resolved;
 use crate::selection::Selection;
@@ -16,8 +17,20 @@ pub fn run(ctx: &Context, a: ReproduceFigureArgs) -> Result<i32> {
         return crate::dry_run::run(ctx, &a.targets, &a.profile, a.force, false);
     }
     match a.executor {
-        Executor::Local => reproduce(ctx, &a.targets, &a.profile, a.force),
+        Executor::Local => reproduce_with(
+            ctx,
+            &a.targets,
+            &a.profile,
+            Mode {
+                force: a.force,
+                keep_going: a.keep_going,
+                redraw_only: a.redraw_only,
+            },
+        ),
         Executor::Slurm => {
+            if a.keep_going || a.redraw_only {
+                bail!("--keep-going and --redraw-only are local: without --executor slurm");
+            }
             if a.force {
                 bail!("--force with --executor slurm: remove the results first (`gc`), or run locally");
             }
@@ -132,40 +145,129 @@ fn draw_recomputing_damaged(
     }
 }
 
+/// How a local reproduction treats failures and the cache.
+#[derive(Clone, Copy, Debug, Default)]
+struct Mode {
+    force: bool,
+    /// Finish the other targets when one fails; exit 2 at the end.
+    keep_going: bool,
+    /// Compute nothing; redraw every target from the cache.
+    redraw_only: bool,
+}
+
 fn reproduce(ctx: &Context, targets: &[String], profile: &str, force: bool) -> Result<i32> {
+    reproduce_with(
+        ctx,
+        targets,
+        profile,
+        Mode {
+            force,
+            ..Mode::default()
+        },
+    )
+}
+
+fn reproduce_with(ctx: &Context, targets: &[String], profile: &str, mode: Mode) -> Result<i32> {
     let sel = Selection::resolve(ctx, targets, profile)?;
-    let (resolved, deps) = (&sel.targets, &sel.dependencies);
     let store = Store::open(&ctx.cache)?;
-    // Everything missing, from every experiment and dependency, in one batch
-    // (small runs side by side across experiments).
     let t0 = Instant::now();
-    let batch = sel.batch();
-    let all = crate::pipeline::ensure_all(ctx, &store, &batch, force)?;
+    // Everything missing, from every experiment and dependency, in one batch
+    // (small runs side by side across experiments) — unless a failure must
+    // not stop the other targets, when each target computes its own.
+    let batch_outcomes = if mode.keep_going || mode.redraw_only {
+        None
+    } else {
+        Some(crate::pipeline::ensure_all(ctx, &store, &sel.batch(), mode.force)?)
+    };
     let t_batch = t0.elapsed().as_secs_f64();
-    let mut dep_outcomes = all[resolved.len()..].iter();
-    for ((r, deps), own) in resolved.iter().zip(deps).zip(&all) {
-        let t0 = Instant::now();
-        let mut outcomes = own.clone();
-        for _ in deps {
-            outcomes.extend(dep_outcomes.next().expect("one per dependency").iter().cloned());
+    let mut failed = vec![];
+    for (k, (r, deps)) in sel.targets.iter().zip(&sel.dependencies).enumerate() {
+        let group: Vec<&Resolved> = std::iter::once(r).chain(deps).collect();
+        let result = match &batch_outcomes {
+            Some(all) => Ok(outcomes_of(&sel, all, k)),
+            None => target_outcomes(ctx, &store, &group, mode),
         }
-        let t_compute: f64 = outcomes.iter().map(|o| o.wall_time_s).sum();
-        let drawn = draw_recomputing_damaged(ctx, &store, r, deps, force)?;
-        let (computed, cached) = summary(&outcomes);
-        let t_draw = t0.elapsed().as_secs_f64();
-        let figure = match &drawn {
-            Drawn::Drawn(png, svg) => format!("drawn in {t_draw:.2} s → {}, {}", png.display(), svg.display()),
-            Drawn::UpToDate(png, svg) => {
-                format!("up to date → {}, {}", png.display(), svg.display())
+        .and_then(|outcomes| report(ctx, &store, r, deps, &outcomes, mode));
+        if let Err(e) = result {
+            if !mode.keep_going {
+                return Err(e);
             }
-            Drawn::NoFigure => "no [figure] section".into(),
-        };
-        println!(
-            "{}: {} result(s), {computed} computed, {cached} cached ({t_compute:.2} s of runs); figure {figure}",
-            r.experiment.id,
-            outcomes.len()
-        );
+            eprintln!("error: {}: {e:#}", r.experiment.id);
+            failed.push(r.experiment.id.clone());
+        }
     }
-    ctx.say(format!("computing took {t_batch:.1} s of wall time in all"));
+    if batch_outcomes.is_some() {
+        ctx.say(format!("computing took {t_batch:.1} s of wall time in all"));
+    }
+    if !failed.is_empty() {
+        eprintln!(
+            "{} of {} target(s) failed: {} (the others are drawn)",
+            failed.len(),
+            sel.targets.len(),
+            failed.join(", ")
+        );
+        return Ok(2);
+    }
     Ok(0)
+}
+
+/// The outcomes of target `k` and its dependencies, from the whole batch's.
+fn outcomes_of(sel: &Selection, all: &[Vec<Outcome>], k: usize) -> Vec<Outcome> {
+    let first_dep = sel.targets.len() + sel.dependencies[..k].iter().map(Vec::len).sum::<usize>();
+    let mut out = all[k].clone();
+    for d in &all[first_dep..first_dep + sel.dependencies[k].len()] {
+        out.extend(d.iter().cloned());
+    }
+    out
+}
+
+/// One target's results: computed as needed, or (`--redraw-only`) all
+/// from the cache, naming what is missing.
+fn target_outcomes(ctx: &Context, store: &Store, group: &[&Resolved], mode: Mode) -> Result<Vec<Outcome>> {
+    if mode.redraw_only {
+        let missing = crate::pipeline::missing(store, group, false);
+        if !missing.is_empty() {
+            let names: Vec<String> = missing.iter().map(|&(e, i)| group[e].label(i)).collect();
+            bail!(
+                "{} result(s) not in the cache ({}); --redraw-only computes nothing",
+                names.len(),
+                names.join(", ")
+            );
+        }
+    }
+    let force = mode.force && !mode.redraw_only;
+    Ok(crate::pipeline::ensure_all(ctx, store, group, force)?.concat())
+}
+
+/// Draws one target and prints its line.
+fn report(
+    ctx: &Context,
+    store: &Store,
+    r: &Resolved,
+    deps: &[Resolved],
+    outcomes: &[Outcome],
+    mode: Mode,
+) -> Result<()> {
+    let t0 = Instant::now();
+    let t_compute: f64 = outcomes.iter().map(|o| o.wall_time_s).sum();
+    let drawn = if mode.redraw_only {
+        crate::render::draw(ctx, store, r, deps, true)?
+    } else {
+        draw_recomputing_damaged(ctx, store, r, deps, mode.force)?
+    };
+    let (computed, cached) = summary(outcomes);
+    let t_draw = t0.elapsed().as_secs_f64();
+    let figure = match &drawn {
+        Drawn::Drawn(png, svg) => format!("drawn in {t_draw:.2} s → {}, {}", png.display(), svg.display()),
+        Drawn::UpToDate(png, svg) => {
+            format!("up to date → {}, {}", png.display(), svg.display())
+        }
+        Drawn::NoFigure => "no [figure] section".into(),
+    };
+    println!(
+        "{}: {} result(s), {computed} computed, {cached} cached ({t_compute:.2} s of runs); figure {figure}",
+        r.experiment.id,
+        outcomes.len()
+    );
+    Ok(())
 }

@@ -5,7 +5,7 @@ use crate::commands::summary;
 use crate::context::Context;
 use crate::flags::RunArgs;
 use crate::pipeline::ensure;
-use crate::resolved::resolve;
+use crate::resolved::resolve_set;
 use anyhow::Result;
 use std::path::Path;
 use store::Store;
@@ -24,7 +24,7 @@ fn run_manifest(
     timeline: Option<usize>,
 ) -> Result<i32> {
     let m = spec::load_manifest(manifest)?;
-    let r = resolve(&m, profile)?;
+    let r = resolve_set(&m, profile, &ctx.overrides)?;
     let store = Store::open(&ctx.cache)?;
     let outcomes = ensure(ctx, &store, &r, force)?;
     let analyses = outcomes

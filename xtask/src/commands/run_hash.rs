@@ -4,7 +4,7 @@ use crate::catalog::Catalog;
 use crate::context::Context;
 use crate::flags::RunHashArgs;
 use crate::job::Job;
-use crate::resolved::resolve;
+use crate::resolved::resolve_set;
 use anyhow::{bail, Result};
 use std::path::Path;
 use store::Store;
@@ -25,7 +25,7 @@ pub fn run(ctx: &Context, a: RunHashArgs) -> Result<i32> {
 fn find_job(ctx: &Context, hash: &str, profile: &str) -> Result<Job> {
     let catalog = Catalog::load(&ctx.experiments)?;
     for m in &catalog.manifests {
-        let r = resolve(m, profile)?;
+        let r = resolve_set(m, profile, &ctx.overrides)?;
         if let Some(i) = r.hashes.iter().position(|h| h == hash) {
             return Ok(Job::of(&r, i));
         }

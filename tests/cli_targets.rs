@@ -1,0 +1,160 @@
+//! The command line people expect (issue 13, item 6): several targets in
+//! one call, `--keep-going` when one of them fails, `--redraw-only` that
+//! computes nothing.
+
+use workspace_tests::{scratch, Scratch};
+
+const SPECTRA: &str = "fig1f-spectra.toml";
+
+/// A simulation that blows up (dt far beyond the explicit limit), with a
+/// figure, so a target of its own fails.
+const BLOWS_UP: &str = r#"[experiment]
+id = "blows-up"
+
+[model]
+zeta = -0.04
+
+[grid]
+nz = 64
+ns = 128
+lz = 64.0
+
+[time]
+dt = 2.0
+t_end = 400.0
+save_every = 200.0
+
+[initial]
+director_deg = 45.0
+noise = { fields = ["w"], amplitude = 1e-2, seed = 1 }
+
+[figure]
+kind = "orientation-series"
+"#;
+
+fn with_a_failing_target() -> Scratch {
+    let s = scratch![SPECTRA];
+    std::fs::write(s.manifest("blows-up.toml"), BLOWS_UP).unwrap();
+    s
+}
+
+#[test]
+fn keep_going_draws_the_other_targets_and_exits_2() {
+    let s = with_a_failing_target();
+    let stop = s.cli(&["reproduce-figure", "blows-up", "fig1f"]);
+    assert_eq!(stop.code, 2, "{}", stop.stderr);
+    assert!(stop.stderr.contains("blow-up"), "{}", stop.stderr);
+    assert!(
+        !s.path("figures/fig1f.png").exists(),
+        "without --keep-going the first failure stops all"
+    );
+
+    let s = with_a_failing_target();
+    let r = s.cli(&["reproduce-figure", "blows-up", "fig1f", "--keep-going"]);
+    assert_eq!(r.code, 2, "{}\n{}", r.stdout, r.stderr);
+    assert!(s.path("figures/fig1f.png").is_file() && s.path("figures/fig1f.svg").is_file());
+    assert!(!s.path("figures/blows-up.png").exists());
+    assert!(r.stderr.contains("error: blows-up:"), "{}", r.stderr);
+    assert!(r.stderr.contains("1 of 2 target(s) failed: blows-up"), "{}", r.stderr);
+    assert!(r.stdout.contains("fig1f: "), "{}", r.stdout);
+}
+
+#[test]
+fn redraw_only_computes_nothing_and_redraws_what_is_cached() {
+    let s = scratch![SPECTRA];
+    let r = s.cli(&["reproduce-figure", "fig1f", "--redraw-only"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("not in the cache") && r.stderr.contains("--redraw-only"),
+        "{}",
+        r.stderr
+    );
+    let runs = s.path("cache/runs");
+    let stored = |p: &std::path::Path| {
+        std::fs::read_dir(p)
+            .map(|d| {
+                d.filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "h5"))
+                    .count()
+            })
+            .unwrap_or(0)
+    };
+    assert_eq!(stored(&runs), 0, "--redraw-only computed something");
+
+    s.cli(&["reproduce-figure", "fig1f"]).ok();
+    let n = stored(&runs);
+    assert!(n > 0);
+    let redraw = s.cli(&["reproduce-figure", "fig1f", "--redraw-only"]).ok();
+    assert!(
+        redraw.stdout.contains("0 computed") && redraw.stdout.contains("drawn in"),
+        "{}",
+        redraw.stdout
+    );
+    assert_eq!(stored(&runs), n);
+    let both = s.cli(&["reproduce-figure", "--redraw-only", "--force", "fig1f"]);
+    assert_eq!(both.code, 2, "--redraw-only with --force is refused: {}", both.stderr);
+}
+
+fn hashes(s: &Scratch, args: &[&str]) -> Vec<String> {
+    let mut all = vec!["status", "fig1f", "--json"];
+    all.extend_from_slice(args);
+    let out = s.cli(&all).ok().stdout;
+    let mut h: Vec<String> = out
+        .split('"')
+        .filter(|w| w.len() == 64 && w.chars().all(|c| c.is_ascii_hexdigit()))
+        .map(str::to_string)
+        .collect();
+    h.sort();
+    h.dedup();
+    h
+}
+
+/// `--set` (issue 13, item 7) is hashed like a manifest key: setting the
+/// quick profile's `phi_count` back to the base value gives the paper
+/// profile's hashes exactly; it is validated like one; its results record
+/// it, and its figure is not the manifest's own.
+#[test]
+fn set_overrides_are_validated_hashed_and_recorded() {
+    let s = scratch![SPECTRA];
+    let paper = hashes(&s, &["--profile", "paper"]);
+    let quick = hashes(&s, &[]);
+    assert_eq!(paper.len(), 4);
+    assert_ne!(paper, quick);
+    assert_eq!(hashes(&s, &["--set", "linear.phi_count=1441"]), paper);
+
+    let typo = s.cli(&["status", "fig1f", "--set", "linear.phi_cont=3"]);
+    assert_eq!(typo.code, 2);
+    assert!(
+        typo.stderr.contains("--set linear.phi_cont=3") && typo.stderr.contains("phi_count"),
+        "{}",
+        typo.stderr
+    );
+    let bad = s.cli(&["status", "fig1f", "--set", "linear.phi_count=-3"]);
+    assert_eq!(bad.code, 2);
+    assert!(bad.stderr.contains("linear.phi_count"), "{}", bad.stderr);
+    let swept = s.cli(&["status", "fig1f", "--set", "model.zeta=0.01"]);
+    assert_eq!(swept.code, 2);
+    assert!(swept.stderr.contains("set sweep.zeta instead"), "{}", swept.stderr);
+    let refused = s.cli(&["regression-check", "fig1f", "--set", "linear.phi_count=361"]);
+    assert_eq!(refused.code, 2, "{}", refused.stderr);
+
+    let r = s
+        .cli(&["reproduce-figure", "fig1f", "--set", "linear.phi_count=361"])
+        .ok();
+    let dirs: Vec<String> = std::fs::read_dir(s.path("figures"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(
+        !s.path("figures/fig1f.png").exists(),
+        "an overridden figure took the manifest's place"
+    );
+    let [dir] = &dirs[..] else { panic!("{dirs:?}") };
+    assert!(dir.starts_with("quick+set-"), "{dir}");
+    assert!(s.path(&format!("figures/{dir}/fig1f.png")).is_file(), "{}", r.stdout);
+    let store = store::Store::open(&s.path("cache")).unwrap();
+    for h in hashes(&s, &["--set", "linear.phi_count=361"]) {
+        let res = store.open_result(&h).unwrap();
+        assert_eq!(res.attr_str("overrides").unwrap(), "linear.phi_count=361");
+        assert_eq!(&res.attr_str("profile").unwrap(), dir);
+    }
+}
