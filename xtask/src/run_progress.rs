@@ -117,7 +117,10 @@ impl solver::Progress for RunProgress {
         if !self.pb.is_hidden() {
             self.pb.set_position((time / s.t_end * BAR_UNITS) as u64);
             let of = s.n_steps.map(|n| format!("/{n}")).unwrap_or_default();
-            self.pb.set_message(format!("step {step}{of} t = {time:.1}"));
+            let elapsed = s.t0.map_or(0.0, |t| t.elapsed().as_secs_f64()).max(1e-9);
+            let rate = (step - s.first.0) as f64 / elapsed;
+            self.pb
+                .set_message(format!("step {step}{of} t = {time:.1} {rate:.0} steps/s"));
         }
         if let Some(every) = self.plain {
             let due = s.last_line.is_none_or(|l| l.elapsed() >= every) || time >= s.t_end;
