@@ -457,7 +457,8 @@ fn the_attack_list_serves_nothing_wrong_and_loses_nothing() {
     let parse = |o: &std::process::Output| -> Vec<(String, String)> {
         serde_json::from_slice::<serde_json::Value>(&o.stdout)
             .map(|v| {
-                v.as_array()
+                v["runs"]
+                    .as_array()
                     .unwrap()
                     .iter()
                     .map(|r| (r["hash"].as_str().unwrap().into(), r["status"].as_str().unwrap().into()))

@@ -158,3 +158,62 @@ fn set_overrides_are_validated_hashed_and_recorded() {
         assert_eq!(&res.attr_str("profile").unwrap(), dir);
     }
 }
+
+/// Every `--json` output is an object with `schema_version` (issue 13,
+/// item 9); analysis enums are snake_case words, not Rust enum shapes, and
+/// angles are in degrees under keys that say so.
+#[test]
+fn json_outputs_carry_a_schema_version_and_plain_values() {
+    let s = scratch![SPECTRA];
+    std::fs::write(
+        s.manifest("tiny.toml"),
+        BLOWS_UP.replace("dt = 2.0", "dt = 0.1").replace("blows-up", "tiny"),
+    )
+    .unwrap();
+    let tiny = s.manifest("tiny.toml");
+    let tiny = tiny.to_str().unwrap();
+    for args in [
+        vec!["list", "--json"],
+        vec!["status", "fig1f", "--json"],
+        vec!["plan", "fig1f", "--json"],
+        vec!["reproduce-figure", "-n", "fig1f", "--json"],
+        vec!["run", tiny, "--json", "--analyse"],
+        vec!["verify", "--json"],
+    ] {
+        let out = s.cli(&args);
+        assert!(
+            out.code == 0 || args[0] == "reproduce-figure",
+            "{args:?}: {}",
+            out.stderr
+        );
+        if out.stdout.trim().is_empty() {
+            continue;
+        }
+        let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}"));
+        assert_eq!(v["schema_version"], 1, "{args:?}: {v}");
+    }
+    let v: serde_json::Value = serde_json::from_str(&s.cli(&["run", tiny, "--json", "--analyse"]).ok().stdout).unwrap();
+    let a = &v["runs"][0]["analysis"];
+    let c = &a["classification"];
+    assert!(
+        c["state"]
+            .as_str()
+            .unwrap()
+            .chars()
+            .all(|ch| ch.is_ascii_lowercase() || ch == '_'),
+        "{c}"
+    );
+    assert!(c["psi"]["kind"].is_string(), "Behaviour as {{kind, …}}: {}", c["psi"]);
+    let psi = a["psi_final_deg"].as_f64().unwrap();
+    assert!((psi - 45.0).abs() < 5.0, "ψ̄ of a run started at 45° in degrees: {psi}");
+    let text = v.to_string();
+    for rust_shape in [
+        "\"Steady\"",
+        "\"Drifting\"",
+        "\"Oscillating\"",
+        "\"DirectorAlong",
+        "\"psi_final\"",
+    ] {
+        assert!(!text.contains(rust_shape), "{rust_shape} in {text}");
+    }
+}

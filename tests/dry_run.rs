@@ -130,7 +130,7 @@ fn the_estimate_comes_from_runs_on_the_same_grid() {
     s.cli(&["reproduce-figure", "one"]).ok();
     // diagram's missing point has one's grid: same grid, another experiment.
     let v = status(&s, &["diagram"]);
-    assert_eq!(v["estimate_basis"], "same-grid", "{v}");
+    assert_eq!(v["estimate_basis"], "same_grid", "{v}");
     assert!(v["estimated_seconds"].as_f64().is_some_and(|x| x > 0.0), "{v}");
     // marks runs on the same grid too, but a 32 × 64 grid was never measured.
     std::fs::write(
@@ -139,7 +139,7 @@ fn the_estimate_comes_from_runs_on_the_same_grid() {
     )
     .unwrap();
     let v = status(&s, &["big"]);
-    assert_eq!(v["estimate_basis"], "other-grids", "{v}");
+    assert_eq!(v["estimate_basis"], "other_grids", "{v}");
     let text = s.cli(&["status", "big"]).ok().stdout;
     assert!(text.contains("on other grid sizes"), "{text}");
 }

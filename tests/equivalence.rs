@@ -47,7 +47,9 @@ time = { scheme = "fd2-rkc2", dt = 0.1, tolerance = 1e-5 }
 
 fn analyses(out: &str) -> Vec<Value> {
     let v: Value = serde_json::from_str(out).expect("JSON");
-    v.as_array()
+    assert_eq!(v["schema_version"], 1);
+    v["runs"]
+        .as_array()
         .expect("array")
         .iter()
         .map(|r| r["analysis"].clone())
@@ -87,8 +89,8 @@ fn fast_scheme_reaches_the_paper_schemes_states_at_the_named_points() {
         // differ by ≤ 0.0027°, rms w by ≤ 3.0e-4 relative. Checked to fail
         // when fd2-rkc2 is broken mildly: with its first-stage coefficient
         // μ̃₁ off by 2 % the differences become 0.0106° and 1.3e-3.
-        for k in ["psi_final", "phi_final"] {
-            let d = (num(e, &[k]) - num(f, &[k])).to_degrees().abs();
+        for k in ["psi_final_deg", "phi_final_deg"] {
+            let d = (num(e, &[k]) - num(f, &[k])).abs();
             assert!(d <= 0.006, "{k} differs by {d}°{ctx}");
         }
         let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
@@ -152,7 +154,7 @@ fn fast_scheme_reaches_the_paper_schemes_diamonds() {
     let (e, f) = (&e[0], &f[0]);
     let ctx = format!("\nfd2-euler: {e}\nfd2-rkc2: {f}");
     for v in [e, f] {
-        assert_eq!(v["classification"]["state"], "StationaryDiamonds", "{ctx}");
+        assert_eq!(v["classification"]["state"], "stationary_diamonds", "{ctx}");
     }
     for peak in ["primary", "partner"] {
         for k in ["m", "n"] {
@@ -161,9 +163,10 @@ fn fast_scheme_reaches_the_paper_schemes_diamonds() {
     }
     let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
     assert!((we - wf).abs() <= 2.5e-6 * we, "rms w {we} vs {wf}{ctx}");
-    for (k, bound) in [("psi_final", 2e-10), ("phi_final", 5e-10)] {
+    // Bounds in radians, as measured; the JSON is in degrees.
+    for (k, bound) in [("psi_final_deg", 2e-10_f64), ("phi_final_deg", 5e-10)] {
         let d = (num(e, &[k]) - num(f, &[k])).abs();
-        assert!(d <= bound, "{k} differs by {d} rad{ctx}");
+        assert!(d <= bound.to_degrees(), "{k} differs by {d}°{ctx}");
     }
     let weight = |v: &Value| num(v, &["pattern", "primary", "weight"]);
     assert!((weight(e) - weight(f)).abs() <= 1.5e-6, "peak weight{ctx}");

@@ -114,8 +114,8 @@ fn verify_checks_the_whole_cache() {
     let r = s.cli(&["verify", "--json"]);
     assert_eq!(r.code, 1, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
-    assert_eq!(v[0]["state"], "damaged");
-    assert!(!path.exists() && Path::new(v[0]["moved_to"].as_str().unwrap()).is_file());
+    assert_eq!(v["results"][0]["state"], "damaged");
+    assert!(!path.exists() && Path::new(v["results"][0]["moved_to"].as_str().unwrap()).is_file());
     // A format-1 file (no digest) is legacy until adopted.
     s.cli(&["reproduce-figure", "tiny"]).ok();
     open_rw(&path).delete_attr("content_digest").unwrap();
@@ -177,7 +177,7 @@ fn a_hash_being_computed_elsewhere_is_waited_for_not_computed_twice() {
     assert!(second.status.success(), "{err}");
     assert!(err.contains("another process is computing it; waiting"), "{err}");
     let rows: serde_json::Value = serde_json::from_slice(&second.stdout).unwrap();
-    let shared = rows
+    let shared = rows["runs"]
         .as_array()
         .unwrap()
         .iter()

@@ -95,7 +95,7 @@ fn a_sweep_side_by_side_equals_the_sweep_one_run_at_a_time() {
             .cli(&["--threads", threads, "run", m.to_str().unwrap(), "--json"])
             .ok();
         let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
-        let bits: Vec<Vec<u64>> = v
+        let bits: Vec<Vec<u64>> = v["runs"]
             .as_array()
             .unwrap()
             .iter()
@@ -105,7 +105,7 @@ fn a_sweep_side_by_side_equals_the_sweep_one_run_at_a_time() {
             })
             .collect();
         assert_eq!(
-            v[0]["label"], "lambda=-0.05",
+            v["runs"][0]["label"], "lambda=-0.05",
             "unlabelled sweep points are named by their values"
         );
         // The measured speed is recorded, and status turns it into an estimate.

@@ -115,6 +115,7 @@ fn reproduce_then_cache_then_edits_then_a_new_experiment() {
 
     // list / status report the cache honestly.
     let list = json(&s.cli(&["list", "--json"]).ok().stdout);
+    let list = &list["experiments"];
     let ids: Vec<&str> = list
         .as_array()
         .unwrap()
@@ -247,7 +248,7 @@ fn results_do_not_depend_on_the_thread_count() {
             .cli(&["--threads", t, "run", s.manifest(MAP).to_str().unwrap(), "--json"])
             .ok();
         let runs = json(&out.stdout);
-        let r = ResultReader::open(Path::new(runs[0]["path"].as_str().unwrap())).unwrap();
+        let r = ResultReader::open(Path::new(runs["runs"][0]["path"].as_str().unwrap())).unwrap();
         assert_eq!(r.attr_u64("threads").unwrap(), t.parse::<u64>().unwrap());
         per_threads.push((
             r.array("sigma_max").unwrap(),
@@ -270,7 +271,7 @@ fn run_takes_a_manifest_from_anywhere_and_reports_json() {
     let elsewhere = s.path("elsewhere.toml");
     std::fs::write(&elsewhere, "[experiment]\nid = \"loose\"\n\n[model]\nzeta = 0.02\n\n[linear]\ntask = \"spectrum\"\nphi_count = 91\n\n[sweep]\ndirector_deg = [0.0, 15.0]\n").unwrap();
     let first = json(&s.cli(&["run", elsewhere.to_str().unwrap(), "--json"]).ok().stdout);
-    let runs = first.as_array().unwrap();
+    let runs = first["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
     for r in runs {
         assert_eq!(r["status"], "computed");
@@ -278,7 +279,11 @@ fn run_takes_a_manifest_from_anywhere_and_reports_json() {
         assert!(Path::new(r["path"].as_str().unwrap()).is_file());
     }
     let again = json(&s.cli(&["run", elsewhere.to_str().unwrap(), "--json"]).ok().stdout);
-    assert!(again.as_array().unwrap().iter().all(|r| r["status"] == "cached"));
+    assert!(again["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|r| r["status"] == "cached"));
     let plain = s.cli(&["run", elsewhere.to_str().unwrap()]).ok();
     assert_eq!(plain.stdout.lines().count(), 2);
 }
@@ -403,7 +408,7 @@ fn force_recomputes_cached_results() {
     let m = s.manifest(SPECTRA);
     let m = m.to_str().unwrap();
     let first = json(&s.cli(&["run", m, "--json"]).ok().stdout);
-    let runs = first.as_array().unwrap();
+    let runs = first["runs"].as_array().unwrap();
     assert!(runs.iter().all(|r| r["status"] == "computed"));
     let created = |r: &serde_json::Value| {
         ResultReader::open(Path::new(r["path"].as_str().unwrap()))
@@ -413,10 +418,14 @@ fn force_recomputes_cached_results() {
     };
     let before: Vec<String> = runs.iter().map(created).collect();
     let cached = json(&s.cli(&["run", m, "--json"]).ok().stdout);
-    assert!(cached.as_array().unwrap().iter().all(|r| r["status"] == "cached"));
+    assert!(cached["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|r| r["status"] == "cached"));
     std::thread::sleep(std::time::Duration::from_millis(1100));
     let forced = json(&s.cli(&["run", m, "--json", "--force"]).ok().stdout);
-    let forced = forced.as_array().unwrap();
+    let forced = forced["runs"].as_array().unwrap();
     assert!(forced.iter().all(|r| r["status"] == "computed"), "{forced:?}");
     for (r, b) in forced.iter().zip(&before) {
         assert_ne!(&created(r), b, "{} was not rewritten", r["label"]);

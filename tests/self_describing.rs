@@ -194,6 +194,7 @@ fn a_format_2_cache_is_used_without_recomputing() {
     let m = repo().join("tests/fixtures/format2/simulation.toml");
     let out = s.cli(&["run", m.to_str().unwrap(), "--json", "--analyse"]).ok();
     let runs: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let runs = &runs["runs"];
     assert_eq!(runs[0]["status"], "cached", "{}", out.stdout);
     assert!(
         runs[0]["analysis"]["classification"]["state"].is_string(),

@@ -33,7 +33,7 @@ fn json(s: &str) -> serde_json::Value {
 }
 
 fn run_path(out: &str) -> PathBuf {
-    PathBuf::from(json(out)[0]["path"].as_str().unwrap())
+    PathBuf::from(json(out)["runs"][0]["path"].as_str().unwrap())
 }
 
 /// Every dataset of a run file, as bit patterns.
@@ -348,7 +348,7 @@ fn killed_twice(text: &str) {
     assert!(
         !s.path(&format!(
             "cache/runs/.{}.work",
-            json(&out.stdout)[0]["hash"].as_str().unwrap()
+            json(&out.stdout)["runs"][0]["hash"].as_str().unwrap()
         ))
         .exists(),
         "work directory left behind"

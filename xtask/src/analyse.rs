@@ -27,7 +27,9 @@ pub struct RunAnalysis {
     pub t_end: f64,
     pub w_rms_initial: f64,
     pub w_rms_final: f64,
+    #[serde(rename = "psi_final_deg", serialize_with = "analysis::units::deg")]
     pub psi_final: f64,
+    #[serde(rename = "phi_final_deg", serialize_with = "analysis::units::deg")]
     pub phi_final: f64,
     /// The run's `[model]`, from its hashed resolved spec.
     pub model: model::ModelParams,

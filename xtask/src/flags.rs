@@ -149,7 +149,7 @@ pub struct RunArgs {
     pub profile: String,
     #[arg(long)]
     pub force: bool,
-    /// A JSON array of {label, kind, hash, path, status, wall_time_s[, analysis]}
+    /// JSON: {schema_version, runs: [{label, kind, hash, path, status, wall_time_s[, analysis]}]}
     #[arg(long)]
     pub json: bool,
     /// Classify each simulation (state, pattern, growth, period, wave speed)
@@ -260,7 +260,7 @@ pub struct VerifyArgs {
     /// Vouch for results written before digests existed (format 1): give them the digest of their present content
     #[arg(long)]
     pub adopt: bool,
-    /// A JSON array of {hash, kind, experiment, state, reason, moved_to}
+    /// JSON: {schema_version, results: [{hash, kind, experiment, state, reason, moved_to}]}
     #[arg(long)]
     pub json: bool,
 }

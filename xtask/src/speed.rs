@@ -29,7 +29,7 @@ pub struct Sample {
 
 /// What an estimate is scaled from, closest first.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "snake_case")]
 pub enum Basis {
     /// Runs of the same experiment on the same grid.
     SameExperiment,

@@ -46,6 +46,7 @@ use crate::temporal::{
 use serde::Serialize;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum State {
     Stable,
     StationaryStripes,
@@ -138,6 +139,7 @@ impl Default for Thresholds {
 
 /// Which line a kymograph runs along, and of what.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum LineKind {
     DirectorAlongZ,
     DirectorAlongS,
@@ -190,6 +192,7 @@ pub struct RunData<'a> {
 
 /// What kind of "other" a run is (display only; the state stays `Other`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum OtherKind {
     /// `ψ̄` or `φ̄` drifts steadily, less than a rotation.
     Drifting,
@@ -214,11 +217,14 @@ impl OtherKind {
 /// correlation) and the mean `offset` `φ̄ − ψ̄` (modulo π).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RotationReading {
+    #[serde(rename = "rate_deg_per_time", serialize_with = "crate::units::deg")]
     pub rate: f64,
     pub half_turn_period: f64,
+    #[serde(rename = "phi_rate_deg_per_time", serialize_with = "crate::units::deg")]
     pub phi_rate: f64,
     pub lag: Option<f64>,
     pub lag_correlation: Option<f64>,
+    #[serde(rename = "offset_deg", serialize_with = "crate::units::deg_opt")]
     pub offset: Option<f64>,
 }
 

@@ -16,6 +16,7 @@ pub mod local;
 pub mod orientation;
 pub mod spectrum;
 pub mod temporal;
+pub mod units;
 
 /// The periodic `(z, s)` plane a field lives on.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -30,6 +30,7 @@ pub struct Peak {
     /// `2π/|k|`.
     pub wavelength: f64,
     /// `φ = atan(k_s/k_z)` in (−π/2, π/2].
+    #[serde(rename = "phi_deg", serialize_with = "crate::units::deg")]
     pub phi: f64,
     /// Fraction of the pattern's variance in the 3×3 bins around the peak
     /// (and their mirror at −k).
@@ -37,6 +38,7 @@ pub struct Peak {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum PatternKind {
     /// No variance at all.
     Flat,

@@ -8,21 +8,26 @@ use std::f64::consts::PI;
 pub struct Oscillation {
     pub period: f64,
     /// Half the peak-to-peak range over the detected cycles.
+    #[serde(rename = "amplitude_deg", serialize_with = "crate::units::deg")]
     pub amplitude: f64,
+    #[serde(rename = "mean_deg", serialize_with = "crate::units::deg")]
     pub mean: f64,
     /// Whole cycles detected.
     pub cycles: usize,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Behaviour {
     /// Range within the tolerance.
     Steady {
+        #[serde(rename = "mean_deg", serialize_with = "crate::units::deg")]
         mean: f64,
     },
     Oscillating(Oscillation),
     /// Close to a straight line of this slope.
     Drifting {
+        #[serde(rename = "rate_deg_per_time", serialize_with = "crate::units::deg")]
         rate: f64,
     },
     Irregular,
@@ -126,12 +131,15 @@ pub(crate) fn trend(t: &[f64], x: &[f64]) -> (f64, f64) {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Rotation {
     /// Mean rate (radians per time), from a least-squares line.
+    #[serde(rename = "rate_deg_per_time", serialize_with = "crate::units::deg")]
     pub rate: f64,
     /// `rate ×` the window's span.
+    #[serde(rename = "turned_deg", serialize_with = "crate::units::deg")]
     pub turned: f64,
     /// `π/|rate|`: a nematic angle repeats after half a turn.
     pub half_turn_period: f64,
     /// rms residual about the line (radians).
+    #[serde(rename = "residual_deg", serialize_with = "crate::units::deg")]
     pub residual: f64,
 }
 

@@ -40,7 +40,7 @@ fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
         }));
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        crate::commands::print_json(Some("experiments"), &rows)?;
     } else {
         println!("{:<24} {:<6} {:>6}  {:<12} title", "id", "panel", "points", "status");
         for r in &rows {

@@ -17,7 +17,7 @@ fn plan_cmd(ctx: &Context, which: &str, profile: &str, json: bool) -> Result<i32
     let p = crate::plan::plan(&store, which, profile, &batch);
     let path = crate::plan::write(ctx, &p)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&p)?);
+        crate::commands::print_json(None, &p)?;
     } else {
         println!("{}", path.display());
         ctx.say(format!("{}: {} run(s) missing", p.name(), p.runs.len()));

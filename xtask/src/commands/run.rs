@@ -58,7 +58,7 @@ fn run_manifest(
                 v
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        crate::commands::print_json(Some("runs"), &rows)?;
     } else {
         for ((o, a), tl) in outcomes.iter().zip(&analyses).zip(&timelines) {
             println!("{}", o.path.display());

@@ -75,7 +75,7 @@ fn verify(ctx: &Context, adopt: bool, json_out: bool) -> Result<i32> {
         );
     }
     if json_out {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        crate::commands::print_json(Some("results"), &rows)?;
     }
     ctx.say(format!("verify: {} results, {bad} not intact", rows.len()));
     Ok(i32::from(bad > 0))
