@@ -98,6 +98,7 @@ fn run(cli: Cli) -> Result<i32> {
         Command::Run(a) => commands::run::run(&ctx, a),
         Command::List(a) => commands::list::run(&ctx, a),
         Command::Status(a) => commands::status::run(&ctx, a),
+        Command::Report(a) => commands::report::run(&ctx, a),
         Command::RegressionCheck(a) => commands::regression_check::run(&ctx, a),
         Command::Bless(a) => commands::bless::run(&ctx, a),
         Command::Gc(a) => commands::gc::run(&ctx, a),

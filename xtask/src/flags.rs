@@ -59,6 +59,9 @@ pub enum Command {
     List(ListArgs),
     /// Dry run: what `reproduce-figure` would compute for these targets (dependencies included), with a cost estimate
     Status(StatusArgs),
+    /// The gallery: every panel with the paper's caption, manifest, classifier verdict, regression status,
+    /// run hashes and files, timings and movies, as one static page beside the profile's figures
+    Report(ReportArgs),
     /// Recompute (in a fresh temporary cache unless --cached) and compare with tests/regression
     RegressionCheck(RegressionCheckArgs),
     /// Rewrite the regression data of an experiment (or `all`) from its results
@@ -167,6 +170,13 @@ pub struct ListArgs {
     pub profile: String,
     #[arg(long)]
     pub json: bool,
+}
+
+// `report`
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    #[arg(long, default_value = spec::DEFAULT_PROFILE)]
+    pub profile: String,
 }
 
 // `status`

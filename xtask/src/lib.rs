@@ -23,6 +23,7 @@ pub mod plan;
 pub mod progress;
 pub mod regression;
 pub mod render;
+pub mod report;
 pub mod resolved;
 pub mod run_progress;
 pub mod selection;

@@ -9,7 +9,7 @@ pub fn deg<S: Serializer>(rad: &f64, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_f64(rad.to_degrees())
 }
 
-pub fn deg_opt<S: Serializer>(rad: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn deg_opt<S: Serializer>(rad: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
     match rad {
         Some(r) => s.serialize_some(&r.to_degrees()),
         None => s.serialize_none(),

@@ -11,6 +11,7 @@ pub mod movie;
 pub mod paraview;
 pub mod plan;
 pub mod regression_check;
+pub mod report;
 pub mod reproduce;
 pub mod run;
 pub mod run_hash;

@@ -1,0 +1,17 @@
+//! `report`: the gallery page of a profile's figures ([`crate::report`]).
+
+use crate::context::Context;
+use crate::flags::ReportArgs;
+use anyhow::Result;
+
+pub fn run(ctx: &Context, a: ReportArgs) -> Result<i32> {
+    let (path, missing) = crate::report::write(ctx, &a.profile)?;
+    println!("{}", path.display());
+    if missing > 0 {
+        eprintln!(
+            "report: {missing} panel(s) have no figure yet; `cargo xtask reproduce-figure all --profile {}` draws them",
+            a.profile
+        );
+    }
+    Ok(0)
+}
