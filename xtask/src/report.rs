@@ -255,6 +255,7 @@ fn panel_html(h: &mut String, dir: &Path, p: &Panel) {
         panel = p
             .panel
             .as_deref()
+            .filter(|x| !p.title.starts_with(&format!("Fig. {x}")))
             .map(|x| format!("Fig. {} — ", esc(x)))
             .unwrap_or_default(),
         title = esc(&p.title)
