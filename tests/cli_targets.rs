@@ -217,3 +217,26 @@ fn json_outputs_carry_a_schema_version_and_plain_values() {
         assert!(!text.contains(rust_shape), "{rust_shape} in {text}");
     }
 }
+
+/// A movie of an overridden run goes beside that run's figures, never over
+/// the manifest's own movie.
+#[test]
+fn an_overridden_movie_does_not_replace_the_manifests() {
+    let s = scratch![];
+    std::fs::write(
+        s.manifest("tiny.toml"),
+        BLOWS_UP.replace("dt = 2.0", "dt = 0.1").replace("blows-up", "tiny"),
+    )
+    .unwrap();
+    s.cli(&["movie", "tiny", "--apng", "--set", "model.lambda=0.02"]).ok();
+    assert!(!s.path("figures/tiny.apng").exists());
+    let dirs: Vec<String> = std::fs::read_dir(s.path("figures"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    let [dir] = &dirs[..] else { panic!("{dirs:?}") };
+    assert!(
+        dir.starts_with("quick+set-") && s.path(&format!("figures/{dir}/tiny.apng")).is_file(),
+        "{dirs:?}"
+    );
+}

@@ -40,7 +40,7 @@ fn movie(
     };
     // Not `with_extension`: a point label may hold dots (`lambda=-0.05`).
     let out = out.unwrap_or_else(|| {
-        let mut p = ctx.figure_stem(&stem, profile).into_os_string();
+        let mut p = ctx.figure_stem(&stem, &r.experiment.profile).into_os_string();
         p.push(format!(".{}", format.extension()));
         PathBuf::from(p)
     });
@@ -56,7 +56,7 @@ fn movie(
             }
         },
         notes: vec![
-            crate::panels::run_line(sim, profile),
+            crate::panels::run_line(sim, &r.experiment.profile),
             format!(
                 "classified at the end: {} ({})",
                 a.classification.state.name(),
@@ -64,8 +64,13 @@ fn movie(
             ),
         ],
         comment: format!(
-            "active-shell {} commit {}; experiment {} point {} profile {profile}; result {}",
-            ctx.build.crate_version, ctx.build.git_commit, r.experiment.id, labels[i], r.hashes[i]
+            "active-shell {} commit {}; experiment {} point {} profile {}; result {}",
+            ctx.build.crate_version,
+            ctx.build.git_commit,
+            r.experiment.id,
+            labels[i],
+            r.experiment.profile,
+            r.hashes[i]
         ),
     };
     let n = crate::movie::write(&res, &text, &out, format, fps, ctx.quiet)?;

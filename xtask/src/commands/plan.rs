@@ -14,7 +14,7 @@ fn plan_cmd(ctx: &Context, which: &str, profile: &str, json: bool) -> Result<i32
     let sel = Selection::resolve(ctx, &[which], profile)?;
     let store = Store::open(&ctx.cache)?;
     let batch = sel.batch();
-    let p = crate::plan::plan(&store, which, profile, &batch);
+    let p = crate::plan::plan(&store, which, &ctx.overrides.label(profile), &batch);
     let path = crate::plan::write(ctx, &p)?;
     if json {
         crate::commands::print_json(None, &p)?;

@@ -61,7 +61,9 @@ fn reproduce_slurm(
     let sel = Selection::resolve(ctx, &[which], profile)?;
     let store = Store::open(&ctx.cache)?;
     let batch = sel.batch();
-    let name = format!("{which}-{profile}");
+    // Overrides (`--set`) are part of the plan's name, as of its figures'.
+    let label = ctx.overrides.label(profile);
+    let name = format!("{which}-{label}");
     let missing = crate::pipeline::missing(&store, &batch, false);
     if missing.is_empty() {
         ctx.say(format!("{name}: nothing missing; drawing from the cache"));
@@ -80,7 +82,7 @@ fn reproduce_slurm(
     }
     let slurm = crate::slurm::Slurm {
         selection: which.to_string(),
-        profile: profile.to_string(),
+        profile: label.clone(),
         chunk,
         sbatch_args: sbatch_args.to_vec(),
         wait,
