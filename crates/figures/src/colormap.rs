@@ -1,46 +1,41 @@
 //! Colour maps and a labelled colour bar: a diverging map for signed fields
-//! (`w`) and a cyclic one for nematic angles, which are defined modulo π.
+//! (`w`) and a cyclic one for nematic angles, which are defined modulo π,
+//! both colorcet's published tables (`colorcet.rs`), not hand-picked stops.
 
+use crate::colorcet::{CET_C2, CET_D1};
 use crate::style::{draw_err as err, Sizes, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-fn lerp(stops: &[(f64, [u8; 3])], x: f64) -> RGBColor {
-    let x = x.clamp(0.0, 1.0);
-    let k = stops.windows(2).position(|w| x <= w[1].0).unwrap_or(stops.len() - 2);
-    let ((a, ca), (b, cb)) = (stops[k], stops[k + 1]);
-    let f = if b > a { (x - a) / (b - a) } else { 0.0 };
-    let c = |i: usize| (ca[i] as f64 + f * (cb[i] as f64 - ca[i] as f64)).round() as u8;
+/// The table at `x ∈ [0, 1]`, linearly between its 256 entries; `wrap`
+/// joins the last entry to the first (a cyclic map).
+fn sample(table: &[[u8; 3]; 256], x: f64, wrap: bool) -> RGBColor {
+    let n = table.len();
+    let (pos, a, b) = if wrap {
+        let pos = x.rem_euclid(1.0) * n as f64;
+        let a = (pos.floor() as usize) % n;
+        (pos, a, (a + 1) % n)
+    } else {
+        let pos = x.clamp(0.0, 1.0) * (n - 1) as f64;
+        let a = (pos.floor() as usize).min(n - 2);
+        (pos, a, a + 1)
+    };
+    let f = pos - pos.floor();
+    let c = |i: usize| (table[a][i] as f64 + f * (table[b][i] as f64 - table[a][i] as f64)).round() as u8;
     RGBColor(c(0), c(1), c(2))
 }
 
-/// Blue–white–red (ColorBrewer RdBu, reversed) for `x ∈ [−1, 1]`.
+/// colorcet's diverging blue–white–red (CET-D1, perceptually uniform) for
+/// `x ∈ [−1, 1]`.
 pub fn diverging(x: f64) -> RGBColor {
-    const STOPS: [(f64, [u8; 3]); 7] = [
-        (0.0, [0x21, 0x66, 0xac]),
-        (0.17, [0x67, 0xa9, 0xcf]),
-        (0.33, [0xd1, 0xe5, 0xf0]),
-        (0.5, [0xf7, 0xf7, 0xf7]),
-        (0.67, [0xfd, 0xdb, 0xc7]),
-        (0.83, [0xef, 0x8a, 0x62]),
-        (1.0, [0xb2, 0x18, 0x2b]),
-    ];
-    lerp(&STOPS, 0.5 * (x + 1.0))
+    sample(&CET_D1, 0.5 * (x + 1.0), false)
 }
 
-/// A cyclic map for an angle modulo π (both ends the same colour).
+/// colorcet's cyclic CET-C2 for an angle modulo π: `0` and `π` are the
+/// same colour, and equal steps in angle are equal steps in perceived
+/// colour.
 pub fn cyclic_half_turn(angle: f64) -> RGBColor {
-    const STOPS: [(f64, [u8; 3]); 7] = [
-        (0.0, [0xe6, 0xe1, 0xe8]),
-        (0.17, [0x6f, 0x8c, 0xc3]),
-        (0.33, [0x3f, 0x3a, 0x8a]),
-        (0.5, [0x2f, 0x14, 0x36]),
-        (0.67, [0x87, 0x2c, 0x36]),
-        (0.83, [0xc7, 0x80, 0x5e]),
-        (1.0, [0xe6, 0xe1, 0xe8]),
-    ];
-    let x = (angle / std::f64::consts::PI).rem_euclid(1.0);
-    lerp(&STOPS, x)
+    sample(&CET_C2, angle / std::f64::consts::PI, true)
 }
 
 /// A vertical colour bar in `area` (its full height), `map` over
@@ -112,4 +107,35 @@ pub(crate) fn nice_ceiling(x: f64) -> f64 {
         .map(|m| m * mag)
         .find(|&v| v >= x * (1.0 - 1e-12))
         .unwrap_or(10.0 * mag)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lightness(c: RGBColor) -> f64 {
+        // Rec. 709 luma of the sRGB values: enough to see monotony.
+        0.2126 * c.0 as f64 + 0.7152 * c.1 as f64 + 0.0722 * c.2 as f64
+    }
+
+    #[test]
+    fn the_cyclic_map_closes_and_the_diverging_map_is_white_in_the_middle() {
+        let pi = std::f64::consts::PI;
+        let (a, b) = (cyclic_half_turn(0.0), cyclic_half_turn(pi - 1e-9));
+        let d = |x: u8, y: u8| (x as i32 - y as i32).abs();
+        assert!(
+            d(a.0, b.0) <= 4 && d(a.1, b.1) <= 4 && d(a.2, b.2) <= 4,
+            "{a:?} vs {b:?}"
+        );
+        assert_eq!(cyclic_half_turn(0.3), cyclic_half_turn(0.3 + pi));
+        assert_eq!(cyclic_half_turn(-0.3), cyclic_half_turn(pi - 0.3));
+        let mid = diverging(0.0);
+        assert!(mid.0 > 200 && mid.1 > 200 && mid.2 > 200, "{mid:?}");
+        // Lightness rises from each end to the white middle.
+        let l: Vec<f64> = (0..=20).map(|k| lightness(diverging(-1.0 + k as f64 / 10.0))).collect();
+        assert!(l[..=10].windows(2).all(|w| w[1] >= w[0] - 0.5), "{l:?}");
+        assert!(l[10..].windows(2).all(|w| w[1] <= w[0] + 0.5), "{l:?}");
+        assert!(diverging(-1.0).2 > diverging(-1.0).0, "−1 is blue");
+        assert!(diverging(1.0).0 > diverging(1.0).2, "+1 is red");
+    }
 }

@@ -3,6 +3,7 @@
 //! content hashes of the results they show. This crate only draws the data
 //! it is handed; it reads no files and knows no manifest.
 
+mod colorcet;
 pub mod colormap;
 pub mod cylinder;
 pub mod heatmap;
