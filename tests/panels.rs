@@ -30,11 +30,18 @@ fn assert_drawn(dir: &Path, id: &str, title: &str) {
         svg.contains("<svg") && svg.contains(title),
         "{id}: the SVG lacks its title {title:?}"
     );
+    // Negative numbers are typeset with a minus sign (issue 13), not a
+    // hyphen: no text node starts with `-` and a digit.
+    let hyphen = svg
+        .split('>')
+        .map(|piece| piece.split('<').next().unwrap_or("").trim())
+        .find(|text| text.starts_with('-') && text[1..].starts_with(|c: char| c.is_ascii_digit()));
+    assert!(hyphen.is_none(), "{id}: a hyphen for a minus in {hyphen:?}");
 }
 
 #[test]
 fn every_new_figure_kind_is_drawn_from_its_manifest() {
-    let s = scratch![];
+    let s = scratch!["fig1f-spectra.toml"];
     for (id, kind) in [
         ("surface", "surface-render"),
         ("series", "orientation-series"),
@@ -65,6 +72,7 @@ fn every_new_figure_kind_is_drawn_from_its_manifest() {
     for id in ["surface", "series", "kymo", "diagram", "mode"] {
         assert_drawn(&s.path("figures"), id, &format!("T-{id}"));
     }
+    assert_drawn(&s.path("figures"), "fig1f", "growth-rate spectra");
 }
 
 /// Every dataset of a run file's series and lines, as bits.

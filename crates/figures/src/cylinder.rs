@@ -172,14 +172,15 @@ impl Drawing for CylinderRender {
         }
         let ticks = [-cmax, -0.5 * cmax, 0.0, 0.5 * cmax, cmax];
         let fmt = |v: f64| {
-            if v == 0.0 {
+            let s = if v == 0.0 {
                 "0".to_string()
             } else if !(1e-2..1e3).contains(&cmax) {
                 format!("{v:.1e}")
             } else {
                 let s = format!("{v:.3}");
                 s.trim_end_matches('0').trim_end_matches('.').to_string()
-            }
+            };
+            s.replace('-', "−")
         };
         colour_bar(
             &bar,

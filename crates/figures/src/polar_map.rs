@@ -74,14 +74,15 @@ fn ring_step(r_max: f64) -> f64 {
     r_max / 4.0
 }
 
-/// Formats a tick without float noise: `0.005`, `0.01`.
+/// Formats a tick without float noise (`0.005`, `0.01`), negatives with a
+/// true minus sign (`−0.5`), as in the titles.
 pub(crate) fn tick_label(x: f64) -> String {
     if x.abs() < 1e-12 {
         return "0".into();
     }
     let s = format!("{x:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
+    s.replace('-', "−")
 }
 
 impl PolarMap {

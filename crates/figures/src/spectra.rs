@@ -86,7 +86,7 @@ impl Spectra {
             .x_desc("wavevector angle φ to the axis (deg)")
             .y_desc("growth rate σ(k*, φ)  [σγR²/(hE)]")
             .y_labels(6)
-            .x_label_formatter(&|x| format!("{x:.0}"))
+            .x_label_formatter(&|x| format!("{x:.0}").replace('-', "−"))
             .y_label_formatter(&|v| tick_label(*v))
             .label_style((FONT, sz.tick))
             .axis_desc_style((FONT, sz.label))

@@ -366,6 +366,13 @@ mod tests {
     }
 
     #[test]
+    fn tick_labels_use_the_minus_sign() {
+        assert_eq!(tick(&-0.5), "−0.5");
+        assert_eq!(crate::polar_map::tick_label(-0.025), "−0.025");
+        assert_eq!(crate::polar_map::tick_label(0.005), "0.005");
+    }
+
+    #[test]
     fn nice_ticks_are_round_and_inside() {
         assert_eq!(super::nice_ticks(-6.596, 6.596), vec![-5.0, -2.5, 0.0, 2.5, 5.0]);
         let t = super::nice_ticks(0.0, 1.0);
