@@ -37,6 +37,11 @@ fn assert_drawn(dir: &Path, id: &str, title: &str) {
         .map(|piece| piece.split('<').next().unwrap_or("").trim())
         .find(|text| text.starts_with('-') && text[1..].starts_with(|c: char| c.is_ascii_digit()));
     assert!(hyphen.is_none(), "{id}: a hyphen for a minus in {hyphen:?}");
+    // … nor one after "= " (legends, notes: "ζ = -0.0075").
+    assert!(
+        !svg.contains("= -0") && !svg.contains("= -1"),
+        "{id}: a hyphen for a minus after '= '"
+    );
 }
 
 #[test]

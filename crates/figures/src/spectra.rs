@@ -107,7 +107,7 @@ impl Spectra {
             for (k, seg) in clip_to_band(&pts, y.0, y.1).into_iter().enumerate() {
                 let s = chart.draw_series(LineSeries::new(seg, style)).map_err(err)?;
                 if k == 0 {
-                    s.label(c.label.clone())
+                    s.label(crate::style::proper_minus(&c.label))
                         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], color.stroke_width(3)));
                 }
             }
