@@ -254,7 +254,7 @@ pub fn run(ctx: &Context, targets: &[String], profile: &str, force: bool, json_o
     // A Slurm submission is named after its one target.
     let slurm = match targets {
         [one] => {
-            let name = format!("{one}-{}", ctx.overrides.label(profile));
+            let name = crate::plan::name(one, &ctx.overrides.label(profile));
             crate::slurm::last_submission(ctx, &name).and_then(|sub| {
                 let store = Store::open(&ctx.cache).ok()?;
                 Some(crate::slurm::progress(ctx, &store, &name, &sub))

@@ -28,10 +28,25 @@ pub struct Plan {
     pub runs: Vec<Job>,
 }
 
+/// `<selection>-<profile>`: the name of a plan's files (and of its Slurm
+/// directory and submissions).
+pub fn name(selection: &str, profile: &str) -> String {
+    format!("{selection}-{profile}")
+}
+
 impl Plan {
-    /// `<selection>-<profile>`: the name of this plan's files.
+    pub fn new(selection: &str, profile: &str, runs: Vec<Job>) -> Plan {
+        Plan {
+            format: PLAN_FORMAT.into(),
+            selection: selection.into(),
+            profile: profile.into(),
+            created_utc: store::provenance::now_utc(),
+            runs,
+        }
+    }
+
     pub fn name(&self) -> String {
-        format!("{}-{}", self.selection, self.profile)
+        name(&self.selection, &self.profile)
     }
 }
 
@@ -42,13 +57,7 @@ pub fn plan(store: &Store, selection: &str, profile: &str, rs: &[&Resolved]) -> 
         .into_iter()
         .map(|(e, i)| Job::of(rs[e], i))
         .collect();
-    Plan {
-        format: PLAN_FORMAT.into(),
-        selection: selection.into(),
-        profile: profile.into(),
-        created_utc: store::provenance::now_utc(),
-        runs,
-    }
+    Plan::new(selection, profile, runs)
 }
 
 pub fn plans_dir(ctx: &Context) -> PathBuf {

@@ -176,13 +176,7 @@ pub struct Slurm {
 
 impl Slurm {
     fn submit_jobs(&self, ctx: &Context, jobs: &[Job]) -> Result<(Submission, Option<bool>)> {
-        let plan = Plan {
-            format: crate::plan::PLAN_FORMAT.into(),
-            selection: self.selection.clone(),
-            profile: self.profile.clone(),
-            created_utc: store::provenance::now_utc(),
-            runs: jobs.to_vec(),
-        };
+        let plan = Plan::new(&self.selection, &self.profile, jobs.to_vec());
         let path = crate::plan::write(ctx, &plan)?;
         let (sub, ok) = submit(ctx, &plan, &path, self.chunk, &self.sbatch_args, self.wait)?;
         println!(
@@ -198,8 +192,7 @@ impl Slurm {
 
     /// The log of the task that ran job `k` of a submission.
     fn log_of(&self, ctx: &Context, sub: &Submission, k: usize) -> PathBuf {
-        let name = format!("{}-{}", self.selection, self.profile);
-        dir(ctx, &name)
+        dir(ctx, &crate::plan::name(&self.selection, &self.profile))
             .join("logs")
             .join(format!("task-{}_{}.log", sub.job_id, k / sub.chunk.max(1)))
     }

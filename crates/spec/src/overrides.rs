@@ -74,11 +74,10 @@ impl Overrides {
         if self.is_empty() {
             return profile.to_string();
         }
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.texts().join("\n").bytes() {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-        format!("{profile}+set-{:08x}", h as u32)
+        use sha2::Digest;
+        let digest = sha2::Sha256::digest(self.texts().join("\n").as_bytes());
+        let hex: String = digest[..4].iter().map(|b| format!("{b:02x}")).collect();
+        format!("{profile}+set-{hex}")
     }
 
     /// An override of a key that the sweep varies would be silently

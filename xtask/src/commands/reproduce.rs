@@ -63,7 +63,7 @@ fn reproduce_slurm(
     let batch = sel.batch();
     // Overrides (`--set`) are part of the plan's name, as of its figures'.
     let label = ctx.overrides.label(profile);
-    let name = format!("{which}-{label}");
+    let name = crate::plan::name(which, &label);
     let missing = crate::pipeline::missing(&store, &batch, false);
     if missing.is_empty() {
         ctx.say(format!("{name}: nothing missing; drawing from the cache"));
