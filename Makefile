@@ -4,7 +4,7 @@ APT_PACKAGES := libhdf5-dev pkg-config
 # The Slurm tests' local cluster (tests/slurm/start-local-slurm.sh), the MP4 half of
 # the movie test (ffmpeg) and the Python that runs VTK's own XDMF reader in
 # tests/xdmf.rs (python3-venv; vtk, h5py and numpy go into TEST_PYTHON).
-TEST_APT_PACKAGES := slurm-wlm munge procps ffmpeg python3 python3-venv chromium fonts-dejavu-core
+TEST_APT_PACKAGES := slurm-wlm munge procps ffmpeg python3 python3-venv chromium fonts-dejavu-core librsvg2-bin poppler-utils
 TEST_PYTHON := target/test-python
 
 .PHONY: figures test lint deps deps-test toolchain clean
@@ -37,9 +37,9 @@ deps-test:
 	@if [ "$$(id -u)" = 0 ]; then \
 	  missing=""; for p in $(TEST_APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	  if [ -n "$$missing" ]; then \
-	    echo "installing Debian packages for the Slurm, movie and gallery tests:$$missing"; \
+	    echo "installing Debian packages for the Slurm, movie, gallery and figure-file tests:$$missing"; \
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing \
-	      || echo "could not install$$missing: the Slurm tests and the MP4 half of the movie test will skip, the gallery test will fail"; \
+	      || echo "could not install$$missing: the Slurm tests and the MP4 half of the movie test will skip, the gallery and figure-file tests will fail"; \
 	  fi; \
 	fi
 	@if [ ! -x $(TEST_PYTHON)/bin/python3 ] || ! $(TEST_PYTHON)/bin/python3 -c "import vtk, h5py, numpy" 2>/dev/null; then \

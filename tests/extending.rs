@@ -35,7 +35,7 @@ impl figures::Drawing for PeakGrowth {
         (640, 400)
     }
 
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, _pen: &figures::Pen) -> Result<(), String> {
         let e = |e: &dyn std::fmt::Display| e.to_string();
         area.fill(&WHITE).map_err(|x| e(&x))?;
         let top = self.peaks.iter().cloned().fold(0.0, f64::max) * 1.1;
@@ -90,6 +90,13 @@ fn a_new_figure_kind_is_drawn_from_stored_results() {
     assert_eq!(png, ctx.figure_stem("fig1f", "quick").with_extension("png"));
     let bytes = std::fs::read(&png).unwrap();
     let info = png::Decoder::new(std::io::Cursor::new(&bytes)).read_info().unwrap();
+    // The paper style (the path `save` returns): one column, 300 dpi.
+    assert_eq!((info.info().width, info.info().height), (1020, 816));
+    let stem = ctx.figure_stem("fig1f", "quick");
+    let annotated = figures::output::file(&stem, figures::Style::Annotated, "png");
+    let info = png::Decoder::new(std::io::Cursor::new(std::fs::read(annotated).unwrap()))
+        .read_info()
+        .unwrap();
     assert_eq!((info.info().width, info.info().height), (640, 400));
     let text = std::fs::read_to_string(&svg).unwrap();
     for h in &r.hashes {

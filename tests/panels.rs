@@ -187,7 +187,7 @@ fn map_markers_come_from_a_referenced_experiment_and_a_bad_reference_is_an_error
     )
     .unwrap();
     s.cli(&["reproduce-figure", "map"]).ok();
-    let svg = std::fs::read_to_string(s.path("figures/map.svg")).unwrap();
+    let svg = std::fs::read_to_string(s.path("figures/map.annotated.svg")).unwrap();
     assert!(
         svg.contains("Simulation markers (marks)"),
         "the markers' note is missing"
@@ -210,7 +210,7 @@ fn the_state_diagram_plots_parameters_over_e() {
     assert!(text.contains("E = 2.0"), "{text}");
     std::fs::write(s.manifest("stiff.toml"), text).unwrap();
     s.cli(&["reproduce-figure", "stiff"]).ok();
-    let svg = std::fs::read_to_string(s.path("figures/stiff.svg")).unwrap();
+    let svg = std::fs::read_to_string(s.path("figures/stiff.annotated.svg")).unwrap();
     assert!(svg.contains("N (λ = "), "the named point's comparison is missing");
     assert!(
         !svg.contains("no run at"),

@@ -76,9 +76,9 @@ pub fn stability_map(
         onset_numeric: zc.iter().map(|z| (sign * z).max(0.0)).collect(),
         onset_closed_form: cf.iter().zip(applies).map(|(&c, &a)| a.then_some(sign * c)).collect(),
         closed_form_label: if stored.shell.q0 == 0.5 {
-            "eq. (15): ζc = 4√h′ cos 2ψ".into()
+            "eq. (15): ζ_{c} = 4√h′ cos 2ψ".into()
         } else {
-            format!("eq. (15): ζc = 2√h′ cos 2ψ / q₀, q₀ = {q0}")
+            format!("eq. (15): ζ_{{c}} = 2√h′ cos 2ψ / q₀, q₀ = {q0}")
         },
         points: fig
             .markers
@@ -127,7 +127,11 @@ pub fn growth_spectra(store: &Store, r: &Resolved, fig: &FigureSection, title: &
         let sp = results::linear::Spectrum::read(&store.open_result(hash)?)?;
         let zc = shell.onset_closed_form(psi_deg.to_radians());
         curves.push(SpectrumCurve {
-            label: format!("{}: ζ = {zeta:+.4} ({:.2} ζc), ψ = {psi_deg}°", r.label(i), zeta / zc),
+            label: format!(
+                "{}: ζ = {zeta:+.4} ({:.2} ζ_{{c}}), ψ = {psi_deg}°",
+                r.label(i),
+                zeta / zc
+            ),
             phi_deg: sp.phi.iter().map(|p| p.to_degrees()).collect(),
             sigma: sp.sigma_at_k_star,
             phi_star_deg: sp.phi_star_closed_form.to_degrees(),

@@ -60,7 +60,12 @@ pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str
     let res = store.open_result(hash)?;
     let eps = fig.exaggeration.unwrap_or(DEFAULT_EXAGGERATION);
     let length = 2.0 * PI;
-    let (nz, ns) = (96, 144);
+    // At least 16 samples per wavelength along each direction (issue 13
+    // asks for 8), and never fewer than the old 96 × 144.
+    let (nz, ns) = (
+        ((16.0 * alpha_prime.abs()).ceil() as usize).max(192),
+        (16 * n.unsigned_abs() as usize).max(288),
+    );
     let mut w = vec![0.0; nz * ns];
     for i in 0..nz {
         for j in 0..ns {
@@ -79,7 +84,7 @@ pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str
                 mode.phi.to_degrees()
             ),
             format!(
-                "eq. (11) at ζ = {zeta}: σ = {sigma:.4} ({}); this mode's onset ζc = {zc:.4}; h′ = {}, q₀ = {}",
+                "eq. (11) at ζ = {zeta}: σ = {sigma:.4} ({}); this mode's onset ζ_{{c}} = {zc:.4}; h′ = {}, q₀ = {}",
                 if sigma > 0.0 { "unstable" } else { "stable" },
                 sci(shell.h_prime),
                 shell.q0
@@ -95,7 +100,7 @@ pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str
         colour: w,
         colour_label: "w / amplitude (inward +)".into(),
         director: vec![psi_deg.to_radians(); nz * ns],
-        glyph_every: (8, 8),
+        glyph_every: (nz / 12, ns / 18),
         glyph_length: 0.22,
     })
 }
@@ -151,8 +156,10 @@ pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &
         run.frame(model::Field::Q1, -1)?,
         run.frame(model::Field::Q2, -1)?,
     );
-    let (si, sj) = (stride(g.nz, 160), stride(g.ns, 220));
-    let (nz, ns) = (g.nz / si, g.ns / sj);
+    // Every grid point: the renderer shades per pixel, so the paper grid's
+    // stripes (≈ 20 points per wavelength) are all resolved.
+    let (si, sj) = (1, 1);
+    let (nz, ns) = (g.nz, g.ns);
     let mean = w.iter().sum::<f64>() / w.len() as f64;
     let mut colour = Vec::with_capacity(nz * ns);
     let mut director = Vec::with_capacity(nz * ns);
@@ -610,7 +617,7 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
     Ok(Markers {
         markers,
         boundary,
-        boundary_label: "runs' own onset ζc".into(),
+        boundary_label: "runs' own onset ζ_{c}".into(),
         notes,
     })
 }

@@ -10,7 +10,7 @@ use store::Store;
 
 /// Bumped when drawing code changes what a figure looks like, so that clean
 /// checkouts redraw figures cached by an older version.
-pub const FIGURE_CODE_VERSION: u32 = 3;
+pub const FIGURE_CODE_VERSION: u32 = 4;
 
 /// Digest of everything a figure depends on. In a checkout with uncommitted
 /// changes the code itself may differ from any commit, so the key is unique
@@ -103,7 +103,8 @@ pub fn draw_with<D: figures::Drawing>(
     let stem = ctx.figure_stem(&r.experiment.id, &r.experiment.profile);
     let key = figure_key(ctx, r, deps);
     if !force && figures::output::up_to_date(&stem, &key) {
-        return Ok(Drawn::UpToDate(stem.with_extension("png"), stem.with_extension("svg")));
+        let file = |ext| figures::output::file(&stem, figures::Style::Paper, ext);
+        return Ok(Drawn::UpToDate(file("png"), file("svg")));
     }
     let title = fig
         .title
@@ -116,9 +117,13 @@ pub fn draw_with<D: figures::Drawing>(
         profile: r.experiment.profile.clone(),
         hashes: r.hashes.clone(),
         software: format!(
-            "active-shell xtask {} ({}, commit {})",
-            ctx.build.crate_version, ctx.build.rustc_version, ctx.build.git_commit
+            "active-shell xtask {} ({})",
+            ctx.build.crate_version, ctx.build.rustc_version
         ),
+        commit: ctx.build.git_commit.clone(),
+        dirty: ctx.build.git_dirty != Some(false),
+        manifest_digest: store::sha256_hex(r.experiment.manifest_text.as_bytes()),
+        created_utc: store::provenance::now_utc(),
         figure_key: key,
     };
     let input = PanelInput {

@@ -93,8 +93,8 @@ fn panel(ctx: &Context, store: &Store, r: &Resolved) -> Result<Panel> {
         title: e.title.clone().unwrap_or_else(|| e.id.clone()),
         panel: e.paper_figure.clone(),
         manifest: e.manifest_path.clone(),
-        png: stem.with_extension("png"),
-        svg: stem.with_extension("svg"),
+        png: figures::output::file(&stem, figures::Style::Paper, "png"),
+        svg: figures::output::file(&stem, figures::Style::Paper, "svg"),
         movies: movies(&stem, &e.id),
         regression: regression_status(ctx, store, r),
         runs,
@@ -158,6 +158,35 @@ fn regression_status(ctx: &Context, store: &Store, r: &Resolved) -> String {
 
 /// `to` relative to the directory `from` (both made absolute), for links
 /// that survive moving the workspace.
+/// Links to the files of both figure styles beside the paper PNG that
+/// exist: `paper: PNG · SVG · PDF; annotated (parameters, hashes): …`.
+fn style_links(paper_png: &Path, rel: &dyn Fn(&Path) -> String) -> String {
+    let stem = paper_png.with_extension("");
+    figures::Style::ALL
+        .iter()
+        .map(|&style| {
+            let links: Vec<String> = figures::output::EXTENSIONS
+                .iter()
+                .map(|ext| figures::output::file(&stem, style, ext))
+                .filter(|f| f.is_file())
+                .map(|f| {
+                    let ext = f
+                        .extension()
+                        .map(|e| e.to_string_lossy().to_uppercase())
+                        .unwrap_or_default();
+                    format!("<a href=\"{}\">{ext}</a>", rel(&f))
+                })
+                .collect();
+            let name = match style {
+                figures::Style::Paper => "paper style",
+                figures::Style::Annotated => "annotated (parameters, verdict, hashes)",
+            };
+            format!("{name}: {}", links.join(" · "))
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 fn relative(from: &Path, to: &Path) -> String {
     let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
     let (from, to) = (abs(from), abs(to));
@@ -266,10 +295,11 @@ fn panel_html(h: &mut String, dir: &Path, p: &Panel) {
     if p.png.is_file() {
         let _ = writeln!(
             h,
-            "<figure><a href=\"{svg}\"><img src=\"{png}\" alt=\"{id}\"></a></figure>",
+            "<figure><a href=\"{svg}\"><img src=\"{png}\" alt=\"{id}\"></a><figcaption>{files}</figcaption></figure>",
             svg = rel(&p.svg),
             png = rel(&p.png),
-            id = esc(&p.id)
+            id = esc(&p.id),
+            files = style_links(&p.png, &rel)
         );
     } else {
         let _ = writeln!(

@@ -157,7 +157,7 @@ impl StructureFactor {
     /// and whose wavelength is within `relative` of `wavelength`: the weight
     /// of a whole family of modes, however the discrete spectrum splits it
     /// into local maxima.
-    pub fn sector(&self, phi: f64, wavelength: f64, half_angle: f64, relative: f64) -> f64 {
+    pub(crate) fn sector(&self, phi: f64, wavelength: f64, half_angle: f64, relative: f64) -> f64 {
         let total = self.total();
         if total <= 0.0 {
             return 0.0;

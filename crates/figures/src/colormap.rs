@@ -70,7 +70,8 @@ pub(crate) fn colour_bar<DB: DrawingBackend>(
     .map_err(err)?;
     let font = (FONT, sz.tick).into_font();
     let widest = ticks.iter().map(|&t| fmt(t).chars().count()).max().unwrap_or(1);
-    let label_x = x0 + bar_w + 10 + (widest as f64 * sz.tick as f64 * 0.62) as i32;
+    // The label clear of the widest tick label by half a tick font.
+    let label_x = x0 + bar_w + 10 + (widest as f64 * sz.tick as f64 * 0.62) as i32 + sz.tick as i32 / 2;
     for &t in ticks {
         let y = bottom - ((t - lo) / (hi - lo) * (bottom - top) as f64).round() as i32;
         area.draw(&PathElement::new(
@@ -94,6 +95,12 @@ pub(crate) fn colour_bar<DB: DrawingBackend>(
     ))
     .map_err(err)?;
     Ok(())
+}
+
+/// The width a [`colour_bar`] needs for tick labels of up to `widest`
+/// characters: bar, tick labels, gap and the rotated label.
+pub(crate) fn colour_bar_width(sz: &Sizes, widest: usize) -> u32 {
+    4 + 40 + 10 + (widest as f64 * sz.tick as f64 * 0.62) as u32 + sz.tick / 2 + sz.label * 3 / 2
 }
 
 /// The smallest of `{1, 2, 2.5, 5}·10ᵏ` at least `x` (a colour-bar limit).

@@ -1,11 +1,13 @@
 //! The deformed cylinder with director glyphs (Fig. 1a–c mode renders and
 //! the Fig. 2a snapshot): the surface `r = R − ε w` (w positive inward,
-//! MODEL.md §1) as quads, rotated to an oblique view, projected
-//! orthographically, drawn back to front (painter's algorithm), each quad
-//! Lambert-shaded and coloured by `w`; director glyphs `cos ψ ẑ + sin ψ θ̂`
-//! are short segments drawn on the quads facing the viewer.
+//! MODEL.md §1), rotated to an oblique view, projected orthographically and
+//! rasterised per pixel with a depth buffer ([`crate::raster3d`]), coloured
+//! by `w` and shaded in lightness only; director glyphs `cos ψ ẑ + sin ψ θ̂`
+//! are short segments on top, cut where the surface hides them.
 
 use crate::colormap::{colour_bar, diverging, nice_ceiling};
+use crate::pen::{Raster, Rect};
+use crate::raster3d::{Scene, Vertex};
 use crate::style::{draw_err as err, framed};
 use crate::Drawing;
 use plotters::coord::Shift;
@@ -65,11 +67,6 @@ fn unit(a: P3) -> P3 {
     [a[0] / n, a[1] / n, a[2] / n]
 }
 
-fn shade(c: RGBColor, f: f64) -> RGBColor {
-    let s = |v: u8| (v as f64 * f).round().clamp(0.0, 255.0) as u8;
-    RGBColor(s(c.0), s(c.1), s(c.2))
-}
-
 const TILT: f64 = 0.35;
 const TURN: f64 = -0.22;
 
@@ -98,6 +95,70 @@ impl CylinderRender {
         let b = [c[0] + h * t[0], c[1] + h * t[1], c[2] + h * t[2]];
         (view(a, TILT, TURN), view(b, TILT, TURN))
     }
+
+    /// The parts of the glyph at `(i, j)` the surface does not hide, as
+    /// pixel polylines: the glyph is cut into short pieces, each kept if
+    /// its middle is in front of the surface there.
+    fn visible_pieces(
+        &self,
+        i: usize,
+        j: usize,
+        surface: &Scene,
+        to_px: &impl Fn(&P3) -> (f64, f64),
+    ) -> Vec<Vec<(i32, i32)>> {
+        const PIECES: usize = 8;
+        let (a, b) = self.glyph(i, j);
+        let at = |t: f64| {
+            [
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]
+        };
+        let px = |p: &P3| {
+            let (x, y) = to_px(p);
+            (x.round() as i32, y.round() as i32)
+        };
+        let mut out: Vec<Vec<(i32, i32)>> = vec![];
+        let mut open = false;
+        for k in 0..PIECES {
+            let (t0, t1) = (k as f64 / PIECES as f64, (k + 1) as f64 / PIECES as f64);
+            let mid = at(0.5 * (t0 + t1));
+            let (mx, my) = to_px(&mid);
+            if !surface.visible(mx, my, mid[2], 0.02) {
+                open = false;
+                continue;
+            }
+            if !open {
+                out.push(vec![px(&at(t0))]);
+                open = true;
+            }
+            if let Some(last) = out.last_mut() {
+                last.push(px(&at(t1)));
+            }
+        }
+        out
+    }
+}
+
+impl CylinderRender {
+    /// Vertex `(i, j)`, `0 ≤ i ≤ nz`, `j` modulo `ns`, projected to the
+    /// scene: screen position, depth, colour value and the outward normal
+    /// `(∂θ P) × (∂z P)` from the neighbours (central differences).
+    fn vertex(&self, i: usize, j: usize, to_px: &impl Fn(&P3) -> (f64, f64)) -> Vertex {
+        let (nz, ns) = (self.nz, self.ns);
+        let p = self.point(i, j);
+        let d_theta = sub(self.point(i, j + 1), self.point(i, (j + ns - 1) % ns));
+        let d_z = sub(self.point((i + 1).min(nz), j), self.point(i.saturating_sub(1), j));
+        let (x, y) = to_px(&p);
+        Vertex {
+            x,
+            y,
+            depth: p[2],
+            value: self.colour[i.min(nz - 1) * ns + j % ns],
+            normal: unit(cross(d_theta, d_z)),
+        }
+    }
 }
 
 impl Drawing for CylinderRender {
@@ -105,69 +166,80 @@ impl Drawing for CylinderRender {
         (self.width, self.height)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
+    fn paper_inches(&self) -> (f64, f64) {
+        (crate::pen::ONE_COLUMN_IN, 2.5)
+    }
+
+    /// The surface as a raster layer shaded per pixel at the canvas
+    /// resolution, from every sample it is given (no faceting, no
+    /// subsampling); the glyphs as vector segments on top, clipped where
+    /// the surface hides them.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
+        let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
         let (w, _) = body.dim_in_pixel();
-        let bar_w = (w / 6).max(140);
+        let bar_w = crate::colormap::colour_bar_width(&sz, 5).max(w / 7);
         let (scene, bar) = body.split_horizontally(w - bar_w);
         let (nz, ns) = (self.nz, self.ns);
-        // Quads: corners, depth, outward normal.
-        let mut quads = Vec::with_capacity(nz * ns);
         let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for i in 0..nz {
+        for i in 0..=nz {
             for j in 0..ns {
-                let c = [
-                    self.point(i, j),
-                    self.point(i + 1, j),
-                    self.point(i + 1, j + 1),
-                    self.point(i, j + 1),
-                ];
-                for p in &c {
-                    xmin = xmin.min(p[0]);
-                    xmax = xmax.max(p[0]);
-                    ymin = ymin.min(p[1]);
-                    ymax = ymax.max(p[1]);
-                }
-                let depth = c.iter().map(|p| p[2]).sum::<f64>() / 4.0;
-                // Outward: (∂θ P) × (∂z P).
-                let n = unit(cross(sub(c[3], c[0]), sub(c[1], c[0])));
-                quads.push((i, j, c, depth, n));
+                let p = self.point(i, j);
+                xmin = xmin.min(p[0]);
+                xmax = xmax.max(p[0]);
+                ymin = ymin.min(p[1]);
+                ymax = ymax.max(p[1]);
             }
         }
-        quads.sort_by(|a, b| a.3.total_cmp(&b.3));
         let (sw, shh) = scene.dim_in_pixel();
         let pad = 0.04;
         let scale =
             ((sw as f64) * (1.0 - 2.0 * pad) / (xmax - xmin)).min((shh as f64) * (1.0 - 2.0 * pad) / (ymax - ymin));
         let (cx, cy) = (0.5 * (xmin + xmax), 0.5 * (ymin + ymax));
-        let px = |p: &P3| {
+        let to_px = |p: &P3| {
             (
-                (sw as f64 / 2.0 + (p[0] - cx) * scale).round() as i32,
-                (shh as f64 / 2.0 - (p[1] - cy) * scale).round() as i32,
+                sw as f64 / 2.0 + (p[0] - cx) * scale,
+                shh as f64 / 2.0 - (p[1] - cy) * scale,
             )
         };
+        let mut surface = Scene::new(sw, shh);
+        let row = |i: usize| (0..=ns).map(|j| self.vertex(i, j % ns, &to_px)).collect::<Vec<_>>();
+        let mut below = row(0);
+        for i in 1..=nz {
+            let above = row(i);
+            for j in 0..ns {
+                surface.triangle(&below[j], &below[j + 1], &above[j + 1]);
+                surface.triangle(&below[j], &above[j + 1], &above[j]);
+            }
+            below = above;
+        }
         let cmax = nice_ceiling(self.colour.iter().fold(0.0f64, |m, v| m.max(v.abs())));
         let light = unit([-0.35, 0.55, 0.76]);
+        let (bx, by) = scene.get_base_pixel();
+        pen.raster(Raster {
+            at: Rect {
+                x0: bx,
+                y0: by,
+                x1: bx + sw as i32,
+                y1: by + shh as i32,
+            },
+            width: sw,
+            height: shh,
+            rgba: surface.image(|v| diverging(v / cmax), light),
+        });
         let (gi, gj) = self.glyph_every;
-        for (i, j, c, _, n) in &quads {
-            let facing = n[2] > 0.0;
-            let lambert = (n[0] * light[0] + n[1] * light[1] + n[2] * light[2]).abs();
-            let base = if facing {
-                diverging(self.colour[i * ns + j] / cmax)
-            } else {
-                RGBColor(0x9a, 0x9a, 0x9a)
-            };
-            let col = shade(base, 0.35 + 0.65 * lambert);
-            let poly: Vec<(i32, i32)> = c.iter().map(&px).collect();
-            scene.draw(&Polygon::new(poly, col.filled())).map_err(err)?;
-            if facing && gi > 0 && gj > 0 && i % gi == gi / 2 && j % gj == gj / 2 {
-                let (a, b) = self.glyph(*i, *j);
-                scene
-                    .draw(&PathElement::new(
-                        vec![px(&a), px(&b)],
-                        BLACK.stroke_width(sz.line.max(2)),
-                    ))
-                    .map_err(err)?;
+        let glyph_style = BLACK.stroke_width(sz.line.max(2));
+        if gi > 0 && gj > 0 {
+            for i in (gi / 2..nz).step_by(gi) {
+                for j in (gj / 2..ns).step_by(gj) {
+                    // Only on the outside facing the viewer, not on the
+                    // far wall seen through an open end.
+                    if self.vertex(i, j, &to_px).normal[2] <= 0.0 {
+                        continue;
+                    }
+                    for piece in self.visible_pieces(i, j, &surface, &to_px) {
+                        scene.draw(&PathElement::new(piece, glyph_style)).map_err(err)?;
+                    }
+                }
             }
         }
         let ticks = [-cmax, -0.5 * cmax, 0.0, 0.5 * cmax, cmax];

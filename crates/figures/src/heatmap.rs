@@ -64,10 +64,16 @@ impl Drawing for Heatmap {
         (self.width, self.height)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
+        let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
         let (w, _) = body.dim_in_pixel();
-        let (plots, bar) = body.split_horizontally(w - (w / 8).max(130));
+        let widest = self
+            .ticks
+            .iter()
+            .map(|t| format!("{t:.0}").chars().count())
+            .max()
+            .unwrap_or(1);
+        let (plots, bar) = body.split_horizontally(w - crate::colormap::colour_bar_width(&sz, widest).max(w / 8));
         let n = self.panels.len().max(1);
         let (pw, _) = plots.dim_in_pixel();
         let breaks: Vec<u32> = (1..n).map(|k| k as u32 * pw / n as u32).collect();
@@ -81,7 +87,7 @@ impl Drawing for Heatmap {
         let fmt = |v: f64| format!("{v:.0}").replace('-', "−");
         let map = self.map;
         colour_bar(
-            &bar.margin(sz.tick * 2, sz.label * 3, 0, 0),
+            &bar.margin(sz.tick * 2, sz.label * 2 + sz.tick, 0, 0),
             &|v| map(v),
             self.range,
             &self.ticks,

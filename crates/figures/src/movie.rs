@@ -130,8 +130,8 @@ impl Drawing for MovieFrame {
         (self.width & !1, h.max(64) & !1)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
+        let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
         let n = self.panels.len().max(1);
         let areas = if self.stacked() {
             body.split_evenly((n, 1))
@@ -153,8 +153,12 @@ pub fn render_rgb(fig: &impl Drawing) -> Result<(u32, u32, Vec<u8>), String> {
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        fig.draw(&root)?;
+        let pen = crate::pen::Pen::new(crate::pen::Style::Annotated);
+        fig.draw(&root, &pen)?;
         root.present().map_err(err)?;
+        if !pen.into_layout().rasters.is_empty() {
+            return Err("a movie frame cannot hold raster layers (it is drawn on a bitmap)".into());
+        }
     }
     Ok((w, h, rgb))
 }

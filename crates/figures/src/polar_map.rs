@@ -4,7 +4,8 @@
 //! points, and room for nonlinear-simulation markers (circle stable, square
 //! unstable) as in the paper.
 
-use crate::style::{draw_err as err, titled, Sizes, FONT};
+use crate::pen::{ChartLayout, Raster, Rect};
+use crate::style::{draw_err as err, legend_height, legend_strip, titled, wrap, LegendEntry, Sizes, Swatch, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -124,23 +125,44 @@ impl Drawing for PolarMap {
         (self.width, self.height)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (root, sz) = titled(root, &self.title, self.width)?;
+    /// The map is round: a square one column wide, the legend under it.
+    fn paper_inches(&self) -> (f64, f64) {
+        (crate::pen::ONE_COLUMN_IN, 4.1)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
+        let (root, sz) = titled(root, &self.title, pen)?;
         let (w, h) = root.dim_in_pixel();
-        let (left, right) = root.split_horizontally((w as f64 * 0.70) as u32);
+        let entries = self.legend_entries();
+        // Paper: the map on top, the legend under it. Annotated: the map on
+        // the left, legend and parameters on the right, notes below.
+        let (left, right) = if pen.paper() {
+            root.split_vertically(h - legend_height(&root, &entries, &sz))
+        } else {
+            root.split_horizontally((w as f64 * 0.66) as u32)
+        };
         // Keep the polar plot round whatever the figure's aspect: a square
-        // at the top of the left part.
-        let side = left.dim_in_pixel().0.min(h);
+        // at the top of the left part, centred across it.
+        let (lw, lh) = left.dim_in_pixel();
+        let side = lw.min(lh);
         let (left, below) = left.split_vertically(side);
-        let font = (FONT, sz.legend).into_font();
-        for (k, line) in self.footer.iter().enumerate() {
-            below
-                .draw(&Text::new(
-                    line.clone(),
-                    (sz.legend as i32 * 2, (k as u32 * (sz.legend + 8)) as i32),
-                    font.clone(),
-                ))
-                .map_err(err)?;
+        let left = left.margin(0, 0, (lw - side) / 2, (lw - side) / 2);
+        if !pen.paper() {
+            let font = (FONT, sz.legend).into_font();
+            let lines: Vec<String> = self
+                .footer
+                .iter()
+                .flat_map(|l| wrap(&below, l, &font.clone().into(), lw.saturating_sub(4 * sz.legend)))
+                .collect();
+            for (k, line) in lines.iter().enumerate() {
+                below
+                    .draw(&Text::new(
+                        line.clone(),
+                        (sz.legend as i32 * 2, (k as u32 * (sz.legend + 8)) as i32),
+                        font.clone(),
+                    ))
+                    .map_err(err)?;
+            }
         }
         let r_max = self.zeta_max();
         let lim = r_max * 1.16;
@@ -149,37 +171,10 @@ impl Drawing for PolarMap {
             .build_cartesian_2d(-lim..lim, -lim..lim)
             .map_err(err)?;
 
-        // Filled cells, merged along the radius into sectors; each sector is
-        // widened by a quarter cell in ψ so rasterisers leave no seams.
-        let n_psi = self.psi.len();
-        let n_z = self.zeta_abs.len();
-        let dpsi = 2.0 * PI / n_psi as f64;
-        let dz = r_max / n_z as f64;
-        let mut sectors = vec![];
-        for i in 0..n_psi {
-            let (a, b) = (self.psi[i] - 0.625 * dpsi, self.psi[i] + 0.625 * dpsi);
-            let mut j0 = 0;
-            while j0 < n_z {
-                let state = self.unstable[i * n_z + j0];
-                let mut j1 = j0;
-                while j1 + 1 < n_z && self.unstable[i * n_z + j1 + 1] == state {
-                    j1 += 1;
-                }
-                let (r0, r1) = (j0 as f64 * dz, (j1 + 1) as f64 * dz);
-                let color = if state { self.unstable_color } else { self.stable_color };
-                let pts = vec![
-                    polar(r0, a),
-                    polar(r1, a),
-                    polar(r1, 0.5 * (a + b)),
-                    polar(r1, b),
-                    polar(r0, b),
-                ];
-                sectors.push(Polygon::new(pts, color.filled()));
-                j0 = j1 + 1;
-            }
-        }
-        chart.draw_series(sectors).map_err(err)?;
-
+        // The filled cells as a raster layer at the canvas resolution: one
+        // lookup per pixel, no seams between thin sectors near the origin
+        // (vector sectors showed them once anti-aliased), and a small file.
+        pen.raster(self.fill_raster(chart.plotting_area(), lim));
         // Polar grid: rings with labels along ψ = 0, spokes every 30°.
         let grid_style = WHITE.mix(0.45).stroke_width(1);
         let step = ring_step(r_max);
@@ -209,16 +204,6 @@ impl Drawing for PolarMap {
                 )))
                 .map_err(err)?;
         }
-        // Radial axis title beyond the outer ring, on the labelled ray.
-        let (x, y) = polar(r_max * 1.09, -std::f64::consts::FRAC_PI_4);
-        let anchor = Pos::new(HPos::Left, VPos::Top);
-        chart
-            .draw_series(std::iter::once(Text::new(
-                "|ζ|/E",
-                (x, y),
-                (FONT, sz.label).into_font().color(&BLACK).pos(anchor),
-            )))
-            .map_err(err)?;
         let outline: Vec<(f64, f64)> = (0..=720).map(|d| polar(r_max, (d as f64 * 0.5).to_radians())).collect();
         chart
             .draw_series(std::iter::once(PathElement::new(outline, BLACK.stroke_width(2))))
@@ -251,44 +236,48 @@ impl Drawing for PolarMap {
             }
         }
 
-        // Ring labels on white chips along ψ = −45°, which lies between the
-        // lobes of both maps (there the onset is zero for either sign).
+        // Ring labels in white along ψ = −45°, which lies in the unstable
+        // region between the lobes of both maps (there the onset is zero
+        // for either sign): readable without a box hiding the map.
         let mut r = step;
         let label_dir = -std::f64::consts::FRAC_PI_4;
         while r <= r_max * (1.0 + 1e-9) {
-            let txt = tick_label(r);
-            let half_w = (txt.chars().count() as f64 * sz.tick as f64 * 0.31) as i32 + 3;
-            let half_h = (sz.tick as f64 * 0.62) as i32;
+            // The outermost ring's label lies outside the disc, on white.
+            let outermost = r + step > r_max * (1.0 + 1e-9);
             chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at(polar(r, label_dir))
-                        + Rectangle::new([(-half_w, -half_h), (half_w, half_h)], WHITE.mix(0.9).filled())
-                        + Text::new(
-                            txt,
-                            (0, 0),
-                            (FONT, sz.tick)
-                                .into_font()
-                                .color(&BLACK)
-                                .pos(Pos::new(HPos::Center, VPos::Center)),
-                        ),
-                ))
+                .draw_series(std::iter::once(Text::new(
+                    if outermost {
+                        format!("|ζ|/E = {}", tick_label(r))
+                    } else {
+                        tick_label(r)
+                    },
+                    polar(r, label_dir),
+                    (FONT, sz.tick)
+                        .into_font()
+                        .color(if outermost { &BLACK } else { &WHITE })
+                        .pos(Pos::new(HPos::Left, VPos::Top)),
+                )))
                 .map_err(err)?;
             r += step;
         }
 
-        // Nonlinear simulation markers.
-        let ms = (sz.tick as i32 * 2) / 5;
+        // Nonlinear simulation markers: small and outlined thinly, so
+        // neighbours near the origin stay apart.
+        let ms = (sz.tick as i32 * 2) / 7;
+        let outline = sz.line.clamp(1, 2);
+        let mut points = vec![];
         for m in &self.simulations {
             if m.zeta_abs > r_max {
                 continue;
             }
             let c = polar(m.zeta_abs, m.psi);
+            points.push(chart.backend_coord(&c));
             if m.unstable {
                 chart
                     .draw_series(std::iter::once(
                         EmptyElement::at(c)
                             + Rectangle::new([(-ms, -ms), (ms, ms)], WHITE.filled())
-                            + Rectangle::new([(-ms, -ms), (ms, ms)], BLACK.stroke_width(2)),
+                            + Rectangle::new([(-ms, -ms), (ms, ms)], BLACK.stroke_width(outline)),
                     ))
                     .map_err(err)?;
             } else {
@@ -296,7 +285,7 @@ impl Drawing for PolarMap {
                     .draw_series(std::iter::once(
                         EmptyElement::at(c)
                             + Circle::new((0, 0), ms, WHITE.filled())
-                            + Circle::new((0, 0), ms, BLACK.stroke_width(2)),
+                            + Circle::new((0, 0), ms, BLACK.stroke_width(outline)),
                     ))
                     .map_err(err)?;
             }
@@ -304,6 +293,7 @@ impl Drawing for PolarMap {
         // Labelled points.
         for p in &self.points {
             let c = polar(p.zeta_abs, p.psi);
+            points.push(chart.backend_coord(&c));
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at(c)
@@ -318,7 +308,89 @@ impl Drawing for PolarMap {
                 .map_err(err)?;
         }
 
+        if pen.paper() {
+            let legend = legend_strip(&right, &entries, &sz)?;
+            pen.chart(ChartLayout {
+                legend: Some(legend),
+                points,
+            });
+            return Ok(());
+        }
+        pen.chart(ChartLayout { legend: None, points });
         draw_side_panel(self, &right, sz).map_err(err)
+    }
+}
+
+impl PolarMap {
+    /// Stable/unstable colour of every pixel of `area` (spanning
+    /// `[−lim, lim]²`) inside the disc; transparent outside.
+    fn fill_raster<DB: DrawingBackend, C: plotters::coord::CoordTranslate>(
+        &self,
+        area: &DrawingArea<DB, C>,
+        lim: f64,
+    ) -> Raster {
+        let (xr, yr) = area.get_pixel_range();
+        let (w, h) = ((xr.end - xr.start).max(1) as u32, (yr.end - yr.start).max(1) as u32);
+        let (n_psi, n_z) = (self.psi.len(), self.zeta_abs.len());
+        let (r_max, psi0, dpsi) = (self.zeta_max(), self.psi[0], 2.0 * PI / n_psi as f64);
+        let mut rgba = vec![0u8; (w * h * 4) as usize];
+        for py in 0..h {
+            for px in 0..w {
+                let x = -lim + 2.0 * lim * (px as f64 + 0.5) / w as f64;
+                let y = lim - 2.0 * lim * (py as f64 + 0.5) / h as f64;
+                let r = x.hypot(y);
+                if r > r_max {
+                    continue;
+                }
+                let psi = (y.atan2(x) - psi0 + 0.5 * dpsi).rem_euclid(2.0 * PI);
+                let i = ((psi / dpsi) as usize).min(n_psi - 1);
+                let j = ((r / r_max * n_z as f64) as usize).min(n_z - 1);
+                let c = if self.unstable[i * n_z + j] {
+                    self.unstable_color
+                } else {
+                    self.stable_color
+                };
+                let k = ((py * w + px) * 4) as usize;
+                rgba[k..k + 4].copy_from_slice(&[c.0, c.1, c.2, 255]);
+            }
+        }
+        Raster {
+            at: Rect {
+                x0: xr.start,
+                y0: yr.start,
+                x1: xr.end,
+                y1: yr.end,
+            },
+            width: w,
+            height: h,
+            rgba,
+        }
+    }
+
+    /// The paper style's legend, the same entries as the side panel's.
+    fn legend_entries(&self) -> Vec<LegendEntry> {
+        let e = |swatch, colour, label: &str| LegendEntry {
+            swatch,
+            colour,
+            label: label.to_string(),
+        };
+        let mut v = vec![
+            e(Swatch::Fill, self.stable_color, "stable: max σ < 0"),
+            e(Swatch::Fill, self.unstable_color, "unstable: max σ > 0"),
+            e(Swatch::LineOn, self.unstable_color, "numerical onset"),
+            e(Swatch::Dashed, BLACK, &self.closed_form_label),
+        ];
+        if !self.points.is_empty() {
+            v.push(e(Swatch::Dot, RGBColor(0xff, 0xd7, 0x00), "points of Fig. 1f"));
+        }
+        if let Some((_, label)) = &self.runs_boundary {
+            v.push(e(Swatch::Dotted, RUNS_BOUNDARY, label));
+        }
+        if !self.simulations.is_empty() {
+            v.push(e(Swatch::Circle, BLACK, "simulation: stable"));
+            v.push(e(Swatch::Square, BLACK, "simulation: unstable"));
+        }
+        v
     }
 }
 
@@ -355,11 +427,16 @@ fn draw_side_panel<DB: DrawingBackend>(
             BLACK.stroke_width(3),
         ))?;
     }
-    area.draw(&Text::new(
-        map.closed_form_label.clone(),
-        (x0 + 40, y - 8),
-        font.clone(),
-    ))?;
+    let max = area.dim_in_pixel().0.saturating_sub(x0 as u32 + 46);
+    for (k, piece) in wrap(area, &map.closed_form_label, &font.clone().into(), max)
+        .into_iter()
+        .enumerate()
+    {
+        if k > 0 {
+            y += line_h;
+        }
+        area.draw(&Text::new(piece, (x0 + 40, y - 8), font.clone()))?;
+    }
     y += line_h;
     if !map.points.is_empty() {
         area.draw(
@@ -400,8 +477,11 @@ fn draw_side_panel<DB: DrawingBackend>(
     .map(|s| s.to_string())
     .chain(map.notes.iter().cloned())
     {
-        area.draw(&Text::new(line, (x0, y), font.clone()))?;
-        y += line_h;
+        let max = area.dim_in_pixel().0.saturating_sub(2 * x0 as u32);
+        for piece in wrap(area, &line, &font.clone().into(), max) {
+            area.draw(&Text::new(piece, (x0, y), font.clone()))?;
+            y += line_h;
+        }
     }
     Ok(())
 }

@@ -3,7 +3,10 @@
 //! deformation angle as orange triangles), with the legend in a strip above
 //! the plot, never on the data, and lines of notes under it.
 
-use crate::style::{cartesian_with_ticks, draw_err as err, framed, FONT, SERIES};
+use crate::pen::ChartLayout;
+use crate::style::{
+    cartesian_with_ticks, draw_err as err, framed, legend_height, legend_strip, LegendEntry, Swatch, SERIES,
+};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -69,10 +72,28 @@ impl Drawing for TimeSeries {
         (self.width, self.height)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
-        let strip = sz.legend * 2 + 4;
-        let (legend, plot) = body.split_vertically(strip);
+    /// A time axis wants the width of the page.
+    fn paper_inches(&self) -> (f64, f64) {
+        (crate::pen::TWO_COLUMN_IN, 2.4)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
+        let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
+        let entries: Vec<LegendEntry> = self
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(k, c)| LegendEntry {
+                swatch: match c.mark {
+                    Mark::Line => Swatch::Line,
+                    Mark::Circles => Swatch::Circle,
+                    Mark::Triangles => Swatch::Triangle,
+                },
+                colour: c.colour.unwrap_or(SERIES[k % SERIES.len()]),
+                label: c.label.clone(),
+            })
+            .collect();
+        let (legend, plot) = body.split_vertically(legend_height(&body, &entries, &sz));
         let (x0, x1) = range(&self.curves, |p| p.0);
         let (y0, y1, ticks) = match &self.y_range {
             Some((a, b, t)) => (*a, *b, Some(t.clone())),
@@ -91,11 +112,11 @@ impl Drawing for TimeSeries {
             &sz,
         )?;
         let r = (sz.line as i32 + 2).max(3);
-        let font = (FONT, sz.legend).into_font();
-        let mut x = sz.label as i32 * 4;
-        for (k, c) in self.curves.iter().enumerate() {
-            let col = c.colour.unwrap_or(SERIES[k % SERIES.len()]);
+        let mut points = vec![];
+        for (c, e) in self.curves.iter().zip(&entries) {
+            let col = e.colour;
             let pts = c.points.iter().copied();
+            points.extend(c.points.iter().map(|p| chart.backend_coord(p)));
             match c.mark {
                 Mark::Line => {
                     chart
@@ -104,7 +125,7 @@ impl Drawing for TimeSeries {
                 }
                 Mark::Circles => {
                     chart
-                        .draw_series(pts.map(|p| Circle::new(p, r, col.stroke_width(2))))
+                        .draw_series(pts.map(|p| Circle::new(p, r, col.stroke_width(sz.line.max(2)))))
                         .map_err(err)?;
                 }
                 Mark::Triangles => {
@@ -113,24 +134,11 @@ impl Drawing for TimeSeries {
                         .map_err(err)?;
                 }
             }
-            // The legend entry, in the strip above the plot.
-            let y = (strip / 2) as i32;
-            match c.mark {
-                Mark::Line => legend.draw(&PathElement::new(vec![(x, y), (x + 28, y)], col.stroke_width(3))),
-                Mark::Circles => legend.draw(&Circle::new((x + 14, y), r, col.stroke_width(2))),
-                Mark::Triangles => legend.draw(&TriangleMarker::new((x + 14, y), r + 1, col.filled())),
-            }
-            .map_err(err)?;
-            legend
-                .draw(&Text::new(
-                    c.label.clone(),
-                    (x + 36, y - sz.legend as i32 / 2),
-                    font.clone(),
-                ))
-                .map_err(err)?;
-            let (tw, _) = legend.estimate_text_size(&c.label, &font.clone().into()).map_err(err)?;
-            x += 36 + tw as i32 + sz.legend as i32 * 2;
         }
+        pen.chart(ChartLayout {
+            legend: Some(legend_strip(&legend, &entries, &sz)?),
+            points,
+        });
         Ok(())
     }
 }

@@ -2,8 +2,9 @@
 //! at labelled `(ζ, ψ)` points, with `φ* = 2ψ` marked. Two panels: the whole
 //! spectra, and a zoom on `σ ≈ 0` where near-threshold peaks are visible.
 
+use crate::pen::{ChartLayout, Pen};
 use crate::polar_map::tick_label;
-use crate::style::{draw_err as err, titled, Sizes, FONT, SERIES};
+use crate::style::{draw_err as err, legend_height, legend_strip, titled, LegendEntry, Sizes, Swatch, FONT, SERIES};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -72,19 +73,19 @@ impl Spectra {
         y: (f64, f64),
         caption: &str,
         sz: Sizes,
-        legend: bool,
+        pen: &Pen,
     ) -> Result<(), String> {
         let mut chart = ChartBuilder::on(area)
             .caption(caption, (FONT, sz.label))
             .margin(sz.tick)
-            .x_label_area_size(sz.label * 3)
-            .y_label_area_size(sz.label * 4)
-            .build_cartesian_2d((-90.0..90.0).step(30.0), y.0..y.1)
+            .x_label_area_size(sz.label * 2 + sz.tick / 2)
+            .y_label_area_size(sz.label * 3 + sz.tick)
+            .build_cartesian_2d((-90.0..90.0 + 1e-9).step(30.0), y.0..y.1)
             .map_err(err)?;
         chart
             .configure_mesh()
             .x_desc("wavevector angle φ to the axis (deg)")
-            .y_desc("growth rate σ(k*, φ)  [σγR²/(hE)]")
+            .y_desc("growth rate σ γR²/(hE)")
             .y_labels(6)
             .x_label_formatter(&|x| format!("{x:.0}").replace('-', "−"))
             .y_label_formatter(&|v| tick_label(*v))
@@ -100,16 +101,14 @@ impl Spectra {
                 BLACK.stroke_width(1),
             )))
             .map_err(err)?;
+        let mut points = vec![];
         for (i, c) in self.curves.iter().enumerate() {
             let color = SERIES[i % SERIES.len()];
             let style = color.stroke_width(sz.line);
             let pts: Vec<(f64, f64)> = c.phi_deg.iter().copied().zip(c.sigma.iter().copied()).collect();
-            for (k, seg) in clip_to_band(&pts, y.0, y.1).into_iter().enumerate() {
-                let s = chart.draw_series(LineSeries::new(seg, style)).map_err(err)?;
-                if k == 0 {
-                    s.label(crate::style::proper_minus(&c.label))
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], color.stroke_width(3)));
-                }
+            for seg in clip_to_band(&pts, y.0, y.1) {
+                points.extend(seg.iter().map(|p| chart.backend_coord(p)));
+                chart.draw_series(LineSeries::new(seg, style)).map_err(err)?;
             }
             chart
                 .draw_series(DashedLineSeries::new(
@@ -129,16 +128,7 @@ impl Spectra {
                     .map_err(err)?;
             }
         }
-        if legend {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK.mix(0.5))
-                .label_font((FONT, sz.legend))
-                .draw()
-                .map_err(err)?;
-        }
+        pen.chart(ChartLayout { legend: None, points });
         Ok(())
     }
 }
@@ -148,11 +138,29 @@ impl Drawing for Spectra {
         (self.width, self.height)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (root, sz) = titled(root, &self.title, self.width)?;
+    /// Two stacked charts and the legend: taller than the default.
+    fn paper_inches(&self) -> (f64, f64) {
+        (crate::pen::ONE_COLUMN_IN, 4.2)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &Pen) -> Result<(), String> {
+        let (root, sz) = titled(root, &self.title, pen)?;
+        let entries: Vec<LegendEntry> = self
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(i, c)| LegendEntry {
+                swatch: Swatch::Line,
+                colour: SERIES[i % SERIES.len()],
+                label: crate::style::proper_minus(&c.label),
+            })
+            .collect();
         let (_, h) = root.dim_in_pixel();
-        let (body, foot) = root.split_vertically(h - sz.tick * 3);
-        let (top, bottom) = body.split_vertically((h as f64 * 0.52) as u32);
+        let foot_h = if pen.paper() { 0 } else { sz.tick * 3 };
+        let (root, foot) = root.split_vertically(h - foot_h);
+        let (body, legend) = root.split_vertically(h - foot_h - legend_height(&root, &entries, &sz));
+        let (_, bh) = body.dim_in_pixel();
+        let (top, bottom) = body.split_vertically(bh / 2);
         let lo = self
             .curves
             .iter()
@@ -169,7 +177,7 @@ impl Drawing for Spectra {
             (lo - pad, hi + pad),
             "whole spectra; dashed: φ* = 2ψ; dots: peaks",
             sz,
-            true,
+            pen,
         )?;
         let zoom = hi.abs().max(1e-6) * 4.0;
         self.panel(
@@ -177,8 +185,13 @@ impl Drawing for Spectra {
             (-zoom, hi.max(0.0) + zoom * 0.4),
             "zoom on σ = 0: only modes near φ* grow",
             sz,
-            false,
+            pen,
         )?;
+        let rect = legend_strip(&legend, &entries, &sz)?;
+        pen.chart(ChartLayout {
+            legend: Some(rect),
+            points: vec![],
+        });
         for (i, line) in self.footer.lines().enumerate() {
             foot.draw(&Text::new(
                 line.to_string(),

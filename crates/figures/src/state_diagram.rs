@@ -3,7 +3,7 @@
 //! fractions of its runs (seeds) in each state — with a legend of all
 //! states and the paper's named points ringed.
 
-use crate::style::{cartesian, draw_err as err, framed, FONT};
+use crate::style::{cartesian, draw_err as err, framed, legend_height, legend_strip, LegendEntry, Swatch, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -69,10 +69,46 @@ impl Drawing for StateDiagram {
         (self.width, self.height)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (body, sz) = framed(root, &self.title, &self.notes, self.width)?;
-        let (w, _) = body.dim_in_pixel();
-        let (plot, legend) = body.split_horizontally(w - (w * 33 / 100).max(240));
+    /// The legend goes under the chart: taller than the default.
+    fn paper_inches(&self) -> (f64, f64) {
+        (crate::pen::ONE_COLUMN_IN, 3.6)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
+        let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
+        let (w, h) = body.dim_in_pixel();
+        let totals: Vec<usize> = (0..self.state_names.len())
+            .map(|k| self.cells.iter().map(|c| c.counts.get(k).copied().unwrap_or(0)).sum())
+            .collect();
+        let texts: Vec<String> = self
+            .state_names
+            .iter()
+            .zip(&totals)
+            .map(|(name, n)| match n {
+                0 => format!("{name} (none)"),
+                n => format!("{name} ({n})"),
+            })
+            .collect();
+        let entries: Vec<LegendEntry> = texts
+            .iter()
+            .enumerate()
+            .map(|(k, t)| LegendEntry {
+                swatch: Swatch::Fill,
+                colour: STATE_COLOURS[k % STATE_COLOURS.len()],
+                label: t.clone(),
+            })
+            .collect();
+        let font = (FONT, sz.tick).into_font();
+        let widest = texts
+            .iter()
+            .map(|t| body.estimate_text_size(t, &font.clone().into()).map_or(0, |(tw, _)| tw))
+            .max()
+            .unwrap_or(0);
+        let (plot, legend) = if pen.paper() {
+            body.split_vertically(h - legend_height(&body, &entries, &sz))
+        } else {
+            body.split_horizontally(w - (widest + 30 + 2 * sz.tick).max(w / 4))
+        };
         let (xs, ys) = (
             levels(self.cells.iter().map(|c| c.x)),
             levels(self.cells.iter().map(|c| c.y)),
@@ -130,11 +166,11 @@ impl Drawing for StateDiagram {
                     .map_err(err)?;
             }
         }
-        let font = (FONT, sz.tick).into_font();
+        if pen.paper() {
+            legend_strip(&legend, &entries, &sz)?;
+            return Ok(());
+        }
         let y_step = (sz.tick as f64 * 1.7) as i32;
-        let totals: Vec<usize> = (0..self.state_names.len())
-            .map(|k| self.cells.iter().map(|c| c.counts.get(k).copied().unwrap_or(0)).sum())
-            .collect();
         let runs: usize = totals.iter().sum();
         legend
             .draw(&Text::new(
@@ -143,7 +179,7 @@ impl Drawing for StateDiagram {
                 font.clone(),
             ))
             .map_err(err)?;
-        for (k, name) in self.state_names.iter().enumerate() {
+        for (k, text) in texts.into_iter().enumerate() {
             let y = sz.label as i32 * 2 + k as i32 * y_step;
             let col = STATE_COLOURS[k % STATE_COLOURS.len()];
             legend
@@ -158,10 +194,6 @@ impl Drawing for StateDiagram {
                     BLACK.stroke_width(1),
                 ))
                 .map_err(err)?;
-            let text = match totals[k] {
-                0 => format!("{name} (none)"),
-                n => format!("{name} ({n})"),
-            };
             legend
                 .draw(&Text::new(text, (18 + sz.tick as i32, y), font.clone()))
                 .map_err(err)?;

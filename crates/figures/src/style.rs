@@ -7,13 +7,13 @@ use plotters::style::{FontStyle, RGBColor};
 use std::sync::Once;
 
 pub(crate) const FONT: &str = "sans-serif";
+pub(crate) const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 /// Registers the embedded font; idempotent.
 pub(crate) fn register_fonts() {
     REGISTER.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
-        if plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_err() {
+        if plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_err() {
             panic!("the embedded DejaVu Sans font failed to load");
         }
     });
@@ -30,7 +30,32 @@ pub(crate) struct Sizes {
     pub line: u32,
 }
 
+/// Pixels of one typographic point at the paper style's resolution.
+pub(crate) fn pt(points: f64) -> u32 {
+    (points * crate::pen::PAPER_DPI / 72.0).round() as u32
+}
+
 impl Sizes {
+    /// The paper style: 9 pt titles, 8 pt axis labels, 7 pt ticks and
+    /// legends, 0.75 pt lines, whatever the figure's width.
+    pub(crate) fn paper() -> Sizes {
+        Sizes {
+            title: pt(9.0),
+            label: pt(8.0),
+            tick: pt(7.0),
+            legend: pt(7.0),
+            line: pt(0.75),
+        }
+    }
+
+    pub(crate) fn for_pen(pen: &crate::pen::Pen, width: u32) -> Sizes {
+        if pen.paper() {
+            Sizes::paper()
+        } else {
+            Sizes::for_width(width)
+        }
+    }
+
     pub(crate) fn for_width(width: u32) -> Sizes {
         let s = |frac: f64| ((width as f64 * frac).round() as u32).max(10);
         Sizes {
@@ -118,9 +143,10 @@ pub(crate) fn proper_minus(s: &str) -> String {
 pub(crate) fn titled<DB: plotters::prelude::DrawingBackend>(
     root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
-    width: u32,
+    pen: &crate::pen::Pen,
 ) -> Result<(plotters::prelude::DrawingArea<DB, plotters::coord::Shift>, Sizes), String> {
-    let sz = Sizes::for_width(width);
+    let width = root.dim_in_pixel().0;
+    let sz = Sizes::for_pen(pen, width);
     let title = proper_minus(title);
     let mut size = sz.title;
     while size > sz.legend
@@ -197,18 +223,19 @@ pub fn wrap<DB: plotters::prelude::DrawingBackend>(
     lines
 }
 
-/// A white figure with the title on top and `notes`, one per line (wrapped
-/// to the figure's width), at the bottom; returns the area between them and
+/// The title on top and, in the annotated style, `notes` one per line
+/// (wrapped to the figure's width) at the bottom; the paper style leaves
+/// the notes to the caption and the metadata. Returns the area between and
 /// the sizes.
 pub(crate) fn framed<DB: plotters::prelude::DrawingBackend>(
     root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     notes: &[String],
-    width: u32,
+    pen: &crate::pen::Pen,
 ) -> Result<(plotters::prelude::DrawingArea<DB, plotters::coord::Shift>, Sizes), String> {
     use plotters::prelude::*;
-    root.fill(&WHITE).map_err(draw_err)?;
-    let (area, sz) = titled(root, title, width)?;
+    let (area, sz) = titled(root, title, pen)?;
+    let notes = if pen.paper() { &[][..] } else { notes };
     let line_h = sz.legend + 6;
     let (w, h) = area.dim_in_pixel();
     let font: TextStyle = (FONT, sz.legend).into_font().into();
@@ -243,10 +270,19 @@ fn chart_on<'a, DB: plotters::prelude::DrawingBackend>(
 ) -> Result<Chart<'a, DB>, String> {
     plotters::prelude::ChartBuilder::on(area)
         .margin(sz.tick)
-        .x_label_area_size(sz.label * 3)
-        .y_label_area_size(sz.label * 4)
+        .x_label_area_size(sz.label * 2 + sz.tick / 2)
+        .y_label_area_size(sz.label * 3 + sz.tick)
         .build_cartesian_2d(x, y)
         .map_err(draw_err)
+}
+
+/// How many x ticks fit `area` without crowding: one per four tick-font
+/// heights of width (≈ six characters), three to eight.
+fn x_label_count<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    sz: &Sizes,
+) -> usize {
+    (area.dim_in_pixel().0 / (sz.tick * 4).max(1)).clamp(3, 8) as usize
 }
 
 /// A cartesian chart on `area` with labelled axes in the house style
@@ -268,7 +304,10 @@ pub(crate) fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
         .axis_desc_style((FONT, sz.label))
-        .light_line_style(RGBColor(0xee, 0xee, 0xee));
+        .x_labels(x_label_count(area, sz))
+        .y_labels(6)
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(0xe4, 0xe4, 0xe4));
     if !grid {
         mesh.disable_mesh();
     }
@@ -299,10 +338,12 @@ pub(crate) fn cartesian_with_ticks<'a, DB: plotters::prelude::DrawingBackend>(
         .y_desc(y_label)
         .label_style((FONT, sz.tick))
         .x_label_formatter(&tick)
+        .x_labels(x_label_count(area, sz))
         .y_labels(0)
         .disable_y_mesh()
         .axis_desc_style((FONT, sz.label))
-        .light_line_style(RGBColor(0xee, 0xee, 0xee))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(0xe4, 0xe4, 0xe4))
         .draw()
         .map_err(draw_err)?;
     let base = area.get_base_pixel();
@@ -330,6 +371,147 @@ pub(crate) fn cartesian_with_ticks<'a, DB: plotters::prelude::DrawingBackend>(
         .map_err(draw_err)?;
     }
     Ok(chart)
+}
+
+/// How a legend entry shows its series.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Swatch {
+    Line,
+    Circle,
+    Triangle,
+    /// A filled patch (a region's colour).
+    Fill,
+    Dashed,
+    Dotted,
+    /// A white line on a patch of the entry's colour (a curve drawn on it).
+    LineOn,
+    /// A marker filled with the entry's colour, outlined in black.
+    Dot,
+    /// An open square outlined in the entry's colour.
+    Square,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct LegendEntry {
+    pub swatch: Swatch,
+    pub colour: RGBColor,
+    pub label: String,
+}
+
+const SWATCH_W: i32 = 30;
+
+/// Where each entry of a legend goes when laid out left to right and
+/// wrapped at `width`: `(x, row)` per entry, and the number of rows.
+fn legend_places<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[LegendEntry],
+    sz: &Sizes,
+    width: u32,
+) -> (Vec<(i32, i32)>, i32) {
+    let font: plotters::style::TextStyle = (FONT, sz.legend).into();
+    let gap = sz.legend as i32;
+    let (mut x, mut row) = (gap, 0);
+    let mut at = vec![];
+    for e in entries {
+        let tw = area.estimate_text_size(&e.label, &font).map_or(0, |(w, _)| w as i32);
+        let w = SWATCH_W + gap / 2 + tw;
+        if x > gap && x + w > width as i32 - gap {
+            x = gap;
+            row += 1;
+        }
+        at.push((x, row));
+        x += w + 2 * gap;
+    }
+    (at, row + 1)
+}
+
+/// Height of the strip [`legend_strip`] needs on `area`.
+pub(crate) fn legend_height<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[LegendEntry],
+    sz: &Sizes,
+) -> u32 {
+    let (_, rows) = legend_places(area, entries, sz, area.dim_in_pixel().0);
+    rows as u32 * (sz.legend * 8 / 5) + sz.legend
+}
+
+/// A legend in its own strip (outside every chart, so it covers no data);
+/// returns the strip's rectangle in canvas pixels.
+pub(crate) fn legend_strip<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[LegendEntry],
+    sz: &Sizes,
+) -> Result<crate::pen::Rect, String> {
+    use plotters::prelude::*;
+    let (w, h) = area.dim_in_pixel();
+    let (places, _) = legend_places(area, entries, sz, w);
+    let row_h = (sz.legend * 8 / 5) as i32;
+    let font: plotters::style::TextStyle = (FONT, sz.legend).into();
+    let r = (sz.line as i32 + 3).max(4);
+    for (e, (x, row)) in entries.iter().zip(places) {
+        let y = row * row_h + row_h / 2 + sz.legend as i32 / 4;
+        let c = e.colour;
+        match e.swatch {
+            Swatch::Line => area.draw(&PathElement::new(
+                vec![(x, y), (x + SWATCH_W, y)],
+                c.stroke_width(sz.line + 1),
+            )),
+            Swatch::Circle => area.draw(&Circle::new((x + SWATCH_W / 2, y), r, c.stroke_width(sz.line.max(2)))),
+            Swatch::Triangle => area.draw(&TriangleMarker::new((x + SWATCH_W / 2, y), r + 1, c.filled())),
+            Swatch::Fill => area.draw(&Rectangle::new([(x, y - r - 2), (x + SWATCH_W, y + r + 2)], c.filled())),
+            Swatch::Dashed | Swatch::Dotted => {
+                let (on, off) = if matches!(e.swatch, Swatch::Dashed) {
+                    (7, 4)
+                } else {
+                    (3, 3)
+                };
+                let mut x0 = x;
+                while x0 < x + SWATCH_W {
+                    area.draw(&PathElement::new(
+                        vec![(x0, y), ((x0 + on).min(x + SWATCH_W), y)],
+                        c.stroke_width(sz.line + 1),
+                    ))
+                    .map_err(draw_err)?;
+                    x0 += on + off;
+                }
+                Ok(())
+            }
+            Swatch::LineOn => area
+                .draw(&Rectangle::new([(x, y - r), (x + SWATCH_W, y + r)], c.filled()))
+                .and_then(|_| {
+                    area.draw(&PathElement::new(
+                        vec![(x, y), (x + SWATCH_W, y)],
+                        WHITE.stroke_width(sz.line + 1),
+                    ))
+                }),
+            Swatch::Dot => area.draw(
+                &(EmptyElement::at((x + SWATCH_W / 2, y))
+                    + Circle::new((0, 0), r, c.filled())
+                    + Circle::new((0, 0), r, BLACK.stroke_width(sz.line.max(1)))),
+            ),
+            Swatch::Square => area.draw(&Rectangle::new(
+                [(x + SWATCH_W / 2 - r, y - r), (x + SWATCH_W / 2 + r, y + r)],
+                c.stroke_width(sz.line.max(1)),
+            )),
+        }
+        .map_err(draw_err)?;
+        area.draw(&Text::new(
+            e.label.clone(),
+            (x + SWATCH_W + sz.legend as i32 / 2, y),
+            font.clone().pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Left,
+                plotters::style::text_anchor::VPos::Center,
+            )),
+        ))
+        .map_err(draw_err)?;
+    }
+    let (bx, by) = area.get_base_pixel();
+    Ok(crate::pen::Rect {
+        x0: bx,
+        y0: by,
+        x1: bx + w as i32,
+        y1: by + h as i32,
+    })
 }
 
 /// `1.2e-5` as `1.2×10⁻⁵`, `−0.5` with a proper minus sign.

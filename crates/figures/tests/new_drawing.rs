@@ -1,6 +1,7 @@
 //! A throwaway drawing, as a contributor adding a figure kind writes one
 //! (README "Extending"): implement `figures::Drawing` and `figures::save`
-//! gives the PNG and the SVG with the provenance every figure carries.
+//! gives the PNG, SVG and PDF of both styles with the provenance every
+//! figure carries.
 
 use figures::{save, Drawing, FigureMeta};
 use plotters::coord::Shift;
@@ -14,7 +15,7 @@ impl Drawing for Decay {
         (640, 400)
     }
 
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, _pen: &figures::Pen) -> Result<(), String> {
         let e = |e: &dyn std::fmt::Display| e.to_string();
         area.fill(&WHITE).map_err(|x| e(&x))?;
         let mut chart = ChartBuilder::on(area)
@@ -49,12 +50,19 @@ fn a_new_drawing_is_saved_as_png_and_svg_with_its_provenance() {
         hashes: vec!["ab".repeat(32)],
         software: "test".into(),
         figure_key: "key-0123456789".into(),
+        ..FigureMeta::default()
     };
     let (png, svg) = save(&Decay, &stem, &meta).unwrap();
     let png_bytes = std::fs::read(&png).unwrap();
     assert_eq!(&png_bytes[1..4], b"PNG");
     let decoder = png::Decoder::new(std::io::Cursor::new(&png_bytes));
     let info = decoder.read_info().unwrap();
+    // The paper style (the path `save` returns): one column, 300 dpi.
+    assert_eq!((info.info().width, info.info().height), (1020, 816));
+    let annotated = figures::output::file(&stem, figures::Style::Annotated, "png");
+    let info = png::Decoder::new(std::io::Cursor::new(std::fs::read(annotated).unwrap()))
+        .read_info()
+        .unwrap();
     assert_eq!((info.info().width, info.info().height), (640, 400));
     let svg_text = std::fs::read_to_string(&svg).unwrap();
     assert!(svg_text.contains("A decaying mode") && svg_text.contains(&"ab".repeat(32)));

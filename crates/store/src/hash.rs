@@ -47,8 +47,12 @@ fn write_canonical(v: &Value, out: &mut String) {
 
 /// Lower-case hex sha256 of the canonical encoding.
 pub fn content_hash(v: &Value) -> String {
-    let digest = Sha256::digest(canonical_json(v).as_bytes());
-    digest.iter().map(|b| format!("{b:02x}")).collect()
+    sha256_hex(canonical_json(v).as_bytes())
+}
+
+/// SHA-256 of raw bytes (a manifest's text), lower-case hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 #[cfg(test)]

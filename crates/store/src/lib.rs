@@ -12,7 +12,7 @@ pub mod result;
 pub mod scales;
 
 pub use error::StoreError;
-pub use hash::{canonical_json, content_hash};
+pub use hash::{canonical_json, content_hash, sha256_hex};
 /// Element types a dataset may hold (`f64`, `f32`, `bool`, integers).
 pub use hdf5::H5Type;
 pub use provenance::{BuildInfo, Provenance};
