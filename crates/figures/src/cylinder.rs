@@ -68,6 +68,9 @@ fn unit(a: P3) -> P3 {
 }
 
 const TILT: f64 = 0.35;
+/// Smallest cosine between the surface normal and the view direction at
+/// which a glyph is drawn (≈ 73° from face-on).
+const GLYPH_MIN_FACING: f64 = 0.3;
 const TURN: f64 = -0.22;
 
 impl CylinderRender {
@@ -231,9 +234,10 @@ impl Drawing for CylinderRender {
         if gi > 0 && gj > 0 {
             for i in (gi / 2..nz).step_by(gi) {
                 for j in (gj / 2..ns).step_by(gj) {
-                    // Only on the outside facing the viewer, not on the
-                    // far wall seen through an open end.
-                    if self.vertex(i, j, &to_px).normal[2] <= 0.0 {
+                    // Only on the outside facing the viewer (not on the
+                    // far wall seen through an open end), and not at grazing
+                    // incidence, where a glyph would stand off the outline.
+                    if self.vertex(i, j, &to_px).normal[2] < GLYPH_MIN_FACING {
                         continue;
                     }
                     for piece in self.visible_pieces(i, j, &surface, &to_px) {
