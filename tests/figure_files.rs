@@ -353,6 +353,30 @@ fn polar_map() -> figures::polar_map::PolarMap {
     }
 }
 
+fn state_diagram() -> figures::state_diagram::StateDiagram {
+    let names: Vec<String> = ["stable", "stationary stripes", "stationary diamonds", "other: drifting"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    figures::state_diagram::StateDiagram {
+        title: "states".into(),
+        x_label: "λ / E".into(),
+        y_label: "ζ / E".into(),
+        notes: vec![],
+        width: 1500,
+        height: 1100,
+        cells: (0..6)
+            .map(|k| figures::state_diagram::StateCell {
+                x: -0.05 + 0.02 * (k % 3) as f64,
+                y: -0.01 - 0.02 * (k / 3) as f64,
+                counts: vec![k % 2, 1, 0, k % 3],
+                name: None,
+            })
+            .collect(),
+        state_names: names,
+    }
+}
+
 /// Issue 13, item 1: no legend box overlaps a plotted point of its chart —
 /// checked on the layout the drawings report, for every figure with a
 /// legend, in both styles.
@@ -369,6 +393,10 @@ fn no_legend_covers_a_plotted_point() {
             (
                 "polar map",
                 figures::output::render(&polar_map(), &m, style).unwrap().layout,
+            ),
+            (
+                "state diagram",
+                figures::output::render(&state_diagram(), &m, style).unwrap().layout,
             ),
         ];
         for (name, layout) in layouts {

@@ -156,8 +156,6 @@ fn regression_status(ctx: &Context, store: &Store, r: &Resolved) -> String {
     }
 }
 
-/// `to` relative to the directory `from` (both made absolute), for links
-/// that survive moving the workspace.
 /// Links to the files of both figure styles beside the paper PNG that
 /// exist: `paper: PNG · SVG · PDF; annotated (parameters, hashes): …`.
 fn style_links(paper_png: &Path, rel: &dyn Fn(&Path) -> String) -> String {
@@ -187,6 +185,8 @@ fn style_links(paper_png: &Path, rel: &dyn Fn(&Path) -> String) -> String {
         .join("; ")
 }
 
+/// `to` relative to the directory `from` (both made absolute), for links
+/// that survive moving the workspace.
 fn relative(from: &Path, to: &Path) -> String {
     let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
     let (from, to) = (abs(from), abs(to));

@@ -159,13 +159,26 @@ pub(crate) fn subscripts(svg: &str) -> String {
     let mut out = String::with_capacity(svg.len());
     let mut rest = svg;
     while let Some(at) = rest.find("_{") {
-        let Some(len) = rest[at + 2..].find('}') else { break };
         out.push_str(&rest[..at]);
-        out.push_str(&format!(
-            "<tspan baseline-shift=\"sub\" font-size=\"75%\">{}</tspan>",
-            &rest[at + 2..at + 2 + len]
-        ));
-        rest = &rest[at + 3 + len..];
+        let body = &rest[at + 2..];
+        // A subscript is a few characters of one text node; anything else
+        // (no closing brace near, markup or a line break inside) is copied.
+        match body
+            .find('}')
+            .filter(|&n| n <= 8 && !body[..n].contains(['<', '>', '\n']))
+        {
+            Some(n) => {
+                out.push_str(&format!(
+                    "<tspan baseline-shift=\"sub\" font-size=\"75%\">{}</tspan>",
+                    &body[..n]
+                ));
+                rest = &body[n + 1..];
+            }
+            None => {
+                out.push_str("_{");
+                rest = body;
+            }
+        }
     }
     out.push_str(rest);
     out
@@ -380,5 +393,8 @@ mod tests {
             "<text>1.08 ζ<tspan baseline-shift=\"sub\" font-size=\"75%\">c</tspan>, q<tspan baseline-shift=\"sub\" font-size=\"75%\">0</tspan></text>"
         );
         assert_eq!(super::subscripts("a_{b"), "a_{b");
+        // Never across markup: the text node is left as it is.
+        let split = "<text>x_{a</text>\n<text>b}</text>";
+        assert_eq!(super::subscripts(split), split);
     }
 }

@@ -37,7 +37,7 @@ impl Style {
     }
 
     /// The file-name suffix of the style (`fig1d.png`, `fig1d.annotated.png`).
-    pub fn suffix(self) -> &'static str {
+    pub(crate) fn suffix(self) -> &'static str {
         match self {
             Style::Paper => "",
             Style::Annotated => ".annotated",
@@ -66,10 +66,6 @@ pub struct Rect {
 impl Rect {
     pub fn contains(&self, (x, y): (i32, i32)) -> bool {
         x >= self.x0 && x < self.x1 && y >= self.y0 && y < self.y1
-    }
-
-    pub fn overlaps(&self, o: &Rect) -> bool {
-        self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
     }
 }
 

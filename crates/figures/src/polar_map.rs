@@ -336,8 +336,9 @@ impl PolarMap {
         let mut rgba = vec![0u8; (w * h * 4) as usize];
         for py in 0..h {
             for px in 0..w {
-                let x = -lim + 2.0 * lim * (px as f64 + 0.5) / w as f64;
-                let y = lim - 2.0 * lim * (py as f64 + 0.5) / h as f64;
+                // plotters maps [−lim, lim] onto pixels 0 ..= w − 1.
+                let x = -lim + 2.0 * lim * px as f64 / (w - 1).max(1) as f64;
+                let y = lim - 2.0 * lim * py as f64 / (h - 1).max(1) as f64;
                 let r = x.hypot(y);
                 if r > r_max {
                     continue;

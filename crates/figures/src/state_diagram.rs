@@ -3,6 +3,7 @@
 //! fractions of its runs (seeds) in each state — with a legend of all
 //! states and the paper's named points ringed.
 
+use crate::pen::{ChartLayout, Rect};
 use crate::style::{cartesian, draw_err as err, framed, legend_height, legend_strip, LegendEntry, Swatch, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
@@ -125,6 +126,16 @@ impl Drawing for StateDiagram {
             false,
             &sz,
         )?;
+        // Every cell's corners and centre, for the legend-overlap check.
+        let points: Vec<(i32, i32)> = self
+            .cells
+            .iter()
+            .flat_map(|c| {
+                [(-1.0, -1.0), (1.0, -1.0), (0.0, 0.0), (-1.0, 1.0), (1.0, 1.0)]
+                    .map(|(a, b)| (c.x + a * hx, c.y + b * hy))
+            })
+            .map(|p| chart.backend_coord(&p))
+            .collect();
         for c in &self.cells {
             let total: usize = c.counts.iter().sum();
             let mut x = c.x - hx;
@@ -167,9 +178,23 @@ impl Drawing for StateDiagram {
             }
         }
         if pen.paper() {
-            legend_strip(&legend, &entries, &sz)?;
+            let rect = legend_strip(&legend, &entries, &sz)?;
+            pen.chart(ChartLayout {
+                legend: Some(rect),
+                points,
+            });
             return Ok(());
         }
+        let ((lx, ly), (lw, lh)) = (legend.get_base_pixel(), legend.dim_in_pixel());
+        pen.chart(ChartLayout {
+            legend: Some(Rect {
+                x0: lx,
+                y0: ly,
+                x1: lx + lw as i32,
+                y1: ly + lh as i32,
+            }),
+            points,
+        });
         let y_step = (sz.tick as f64 * 1.7) as i32;
         let runs: usize = totals.iter().sum();
         legend
