@@ -131,7 +131,8 @@ impl OutStrip<'_> {
     }
 }
 
-/// Strip-sized scratch: pass-A results for `rows + 2` rows, and row buffers.
+/// Pass-A results for three rows (a ring: pass B of a row needs its
+/// neighbours' only), and row buffers.
 struct Scratch {
     nzz: Vec<f64>,
     nss: Vec<f64>,
@@ -269,18 +270,36 @@ fn displacement_point(
     (ru, rv, rw)
 }
 
-/// Rows per strip: 16 rows of six scratch arrays at `ns = 614` are 470 KB,
-/// inside a core's L2.
-const STRIP_ROWS: usize = 16;
+/// Fewest rows per strip (the unit of parallel work). Each strip recomputes
+/// pass A on one row above and below it, so longer strips recompute less;
+/// the scratch is a ring of three rows whatever the length.
+const MIN_STRIP_ROWS: usize = 16;
+/// Strips per worker thread, so that rayon can even out the load.
+const STRIPS_PER_THREAD: usize = 4;
+
+/// Rows per strip for `nz` rows on this many threads: four strips a thread
+/// (614 rows on 2 threads: 8 strips of 77, 2.6 % of pass A recomputed
+/// instead of 12.5 % with 16-row strips), never under 16 rows. Results do
+/// not depend on it: every point is computed the same way in any strip.
+fn strip_rows(nz: usize, threads: usize) -> usize {
+    nz.div_ceil(STRIPS_PER_THREAD * threads.max(1))
+        .max(MIN_STRIP_ROWS)
+        .min(nz)
+}
+/// Slots of the pass-A ring: a row and its two neighbours.
+const RING: usize = 3;
 
 impl Rhs {
     pub fn new(grid: Grid, coef: Coefficients) -> Rhs {
-        let strip_rows = STRIP_ROWS.min(grid.nz);
+        Rhs::with_strip_rows(grid, coef, strip_rows(grid.nz, rayon::current_num_threads()))
+    }
+
+    fn with_strip_rows(grid: Grid, coef: Coefficients, strip_rows: usize) -> Rhs {
         let strips = grid.nz.div_ceil(strip_rows);
         let ns = grid.ns;
         let scratch = (0..strips)
             .map(|_| {
-                let halo = vec![0.0; (strip_rows + 2) * ns];
+                let halo = vec![0.0; RING * ns];
                 Mutex::new(Scratch {
                     nzz: halo.clone(),
                     nss: halo.clone(),
@@ -336,25 +355,28 @@ impl Rhs {
         let r0 = k * self.strip_rows;
         let r1 = (r0 + self.strip_rows).min(nz);
         let mut ok = true;
-        // Pass A over local rows a = 0 ..= rows+1, i.e. global r0−1 ..= r1.
+        // Pass A over local rows a = 0 ..= rows+1, i.e. global r0−1 ..= r1,
+        // into ring slot a mod 3; pass B of local row a − 1 as soon as its
+        // upper neighbour is in, so pass A's results are read while in cache.
         for a in 0..(r1 - r0 + 2) {
             let i = (r0 + nz + a - 1) % nz;
             let own = a >= 1 && a <= r1 - r0;
-            self.pass_a_row(f, i, a, own, sc);
+            self.pass_a_row(f, i, a % RING, own, sc);
             if own {
                 let [_, _, _, q1, q2] = &sc.r;
                 ok &= sink.q_row(i, [q1, q2], out.row::<3, 2>(i));
             }
-        }
-        for i in r0..r1 {
-            self.pass_b_row(i - r0 + 1, sc);
-            let [u, v, w, _, _] = &sc.r;
-            ok &= sink.uvw_row(i, [u, v, w], out.row::<0, 3>(i));
+            if a >= 2 {
+                let i = r0 + a - 2;
+                self.pass_b_row([(a - 2) % RING, (a - 1) % RING, a % RING], sc);
+                let [u, v, w, _, _] = &sc.r;
+                ok &= sink.uvw_row(i, [u, v, w], out.row::<0, 3>(i));
+            }
         }
         ok
     }
 
-    /// Stresses, flux, `Δ_h w` of global row `i` into local row `a`; the
+    /// Stresses, flux, `Δ_h w` of global row `i` into ring slot `a`; the
     /// nematic rates of the row into `sc.r[3..]` when `own`.
     ///
     /// Each loop runs over equal-length shifted slices (`west = x[j−1]`,
@@ -450,13 +472,14 @@ impl Rhs {
         }
     }
 
-    /// Displacement rates of local row `a` (`1..=rows`) into `sc.r[..3]`.
-    fn pass_b_row(&self, a: usize, sc: &mut Scratch) {
+    /// Displacement rates of the row whose pass-A results are in ring slot
+    /// `c`, its neighbours below and above in `m` and `p`, into `sc.r[..3]`.
+    fn pass_b_row(&self, [m, c_slot, p]: [usize; 3], sc: &mut Scratch) {
         let g = &self.grid;
         let c = self.coef;
         let ns = g.ns;
         let k = Stencil::new(g);
-        let rows = |x| rows3(x, a - 1, a, a + 1, ns);
+        let rows = |x| rows3(x, m, c_slot, p, ns);
         let (nzz, nss, nzs, fz, fs, lw) = (
             rows(&sc.nzz),
             rows(&sc.nss),
@@ -505,5 +528,54 @@ impl Rhs {
     /// The rates at `f` into `rates` (for diagnostics and multi-stage schemes).
     pub fn rates(&self, f: &Fields, rates: &mut Fields) -> bool {
         self.apply(f, rates, &RateSink)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Field, ModelParams};
+
+    /// The strip length is a performance choice only: rates are bit-identical
+    /// for strips of 1, 5, 16 and all rows (ring slots, halo rows and the
+    /// periodic wrap all exercised), so results cannot depend on the thread
+    /// count through it.
+    #[test]
+    fn rates_do_not_depend_on_the_strip_length() {
+        let grid = Grid::new(37, 29, 37.0, 5.0);
+        let coef = Coefficients::new(&ModelParams::default(), 0.0);
+        let mut f = Fields::zeros(grid);
+        for (n, field) in Field::ALL.iter().enumerate() {
+            for (k, x) in f.get_mut(*field).iter_mut().enumerate() {
+                *x = 1e-2 * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
+            }
+        }
+        let rates = |rows: usize| {
+            let mut out = Fields::zeros(grid);
+            assert!(Rhs::with_strip_rows(grid, coef, rows).rates(&f, &mut out));
+            out
+        };
+        let reference = rates(16);
+        for rows in [1, 5, 37] {
+            let other = rates(rows);
+            for field in Field::ALL {
+                assert!(
+                    reference
+                        .get(field)
+                        .iter()
+                        .zip(other.get(field))
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "{field:?} differs with strips of {rows} rows"
+                );
+            }
+        }
+        assert!(reference.get(Field::W).iter().any(|x| *x != 0.0), "a nontrivial state");
+    }
+
+    #[test]
+    fn long_grids_get_four_strips_a_thread_and_short_ones_16_rows() {
+        assert_eq!(strip_rows(614, 2), 77);
+        assert_eq!(strip_rows(77, 2), 16);
+        assert_eq!(strip_rows(8, 2), 8);
     }
 }
