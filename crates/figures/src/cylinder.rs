@@ -145,14 +145,25 @@ impl CylinderRender {
 }
 
 impl CylinderRender {
+    /// Every surface point `(i, j)`, `0 ≤ i ≤ nz`, `0 ≤ j < ns`, in view
+    /// space, computed once (each vertex reads five of them).
+    fn points(&self) -> Vec<P3> {
+        (0..=self.nz)
+            .flat_map(|i| (0..self.ns).map(move |j| (i, j)))
+            .map(|(i, j)| self.point(i, j))
+            .collect()
+    }
+
     /// Vertex `(i, j)`, `0 ≤ i ≤ nz`, `j` modulo `ns`, projected to the
     /// scene: screen position, depth, colour value and the outward normal
     /// `(∂θ P) × (∂z P)` from the neighbours (central differences).
-    fn vertex(&self, i: usize, j: usize, to_px: &impl Fn(&P3) -> (f64, f64)) -> Vertex {
+    /// `points` is [`CylinderRender::points`].
+    fn vertex(&self, points: &[P3], i: usize, j: usize, to_px: &impl Fn(&P3) -> (f64, f64)) -> Vertex {
         let (nz, ns) = (self.nz, self.ns);
-        let p = self.point(i, j);
-        let d_theta = sub(self.point(i, j + 1), self.point(i, (j + ns - 1) % ns));
-        let d_z = sub(self.point((i + 1).min(nz), j), self.point(i.saturating_sub(1), j));
+        let at = |i: usize, j: usize| points[i * ns + j % ns];
+        let p = at(i, j);
+        let d_theta = sub(at(i, j + 1), at(i, j + ns - 1));
+        let d_z = sub(at((i + 1).min(nz), j), at(i.saturating_sub(1), j));
         let (x, y) = to_px(&p);
         Vertex {
             x,
@@ -183,15 +194,13 @@ impl Drawing for CylinderRender {
         let bar_w = crate::colormap::colour_bar_width(&sz, 5).max(w / 7);
         let (scene, bar) = body.split_horizontally(w - bar_w);
         let (nz, ns) = (self.nz, self.ns);
+        let points = self.points();
         let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for i in 0..=nz {
-            for j in 0..ns {
-                let p = self.point(i, j);
-                xmin = xmin.min(p[0]);
-                xmax = xmax.max(p[0]);
-                ymin = ymin.min(p[1]);
-                ymax = ymax.max(p[1]);
-            }
+        for p in &points {
+            xmin = xmin.min(p[0]);
+            xmax = xmax.max(p[0]);
+            ymin = ymin.min(p[1]);
+            ymax = ymax.max(p[1]);
         }
         let (sw, shh) = scene.dim_in_pixel();
         let pad = 0.04;
@@ -205,26 +214,22 @@ impl Drawing for CylinderRender {
             )
         };
         let mut surface = Scene::new(sw, shh);
-        let row = |i: usize| (0..=ns).map(|j| self.vertex(i, j % ns, &to_px)).collect::<Vec<_>>();
+        let row = |i: usize| (0..ns).map(|j| self.vertex(&points, i, j, &to_px)).collect::<Vec<_>>();
         let mut below = row(0);
         for i in 1..=nz {
             let above = row(i);
             for j in 0..ns {
-                surface.triangle(&below[j], &below[j + 1], &above[j + 1]);
-                surface.triangle(&below[j], &above[j + 1], &above[j]);
+                // Column ns is column 0: the seam closes.
+                let jp = (j + 1) % ns;
+                surface.triangle(&below[j], &below[jp], &above[jp]);
+                surface.triangle(&below[j], &above[jp], &above[j]);
             }
             below = above;
         }
         let cmax = nice_ceiling(self.colour.iter().fold(0.0f64, |m, v| m.max(v.abs())));
         let light = unit([-0.35, 0.55, 0.76]);
-        let (bx, by) = scene.get_base_pixel();
         pen.raster(Raster {
-            at: Rect {
-                x0: bx,
-                y0: by,
-                x1: bx + sw as i32,
-                y1: by + shh as i32,
-            },
+            at: Rect::of_area(&scene),
             width: sw,
             height: shh,
             rgba: surface.image(|v| diverging(v / cmax), light),
@@ -237,7 +242,7 @@ impl Drawing for CylinderRender {
                     // Only on the outside facing the viewer (not on the
                     // far wall seen through an open end), and not at grazing
                     // incidence, where a glyph would stand off the outline.
-                    if self.vertex(i, j, &to_px).normal[2] < GLYPH_MIN_FACING {
+                    if self.vertex(&points, i, j, &to_px).normal[2] < GLYPH_MIN_FACING {
                         continue;
                     }
                     for piece in self.visible_pieces(i, j, &surface, &to_px) {

@@ -237,7 +237,7 @@ fn fonts() -> Arc<usvg::fontdb::Database> {
 }
 
 /// The SVG as usvg's tree, text set in the embedded font.
-pub(crate) fn parse_svg(svg: &str) -> Result<usvg::Tree, FigureError> {
+fn parse_svg(svg: &str) -> Result<usvg::Tree, FigureError> {
     let opt = usvg::Options {
         font_family: "DejaVu Sans".into(),
         fontdb: fonts(),
@@ -246,21 +246,20 @@ pub(crate) fn parse_svg(svg: &str) -> Result<usvg::Tree, FigureError> {
     usvg::Tree::from_str(svg, &opt).map_err(|e| draw_error("svg parse")(e.to_string()))
 }
 
-/// The SVG rasterised at `width × height` pixels onto white, as RGB.
-pub(crate) fn rasterise(svg: &str, (width, height): (u32, u32)) -> Result<Vec<u8>, FigureError> {
-    let tree = parse_svg(svg)?;
+/// The SVG's tree rasterised at `width × height` pixels onto white, as RGB.
+fn rasterise(tree: &usvg::Tree, (width, height): (u32, u32)) -> Result<Vec<u8>, FigureError> {
     let mut pixmap = tiny_skia::Pixmap::new(width, height).ok_or_else(|| draw_error("png")("empty canvas".into()))?;
     pixmap.fill(tiny_skia::Color::WHITE);
     let s = tree.size();
     let t = tiny_skia::Transform::from_scale(width as f32 / s.width(), height as f32 / s.height());
-    resvg::render(&tree, t, &mut pixmap.as_mut());
+    resvg::render(tree, t, &mut pixmap.as_mut());
     // Opaque (white underneath), so premultiplied RGB is RGB.
     Ok(pixmap.data().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect())
 }
 
 /// PNG of the SVG with its resolution (pHYs) and the provenance (iTXt).
-fn png_of(svg: &str, size: (u32, u32), meta: &FigureMeta, style: Style) -> Result<Vec<u8>, FigureError> {
-    let rgb = rasterise(svg, size)?;
+fn png_of(tree: &usvg::Tree, size: (u32, u32), meta: &FigureMeta, style: Style) -> Result<Vec<u8>, FigureError> {
+    let rgb = rasterise(tree, size)?;
     let png_err = |e: png::EncodingError| draw_error("png")(e.to_string());
     let mut out = Vec::new();
     {
@@ -299,11 +298,10 @@ fn pdf_date(rfc3339: &str) -> Option<pdf_writer::Date> {
 
 /// The SVG as a one-page vector PDF of the same physical size, text
 /// embedded (subset) and selectable, the provenance in the document info.
-fn pdf_of(svg: &str, meta: &FigureMeta, style: Style) -> Result<Vec<u8>, FigureError> {
+fn pdf_of(tree: &usvg::Tree, meta: &FigureMeta, style: Style) -> Result<Vec<u8>, FigureError> {
     use pdf_writer::{Content, Finish, Name, Pdf, Rect, Ref, TextStr};
-    let tree = parse_svg(svg)?;
-    let (chunk, svg_ref) = svg2pdf::to_chunk(&tree, svg2pdf::ConversionOptions::default())
-        .map_err(|e| draw_error("pdf")(e.to_string()))?;
+    let (chunk, svg_ref) =
+        svg2pdf::to_chunk(tree, svg2pdf::ConversionOptions::default()).map_err(|e| draw_error("pdf")(e.to_string()))?;
     let mut alloc = Ref::new(1);
     let (catalog, pages, page, content, info) = (alloc.bump(), alloc.bump(), alloc.bump(), alloc.bump(), alloc.bump());
     let mut map = std::collections::HashMap::new();
@@ -348,8 +346,10 @@ fn pdf_of(svg: &str, meta: &FigureMeta, style: Style) -> Result<Vec<u8>, FigureE
 /// `fig` in `style`: the SVG, and the PNG and PDF made from it.
 pub fn render(fig: &impl Drawing, meta: &FigureMeta, style: Style) -> Result<Rendered, FigureError> {
     let (svg, layout) = draw_svg(fig, meta, style)?;
-    let png = png_of(&svg, pixels(fig, style), meta, style)?;
-    let pdf = pdf_of(&svg, meta, style)?;
+    // Parsed once: the PNG and the PDF are made from the same tree.
+    let tree = parse_svg(&svg)?;
+    let png = png_of(&tree, pixels(fig, style), meta, style)?;
+    let pdf = pdf_of(&tree, meta, style)?;
     Ok(Rendered { svg, png, pdf, layout })
 }
 

@@ -64,6 +64,19 @@ pub struct Rect {
 }
 
 impl Rect {
+    /// Where `area` lies on the canvas.
+    pub(crate) fn of_area<DB: plotters::prelude::DrawingBackend>(
+        area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Rect {
+        let ((x, y), (w, h)) = (area.get_base_pixel(), area.dim_in_pixel());
+        Rect {
+            x0: x,
+            y0: y,
+            x1: x + w as i32,
+            y1: y + h as i32,
+        }
+    }
+
     pub fn contains(&self, (x, y): (i32, i32)) -> bool {
         x >= self.x0 && x < self.x1 && y >= self.y0 && y < self.y1
     }

@@ -185,14 +185,8 @@ impl Drawing for StateDiagram {
             });
             return Ok(());
         }
-        let ((lx, ly), (lw, lh)) = (legend.get_base_pixel(), legend.dim_in_pixel());
         pen.chart(ChartLayout {
-            legend: Some(Rect {
-                x0: lx,
-                y0: ly,
-                x1: lx + lw as i32,
-                y1: ly + lh as i32,
-            }),
+            legend: Some(Rect::of_area(&legend)),
             points,
         });
         let y_step = (sz.tick as f64 * 1.7) as i32;

@@ -443,7 +443,7 @@ pub(crate) fn legend_strip<DB: plotters::prelude::DrawingBackend>(
     sz: &Sizes,
 ) -> Result<crate::pen::Rect, String> {
     use plotters::prelude::*;
-    let (w, h) = area.dim_in_pixel();
+    let w = area.dim_in_pixel().0;
     let (places, _) = legend_places(area, entries, sz, w);
     let row_h = (sz.legend * 8 / 5) as i32;
     let font: plotters::style::TextStyle = (FONT, sz.legend).into();
@@ -505,13 +505,7 @@ pub(crate) fn legend_strip<DB: plotters::prelude::DrawingBackend>(
         ))
         .map_err(draw_err)?;
     }
-    let (bx, by) = area.get_base_pixel();
-    Ok(crate::pen::Rect {
-        x0: bx,
-        y0: by,
-        x1: bx + w as i32,
-        y1: by + h as i32,
-    })
+    Ok(crate::pen::Rect::of_area(area))
 }
 
 /// `1.2e-5` as `1.2×10⁻⁵`, `−0.5` with a proper minus sign.
