@@ -121,6 +121,7 @@ struct StageSink<'a> {
 }
 
 impl StageSink<'_> {
+    #[inline(always)]
     fn write(&self, f: Field, i: usize, rate: &[f64], out: &mut [f64]) -> bool {
         let ns = self.y0.grid.ns;
         let r = i * ns..(i + 1) * ns;
@@ -144,9 +145,11 @@ impl StageSink<'_> {
 }
 
 impl Sink for StageSink<'_> {
+    #[inline(always)]
     fn q_row(&self, i: usize, [r1, r2]: [&[f64]; 2], [o1, o2]: [&mut [f64]; 2]) -> bool {
         self.write(Field::Q1, i, r1, o1) & self.write(Field::Q2, i, r2, o2)
     }
+    #[inline(always)]
     fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
         self.write(Field::U, i, ru, ou) & self.write(Field::V, i, rv, ov) & self.write(Field::W, i, rw, ow)
     }

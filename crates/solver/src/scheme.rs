@@ -16,6 +16,7 @@ struct EulerSink<'a> {
 }
 
 impl EulerSink<'_> {
+    #[inline(always)]
     fn write(&self, i: usize, old: &[f64], r: &[f64], out: &mut [f64]) -> bool {
         let ns = self.old.grid.ns;
         let o = &old[i * ns..(i + 1) * ns];
@@ -34,9 +35,11 @@ impl EulerSink<'_> {
 }
 
 impl Sink for EulerSink<'_> {
+    #[inline(always)]
     fn q_row(&self, i: usize, [r1, r2]: [&[f64]; 2], [o1, o2]: [&mut [f64]; 2]) -> bool {
         self.write(i, &self.old.q1, r1, o1) & self.write(i, &self.old.q2, r2, o2)
     }
+    #[inline(always)]
     fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
         self.write(i, &self.old.u, ru, ou) & self.write(i, &self.old.v, rv, ov) & self.write(i, &self.old.w, rw, ow)
     }
