@@ -359,8 +359,9 @@ type StripFn<S> = fn(&Rhs, usize, &Fields, &mut Scratch, &S, OutStrip) -> bool;
 
 /// One strip of [`Rhs::apply`], compiled also for AVX2 and AVX-512 and
 /// chosen at run time by the CPU (`multiversion`), the portable build
-/// otherwise: 0.71 of the portable step time at 614² on this machine's
-/// AVX-512 (issue 14). Wider vectors do the same IEEE operations lane by
+/// otherwise: the AVX2 version takes 0.73 of the portable step time at 614²
+/// on the development VM (whose CPU reports AVX2 but no AVX-512; issue 14).
+/// Wider vectors do the same IEEE operations lane by
 /// lane and Rust never contracts `a·b + c` into a fused multiply-add, so
 /// every version gives bit-identical rates (the test
 /// `every_instruction_set_gives_the_same_bits` compares them).
