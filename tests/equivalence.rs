@@ -7,7 +7,10 @@
 //! The reduced problem is the quick profile's cylinder (64 × 256 points,
 //! `lz = 64`, `R = 100`) to `t = 6000`, director at 45°, noise 1e-3 on `w`;
 //! `fd2-euler` runs at `dt = 0.2`, its largest step stable over the run
-//! (NOTES.md), `fd2-rkc2` at the tolerance the `paper` profile uses.
+//! (NOTES.md), `fd2-rkc2` at the tolerance and largest step the `paper`
+//! profile uses. Without the bound on the step (issue 14, item 2: steps no
+//! longer end at series rows) this test fails: ψ at λ = 0.01 differs by
+//! 0.013° at t = 6000, the labels still agree (measured).
 
 use serde_json::Value;
 use workspace_tests::scratch;
@@ -42,7 +45,7 @@ labels = ["lambda=+0.01", "lambda=-0.01", "lambda=-0.05"]
 lambda = [0.01, -0.01, -0.05]
 
 [profiles.fast]
-time = { scheme = "fd2-rkc2", dt = 0.1, tolerance = 1e-5 }
+time = { scheme = "fd2-rkc2", dt = 0.1, tolerance = 1e-5, dt_max = 50.0 }
 "#;
 
 fn analyses(out: &str) -> Vec<Value> {

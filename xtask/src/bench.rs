@@ -131,6 +131,9 @@ pub fn run(quick: bool) -> i32 {
     for &(nz, ns, steps) in &[
         (614usize, 614usize, if quick { 20 } else { 200 }),
         (256, 256, if quick { 100 } else { 1000 }),
+        // States of 60 MB each, far beyond the L3: the rate per point says
+        // whether the step is bound by memory or by arithmetic.
+        (1228, 1228, if quick { 5 } else { 50 }),
     ] {
         for &(t, b) in &bw {
             let s = seconds_per_step(nz, ns, t, steps);
@@ -152,6 +155,7 @@ pub fn run(quick: bool) -> i32 {
         "  time to T = {t_end} at 614x614 on {} thread(s), Fig. 2a-like state (extrapolated from timed segments):",
         threads.last().unwrap_or(&1)
     );
+    let mut euler_step = f64::NAN;
     for &(name, dt) in &[
         ("fd2-euler", 0.05),
         ("fd2-euler", 0.2),
@@ -163,12 +167,23 @@ pub fn run(quick: bool) -> i32 {
         let (per, stages) = scheme_step_time(name, dt, steps);
         let n = (t_end / dt).round();
         let stage_note = stages.map_or(String::new(), |s| format!(", {s} stages"));
+        if name == "fd2-euler" && dt == 0.05 {
+            euler_step = per;
+        }
         println!(
             "    {name:<10} dt = {dt:<5} {:>8.2} ms/step{stage_note:<12} {:>8} steps → {:>6.1} min",
             per * 1e3,
             n,
             n * per / 60.0
         );
+        if let Some(s) = stages {
+            // A step is F(yₙ), the first stage's update and s − 1 fused stages.
+            println!(
+                "      one stage ≈ {:.2} ms = {:.2} fd2-euler steps",
+                per * 1e3 / s as f64,
+                per / s as f64 / euler_step
+            );
+        }
     }
     println!("  (fixed-step fd2-rkc2 is stability-limited here, not accuracy-validated at these steps)");
     if !quick {
@@ -182,7 +197,8 @@ pub fn run(quick: bool) -> i32 {
 }
 
 /// The Fig. 2a-like run on the paper's grid to `t_end`, adaptive fd2-rkc2 at
-/// tolerance 1e-5, in a temporary work directory; `(seconds, steps, rejected)`.
+/// tolerance 1e-5 and steps ≤ 50 (the `paper` profile), in a temporary work
+/// directory; `(seconds, steps, rejected)`.
 fn adaptive_paper_run(t_end: f64) -> (f64, u64, u64) {
     use solver::checkpoint::WorkDir;
     use solver::run::{run, Control, Silent, SimSpec, TimeSpec};
@@ -198,7 +214,8 @@ fn adaptive_paper_run(t_end: f64) -> (f64, u64, u64) {
             save_every: t_end / 5.0,
             series_every: 50.0,
             tolerance: Some(1e-5),
-            dt_max: None,
+            // The paper profile's bound (README, "Fast solver").
+            dt_max: Some(50.0),
         },
         initial: init,
     };

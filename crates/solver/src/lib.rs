@@ -18,5 +18,7 @@ pub use scheme::{Scheme, SCHEMES};
 /// Bumped whenever a change can move the numbers of a simulation, so
 /// content hashes of cached runs change with it (2: series gained φ̄,
 /// anisotropy, mean order and the axial kymograph lines; 3: the director
-/// uniformity, lines along `s`, disordered initial nematics).
-pub const NUMERICS_VERSION: u32 = 3;
+/// uniformity, lines along `s`, disordered initial nematics; 4: adaptive
+/// steps no longer end at series times, whose rows are the scheme's dense
+/// output).
+pub const NUMERICS_VERSION: u32 = 4;

@@ -232,6 +232,10 @@ pub struct Rkc2 {
     /// Coefficients by stage count, so adaptive steps allocate only when a
     /// stage count first appears.
     by_stages: Vec<Option<Coefficients>>,
+    /// After an accepted attempt: the stage buffer that holds the step's
+    /// start `yₙ`, and its length `h` (then `f1` holds `F(yₙ)` and `f0`
+    /// `F(yₙ₊₁)`), for [`Scheme::interpolate`].
+    accepted: Option<(usize, f64)>,
 }
 
 impl Rkc2 {
@@ -278,6 +282,7 @@ impl Scheme for Rkc2 {
         }
         let coef = self.by_stages[s].get_or_insert_with(|| Coefficients::new(s)).clone();
         self.coef = Some((dt, coef));
+        self.accepted = None;
         let Ok(k) = self.stages_into(rhs, state, next, dt, !self.f0_valid) else {
             return Some(Err(StepFailure));
         };
@@ -293,6 +298,7 @@ impl Scheme for Rkc2 {
             std::mem::swap(state, &mut self.stage[k]);
             std::mem::swap(&mut self.f0, &mut self.f1);
             self.f0_valid = true;
+            self.accepted = Some((k, dt));
         } else {
             self.f0_valid = true; // F(yₙ) is still the state's
         }
@@ -307,10 +313,52 @@ impl Scheme for Rkc2 {
             let rho = self.rho.expect("set by prepare");
             self.coef = Some((dt, Coefficients::for_stiffness(dt * rho)));
         }
+        self.accepted = None;
         let k = self.stages_into(rhs, state, next, dt, true)?;
         std::mem::swap(state, &mut self.stage[k]);
         self.f0_valid = false;
         Ok(())
+    }
+
+    fn dense_output(&self) -> bool {
+        true
+    }
+
+    /// The cubic Hermite interpolant through `yₙ, F(yₙ)` and `yₙ₊₁, F(yₙ₊₁)`,
+    /// the dense output of Sommeijer, Shampine & Verwer's RKC code: third
+    /// order locally, beyond the method's second, and free, since the error
+    /// estimate already needs `F(yₙ₊₁)`.
+    fn interpolate(&self, state: &Fields, theta: f64, out: &mut Fields) {
+        use rayon::prelude::*;
+        let (k, h) = self.accepted.expect("interpolate follows an accepted attempt");
+        let (y0, f0, f1) = (
+            &self.stage[k],
+            self.f1.as_ref().expect("set by prepare"),
+            self.f0.as_ref().expect("set by prepare"),
+        );
+        // The ends exactly (the polynomial gives them up to the sign of zero).
+        if theta == 0.0 || theta == 1.0 {
+            out.clone_from(if theta == 0.0 { y0 } else { state });
+            return;
+        }
+        let (t2, t3) = (theta * theta, theta * theta * theta);
+        let c = [
+            2.0 * t3 - 3.0 * t2 + 1.0,
+            h * (t3 - 2.0 * t2 + theta),
+            3.0 * t2 - 2.0 * t3,
+            h * (t3 - t2),
+        ];
+        let ns = state.grid.ns;
+        for f in Field::ALL {
+            let (a, b, p, q) = (y0.get(f), f0.get(f), state.get(f), f1.get(f));
+            out.get_mut(f).par_chunks_mut(ns).enumerate().for_each(|(i, row)| {
+                let r = i * ns..(i + 1) * ns;
+                let (a, b, p, q) = (&a[r.clone()], &b[r.clone()], &p[r.clone()], &q[r]);
+                for j in 0..ns {
+                    row[j] = c[0] * a[j] + c[1] * b[j] + c[2] * p[j] + c[3] * q[j];
+                }
+            });
+        }
     }
 }
 

@@ -225,7 +225,12 @@ struct Outputs<'a> {
 
 impl Outputs<'_> {
     fn series(&mut self, at: &mut Position, state: &Fields, dt: f64) -> Result<(), RunError> {
-        let row = series_row(self.rhs, self.model, state, &mut self.rates, at.time, dt);
+        self.series_at(at, state, at.time, dt)
+    }
+
+    /// A series row of `state` at `time` (a dense-output row inside a step).
+    fn series_at(&mut self, at: &mut Position, state: &Fields, time: f64, dt: f64) -> Result<(), RunError> {
+        let row = series_row(self.rhs, self.model, state, &mut self.rates, time, dt);
         self.work.append_series(&row)?;
         at.series_rows += 1;
         Ok(())
@@ -328,8 +333,14 @@ fn fixed_steps(
     Ok(())
 }
 
-/// Adaptive steps: each attempt is clipped so that output times
-/// (`k·save_every`, `k·series_every`, `t_end`) are hit exactly.
+/// Adaptive steps: each attempt is clipped so that frame times
+/// (`k·save_every`, `t_end`) are hit exactly. Series rows stay at exact
+/// multiples of `series_every` (a uniform time axis for the analysis) but do
+/// not cut steps short: a row inside a step is the scheme's dense output at
+/// its time ([`Scheme::interpolate`]), a row at a step's end is the state
+/// itself. A scheme without dense output ends steps at series times too.
+/// (Before `NUMERICS_VERSION` 4 every scheme did, which capped the step at
+/// `series_every`: issue 14, item 2.)
 fn adaptive_steps(
     scheme: &mut dyn crate::Scheme,
     entry: &crate::scheme::SchemeEntry,
@@ -344,10 +355,16 @@ fn adaptive_steps(
     let checkpoint_interval = out.control.checkpoint_every_steps.map(|c| c as f64 * t.dt);
     let mut last_checkpoint = at.time;
     let mut next = Fields::zeros(state.grid);
+    let dense = scheme.dense_output();
+    let mut inside = if dense { Some(Fields::zeros(state.grid)) } else { None };
+    let series_time = |rows: u64| (rows as f64 * t.series_every).min(t.t_end);
     while at.time < t.t_end {
         let next_frame = (at.frames as f64 * t.save_every).min(t.t_end);
-        let next_series = (at.series_rows as f64 * t.series_every).min(t.t_end);
-        let target = next_frame.min(next_series);
+        let target = if dense {
+            next_frame
+        } else {
+            next_frame.min(series_time(at.series_rows))
+        };
         let h = at.dt.min(dt_max).min(target - at.time);
         let clipped = h < at.dt.min(dt_max);
         let err = match scheme.attempt(out.rhs, &mut state, &mut next, h, tol) {
@@ -362,14 +379,30 @@ fn adaptive_steps(
             continue;
         }
         at.step += 1;
+        let start = at.time;
         at.time = if (at.time + h - target).abs() <= 1e-12 * target.max(1.0) {
             target
         } else {
             at.time + h
         };
         at.dt = if clipped { at.dt.max(proposal) } else { proposal };
+        if let Some(inside) = inside.as_mut() {
+            // Rows due up to the step's end, each at its exact time; one
+            // within rounding of the end is the end state itself.
+            loop {
+                let ts = series_time(at.series_rows);
+                if (ts - at.time).abs() <= 1e-12 * at.time.max(1.0) {
+                    out.series_at(at, &state, ts, h)?;
+                    break;
+                } else if ts > at.time {
+                    break;
+                }
+                scheme.interpolate(&state, (ts - start) / h, inside);
+                out.series_at(at, inside, ts, h)?;
+            }
+        }
         let due = Due {
-            series: at.time == next_series,
+            series: !dense && at.time == series_time(at.series_rows),
             frame: at.time == next_frame,
             checkpoint: checkpoint_interval.is_some_and(|c| at.time - last_checkpoint >= c),
             last: at.time >= t.t_end,

@@ -48,6 +48,17 @@ pub trait Scheme: Send {
     fn stages(&self) -> Option<usize> {
         None
     }
+    /// Whether [`Scheme::interpolate`] gives the state inside an accepted
+    /// adaptive step, so that the runner need not end steps at series times.
+    fn dense_output(&self) -> bool {
+        false
+    }
+    /// Dense output: writes into `out` the state at `t + θ·h` of the last
+    /// accepted [`Scheme::attempt`] (from `t` to `t + h`, `state` its end,
+    /// `0 ≤ θ ≤ 1`). Only called when [`Scheme::dense_output`] says so.
+    fn interpolate(&self, _state: &Fields, _theta: f64, _out: &mut Fields) {
+        unreachable!("a scheme without dense output was asked to interpolate")
+    }
 }
 
 /// A minimal complex number, so stability polynomials need no dependency.

@@ -581,6 +581,51 @@ mod rkc2 {
         }
     }
 
+    /// The dense output (issue 14, item 2) inside one accepted step of `h`
+    /// from the smooth problem's start: its ends are the step's ends bit for
+    /// bit, and its middle converges at third order (the cubic Hermite
+    /// interpolant through a second-order step) against RKC2 at steps of
+    /// h/256.
+    #[test]
+    fn dense_output_is_third_order_inside_a_step() {
+        let (s, _) = smooth_problem();
+        let y0 = s.initial.build(s.grid);
+        let rhs = s.rhs(&y0);
+        // From h = 0.4 the first halving is not yet asymptotic (order 1.95
+        // measured; the stage count changes with h), as for the global order.
+        let hs = [0.2, 0.1, 0.05, 0.025];
+        let errors: Vec<f64> = hs
+            .iter()
+            .map(|&h| {
+                let mut scheme = Rkc2::default();
+                scheme.prepare(&rhs, &y0, h);
+                let (mut y, mut next, mut out) = (y0.clone(), Fields::zeros(s.grid), Fields::zeros(s.grid));
+                let err = scheme
+                    .attempt(&rhs, &mut y, &mut next, h, 1e9)
+                    .expect("adaptive")
+                    .expect("stable");
+                assert!(err <= 1.0, "accepted");
+                scheme.interpolate(&y, 1.0, &mut out);
+                assert_eq!(super::bits(&out), super::bits(&y), "θ = 1 is the step's end");
+                scheme.interpolate(&y, 0.0, &mut out);
+                assert_eq!(super::bits(&out), super::bits(&y0), "θ = 0 is the step's start");
+                scheme.interpolate(&y, 0.5, &mut out);
+                let mut reference = y0.clone();
+                let mut fine = Rkc2::default();
+                fine.prepare(&rhs, &y0, h / 256.0);
+                advance(&mut fine, &rhs, &mut reference, &mut next, h / 256.0, 128);
+                max_diff(&out, &reference)
+            })
+            .collect();
+        for k in 0..hs.len() - 1 {
+            let order = (errors[k] / errors[k + 1]).log2();
+            assert!(
+                (2.6..3.6).contains(&order),
+                "halving {k}: order {order:.2} (errors {errors:?})"
+            );
+        }
+    }
+
     #[test]
     fn agrees_with_fd2_euler_on_a_reduced_problem() {
         // Both schemes solve the same semi-discrete system: Euler at a small
@@ -665,9 +710,13 @@ mod adaptive {
         for tol in [1e-3, 1e-5, 1e-7] {
             let (f, fin, series) = final_state(&spec("fd2-rkc2", 0.01, Some(tol)));
             errors.push(max_diff(&f, &reference));
-            // The dt history is in the series; steps grew past Euler's limit.
+            // The dt history is in the series; steps grew past Euler's limit,
+            // ended at frames (every 20) but not at rows (every 2), and the
+            // rows are at exact multiples of the series interval all the same.
             let dts: Vec<f64> = series.iter().map(|r| r.scalars.dt).collect();
-            assert!(dts.iter().skip(1).all(|&d| d > 0.0 && d <= 2.0 + 1e-12));
+            assert!(dts.iter().skip(1).all(|&d| d > 0.0 && d <= 20.0 + 1e-12));
+            let times: Vec<f64> = series.iter().map(|r| r.scalars.time).collect();
+            assert_eq!(times, (0..=20).map(|k| 2.0 * k as f64).collect::<Vec<_>>());
             assert!(
                 fin.steps > 0 && (fin.rejected as f64) < 0.5 * fin.steps as f64,
                 "{fin:?}"
@@ -704,6 +753,38 @@ mod adaptive {
             "the controller should reach the sampling interval (max dt {dt_max}, {} steps)",
             fin.steps
         );
+    }
+
+    /// The series interval is output only (issue 14, item 2): rows inside a
+    /// step are the dense output, so sampling every 0.5 or every 5 gives the
+    /// same steps and the same fields bit for bit, and the rows the two
+    /// runs share (every 5) agree to the interpolant's accuracy.
+    #[test]
+    fn the_series_interval_does_not_change_the_run() {
+        let run_with = |every: f64| {
+            let mut sp = spec("fd2-rkc2", 0.01, Some(1e-5));
+            sp.time.series_every = every;
+            final_state(&sp)
+        };
+        let ((fine, fine_run, fine_rows), (coarse, coarse_run, coarse_rows)) = (run_with(0.5), run_with(5.0));
+        assert_eq!(super::bits(&fine), super::bits(&coarse));
+        assert_eq!(
+            (fine_run.steps, fine_run.rejected),
+            (coarse_run.steps, coarse_run.rejected)
+        );
+        assert_eq!((fine_rows.len(), coarse_rows.len()), (81, 9));
+        let steps_longer_than_a_row = fine_rows.iter().filter(|r| r.scalars.dt > 0.5).count();
+        assert!(steps_longer_than_a_row > 40, "the steps should outgrow the rows");
+        for (k, c) in coarse_rows.iter().enumerate() {
+            let f = &fine_rows[10 * k];
+            assert_eq!(f.scalars.time, c.scalars.time);
+            assert_eq!(
+                f.scalars.free_energy.to_bits(),
+                c.scalars.free_energy.to_bits(),
+                "t = {}",
+                c.scalars.time
+            );
+        }
     }
 
     #[test]
@@ -797,9 +878,21 @@ mod nonlinear_equivalence {
     #[test]
     fn adaptive_rkc2_reproduces_fd2_euler_into_the_nonlinear_regime() {
         // Euler at its largest stable step (NOTES.md: dt = 0.2) against RKC2
-        // at tolerance 1e-5, which takes steps of ~50 here.
+        // at tolerance 1e-5 with steps of at most 50, as the paper profiles
+        // run it. The bound on the step is what keeps the growth phase
+        // accurate: the error estimate weighs errors by tol·(1 + |y|), so
+        // while w is ~1e-4 it sees an absolute 1e-5 and lets a mode growing
+        // at σ ≈ 1.7e-3 take steps of 400 (σh ≈ 0.7, where RKC2's R(σh)
+        // is off e^{σh} by several per cent). Measured here (max relative
+        // error of rms w over the series, and of the frames): dt_max 25:
+        // 254 steps, 1.2e-3, 3.9e-4; 50: 137, 2.2e-3, 1.9e-3; 100: 89,
+        // 1.1e-2, 9.9e-3; 200: 75, 3.3e-2, 2.9e-2; none: 71, 5.9e-2. The
+        // series interval used to impose this bound by accident (steps ended
+        // at every row); `time.dt_max` states it (issue 14, item 2).
         let (euler, es, _) = frames_and_series(&spec("fd2-euler", 0.2, None));
-        let (rkc, rs, steps) = frames_and_series(&spec("fd2-rkc2", 0.1, Some(1e-5)));
+        let mut fast = spec("fd2-rkc2", 0.1, Some(1e-5));
+        fast.time.dt_max = Some(50.0);
+        let (rkc, rs, steps) = frames_and_series(&fast);
         assert!(steps < 400, "RKC2 should need few steps: {steps}");
         let w_rms_final = es.last().unwrap().scalars.w_rms;
         assert!(
