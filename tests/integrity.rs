@@ -131,8 +131,12 @@ fn verify_checks_the_whole_cache() {
 #[test]
 fn a_hash_being_computed_elsewhere_is_waited_for_not_computed_twice() {
     let s = scratch![];
+    // Long enough that the first is still computing when the second starts
+    // (3 s after the first's work directory appears): at t_end = 8000 the
+    // faster kernel of issue 14 finished it in 2.4 s on one thread, and the
+    // second then found the result cached instead of waiting for it.
     let single = SIM
-        .replace("t_end = 400.0", "t_end = 8000.0")
+        .replace("t_end = 400.0", "t_end = 40000.0")
         .replace("[figure]\nkind = \"kymograph\"\n", "");
     let sweep = format!("{single}\n[sweep]\nlambda = [-0.05, 0.01]\n").replace("id = \"tiny\"", "id = \"tiny-sweep\"");
     std::fs::write(s.path("one.toml"), &single).unwrap();
