@@ -18,7 +18,21 @@ pub use scheme::{Scheme, SCHEMES};
 /// Bumped whenever a change can move the numbers of a simulation, so
 /// content hashes of cached runs change with it (2: series gained φ̄,
 /// anisotropy, mean order and the axial kymograph lines; 3: the director
-/// uniformity, lines along `s`, disordered initial nematics; 4: adaptive
-/// steps no longer end at series times, whose rows are the scheme's dense
-/// output).
-pub const NUMERICS_VERSION: u32 = 4;
+/// uniformity, lines along `s`, disordered initial nematics).
+pub const NUMERICS_VERSION: u32 = 3;
+
+/// The same for adaptive runs (`time.tolerance`), which moved once more
+/// (4: steps no longer end at series rows, whose rows are the scheme's
+/// dense output). Fixed-step runs are bit-identical to version 3, so their
+/// cached results, hours of `fd2-euler` each at the paper's scale, stay
+/// valid.
+pub const ADAPTIVE_NUMERICS_VERSION: u32 = 4;
+
+/// The version of the code that turns `spec` into numbers, for its hash.
+pub fn numerics_version(spec: &SimSpec) -> u32 {
+    if spec.time.tolerance.is_some() {
+        ADAPTIVE_NUMERICS_VERSION
+    } else {
+        NUMERICS_VERSION
+    }
+}

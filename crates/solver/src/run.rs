@@ -339,7 +339,7 @@ fn fixed_steps(
 /// not cut steps short: a row inside a step is the scheme's dense output at
 /// its time ([`Scheme::interpolate`]), a row at a step's end is the state
 /// itself. A scheme without dense output ends steps at series times too.
-/// (Before `NUMERICS_VERSION` 4 every scheme did, which capped the step at
+/// (Before `ADAPTIVE_NUMERICS_VERSION` 4 every scheme did, which capped the step at
 /// `series_every`: issue 14, item 2.)
 fn adaptive_steps(
     scheme: &mut dyn crate::Scheme,

@@ -57,7 +57,7 @@ impl RunSpec {
             RunSpec::LinearStabilityMap { .. } | RunSpec::LinearSpectrum { .. } | RunSpec::LinearMode { .. } => {
                 linear::NUMERICS_VERSION
             }
-            RunSpec::Simulation { .. } => solver::NUMERICS_VERSION,
+            RunSpec::Simulation { sim } => solver::numerics_version(sim),
         }
     }
 
