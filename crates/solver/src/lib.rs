@@ -26,7 +26,7 @@ pub const NUMERICS_VERSION: u32 = 3;
 /// dense output). Fixed-step runs are bit-identical to version 3, so their
 /// cached results, hours of `fd2-euler` each at the paper's scale, stay
 /// valid.
-pub const ADAPTIVE_NUMERICS_VERSION: u32 = 4;
+pub(crate) const ADAPTIVE_NUMERICS_VERSION: u32 = 4;
 
 /// The version of the code that turns `spec` into numbers, for its hash.
 pub fn numerics_version(spec: &SimSpec) -> u32 {
