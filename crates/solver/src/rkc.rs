@@ -112,10 +112,15 @@ impl Coefficients {
 }
 
 /// Writes `Yⱼ = c0·Y0 + μ·Yⱼ₋₁ + ν·Yⱼ₋₂ + μ̃h·F(Yⱼ₋₁) + γ̃h·F0` row by row.
+/// `Yⱼ₋₂` is read from `y2`, or, when that is `None`, from the output row
+/// itself before it is overwritten: from the third stage on, `Yⱼ` takes the
+/// buffer of `Yⱼ₋₂`, which no later stage reads. Writing over a row just
+/// read saves the write-allocate read of a fresh buffer (a stage streams
+/// five arrays instead of six) and a third stage buffer.
 struct StageSink<'a> {
     y0: &'a Fields,
     y1: &'a Fields,
-    y2: &'a Fields,
+    y2: Option<&'a Fields>,
     f0: &'a Fields,
     c: [f64; 5],
 }
@@ -125,23 +130,48 @@ impl StageSink<'_> {
     fn write(&self, f: Field, i: usize, rate: &[f64], out: &mut [f64]) -> bool {
         let ns = self.y0.grid.ns;
         let r = i * ns..(i + 1) * ns;
-        let (a, b, c, d) = (
+        let (a, b, d) = (
             &self.y0.get(f)[r.clone()],
             &self.y1.get(f)[r.clone()],
-            &self.y2.get(f)[r.clone()],
-            &self.f0.get(f)[r],
+            &self.f0.get(f)[r.clone()],
         );
-        let [c0, mu, nu, mth, gth] = self.c;
-        let mut bad = 0u64;
-        for j in 0..ns {
-            let x = c0 * a[j] + mu * b[j] + nu * c[j] + mth * rate[j] + gth * d[j];
-            out[j] = x;
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
-            bad |= u64::from(out_of_range);
+        match self.y2 {
+            Some(y2) => combine(self.c, [a, b, &y2.get(f)[r], rate, d], out),
+            None => combine_in_place(self.c, [a, b, rate, d], out),
         }
-        bad == 0
     }
+}
+
+/// One row of the stage combination of `[Y0, Yⱼ₋₁, Yⱼ₋₂, rate, F0]` into
+/// `out`; `false` if a value is out of range.
+#[inline(always)]
+fn combine(k: [f64; 5], [a, b, c, rate, d]: [&[f64]; 5], out: &mut [f64]) -> bool {
+    let [c0, mu, nu, mth, gth] = k;
+    let mut bad = 0u64;
+    for j in 0..out.len() {
+        let x = c0 * a[j] + mu * b[j] + nu * c[j] + mth * rate[j] + gth * d[j];
+        out[j] = x;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
+        bad |= u64::from(out_of_range);
+    }
+    bad == 0
+}
+
+/// [`combine`] with `Yⱼ₋₂` the row being overwritten: the same arithmetic
+/// in the same order, so the same bits.
+#[inline(always)]
+fn combine_in_place(k: [f64; 5], [a, b, rate, d]: [&[f64]; 4], out: &mut [f64]) -> bool {
+    let [c0, mu, nu, mth, gth] = k;
+    let mut bad = 0u64;
+    for j in 0..out.len() {
+        let x = c0 * a[j] + mu * b[j] + nu * out[j] + mth * rate[j] + gth * d[j];
+        out[j] = x;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
+        bad |= u64::from(out_of_range);
+    }
+    bad == 0
 }
 
 impl Sink for StageSink<'_> {
@@ -152,18 +182,6 @@ impl Sink for StageSink<'_> {
     #[inline(always)]
     fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
         self.write(Field::U, i, ru, ou) & self.write(Field::V, i, rv, ov) & self.write(Field::W, i, rw, ow)
-    }
-}
-
-/// `stage[out]` to write, and the other stages to read (`None` at `out`).
-fn write_one(stage: &mut [Fields], out: usize) -> (&mut Fields, [Option<&Fields>; 3]) {
-    let [a, b, c] = stage else {
-        unreachable!("three stage buffers")
-    };
-    match out {
-        0 => (a, [None, Some(b), Some(c)]),
-        1 => (b, [Some(a), None, Some(c)]),
-        _ => (c, [Some(a), Some(b), None]),
     }
 }
 
@@ -221,7 +239,7 @@ pub struct Rkc2 {
     /// Spectral radius (with margin) from `prepare`, or from the first
     /// state stepped when the scheme is driven without it.
     rho: Option<f64>,
-    /// `F(yₙ)` and three rotating stage buffers.
+    /// `F(yₙ)` and two alternating stage buffers.
     f0: Option<Fields>,
     stage: Vec<Fields>,
     /// `F` at the candidate of an adaptive attempt; becomes `F(yₙ)` of the
@@ -257,7 +275,7 @@ impl Scheme for Rkc2 {
         self.f0 = Some(Fields::zeros(initial.grid));
         self.f1 = Some(Fields::zeros(initial.grid));
         self.f0_valid = false;
-        self.stage = (0..3).map(|_| Fields::zeros(initial.grid)).collect();
+        self.stage = (0..2).map(|_| Fields::zeros(initial.grid)).collect();
     }
 
     fn amplification(&self, z: C) -> C {
@@ -381,18 +399,22 @@ impl Rkc2 {
             return Err(StepFailure);
         }
         let f0 = &*f0;
-        // Y1 = yₙ + μ̃₁ h F0.
+        // Y1 = yₙ + μ̃₁ h F0 into buffer 0; Y2 into buffer 1 (its Yⱼ₋₂ is Y0 =
+        // yₙ, which must survive); from Y3 on each stage overwrites its
+        // Yⱼ₋₂, so the two buffers alternate.
         axpy(&mut self.stage[0], state, c.mu_tilde_1 * dt, f0);
-        // Indices of Yⱼ₋₁, Yⱼ₋₂ (None: Y0 = yₙ itself) and the output buffer.
-        let (mut prev, mut prev2, mut out): (usize, Option<usize>, usize) = (0, None, 1);
-        for &(mu, nu, mt, gt) in &c.stages {
-            let (target, read) = write_one(&mut self.stage, out);
-            let y1 = read[prev].expect("Yⱼ₋₁ is not the output");
-            let y2 = prev2.map_or(state, |k| read[k].expect("Yⱼ₋₂ is not the output"));
+        for (j, &(mu, nu, mt, gt)) in c.stages.iter().enumerate() {
+            // Stage j + 2 reads Yⱼ₊₁ from buffer j % 2 and writes buffer (j + 1) % 2.
+            let (first, second) = self.stage.split_at_mut(1);
+            let (y1, target) = if j % 2 == 0 {
+                (&first[0], &mut second[0])
+            } else {
+                (&second[0], &mut first[0])
+            };
             let sink = StageSink {
                 y0: state,
                 y1,
-                y2,
+                y2: (j == 0).then_some(state),
                 f0,
                 c: [1.0 - mu - nu, mu, nu, mt * dt, gt * dt],
             };
@@ -400,10 +422,8 @@ impl Rkc2 {
                 next.clone_from(target);
                 return Err(StepFailure);
             }
-            let free = prev2.unwrap_or(3 - prev - out);
-            (prev2, prev, out) = (Some(prev), out, free);
         }
-        Ok(prev)
+        Ok(c.stages.len() % 2)
     }
 }
 
