@@ -22,34 +22,61 @@ pub fn free_energy(f: &Fields, c: &Coefficients) -> f64 {
     let g = f.grid;
     let (nz, ns) = (g.nz, g.ns);
     let (dz, ds) = (g.dz(), g.ds());
-    let at = |x: &[f64], i: usize, j: usize| x[(i % nz) * ns + (j % ns)];
     sum_rows(nz, |i| {
+        let (u, v, w) = (Rows3::of(&f.u, i, g), Rows3::of(&f.v, i, g), Rows3::of(&f.w, i, g));
+        let (r1, r2) = (Rows3::of(&f.q1, i, g), Rows3::of(&f.q2, i, g));
         let mut acc = 0.0;
         for j in 0..ns {
-            let (ip, im, jp, jm) = (i + 1, i + nz - 1, j + 1, j + ns - 1);
-            let cz = |x: &[f64]| (at(x, ip, j) - at(x, im, j)) / (2.0 * dz);
-            let cs = |x: &[f64]| (at(x, i, jp) - at(x, i, jm)) / (2.0 * ds);
-            let (wz, ws, w) = (cz(&f.w), cs(&f.w), at(&f.w, i, j));
-            let ezz = cz(&f.u) + 0.5 * wz * wz;
-            let ess = cs(&f.v) - w * c.inv_r + 0.5 * ws * ws;
-            let ezs = 0.5 * (cs(&f.u) + cz(&f.v)) + 0.5 * wz * ws;
+            let (jp, jm) = neighbours(j, ns);
+            let cz = |x: &Rows3| (x.p[j] - x.m[j]) / (2.0 * dz);
+            let cs = |x: &Rows3| (x.c[jp] - x.c[jm]) / (2.0 * ds);
+            let (wz, ws, w0) = (cz(&w), cs(&w), w.c[j]);
+            let ezz = cz(&u) + 0.5 * wz * wz;
+            let ess = cs(&v) - w0 * c.inv_r + 0.5 * ws * ws;
+            let ezs = 0.5 * (cs(&u) + cz(&v)) + 0.5 * wz * ws;
             let elastic =
                 0.5 * (c.c * (ezz + c.nu * ess) * ezz + c.c * (ess + c.nu * ezz) * ess + 2.0 * c.g * ezs * ezs);
-            let lap = (at(&f.w, ip, j) + at(&f.w, im, j) - 2.0 * w) / (dz * dz)
-                + (at(&f.w, i, jp) + at(&f.w, i, jm) - 2.0 * w) / (ds * ds);
-            let (q1, q2) = (at(&f.q1, i, j), at(&f.q2, i, j));
+            let lap = (w.p[j] + w.m[j] - 2.0 * w0) / (dz * dz) + (w.c[jp] + w.c[jm] - 2.0 * w0) / (ds * ds);
+            let (q1, q2) = (r1.c[j], r2.c[j]);
             let trq2 = 2.0 * (q1 * q1 + q2 * q2);
-            let fwd = |x: &[f64]| {
-                let (a, b) = ((at(x, ip, j) - at(x, i, j)) / dz, (at(x, i, jp) - at(x, i, j)) / ds);
+            let fwd = |x: &Rows3| {
+                let (a, b) = ((x.p[j] - x.c[j]) / dz, (x.c[jp] - x.c[j]) / ds);
                 a * a + b * b
             };
             acc += 0.5 * c.d * lap * lap + elastic - 0.5 * c.a * (1.0 - 0.5 * trq2) * trq2
-                + c.l * (fwd(&f.q1) + fwd(&f.q2))
+                + c.l * (fwd(&r1) + fwd(&r2))
                 + c.lambda_h * (q1 * (ezz - ess) + 2.0 * q2 * ezs)
-                - c.p * w;
+                - c.p * w0;
         }
         acc
     }) * g.cell_area()
+}
+
+/// Rows `i − 1`, `i`, `i + 1` (periodic) of a field. The diagnostics index
+/// rows and columns like this instead of wrapping every access with `%`:
+/// 60 integer divisions a point made a series row cost ~15 ms at 614²
+/// (issue 14); the arithmetic, and so every bit of the result, is the same.
+struct Rows3<'a> {
+    m: &'a [f64],
+    c: &'a [f64],
+    p: &'a [f64],
+}
+
+impl<'a> Rows3<'a> {
+    fn of(x: &'a [f64], i: usize, g: Grid) -> Rows3<'a> {
+        let (nz, ns) = (g.nz, g.ns);
+        let row = |r: usize| &x[r * ns..(r + 1) * ns];
+        Rows3 {
+            m: row((i + nz - 1) % nz),
+            c: row(i),
+            p: row((i + 1) % nz),
+        }
+    }
+}
+
+/// Columns `j + 1` and `j − 1` (periodic).
+fn neighbours(j: usize, ns: usize) -> (usize, usize) {
+    (if j + 1 == ns { 0 } else { j + 1 }, if j == 0 { ns - 1 } else { j - 1 })
 }
 
 /// `Σ(η u̇² + η v̇² + γ ẇ² + (2/Γ)(q̇1² + q̇2²)) dz ds` of the rates.
@@ -124,19 +151,15 @@ pub fn deformation_texture(f: &Fields) -> Texture {
     let g = f.grid;
     let (nz, ns) = (g.nz, g.ns);
     let (cz, cs) = (0.5 / g.dz(), 0.5 / g.ds());
-    let at = |i: usize, j: usize| f.w[(i % nz) * ns + (j % ns)];
-    let gradients = |i: usize, j: usize| {
-        let gz = (at(i + 1, j) - at(i + nz - 1, j)) * cz;
-        let gs = (at(i, j + 1) - at(i, j + ns - 1)) * cs;
-        (gz, gs)
-    };
     // One pass over the gradients: per-row sums of the three components,
     // then the rows in order (thread-count independent, as `sum_rows`).
     let rows: Vec<[f64; 3]> = (0..nz)
         .into_par_iter()
         .map(|i| {
+            let w = Rows3::of(&f.w, i, g);
             (0..ns).fold([0.0; 3], |[zz, ss, zs], j| {
-                let (gz, gs) = gradients(i, j);
+                let (jp, jm) = neighbours(j, ns);
+                let (gz, gs) = ((w.p[j] - w.m[j]) * cz, (w.c[jp] - w.c[jm]) * cs);
                 [zz + gz * gz, ss + gs * gs, zs + gz * gs]
             })
         })
