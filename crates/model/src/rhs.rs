@@ -242,36 +242,16 @@ fn stress_point(c: &Coefficients, k: &Stencil, u: [f64; 4], v: [f64; 4], w: [f64
     }
 }
 
-/// Pass A's stress loop over the interior points of a row. The slices
-/// arrive as separate arguments of a function that is never inlined, so the
-/// compiler knows the eight outputs alias neither each other nor the
-/// fifteen inputs and vectorises; inlined into `pass_a_row`, the same loop
-/// stayed scalar (no-alias is known only for arguments, and checking 23
-/// slices against each other at run time is beyond LLVM's limit).
+/// Pass A's stress loop over the interior points of a row. Each slice is
+/// an argument of its own, so LLVM marks them no-alias (and keeps that as
+/// scoped metadata when it inlines the function): the eight outputs are
+/// known apart from each other and from the fifteen inputs, and the loop
+/// vectorises. Written inside `pass_a_row` over re-borrowed slices it stayed
+/// scalar (checking 23 slices against each other at run time is beyond
+/// LLVM's limit).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)] // each slice its own argument: see above
 fn stress_row(
-    c: &Coefficients,
-    k: &Stencil,
-    u: [&[f64]; 4],
-    v: [&[f64]; 4],
-    w: [&[f64]; 5],
-    q: [&[f64]; 2],
-    out: [&mut [f64]; 8],
-) {
-    let [up, um, ue, uw] = u;
-    let [vp, vm, ve, vw] = v;
-    let [wp, wm, we, ww, wc] = w;
-    let [q1, q2] = q;
-    let [a_zz, a_ss, a_zs, a_fz, a_fs, a_lw, a_ed, a_ez] = out;
-    stress_row_noalias(
-        c, k, up, um, ue, uw, vp, vm, ve, vw, wp, wm, we, ww, wc, q1, q2, a_zz, a_ss, a_zs, a_fz, a_fs, a_lw, a_ed,
-        a_ez,
-    );
-}
-
-#[inline(always)]
-#[allow(clippy::too_many_arguments)] // each slice its own argument: see stress_row
-fn stress_row_noalias(
     c: &Coefficients,
     k: &Stencil,
     up: &[f64],
@@ -536,13 +516,8 @@ impl Rhs {
         let (a_fz, a_fs, a_lw) = (&mut o_fz[1..=n], &mut o_fs[1..=n], &mut o_lw[1..=n]);
         let (a_ed, a_ez) = (&mut edev[1..=n], &mut ezs_row[1..=n]);
         stress_row(
-            &c,
-            &k,
-            [up, um, ue, uw],
-            [vp, vm, ve, vw],
-            [wp, wm, we, ww, wc],
-            [q1, q2],
-            [a_zz, a_ss, a_zs, a_fz, a_fs, a_lw, a_ed, a_ez],
+            &c, &k, up, um, ue, uw, vp, vm, ve, vw, wp, wm, we, ww, wc, q1, q2, a_zz, a_ss, a_zs, a_fz, a_fs, a_lw,
+            a_ed, a_ez,
         );
         if own {
             let (q1r, q2r) = (rows(&f.q1), rows(&f.q2));
@@ -641,6 +616,18 @@ mod tests {
     use super::*;
     use crate::{Field, ModelParams};
 
+    /// Every field excited at every wavenumber, deterministically, with
+    /// values in `[−amplitude/2, amplitude/2)`.
+    fn rough_state(grid: Grid, amplitude: f64) -> Fields {
+        let mut f = Fields::zeros(grid);
+        for (n, field) in Field::ALL.iter().enumerate() {
+            for (k, x) in f.get_mut(*field).iter_mut().enumerate() {
+                *x = amplitude * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
+            }
+        }
+        f
+    }
+
     /// The strip length is a performance choice only: rates are bit-identical
     /// for strips of 1, 5, 16 and all rows (ring slots, halo rows and the
     /// periodic wrap all exercised), so results cannot depend on the thread
@@ -649,12 +636,7 @@ mod tests {
     fn rates_do_not_depend_on_the_strip_length() {
         let grid = Grid::new(37, 29, 37.0, 5.0);
         let coef = Coefficients::new(&ModelParams::default(), 0.0);
-        let mut f = Fields::zeros(grid);
-        for (n, field) in Field::ALL.iter().enumerate() {
-            for (k, x) in f.get_mut(*field).iter_mut().enumerate() {
-                *x = 1e-2 * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
-            }
-        }
+        let f = rough_state(grid, 1e-2);
         let rates = |rows: usize| {
             let mut out = Fields::zeros(grid);
             assert!(Rhs::with_strip_rows(grid, coef, rows).rates(&f, &mut out));
@@ -691,12 +673,7 @@ mod tests {
             ..ModelParams::default()
         };
         let rhs = Rhs::new(grid, Coefficients::new(&params, 1e-3));
-        let mut f = Fields::zeros(grid);
-        for (n, field) in Field::ALL.iter().enumerate() {
-            for (k, x) in f.get_mut(*field).iter_mut().enumerate() {
-                *x = 0.3 * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
-            }
-        }
+        let f = rough_state(grid, 0.3);
         let run = |strip: StripFn<RateSink>| {
             let mut out = Fields::zeros(grid);
             assert!(rhs.apply_with(&f, &mut out, &RateSink, strip));

@@ -111,12 +111,13 @@ impl Coefficients {
     }
 }
 
-/// Writes `Yⱼ = c0·Y0 + μ·Yⱼ₋₁ + ν·Yⱼ₋₂ + μ̃h·F(Yⱼ₋₁) + γ̃h·F0` row by row.
-/// `Yⱼ₋₂` is read from `y2`, or, when that is `None`, from the output row
-/// itself before it is overwritten: from the third stage on, `Yⱼ` takes the
-/// buffer of `Yⱼ₋₂`, which no later stage reads. Writing over a row just
-/// read saves the write-allocate read of a fresh buffer (a stage streams
-/// five arrays instead of six) and a third stage buffer.
+/// Writes `Yⱼ = c0·Y0 + μ·Yⱼ₋₁ + ν·Yⱼ₋₂ + μ̃h·F(Yⱼ₋₁) + γ̃h·F0` row by row
+/// over the output row, which holds `Yⱼ₋₂` already from the third stage on:
+/// `Yⱼ` takes the buffer of `Yⱼ₋₂`, which no later stage reads, and writing
+/// over a row just read saves the write-allocate read of a fresh buffer (a
+/// stage streams five arrays instead of six) and a third stage buffer. For
+/// the second stage `Yⱼ₋₂ = Y0 = yₙ`, which must survive: `y2` holds it and
+/// its row is first copied into the output row.
 struct StageSink<'a> {
     y0: &'a Fields,
     y1: &'a Fields,
@@ -130,48 +131,25 @@ impl StageSink<'_> {
     fn write(&self, f: Field, i: usize, rate: &[f64], out: &mut [f64]) -> bool {
         let ns = self.y0.grid.ns;
         let r = i * ns..(i + 1) * ns;
+        if let Some(y2) = self.y2 {
+            out.copy_from_slice(&y2.get(f)[r.clone()]);
+        }
         let (a, b, d) = (
             &self.y0.get(f)[r.clone()],
             &self.y1.get(f)[r.clone()],
-            &self.f0.get(f)[r.clone()],
+            &self.f0.get(f)[r],
         );
-        match self.y2 {
-            Some(y2) => combine(self.c, [a, b, &y2.get(f)[r], rate, d], out),
-            None => combine_in_place(self.c, [a, b, rate, d], out),
+        let [c0, mu, nu, mth, gth] = self.c;
+        let mut bad = 0u64;
+        for j in 0..ns {
+            let x = c0 * a[j] + mu * b[j] + nu * out[j] + mth * rate[j] + gth * d[j];
+            out[j] = x;
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
+            bad |= u64::from(out_of_range);
         }
+        bad == 0
     }
-}
-
-/// One row of the stage combination of `[Y0, Yⱼ₋₁, Yⱼ₋₂, rate, F0]` into
-/// `out`; `false` if a value is out of range.
-#[inline(always)]
-fn combine(k: [f64; 5], [a, b, c, rate, d]: [&[f64]; 5], out: &mut [f64]) -> bool {
-    let [c0, mu, nu, mth, gth] = k;
-    let mut bad = 0u64;
-    for j in 0..out.len() {
-        let x = c0 * a[j] + mu * b[j] + nu * c[j] + mth * rate[j] + gth * d[j];
-        out[j] = x;
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
-        bad |= u64::from(out_of_range);
-    }
-    bad == 0
-}
-
-/// [`combine`] with `Yⱼ₋₂` the row being overwritten: the same arithmetic
-/// in the same order, so the same bits.
-#[inline(always)]
-fn combine_in_place(k: [f64; 5], [a, b, rate, d]: [&[f64]; 4], out: &mut [f64]) -> bool {
-    let [c0, mu, nu, mth, gth] = k;
-    let mut bad = 0u64;
-    for j in 0..out.len() {
-        let x = c0 * a[j] + mu * b[j] + nu * out[j] + mth * rate[j] + gth * d[j];
-        out[j] = x;
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
-        bad |= u64::from(out_of_range);
-    }
-    bad == 0
 }
 
 impl Sink for StageSink<'_> {
