@@ -217,6 +217,16 @@ pub struct BenchArgs {
     /// Fewer steps: a smoke test of the benchmark itself
     #[arg(long)]
     pub quick: bool,
+    /// Instead: measure whether an exponential integrator on fd2's Fourier-diagonal linear part could
+    /// beat fd2-rkc2, from the last frame of this simulation result (README, "Why there is no exponential integrator")
+    #[arg(long, value_name = "RESULT.h5")]
+    pub exponential: Option<std::path::PathBuf>,
+    /// With --exponential: the ETD2RK steps to try
+    #[arg(long, value_delimiter = ',', default_values_t = [2.0, 5.0, 7.0, 10.0, 50.0], requires = "exponential")]
+    pub steps: Vec<f64>,
+    /// With --exponential: the model time each ETD2RK run covers
+    #[arg(long, default_value_t = 500.0, requires = "exponential")]
+    pub span: f64,
 }
 
 // `movie`

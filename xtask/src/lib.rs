@@ -4,6 +4,7 @@
 
 pub mod analyse;
 pub mod bench;
+mod bench_exponential;
 pub mod catalog;
 pub mod cli;
 pub mod commands;

@@ -5,5 +5,8 @@ use crate::flags::BenchArgs;
 use anyhow::Result;
 
 pub fn run(a: BenchArgs) -> Result<i32> {
-    Ok(crate::bench::run(a.quick))
+    match &a.exponential {
+        Some(result) => crate::bench_exponential::run(result, &a.steps, a.span),
+        None => Ok(crate::bench::run(a.quick)),
+    }
 }
