@@ -7,10 +7,12 @@
 //! The reduced problem is the quick profile's cylinder (64 × 256 points,
 //! `lz = 64`, `R = 100`) to `t = 6000`, director at 45°, noise 1e-3 on `w`;
 //! `fd2-euler` runs at `dt = 0.2`, its largest step stable over the run
-//! (NOTES.md), `fd2-rkc2` at the tolerance and largest step the `paper`
-//! profile uses. Without the bound on the step (issue 14, item 2: steps no
-//! longer end at series rows) this test fails: ψ at λ = 0.01 differs by
-//! 0.013° at t = 6000, the labels still agree (measured).
+//! (NOTES.md), `fd2-rkc2` at the tolerance the `paper` profile uses, with
+//! no `dt_max`: the growth bound (`σh ≤ 0.05`, solver `growth_bound`) is
+//! what keeps its growth phase accurate. Without any bound on the step
+//! (issue 14, item 2: steps no longer end at series rows) this test fails:
+//! ψ at λ = 0.01 differs by 0.013° at t = 6000, the labels still agree
+//! (measured).
 
 use serde_json::Value;
 use workspace_tests::scratch;
@@ -45,7 +47,7 @@ labels = ["lambda=+0.01", "lambda=-0.01", "lambda=-0.05"]
 lambda = [0.01, -0.01, -0.05]
 
 [profiles.fast]
-time = { scheme = "fd2-rkc2", dt = 0.1, tolerance = 1e-5, dt_max = 50.0 }
+time = { scheme = "fd2-rkc2", dt = 0.1, tolerance = 1e-5 }
 "#;
 
 fn analyses(out: &str) -> Vec<Value> {
@@ -145,8 +147,13 @@ fn study(s: &workspace_tests::Scratch, manifest: &str, profile: &str) -> Vec<Val
 /// 10 000 time units by `fd2-euler` at `dt = 0.2` and by adaptive `fd2-rkc2`:
 /// both stationary diamonds with the same mirror modes, and the amplitude,
 /// orientations and two-mode fraction agree to about twice the measured
-/// differences (rms w 1.0e-6 relative, ψ̄ 9e-11 rad, φ̄ 2e-10 rad, peak
-/// weight 6e-7).
+/// differences: rms w 1.6e-6 relative, ψ̄ 2.7e-10 rad, φ̄ 1.6e-10 rad, peak
+/// weight 7.6e-6. These grew with `ADAPTIVE_NUMERICS_VERSION` 5 (they were
+/// 1.0e-6, 9e-11, 2e-10 and 6e-7 with `dt_max = 50`): on a saturated
+/// pattern the growth bound no longer caps the step, so the tolerance of
+/// 1e-5 alone sets it (steps of ~250) and the difference is RKC's error at
+/// that tolerance, not a disagreement: at `tolerance = 1e-6` it shrinks to
+/// 7e-8 (rms w), 8e-11 rad (ψ̄) and 1.9e-6 (weight), measured.
 #[test]
 fn fast_scheme_reaches_the_paper_schemes_diamonds() {
     let s = scratch![];
@@ -165,14 +172,14 @@ fn fast_scheme_reaches_the_paper_schemes_diamonds() {
         }
     }
     let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
-    assert!((we - wf).abs() <= 2.5e-6 * we, "rms w {we} vs {wf}{ctx}");
+    assert!((we - wf).abs() <= 3.5e-6 * we, "rms w {we} vs {wf}{ctx}");
     // Bounds in radians, as measured; the JSON is in degrees.
-    for (k, bound) in [("psi_final_deg", 2e-10_f64), ("phi_final_deg", 5e-10)] {
+    for (k, bound) in [("psi_final_deg", 6e-10_f64), ("phi_final_deg", 5e-10)] {
         let d = (num(e, &[k]) - num(f, &[k])).abs();
         assert!(d <= bound.to_degrees(), "{k} differs by {d}°{ctx}");
     }
     let weight = |v: &Value| num(v, &["pattern", "primary", "weight"]);
-    assert!((weight(e) - weight(f)).abs() <= 1.5e-6, "peak weight{ctx}");
+    assert!((weight(e) - weight(f)).abs() <= 1.5e-5, "peak weight{ctx}");
     let two = |v: &Value| num(v, &["classification", "local", "two_mode_fraction"]);
     assert!((two(e) - two(f)).abs() <= 1e-6, "two-mode fraction{ctx}");
 }

@@ -197,7 +197,7 @@ pub fn run(quick: bool) -> i32 {
 }
 
 /// The Fig. 2a-like run on the paper's grid to `t_end`, adaptive fd2-rkc2 at
-/// tolerance 1e-5 and steps ≤ 50 (the `paper` profile), in a temporary work
+/// tolerance 1e-5 as the `paper` profile runs it, in a temporary work
 /// directory; `(seconds, steps, rejected)`.
 fn adaptive_paper_run(t_end: f64) -> (f64, u64, u64) {
     use solver::checkpoint::WorkDir;
@@ -214,8 +214,7 @@ fn adaptive_paper_run(t_end: f64) -> (f64, u64, u64) {
             save_every: t_end / 5.0,
             series_every: 50.0,
             tolerance: Some(1e-5),
-            // The paper profile's bound (README, "Fast solver").
-            dt_max: Some(50.0),
+            dt_max: None,
         },
         initial: init,
     };

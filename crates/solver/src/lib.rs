@@ -7,6 +7,7 @@
 //! directory that survives being killed at any moment.
 
 pub mod checkpoint;
+mod growth_bound;
 pub mod rkc;
 pub mod run;
 pub mod scheme;
@@ -21,12 +22,12 @@ pub use scheme::{Scheme, SCHEMES};
 /// uniformity, lines along `s`, disordered initial nematics).
 pub const NUMERICS_VERSION: u32 = 3;
 
-/// The same for adaptive runs (`time.tolerance`), which moved once more
+/// The same for adaptive runs (`time.tolerance`), which moved on their own
 /// (4: steps no longer end at series rows, whose rows are the scheme's
-/// dense output). Fixed-step runs are bit-identical to version 3, so their
-/// cached results, hours of `fd2-euler` each at the paper's scale, stay
-/// valid.
-pub(crate) const ADAPTIVE_NUMERICS_VERSION: u32 = 4;
+/// dense output; 5: the growth bound of [`growth_bound`]). Fixed-step runs
+/// are bit-identical to version 3, so their cached results, hours of
+/// `fd2-euler` each at the paper's scale, stay valid.
+pub(crate) const ADAPTIVE_NUMERICS_VERSION: u32 = 5;
 
 /// The version of the code that turns `spec` into numbers, for its hash.
 pub fn numerics_version(spec: &SimSpec) -> u32 {

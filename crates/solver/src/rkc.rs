@@ -320,6 +320,10 @@ impl Scheme for Rkc2 {
         true
     }
 
+    fn rate_after_step(&self) -> Option<&Fields> {
+        self.accepted.and(self.f0.as_ref())
+    }
+
     /// The cubic Hermite interpolant through `yₙ, F(yₙ)` and `yₙ₊₁, F(yₙ₊₁)`,
     /// the dense output of Sommeijer, Shampine & Verwer's RKC code: third
     /// order locally, beyond the method's second, and free, since the error

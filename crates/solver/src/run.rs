@@ -8,6 +8,7 @@
 //! frame at worst and ends bit-identical to an uninterrupted one.
 
 use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
+use crate::growth_bound;
 use crate::scheme::entry;
 use crate::stepping::BLOWUP_LIMIT;
 use model::diagnostics::{deformation_texture, dissipation, free_energy, kymograph_lines, summary, uniformity};
@@ -340,7 +341,8 @@ fn fixed_steps(
 /// its time ([`Scheme::interpolate`]), a row at a step's end is the state
 /// itself. A scheme without dense output ends steps at series times too.
 /// (Before `ADAPTIVE_NUMERICS_VERSION` 4 every scheme did, which capped the step at
-/// `series_every`: issue 14, item 2.)
+/// `series_every`: issue 14, item 2.) Besides the error estimate, `time.dt_max`
+/// and the growth bound ([`growth_bound`]) limit each step.
 fn adaptive_steps(
     scheme: &mut dyn crate::Scheme,
     entry: &crate::scheme::SchemeEntry,
@@ -386,6 +388,11 @@ fn adaptive_steps(
             at.time + h
         };
         at.dt = if clipped { at.dt.max(proposal) } else { proposal };
+        if let Some(rate) = scheme.rate_after_step() {
+            at.dt = at.dt.min(growth_bound::bounded_step(growth_bound::pattern_growth_rate(
+                &state, rate,
+            )));
+        }
         if let Some(inside) = inside.as_mut() {
             // Rows due up to the step's end, each at its exact time; one
             // within rounding of the end is the end state itself.

@@ -48,6 +48,12 @@ pub trait Scheme: Send {
     fn stages(&self) -> Option<usize> {
         None
     }
+    /// After an accepted [`Scheme::attempt`]: `F` at the new state, where the
+    /// scheme has it already (first same as last), for the runner's growth
+    /// bound. A scheme without it is bounded by its error estimate alone.
+    fn rate_after_step(&self) -> Option<&Fields> {
+        None
+    }
     /// Whether [`Scheme::interpolate`] gives the state inside an accepted
     /// adaptive step, so that the runner need not end steps at series times.
     fn dense_output(&self) -> bool {

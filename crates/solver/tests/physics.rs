@@ -878,21 +878,19 @@ mod nonlinear_equivalence {
     #[test]
     fn adaptive_rkc2_reproduces_fd2_euler_into_the_nonlinear_regime() {
         // Euler at its largest stable step (NOTES.md: dt = 0.2) against RKC2
-        // at tolerance 1e-5 with steps of at most 50, as the paper profiles
-        // run it. The bound on the step is what keeps the growth phase
-        // accurate: the error estimate weighs errors by tol·(1 + |y|), so
-        // while w is ~1e-4 it sees an absolute 1e-5 and lets a mode growing
-        // at σ ≈ 1.7e-3 take steps of 400 (σh ≈ 0.7, where RKC2's R(σh)
-        // is off e^{σh} by several per cent). Measured here (max relative
-        // error of rms w over the series, and of the frames): dt_max 25:
-        // 254 steps, 1.2e-3, 3.9e-4; 50: 137, 2.2e-3, 1.9e-3; 100: 89,
-        // 1.1e-2, 9.9e-3; 200: 75, 3.3e-2, 2.9e-2; none: 71, 5.9e-2. The
-        // series interval used to impose this bound by accident (steps ended
-        // at every row); `time.dt_max` states it (issue 14, item 2).
+        // at tolerance 1e-5, as the paper profiles run it, with no dt_max.
+        // The growth bound (σh ≤ 0.05, solver `growth_bound`) is what keeps
+        // the growth phase accurate: the error estimate weighs errors by
+        // tol·(1 + |y|), so while w is ~1e-4 it sees an absolute 1e-5 and
+        // lets a mode growing at σ ≈ 1.7e-3 take steps of 400 (σh ≈ 0.7,
+        // where RKC2's R(σh) is off e^{σh} by several per cent). Measured
+        // here (max relative error of rms w over the series, and of w over
+        // the frames): growth bound σh ≤ 0.05: 186 steps, 1.4e-3, 1.3e-3;
+        // σh ≤ 0.1: 112, 5.5e-3, 4.9e-3; σh ≤ 0.2: 82, 1.9e-2, 1.7e-2; no
+        // bound: 71, 5.9e-2, 5.3e-2 (this test fails); and the former
+        // `dt_max = 50` of the paper profiles: 137, 2.2e-3, 1.9e-3.
         let (euler, es, _) = frames_and_series(&spec("fd2-euler", 0.2, None));
-        let mut fast = spec("fd2-rkc2", 0.1, Some(1e-5));
-        fast.time.dt_max = Some(50.0);
-        let (rkc, rs, steps) = frames_and_series(&fast);
+        let (rkc, rs, steps) = frames_and_series(&spec("fd2-rkc2", 0.1, Some(1e-5)));
         assert!(steps < 400, "RKC2 should need few steps: {steps}");
         let w_rms_final = es.last().unwrap().scalars.w_rms;
         assert!(
