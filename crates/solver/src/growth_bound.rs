@@ -17,7 +17,11 @@ pub(crate) const GROWTH_STEP: f64 = 0.05;
 
 /// Points per reduction chunk: the sums are formed chunk by chunk in a fixed
 /// order, so the bound, and with it every step, is the same on any number
-/// of threads.
+/// of threads. The model's diagnostics do the same by rows
+/// (`model::diagnostics`'s `sum_rows`), which this should share; the two
+/// orders differ in rounding, and adaptive runs amplify that (measured: the
+/// quick Fig. 2b run's final rms w moves by 1.4e-4, 2116 → 2111 steps), so
+/// the change waits for the next `ADAPTIVE_NUMERICS_VERSION`.
 const CHUNK: usize = 4096;
 
 /// `σ = ⟨δy, δF⟩ / ⟨δy, δy⟩`, summed over the five fields, where `δ` removes
