@@ -44,7 +44,7 @@ deps-test:
 	fi
 	@if [ ! -x $(TEST_PYTHON)/bin/python3 ] || ! $(TEST_PYTHON)/bin/python3 -c "import vtk, h5py, numpy" 2>/dev/null; then \
 	  echo "installing vtk, h5py, numpy into $(TEST_PYTHON) for the ParaView test"; \
-	  { python3 -m venv $(TEST_PYTHON) && $(TEST_PYTHON)/bin/pip install -q vtk h5py numpy; } \
+	  { python3 -m venv $(TEST_PYTHON) && $(TEST_PYTHON)/bin/pip install -q --no-cache-dir vtk h5py numpy; } \
 	    || echo "could not install the Python test modules: tests/xdmf.rs will skip"; \
 	fi
 
