@@ -186,6 +186,7 @@ pub fn run(quick: bool) -> i32 {
         }
     }
     println!("  (fixed-step fd2-rkc2 is stability-limited here, not accuracy-validated at these steps)");
+    series_row_costs(if quick { 3 } else { 20 });
     if !quick {
         let (secs, steps, rejected) = adaptive_paper_run(t_end);
         println!(
@@ -194,6 +195,70 @@ pub fn run(quick: bool) -> i32 {
         );
     }
     0
+}
+
+/// What one series row costs at 614², diagnostic by diagnostic (best of
+/// `reps`): an adaptive run records one every `series_every` whatever its
+/// steps, so at the `paper` profile's long steps the rows are a fifth of a
+/// run (issue 14).
+fn series_row_costs(reps: usize) {
+    use model::diagnostics::{deformation_texture, dissipation_at, free_energy, kymograph_lines, summary, uniformity};
+    let (rhs, f) = state(614, 614);
+    let (params, _) = fig2a_like();
+    let mut scratch = Fields::zeros(f.grid);
+    let s = summary(&f);
+    let best = |g: &mut dyn FnMut()| {
+        (0..reps.max(1))
+            .map(|_| {
+                let t0 = Instant::now();
+                g();
+                t0.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let parts: [(&str, f64); 6] = [
+        (
+            "dissipation (the rates)",
+            best(&mut || {
+                std::hint::black_box(dissipation_at(&rhs, &f, &mut scratch, &params));
+            }),
+        ),
+        (
+            "free energy",
+            best(&mut || {
+                std::hint::black_box(free_energy(&f, &rhs.coef));
+            }),
+        ),
+        (
+            "summary (means, rms w, ψ̄)",
+            best(&mut || {
+                std::hint::black_box(summary(&f));
+            }),
+        ),
+        (
+            "texture (φ_w)",
+            best(&mut || {
+                std::hint::black_box(deformation_texture(&f));
+            }),
+        ),
+        (
+            "uniformity",
+            best(&mut || {
+                std::hint::black_box(uniformity(&f, &s));
+            }),
+        ),
+        (
+            "kymograph lines",
+            best(&mut || {
+                std::hint::black_box(kymograph_lines(&f));
+            }),
+        ),
+    ];
+    let total: f64 = parts.iter().map(|p| p.1).sum();
+    println!("  one series row at 614x614: {:.2} ms", total * 1e3);
+    for (name, t) in parts {
+        println!("    {name:<28} {:>7.2} ms", t * 1e3);
+    }
 }
 
 /// The Fig. 2a-like run on the paper's grid to `t_end`, adaptive fd2-rkc2 at

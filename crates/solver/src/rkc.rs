@@ -163,12 +163,19 @@ impl Sink for StageSink<'_> {
     }
 }
 
-/// `out = a + k·b` over all fields.
+/// `out = a + k·b` over all fields, rows in parallel (each value is its own
+/// arithmetic, so the thread count cannot change it).
 fn axpy(out: &mut Fields, a: &Fields, k: f64, b: &Fields) {
+    use rayon::prelude::*;
+    let ns = out.grid.ns;
     for f in Field::ALL {
-        for ((o, x), y) in out.get_mut(f).iter_mut().zip(a.get(f)).zip(b.get(f)) {
-            *o = x + k * y;
-        }
+        let (a, b) = (a.get(f), b.get(f));
+        out.get_mut(f).par_chunks_mut(ns).enumerate().for_each(|(i, o)| {
+            let r = i * ns..(i + 1) * ns;
+            for ((o, x), y) in o.iter_mut().zip(&a[r.clone()]).zip(&b[r]) {
+                *o = x + k * y;
+            }
+        });
     }
 }
 
@@ -411,38 +418,99 @@ impl Rkc2 {
 
 /// `sqrt(mean((est/(tol·(1 + max(|yₙ|, |yₙ₊₁|))))²))` over every value, summed
 /// by rows in order so the result does not depend on the thread count.
+/// A row's terms are formed by a vectorised loop into a buffer and then
+/// added in order (fields, then columns), the sum a point-by-point loop
+/// forms, bit for bit (test `the_error_norm_is_the_plain_one`).
 fn weighted_error(y0: &Fields, y1: &Fields, f0: &Fields, f1: &Fields, dt: f64, tol: f64) -> f64 {
     use rayon::prelude::*;
     let g = y0.grid;
     let ns = g.ns;
     let rows: Vec<f64> = (0..g.nz)
         .into_par_iter()
-        .map(|i| {
-            let mut acc = 0.0;
-            for f in Field::ALL {
-                let r = i * ns..(i + 1) * ns;
-                let (a, b, c, d) = (
-                    &y0.get(f)[r.clone()],
-                    &y1.get(f)[r.clone()],
-                    &f0.get(f)[r.clone()],
-                    &f1.get(f)[r],
-                );
-                for j in 0..ns {
-                    let est = (12.0 * (a[j] - b[j]) + 6.0 * dt * (c[j] + d[j])) / 15.0;
-                    let w = tol * (1.0 + a[j].abs().max(b[j].abs()));
-                    acc += (est / w) * (est / w);
+        .map_init(
+            || vec![0.0; ns],
+            |buf, i| {
+                let mut acc = 0.0;
+                for f in Field::ALL {
+                    let r = i * ns..(i + 1) * ns;
+                    let rows = [y0, y1, f0, f1].map(|x| &x.get(f)[r.clone()]);
+                    error_terms(rows, dt, tol, buf);
+                    acc = buf.iter().fold(acc, |acc, t| acc + t);
                 }
-            }
-            acc
-        })
+                acc
+            },
+        )
         .collect();
     (rows.iter().sum::<f64>() / (5 * g.len()) as f64).sqrt()
+}
+
+/// The squared weighted error estimates of one row of one field into `out`
+/// (not inlined: `out` stays a no-alias argument, so the loop vectorises).
+#[inline(never)]
+fn error_terms([a, b, c, d]: [&[f64]; 4], dt: f64, tol: f64, out: &mut [f64]) {
+    let n = out.len();
+    let (a, b, c, d) = (&a[..n], &b[..n], &c[..n], &d[..n]);
+    for j in 0..n {
+        let est = (12.0 * (a[j] - b[j]) + 6.0 * dt * (c[j] + d[j])) / 15.0;
+        let w = tol * (1.0 + a[j].abs().max(b[j].abs()));
+        out[j] = (est / w) * (est / w);
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::stepping::C;
+
+    /// The error norm as written before issue 14 vectorised it: one point at
+    /// a time into one running sum.
+    fn plain_weighted_error(y0: &Fields, y1: &Fields, f0: &Fields, f1: &Fields, dt: f64, tol: f64) -> f64 {
+        let g = y0.grid;
+        let ns = g.ns;
+        let rows: Vec<f64> = (0..g.nz)
+            .map(|i| {
+                let mut acc = 0.0;
+                for f in Field::ALL {
+                    let r = i * ns..(i + 1) * ns;
+                    let (a, b, c, d) = (
+                        &y0.get(f)[r.clone()],
+                        &y1.get(f)[r.clone()],
+                        &f0.get(f)[r.clone()],
+                        &f1.get(f)[r],
+                    );
+                    for j in 0..ns {
+                        let est = (12.0 * (a[j] - b[j]) + 6.0 * dt * (c[j] + d[j])) / 15.0;
+                        let w = tol * (1.0 + a[j].abs().max(b[j].abs()));
+                        acc += (est / w) * (est / w);
+                    }
+                }
+                acc
+            })
+            .collect();
+        (rows.iter().sum::<f64>() / (5 * g.len()) as f64).sqrt()
+    }
+
+    #[test]
+    fn the_error_norm_is_the_plain_one() {
+        let grid = model::Grid::new(23, 31, 17.0, 4.3);
+        let field = |seed: usize, scale: f64| {
+            let mut f = Fields::zeros(grid);
+            for (n, fl) in Field::ALL.iter().enumerate() {
+                for (k, x) in f.get_mut(*fl).iter_mut().enumerate() {
+                    *x = scale * (((k * 7919 + n * 104729 + seed * 31) % 1013) as f64 / 1013.0 - 0.5);
+                }
+            }
+            f
+        };
+        let (y0, y1, f0, f1) = (field(0, 1.0), field(1, 1.0), field(2, 3.0), field(3, 3.0));
+        for dt in [0.1, 7.3] {
+            let (a, b) = (
+                weighted_error(&y0, &y1, &f0, &f1, dt, 1e-5),
+                plain_weighted_error(&y0, &y1, &f0, &f1, dt, 1e-5),
+            );
+            assert_eq!(a.to_bits(), b.to_bits(), "dt = {dt}: {a:e} vs {b:e}");
+        }
+    }
 
     #[test]
     fn stability_interval_grows_like_0653_s_squared() {

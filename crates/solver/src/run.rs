@@ -11,7 +11,7 @@ use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
 use crate::growth_bound;
 use crate::scheme::entry;
 use crate::stepping::BLOWUP_LIMIT;
-use model::diagnostics::{deformation_texture, dissipation, free_energy, kymograph_lines, summary, uniformity};
+use model::diagnostics::{deformation_texture, dissipation_at, free_energy, kymograph_lines, summary, uniformity};
 use model::initial::Initial;
 use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};
 use serde::{Deserialize, Serialize};
@@ -131,18 +131,18 @@ pub(crate) fn series_row(
     rhs: &Rhs,
     m: &ModelParams,
     state: &Fields,
-    rates: &mut Fields,
+    scratch: &mut Fields,
     time: f64,
     dt: f64,
 ) -> SeriesRow {
-    rhs.rates(state, rates);
+    let dissipation = dissipation_at(rhs, state, scratch, m);
     let s = summary(state);
     let tex = deformation_texture(state);
     SeriesRow {
         scalars: model::series::Columns {
             time,
             free_energy: free_energy(state, &rhs.coef),
-            dissipation: dissipation(rates, m),
+            dissipation,
             w_mean: s.w_mean,
             w_rms: s.w_rms,
             psi_mean: s.psi_mean,
