@@ -42,8 +42,8 @@ fn row_sums<const K: usize>(r: std::ops::Range<usize>, term: impl Fn(usize) -> [
 ///
 /// Each row's densities are formed by a vectorised loop into a buffer and
 /// then added in column order, so the sum is the one a point-by-point loop
-/// gives, bit for bit (the test `the_fast_reductions_are_the_plain_ones`), at a
-/// quarter of its cost: a series row is recorded every `series_every` of an
+/// gives, bit for bit (the test `the_fast_reductions_are_the_plain_ones`), at
+/// about half its cost (measured): a series row is recorded every `series_every` of an
 /// adaptive run however long its steps, which made the rows a fifth of a
 /// paper-profile run (issue 14).
 pub fn free_energy(f: &Fields, c: &Coefficients) -> f64 {
@@ -169,11 +169,16 @@ pub fn dissipation(rates: &Fields, m: &ModelParams) -> f64 {
     let ns = g.ns;
     let Fields { u, v, w, q1, q2, .. } = rates;
     sum_rows(g.nz, |i| {
-        let [su, sv, sw, s1, s2] = row_sums(i * ns..(i + 1) * ns, |k| {
+        let squares = row_sums(i * ns..(i + 1) * ns, |k| {
             [u[k], v[k], w[k], q1[k], q2[k]].map(|x| x * x)
         });
-        m.eta * (su + sv) + m.gamma * sw + 2.0 / m.Gamma * (s1 + s2)
+        row_dissipation(m, squares)
     }) * g.cell_area()
+}
+
+/// One row's dissipation from its sums of squared rates `[u, v, w, q1, q2]`.
+fn row_dissipation(m: &ModelParams, [su, sv, sw, s1, s2]: [f64; 5]) -> f64 {
+    m.eta * (su + sv) + m.gamma * sw + 2.0 / m.Gamma * (s1 + s2)
 }
 
 /// [`dissipation`] of the rates at `state`, without writing the rates out:
@@ -193,10 +198,7 @@ pub fn dissipation_at(rhs: &Rhs, state: &Fields, scratch: &mut Fields, m: &Model
             .each_ref()
             .map(|x| f64::from_bits(x.load(Ordering::Relaxed)))
     };
-    sum_rows(g.nz, |i| {
-        let [su, sv, sw, s1, s2] = row(i);
-        m.eta * (su + sv) + m.gamma * sw + 2.0 / m.Gamma * (s1 + s2)
-    }) * g.cell_area()
+    sum_rows(g.nz, |i| row_dissipation(m, row(i))) * g.cell_area()
 }
 
 /// The sum of squares of each row of each rate (`u, v, w, q1, q2`), as bits:
