@@ -186,6 +186,11 @@ pub fn run(quick: bool) -> i32 {
         }
     }
     println!("  (fixed-step fd2-rkc2 is stability-limited here, not accuracy-validated at these steps)");
+    kernel_alone(
+        threads.last().copied().unwrap_or(1),
+        bw.last().map_or(f64::NAN, |b| b.1),
+        if quick { 20 } else { 200 },
+    );
     series_row_costs(if quick { 3 } else { 20 });
     if !quick {
         let (secs, steps, rejected) = adaptive_paper_run(t_end);
@@ -195,6 +200,67 @@ pub fn run(quick: bool) -> i32 {
         );
     }
     0
+}
+
+/// Takes the rates and drops them: what the kernel costs without a scheme's
+/// memory traffic (the rate rows still go to the strip's scratch).
+struct Discard;
+
+impl model::Sink for Discard {
+    fn q_row(&self, _: usize, rate: [&[f64]; 2], _: [&mut [f64]; 2]) -> bool {
+        rate[0][0].is_finite()
+    }
+    fn uvw_row(&self, _: usize, rate: [&[f64]; 3], _: [&mut [f64]; 3]) -> bool {
+        rate[0][0].is_finite()
+    }
+}
+
+/// The kernel alone at 614² (its input stays put, so it is read from the
+/// cache where it fits) against an `fd2-euler` step, alternately, best of
+/// `steps`, and the memory-traffic floors of a step and of an RKC stage at
+/// the triad bandwidth `bw`: an Euler step reads and writes the five fields
+/// (80 B a point, as STREAM counts), an RKC stage reads four states (`Y0`,
+/// `F(Y0)`, `Yⱼ₋₁`, `Yⱼ₋₂`) and writes one (200 B). Where the kernel alone
+/// takes about as long as the step's floor, the step is as fast as their
+/// overlap allows; a stage cannot beat `200/80` of the step's floor, whatever
+/// the kernel (issue 14, item 2).
+fn kernel_alone(threads: usize, bw: f64, steps: usize) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
+    let (kernel, step) = pool.install(|| {
+        let (rhs, mut f) = state(614, 614);
+        let mut next = Fields::zeros(f.grid);
+        let mut scratch = Fields::zeros(f.grid);
+        let (mut kernel, mut step) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                assert!(rhs.apply(&f, &mut scratch, &Discard), "finite rates");
+            }
+            kernel = kernel.min(t0.elapsed().as_secs_f64() / steps as f64);
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                Fd2Euler.step(&rhs, &mut f, &mut next, 0.05).expect("stable");
+            }
+            step = step.min(t0.elapsed().as_secs_f64() / steps as f64);
+        }
+        (kernel, step)
+    });
+    let n = 614.0 * 614.0;
+    println!("  where an fd2-euler step's time goes at 614x614 on {threads} thread(s):");
+    println!(
+        "    the kernel alone (rates dropped)     {:>7.3} ms = {:.2} of the step ({:.3} ms)",
+        kernel * 1e3,
+        kernel / step,
+        step * 1e3
+    );
+    println!(
+        "    traffic floor of a step (80 B/pt)    {:>7.3} ms;  of an RKC stage (200 B/pt) {:.3} ms",
+        80.0 * n / bw * 1e3,
+        200.0 * n / bw * 1e3
+    );
 }
 
 /// What one series row costs at 614², diagnostic by diagnostic (best of

@@ -334,6 +334,66 @@ fn displacement_point(
     (ru, rv, rw)
 }
 
+/// [`stress_point`] at column `j` of row-triples `[u, v, w]`, its west and
+/// east neighbours `jm`, `jp` given (the wrapped columns). A function, not a
+/// closure, so that it is inlined into the vectorised strip: as closures the
+/// two wrapped columns of each row were out-of-line calls, ~2.5 % of a
+/// paper-scale run (`perf`, issue 14).
+#[inline(always)]
+fn stress_at(
+    c: &Coefficients,
+    k: &Stencil,
+    [u, v, w]: [&Rows3; 3],
+    [q1, q2]: [&[f64]; 2],
+    [j, jm, jp]: [usize; 3],
+) -> StressPoint {
+    stress_point(
+        c,
+        k,
+        [u.p[j], u.m[j], u.c[jp], u.c[jm]],
+        [v.p[j], v.m[j], v.c[jp], v.c[jm]],
+        [w.p[j], w.m[j], w.c[jp], w.c[jm], w.c[j]],
+        q1[j],
+        q2[j],
+    )
+}
+
+/// [`nematic_point`] at a wrapped column (see [`stress_at`]).
+#[inline(always)]
+fn nematic_at(
+    c: &Coefficients,
+    k: &Stencil,
+    [a, b]: [&Rows3; 2],
+    [j, jm, jp]: [usize; 3],
+    [edev, ezs]: [f64; 2],
+) -> (f64, f64) {
+    nematic_point(
+        c,
+        k,
+        [a.p[j], a.m[j], a.c[jp], a.c[jm], a.c[j]],
+        [b.p[j], b.m[j], b.c[jp], b.c[jm], b.c[j]],
+        edev,
+        ezs,
+    )
+}
+
+/// [`displacement_point`] at a wrapped column from the pass-A rows
+/// `[nzz, nss, nzs, fz, fs, Δ_h w]` (see [`stress_at`]).
+#[inline(always)]
+fn displacement_at(c: &Coefficients, k: &Stencil, pa: [&Rows3; 6], [j, jm, jp]: [usize; 3]) -> (f64, f64, f64) {
+    let [nzz, nss, nzs, fz, fs, lw] = pa;
+    displacement_point(
+        c,
+        k,
+        [nzz.p[j], nzz.m[j]],
+        [nss.c[jp], nss.c[jm], nss.c[j]],
+        [nzs.p[j], nzs.m[j], nzs.c[jp], nzs.c[jm]],
+        [fz.p[j], fz.m[j]],
+        [fs.c[jp], fs.c[jm]],
+        [lw.p[j], lw.m[j], lw.c[jp], lw.c[jm], lw.c[j]],
+    )
+}
+
 /// A function computing one strip of [`Rhs::apply`].
 type StripFn<S> = fn(&Rhs, usize, &Fields, &mut Scratch, &S, OutStrip) -> bool;
 
@@ -494,19 +554,9 @@ impl Rhs {
             (o_zz[j], o_ss[j], o_zs[j], o_fz[j]) = (r.nzz, r.nss, r.nzs, r.fz);
             (o_fs[j], o_lw[j], edev[j], ezs_row[j]) = (r.fs, r.lapw, r.edev, r.ezs);
         };
-        let at = |j: usize, jm: usize, jp: usize| {
-            stress_point(
-                &c,
-                &k,
-                [u.p[j], u.m[j], u.c[jp], u.c[jm]],
-                [v.p[j], v.m[j], v.c[jp], v.c[jm]],
-                [w.p[j], w.m[j], w.c[jp], w.c[jm], w.c[j]],
-                q1c[j],
-                q2c[j],
-            )
-        };
-        put(0, at(0, ns - 1, 1));
-        put(ns - 1, at(ns - 1, ns - 2, 0));
+        let q = [q1c, q2c];
+        put(0, stress_at(&c, &k, [&u, &v, &w], q, [0, ns - 1, 1]));
+        put(ns - 1, stress_at(&c, &k, [&u, &v, &w], q, [ns - 1, ns - 2, 0]));
         let n = ns - 2;
         let (up, um, ue, uw) = (&u.p[1..=n], &u.m[1..=n], &u.c[2..], &u.c[..n]);
         let (vp, vm, ve, vw) = (&v.p[1..=n], &v.m[1..=n], &v.c[2..], &v.c[..n]);
@@ -522,18 +572,9 @@ impl Rhs {
         if own {
             let (q1r, q2r) = (rows(&f.q1), rows(&f.q2));
             let [_, _, _, rq1, rq2] = &mut sc.r;
-            let nem = |j: usize, jm: usize, jp: usize, edev: f64, ezs: f64| {
-                nematic_point(
-                    &c,
-                    &k,
-                    [q1r.p[j], q1r.m[j], q1r.c[jp], q1r.c[jm], q1r.c[j]],
-                    [q2r.p[j], q2r.m[j], q2r.c[jp], q2r.c[jm], q2r.c[j]],
-                    edev,
-                    ezs,
-                )
-            };
-            (rq1[0], rq2[0]) = nem(0, ns - 1, 1, edev[0], ezs_row[0]);
-            (rq1[ns - 1], rq2[ns - 1]) = nem(ns - 1, ns - 2, 0, edev[ns - 1], ezs_row[ns - 1]);
+            let e = |j: usize| [edev[j], ezs_row[j]];
+            (rq1[0], rq2[0]) = nematic_at(&c, &k, [&q1r, &q2r], [0, ns - 1, 1], e(0));
+            (rq1[ns - 1], rq2[ns - 1]) = nematic_at(&c, &k, [&q1r, &q2r], [ns - 1, ns - 2, 0], e(ns - 1));
             let (ap, am, ae, aw, ac) = (&q1r.p[1..=n], &q1r.m[1..=n], &q1r.c[2..], &q1r.c[..n], &q1r.c[1..=n]);
             let (bp, bm, be, bw, bc) = (&q2r.p[1..=n], &q2r.m[1..=n], &q2r.c[2..], &q2r.c[..n], &q2r.c[1..=n]);
             let (ed, ez) = (&edev[1..=n], &ezs_row[1..=n]);
@@ -569,20 +610,9 @@ impl Rhs {
             rows(&sc.lapw),
         );
         let [ru, rv, rw, _, _] = &mut sc.r;
-        let at = |j: usize, jm: usize, jp: usize| {
-            displacement_point(
-                &c,
-                &k,
-                [nzz.p[j], nzz.m[j]],
-                [nss.c[jp], nss.c[jm], nss.c[j]],
-                [nzs.p[j], nzs.m[j], nzs.c[jp], nzs.c[jm]],
-                [fz.p[j], fz.m[j]],
-                [fs.c[jp], fs.c[jm]],
-                [lw.p[j], lw.m[j], lw.c[jp], lw.c[jm], lw.c[j]],
-            )
-        };
-        (ru[0], rv[0], rw[0]) = at(0, ns - 1, 1);
-        (ru[ns - 1], rv[ns - 1], rw[ns - 1]) = at(ns - 1, ns - 2, 0);
+        let pa = [&nzz, &nss, &nzs, &fz, &fs, &lw];
+        (ru[0], rv[0], rw[0]) = displacement_at(&c, &k, pa, [0, ns - 1, 1]);
+        (ru[ns - 1], rv[ns - 1], rw[ns - 1]) = displacement_at(&c, &k, pa, [ns - 1, ns - 2, 0]);
         let n = ns - 2;
         let (zzp, zzm) = (&nzz.p[1..=n], &nzz.m[1..=n]);
         let (sse, ssw, ssc) = (&nss.c[2..], &nss.c[..n], &nss.c[1..=n]);

@@ -24,34 +24,35 @@ pub(crate) const GROWTH_STEP: f64 = 0.05;
 /// the change waits for the next `ADAPTIVE_NUMERICS_VERSION`.
 const CHUNK: usize = 4096;
 
+/// Chunks summed side by side by one task: each chunk's sums stay one chain
+/// of additions in index order (the same bits as summing it alone), but
+/// `LANES` independent chains let the CPU overlap what was one
+/// latency-bound chain (issue 14).
+const LANES: usize = 4;
+
 /// `σ = ⟨δy, δF⟩ / ⟨δy, δy⟩`, summed over the five fields, where `δ` removes
 /// each field's mean: `d/dt ln |δy|`, the rate at which the pattern (what is
 /// not uniform) grows. Negative while it decays; `0` for a uniform state.
+///
+/// Evaluated every adaptive step. Every sum is formed chunk by chunk as
+/// [`CHUNK`] says, in index order within a chunk and then in chunk order;
+/// the means of `y` and `F` in one pass and the products in a second, with
+/// [`LANES`] chunks in lockstep: bit for bit the one-sum-at-a-time form
+/// (test `the_lockstep_sums_are_the_plain_ones`) at a fraction of its cost.
 pub(crate) fn pattern_growth_rate(state: &Fields, rate: &Fields) -> f64 {
     let (mut dot, mut norm) = (0.0, 0.0);
     for f in Field::ALL {
         let (y, r) = (state.get(f), rate.get(f));
         let n = y.len() as f64;
-        let mean = |x: &[f64]| {
-            x.par_chunks(CHUNK)
-                .map(|c| c.iter().sum::<f64>())
-                .collect::<Vec<_>>()
-                .iter()
-                .sum::<f64>()
-                / n
-        };
-        let (my, mr) = (mean(y), mean(r));
-        let parts: Vec<(f64, f64)> = y
-            .par_chunks(CHUNK)
-            .zip(r.par_chunks(CHUNK))
-            .map(|(y, r)| {
-                y.iter().zip(r).fold((0.0, 0.0), |(d, q), (a, b)| {
-                    let (da, db) = (a - my, b - mr);
-                    (d + da * db, q + da * da)
-                })
-            })
-            .collect();
-        for (d, q) in parts {
+        // From −0.0, as `Iterator::sum` starts.
+        let sums = chunk_folds(y, r, [-0.0; 2], |[a, b], y, r| [a + y, b + r]);
+        let my = sums.iter().map(|s| s[0]).sum::<f64>() / n;
+        let mr = sums.iter().map(|s| s[1]).sum::<f64>() / n;
+        let parts = chunk_folds(y, r, [0.0; 2], |[d, q], a, b| {
+            let (da, db) = (a - my, b - mr);
+            [d + da * db, q + da * da]
+        });
+        for [d, q] in parts {
             dot += d;
             norm += q;
         }
@@ -61,6 +62,38 @@ pub(crate) fn pattern_growth_rate(state: &Fields, rate: &Fields) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The fold of `step` from `init` over each [`CHUNK`]-point chunk of `y` and
+/// `r` (equal lengths) in index order, the chunks' results in chunk order.
+/// A task takes [`LANES`] chunks and, when they are all full, advances the
+/// folds in lockstep, point `k` of each before point `k + 1` of any: every
+/// chunk's fold is the same sequence of operations as alone.
+fn chunk_folds(
+    y: &[f64],
+    r: &[f64],
+    init: [f64; 2],
+    step: impl Fn([f64; 2], f64, f64) -> [f64; 2] + Sync,
+) -> Vec<[f64; 2]> {
+    y.par_chunks(LANES * CHUNK)
+        .zip(r.par_chunks(LANES * CHUNK))
+        .flat_map_iter(|(y, r)| {
+            if y.len() == LANES * CHUNK {
+                let mut acc = [init; LANES];
+                for k in 0..CHUNK {
+                    for (l, a) in acc.iter_mut().enumerate() {
+                        *a = step(*a, y[l * CHUNK + k], r[l * CHUNK + k]);
+                    }
+                }
+                acc.to_vec()
+            } else {
+                y.chunks(CHUNK)
+                    .zip(r.chunks(CHUNK))
+                    .map(|(y, r)| y.iter().zip(r).fold(init, |a, (&y, &r)| step(a, y, r)))
+                    .collect()
+            }
+        })
+        .collect()
 }
 
 /// The largest step the growth bound allows at a state growing at `sigma`.
@@ -110,6 +143,65 @@ mod tests {
             bound * 1.7e-3
         );
         assert_eq!(bounded_step(-0.5), f64::INFINITY, "a decaying pattern is not bounded");
+    }
+
+    /// The form `pattern_growth_rate` had before the lockstep sums: one
+    /// chain per sum, three passes a field. Kept to compare against.
+    fn plain_growth_rate(state: &Fields, rate: &Fields) -> f64 {
+        let (mut dot, mut norm) = (0.0, 0.0);
+        for f in Field::ALL {
+            let (y, r) = (state.get(f), rate.get(f));
+            let n = y.len() as f64;
+            let mean = |x: &[f64]| {
+                x.par_chunks(CHUNK)
+                    .map(|c| c.iter().sum::<f64>())
+                    .collect::<Vec<_>>()
+                    .iter()
+                    .sum::<f64>()
+                    / n
+            };
+            let (my, mr) = (mean(y), mean(r));
+            let parts: Vec<(f64, f64)> = y
+                .par_chunks(CHUNK)
+                .zip(r.par_chunks(CHUNK))
+                .map(|(y, r)| {
+                    y.iter().zip(r).fold((0.0, 0.0), |(d, q), (a, b)| {
+                        let (da, db) = (a - my, b - mr);
+                        (d + da * db, q + da * da)
+                    })
+                })
+                .collect();
+            for (d, q) in parts {
+                dot += d;
+                norm += q;
+            }
+        }
+        if norm > 0.0 {
+            dot / norm
+        } else {
+            0.0
+        }
+    }
+
+    /// Bit for bit the plain form, on grids whose last group of chunks is
+    /// full, ragged, a single short chunk, or the only one; and with a field
+    /// of `−0.0` (the sign of an empty-looking sum).
+    #[test]
+    fn the_lockstep_sums_are_the_plain_ones() {
+        for (nz, ns) in [(128, 128), (128, 160), (614, 614), (7, 9), (64, 256)] {
+            let grid = Grid::new(nz, ns, nz as f64, 10.0);
+            let (mut y, mut r) = (Fields::zeros(grid), Fields::zeros(grid));
+            for (n, f) in Field::ALL.iter().enumerate() {
+                for (k, (y, r)) in y.get_mut(*f).iter_mut().zip(r.get_mut(*f).iter_mut()).enumerate() {
+                    let p = ((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5;
+                    *y = [0.0, 1e-3, 0.3, -0.7, 0.01][n] + 1e-4 * p * (1.0 + (k % 37) as f64);
+                    *r = 1.7e-3 * p + 1e-9 * ((k * 31) % 17) as f64;
+                }
+            }
+            y.u.iter_mut().for_each(|x| *x = -0.0);
+            let (fast, plain) = (pattern_growth_rate(&y, &r), plain_growth_rate(&y, &r));
+            assert_eq!(fast.to_bits(), plain.to_bits(), "{nz}x{ns}: {fast:e} vs {plain:e}");
+        }
     }
 
     #[test]
