@@ -101,9 +101,13 @@ pub fn seconds_per_step(nz: usize, ns: usize, threads: usize, steps: usize) -> f
 /// segments of `steps`, after a first step that sets the scheme up) and the
 /// stage count where the scheme has one.
 fn scheme_step_time(name: &str, dt: f64, steps: usize) -> (f64, Option<usize>) {
+    step_time(by_name(name).expect("registered scheme"), dt, steps)
+}
+
+/// [`scheme_step_time`] of a scheme given.
+fn step_time(mut scheme: Box<dyn Scheme>, dt: f64, steps: usize) -> (f64, Option<usize>) {
     let (rhs, mut f) = state(614, 614);
     let mut next = Fields::zeros(f.grid);
-    let mut scheme = by_name(name).expect("registered scheme");
     scheme.step(&rhs, &mut f, &mut next, dt).expect("stable");
     let mut best = f64::INFINITY;
     for _ in 0..2 {
@@ -186,6 +190,7 @@ pub fn run(quick: bool) -> i32 {
         }
     }
     println!("  (fixed-step fd2-rkc2 is stability-limited here, not accuracy-validated at these steps)");
+    fused_against_single_stages(if quick { 3 } else { 30 });
     kernel_alone(
         threads.last().copied().unwrap_or(1),
         bw.last().map_or(f64::NAN, |b| b.1),
@@ -200,6 +205,23 @@ pub fn run(quick: bool) -> i32 {
         );
     }
     0
+}
+
+/// The 8-stage `fd2-rkc2` step (`dt = 5`) with stages fused in pairs (the
+/// default) and with every stage its own sweep, alternately, best of three
+/// rounds: the same bits (a test), different memory traffic.
+fn fused_against_single_stages(steps: usize) {
+    let (mut fused, mut single) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        fused = fused.min(step_time(Box::new(solver::rkc::Rkc2::default()), 5.0, steps).0);
+        single = single.min(step_time(Box::new(solver::rkc::Rkc2::with_single_stages()), 5.0, steps).0);
+    }
+    println!(
+        "    fd2-rkc2   dt = 5: stages fused in pairs {:.2} ms/step, single stages {:.2} ms/step ({:.2})",
+        fused * 1e3,
+        single * 1e3,
+        fused / single
+    );
 }
 
 /// Takes the rates and drops them: what the kernel costs without a scheme's

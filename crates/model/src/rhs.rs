@@ -38,6 +38,9 @@ use crate::{Fields, Grid, ModelParams};
 use rayon::prelude::*;
 use std::sync::Mutex;
 
+mod pair;
+pub use pair::PairSink;
+
 /// The constants of the equations, precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Coefficients {
@@ -151,12 +154,30 @@ struct Scratch {
     r: [Vec<f64>; 5],
 }
 
+impl Scratch {
+    fn new(ns: usize) -> Scratch {
+        let halo = vec![0.0; RING * ns];
+        Scratch {
+            nzz: halo.clone(),
+            nss: halo.clone(),
+            nzs: halo.clone(),
+            fz: halo.clone(),
+            fs: halo.clone(),
+            lapw: halo,
+            strain: std::array::from_fn(|_| vec![0.0; ns]),
+            r: std::array::from_fn(|_| vec![0.0; ns]),
+        }
+    }
+}
+
 /// The `fd2` right-hand side with its scratch, allocated once.
 pub struct Rhs {
     pub grid: Grid,
     pub coef: Coefficients,
     strip_rows: usize,
     scratch: Vec<Mutex<Scratch>>,
+    /// Per strip, for [`Rhs::apply_pair`].
+    pair: Vec<Mutex<pair::PairScratch>>,
 }
 
 fn row_of(x: &[f64], r: usize, ns: usize) -> &[f64] {
@@ -437,26 +458,14 @@ impl Rhs {
     fn with_strip_rows(grid: Grid, coef: Coefficients, strip_rows: usize) -> Rhs {
         let strips = grid.nz.div_ceil(strip_rows);
         let ns = grid.ns;
-        let scratch = (0..strips)
-            .map(|_| {
-                let halo = vec![0.0; RING * ns];
-                Mutex::new(Scratch {
-                    nzz: halo.clone(),
-                    nss: halo.clone(),
-                    nzs: halo.clone(),
-                    fz: halo.clone(),
-                    fs: halo.clone(),
-                    lapw: halo,
-                    strain: std::array::from_fn(|_| vec![0.0; ns]),
-                    r: std::array::from_fn(|_| vec![0.0; ns]),
-                })
-            })
-            .collect();
+        let scratch = (0..strips).map(|_| Mutex::new(Scratch::new(ns))).collect();
+        let pair = (0..strips).map(|_| Mutex::new(pair::PairScratch::new(ns))).collect();
         Rhs {
             grid,
             coef,
             strip_rows,
             scratch,
+            pair,
         }
     }
 
@@ -508,7 +517,9 @@ impl Rhs {
         for a in 0..(r1 - r0 + 2) {
             let i = (r0 + nz + a - 1) % nz;
             let own = a >= 1 && a <= r1 - r0;
-            self.pass_a_row(f, i, a % RING, own, sc);
+            let (im, ip) = ((i + nz - 1) % nz, (i + 1) % nz);
+            let rows = [&f.u, &f.v, &f.w, &f.q1, &f.q2].map(|x| rows3(x, im, i, ip, self.grid.ns));
+            self.pass_a_row(&rows, a % RING, own, sc);
             if own {
                 let [_, _, _, q1, q2] = &sc.r;
                 ok &= sink.q_row(i, [q1, q2], out.row::<3, 2>(i));
@@ -523,21 +534,19 @@ impl Rhs {
         ok
     }
 
-    /// Stresses, flux, `Δ_h w` of global row `i` into ring slot `a`; the
-    /// nematic rates of the row into `sc.r[3..]` when `own`.
+    /// Stresses, flux, `Δ_h w` of a row into ring slot `a`, from the rows
+    /// below, at and above it of `u, v, w, q1, q2`; the nematic rates of the
+    /// row into `sc.r[3..]` when `own`.
     ///
     /// Each loop runs over equal-length shifted slices (`west = x[j−1]`,
     /// `east = x[j+1]`) so the compiler drops bounds checks and vectorises;
     /// the two wrapped columns reuse the same point function.
     #[inline(always)]
-    fn pass_a_row<'a>(&self, f: &'a Fields, i: usize, a: usize, own: bool, sc: &mut Scratch) {
+    fn pass_a_row(&self, [u, v, w, q1r, q2r]: &[Rows3; 5], a: usize, own: bool, sc: &mut Scratch) {
         let g = &self.grid;
         let c = self.coef;
-        let (nz, ns) = (g.nz, g.ns);
-        let (im, ip) = ((i + nz - 1) % nz, (i + 1) % nz);
+        let ns = g.ns;
         let k = Stencil::new(g);
-        let rows = |x: &'a [f64]| rows3(x, im, i, ip, ns);
-        let (u, v, w) = (rows(&f.u), rows(&f.v), rows(&f.w));
         let lo = a * ns;
         let out = [
             &mut sc.nzz[lo..lo + ns],
@@ -547,7 +556,7 @@ impl Rhs {
             &mut sc.fs[lo..lo + ns],
             &mut sc.lapw[lo..lo + ns],
         ];
-        let (q1c, q2c) = (row_of(&f.q1, i, ns), row_of(&f.q2, i, ns));
+        let (q1c, q2c) = (q1r.c, q2r.c);
         let [edev, ezs_row] = &mut sc.strain;
         let [o_zz, o_ss, o_zs, o_fz, o_fs, o_lw] = out;
         let mut put = |j: usize, r: StressPoint| {
@@ -555,8 +564,8 @@ impl Rhs {
             (o_fs[j], o_lw[j], edev[j], ezs_row[j]) = (r.fs, r.lapw, r.edev, r.ezs);
         };
         let q = [q1c, q2c];
-        put(0, stress_at(&c, &k, [&u, &v, &w], q, [0, ns - 1, 1]));
-        put(ns - 1, stress_at(&c, &k, [&u, &v, &w], q, [ns - 1, ns - 2, 0]));
+        put(0, stress_at(&c, &k, [u, v, w], q, [0, ns - 1, 1]));
+        put(ns - 1, stress_at(&c, &k, [u, v, w], q, [ns - 1, ns - 2, 0]));
         let n = ns - 2;
         let (up, um, ue, uw) = (&u.p[1..=n], &u.m[1..=n], &u.c[2..], &u.c[..n]);
         let (vp, vm, ve, vw) = (&v.p[1..=n], &v.m[1..=n], &v.c[2..], &v.c[..n]);
@@ -570,11 +579,10 @@ impl Rhs {
             a_ed, a_ez,
         );
         if own {
-            let (q1r, q2r) = (rows(&f.q1), rows(&f.q2));
             let [_, _, _, rq1, rq2] = &mut sc.r;
             let e = |j: usize| [edev[j], ezs_row[j]];
-            (rq1[0], rq2[0]) = nematic_at(&c, &k, [&q1r, &q2r], [0, ns - 1, 1], e(0));
-            (rq1[ns - 1], rq2[ns - 1]) = nematic_at(&c, &k, [&q1r, &q2r], [ns - 1, ns - 2, 0], e(ns - 1));
+            (rq1[0], rq2[0]) = nematic_at(&c, &k, [q1r, q2r], [0, ns - 1, 1], e(0));
+            (rq1[ns - 1], rq2[ns - 1]) = nematic_at(&c, &k, [q1r, q2r], [ns - 1, ns - 2, 0], e(ns - 1));
             let (ap, am, ae, aw, ac) = (&q1r.p[1..=n], &q1r.m[1..=n], &q1r.c[2..], &q1r.c[..n], &q1r.c[1..=n]);
             let (bp, bm, be, bw, bc) = (&q2r.p[1..=n], &q2r.m[1..=n], &q2r.c[2..], &q2r.c[..n], &q2r.c[1..=n]);
             let (ed, ez) = (&edev[1..=n], &ezs_row[1..=n]);

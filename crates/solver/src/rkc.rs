@@ -20,7 +20,7 @@
 //! stage combination, with no full-size temporary.
 
 use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT, C};
-use model::{Field, Fields, Rhs, Sink};
+use model::{Field, Fields, PairSink, Rhs, Sink};
 
 /// Damping parameter of the stability polynomial.
 const EPSILON: f64 = 2.0 / 13.0;
@@ -134,21 +134,60 @@ impl StageSink<'_> {
         if let Some(y2) = self.y2 {
             out.copy_from_slice(&y2.get(f)[r.clone()]);
         }
-        let (a, b, d) = (
+        combine(
+            self.c,
             &self.y0.get(f)[r.clone()],
             &self.y1.get(f)[r.clone()],
             &self.f0.get(f)[r],
-        );
-        let [c0, mu, nu, mth, gth] = self.c;
-        let mut bad = 0u64;
-        for j in 0..ns {
-            let x = c0 * a[j] + mu * b[j] + nu * out[j] + mth * rate[j] + gth * d[j];
-            out[j] = x;
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
-            bad |= u64::from(out_of_range);
-        }
-        bad == 0
+            rate,
+            out,
+        )
+    }
+}
+
+/// One row of a stage, `out = c0·y0 + μ·y1 + ν·out + μ̃h·rate + γ̃h·f0` with
+/// `out` holding `Yⱼ₋₂`; `false` if a value leaves the blow-up bound. The
+/// one place the formula is written, for single stages and fused pairs
+/// alike, so both give the same bits.
+#[inline(always)]
+fn combine(c: [f64; 5], y0: &[f64], y1: &[f64], f0: &[f64], rate: &[f64], out: &mut [f64]) -> bool {
+    let n = out.len();
+    let (a, b, d, rate) = (&y0[..n], &y1[..n], &f0[..n], &rate[..n]);
+    let [c0, mu, nu, mth, gth] = c;
+    let mut bad = 0u64;
+    for j in 0..n {
+        let x = c0 * a[j] + mu * b[j] + nu * out[j] + mth * rate[j] + gth * d[j];
+        out[j] = x;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
+        bad |= u64::from(out_of_range);
+    }
+    bad == 0
+}
+
+/// Stages `j` and `j + 1` (`j ≥ 3`, so that `Yⱼ₋₂` is a stage buffer, not
+/// `yₙ`) for [`Rhs::apply_pair`]: the same formula as [`StageSink`], with
+/// the stage's input row handed in (the pair's halo rows live in the
+/// kernel's buffers, not in a [`Fields`]).
+struct PairStages<'a> {
+    y0: &'a Fields,
+    f0: &'a Fields,
+    c: [[f64; 5]; 2],
+}
+
+impl PairSink for PairStages<'_> {
+    #[inline(always)]
+    fn row(&self, stage: usize, f: Field, i: usize, input: &[f64], rate: &[f64], out: &mut [f64]) -> bool {
+        let ns = self.y0.grid.ns;
+        let r = i * ns..(i + 1) * ns;
+        combine(
+            self.c[stage],
+            &self.y0.get(f)[r.clone()],
+            input,
+            &self.f0.get(f)[r],
+            rate,
+            out,
+        )
     }
 }
 
@@ -239,9 +278,22 @@ pub struct Rkc2 {
     /// start `yₙ`, and its length `h` (then `f1` holds `F(yₙ)` and `f0`
     /// `F(yₙ₊₁)`), for [`Scheme::interpolate`].
     accepted: Option<(usize, f64)>,
+    /// Every stage its own sweep, as before [`Rhs::apply_pair`]: the same
+    /// bits, for benchmarks and the test that says so.
+    single_stages: bool,
 }
 
 impl Rkc2 {
+    /// The scheme with every stage its own sweep over memory instead of two
+    /// stages fused (the default): the same values bit for bit, slower where
+    /// memory binds; `cargo xtask bench` compares the two.
+    pub fn with_single_stages() -> Rkc2 {
+        Rkc2 {
+            single_stages: true,
+            ..Rkc2::default()
+        }
+    }
+
     /// The coefficients in use (after the first step).
     pub(crate) fn coefficients(&self) -> Option<&Coefficients> {
         self.coef.as_ref().map(|(_, c)| c)
@@ -392,25 +444,49 @@ impl Rkc2 {
         // yₙ, which must survive); from Y3 on each stage overwrites its
         // Yⱼ₋₂, so the two buffers alternate.
         axpy(&mut self.stage[0], state, c.mu_tilde_1 * dt, f0);
-        for (j, &(mu, nu, mt, gt)) in c.stages.iter().enumerate() {
+        let coef = |&(mu, nu, mt, gt): &(f64, f64, f64, f64)| [1.0 - mu - nu, mu, nu, mt * dt, gt * dt];
+        let mut j = 0;
+        while j < c.stages.len() {
             // Stage j + 2 reads Yⱼ₊₁ from buffer j % 2 and writes buffer (j + 1) % 2.
             let (first, second) = self.stage.split_at_mut(1);
             let (y1, target) = if j % 2 == 0 {
-                (&first[0], &mut second[0])
+                (&mut first[0], &mut second[0])
             } else {
-                (&second[0], &mut first[0])
+                (&mut second[0], &mut first[0])
             };
+            if j >= 1 && j + 1 < c.stages.len() && !self.single_stages {
+                // Stages j + 2 and j + 3 in one sweep: Yⱼ₊₂ over `target`
+                // (which holds Yⱼ), then Yⱼ₊₃ over `y1`; the buffers end as
+                // two single stages leave them.
+                let pair = PairStages {
+                    y0: state,
+                    f0,
+                    c: [coef(&c.stages[j]), coef(&c.stages[j + 1])],
+                };
+                if !rhs.apply_pair(y1, target, &pair) {
+                    let bad = if target.find_bad(BLOWUP_LIMIT).is_some() {
+                        target
+                    } else {
+                        y1
+                    };
+                    next.clone_from(bad);
+                    return Err(StepFailure);
+                }
+                j += 2;
+                continue;
+            }
             let sink = StageSink {
                 y0: state,
                 y1,
                 y2: (j == 0).then_some(state),
                 f0,
-                c: [1.0 - mu - nu, mu, nu, mt * dt, gt * dt],
+                c: coef(&c.stages[j]),
             };
             if !rhs.apply(y1, target, &sink) {
                 next.clone_from(target);
                 return Err(StepFailure);
             }
+            j += 1;
         }
         Ok(c.stages.len() % 2)
     }
@@ -488,6 +564,67 @@ mod tests {
             })
             .collect();
         (rows.iter().sum::<f64>() / (5 * g.len()) as f64).sqrt()
+    }
+
+    /// Fused stage pairs against single stages, bit for bit, over fixed
+    /// steps with odd and even stage counts (2 to 9 stages: stage 2 alone,
+    /// then pairs, and a last single stage when the count is odd) and over
+    /// adaptive attempts, accepted and rejected, with their FSAL rates.
+    #[test]
+    fn fused_pairs_give_the_bits_of_single_stages() {
+        let grid = model::Grid::new(24, 32, 24.0, 10.0);
+        let params = model::ModelParams {
+            zeta: -0.04,
+            lambda: 0.01,
+            ..model::ModelParams::default()
+        };
+        let rhs = Rhs::new(grid, model::Coefficients::new(&params, 0.0));
+        let mut start = Fields::zeros(grid);
+        for (n, fl) in Field::ALL.iter().enumerate() {
+            for (k, x) in start.get_mut(*fl).iter_mut().enumerate() {
+                let base = [0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2][n];
+                *x = base + 1e-2 * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
+            }
+        }
+        let same = |a: &Fields, b: &Fields| {
+            Field::ALL
+                .iter()
+                .all(|&f| a.get(f).iter().zip(b.get(f)).all(|(x, y)| x.to_bits() == y.to_bits()))
+        };
+        let mut counts = Vec::new();
+        for dt in [0.3, 0.6, 1.0, 2.0, 5.0, 9.0] {
+            let (mut fused, mut single) = (Rkc2::default(), Rkc2::with_single_stages());
+            let (mut a, mut b) = (start.clone(), start.clone());
+            let mut next = Fields::zeros(grid);
+            for _ in 0..3 {
+                fused.step(&rhs, &mut a, &mut next, dt).expect("stable");
+                single.step(&rhs, &mut b, &mut next, dt).expect("stable");
+            }
+            counts.push(fused.stages().expect("stepped"));
+            assert!(
+                same(&a, &b),
+                "dt = {dt}, {} stages: the fused pairs differ",
+                counts.last().unwrap()
+            );
+            for tol in [1e-3, 1e-9] {
+                let (ra, rb) = (
+                    fused
+                        .attempt(&rhs, &mut a, &mut next, dt, tol)
+                        .expect("adaptive")
+                        .expect("finite"),
+                    single
+                        .attempt(&rhs, &mut b, &mut next, dt, tol)
+                        .expect("adaptive")
+                        .expect("finite"),
+                );
+                assert_eq!(ra.to_bits(), rb.to_bits(), "dt = {dt}, tolerance {tol}: error norms");
+                assert!(same(&a, &b), "dt = {dt}, tolerance {tol}: states");
+            }
+        }
+        assert!(
+            counts.iter().any(|s| s % 2 == 1) && counts.iter().any(|s| s % 2 == 0) && counts.iter().any(|&s| s >= 6),
+            "stage counts {counts:?}"
+        );
     }
 
     #[test]
