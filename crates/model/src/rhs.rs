@@ -415,6 +415,21 @@ fn displacement_at(c: &Coefficients, k: &Stencil, pa: [&Rows3; 6], [j, jm, jp]: 
     )
 }
 
+/// The five arrays of `x` in chunks of `n` values (a strip's rows), side
+/// by side, for the strips to run in parallel.
+fn strip_chunks(x: &mut Fields, n: usize) -> impl IndexedParallelIterator<Item = [&mut [f64]; 5]> {
+    let Fields { u, v, w, q1, q2, .. } = x;
+    (
+        u.par_chunks_mut(n),
+        v.par_chunks_mut(n),
+        w.par_chunks_mut(n),
+        q1.par_chunks_mut(n),
+        q2.par_chunks_mut(n),
+    )
+        .into_par_iter()
+        .map(|(u, v, w, q1, q2)| [u, v, w, q1, q2])
+}
+
 /// A function computing one strip of [`Rhs::apply`].
 type StripFn<S> = fn(&Rhs, usize, &Fields, &mut Scratch, &S, OutStrip) -> bool;
 
@@ -483,17 +498,9 @@ impl Rhs {
         assert_eq!(out.grid, self.grid);
         let ns = self.grid.ns;
         let n = self.strip_rows * ns;
-        let Fields { u, v, w, q1, q2, .. } = out;
-        (
-            u.par_chunks_mut(n),
-            v.par_chunks_mut(n),
-            w.par_chunks_mut(n),
-            q1.par_chunks_mut(n),
-            q2.par_chunks_mut(n),
-        )
-            .into_par_iter()
+        strip_chunks(out, n)
             .enumerate()
-            .map(|(k, (u, v, w, q1, q2))| {
+            .map(|(k, [u, v, w, q1, q2])| {
                 let mut guard = self.scratch[k].lock().unwrap_or_else(|e| e.into_inner());
                 let out_strip = OutStrip {
                     r0: k * self.strip_rows,

@@ -20,7 +20,7 @@
 //! `a_fused_pair_is_two_single_stages`), on any strip length and thread
 //! count.
 
-use super::{Rhs, Rows3, Scratch, RING};
+use super::{strip_chunks, Rhs, Rows3, Scratch, RING};
 use crate::{Field, Fields};
 use rayon::prelude::*;
 
@@ -190,8 +190,8 @@ impl Rhs {
                 copy_halo(x, &mut sc.b_halo[f], r0, r1, B_DEPTH as isize, nz, ns);
             }
         });
-        chunks(a, rows * ns)
-            .zip(chunks(b, rows * ns))
+        strip_chunks(a, rows * ns)
+            .zip(strip_chunks(b, rows * ns))
             .enumerate()
             .map(|(k, (a_own, b_own))| {
                 let mut guard = self.pair[k].lock().unwrap_or_else(|e| e.into_inner());
@@ -257,20 +257,6 @@ impl Rhs {
         }
         ok
     }
-}
-
-/// The five arrays of `x` in chunks of `n` values, side by side.
-fn chunks(x: &mut Fields, n: usize) -> impl IndexedParallelIterator<Item = [&mut [f64]; 5]> {
-    let Fields { u, v, w, q1, q2, .. } = x;
-    (
-        u.par_chunks_mut(n),
-        v.par_chunks_mut(n),
-        w.par_chunks_mut(n),
-        q1.par_chunks_mut(n),
-        q2.par_chunks_mut(n),
-    )
-        .into_par_iter()
-        .map(|(u, v, w, q1, q2)| [u, v, w, q1, q2])
 }
 
 /// The `depth` rows above strip `r0..r1` of `x` (periodic) into
