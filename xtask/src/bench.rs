@@ -81,7 +81,7 @@ pub fn seconds_per_step(nz: usize, ns: usize, threads: usize, steps: usize) -> f
     pool.install(|| {
         let (rhs, mut f) = state(nz, ns);
         let mut next = Fields::zeros(f.grid);
-        let mut scheme = Fd2Euler;
+        let mut scheme = Fd2Euler::default();
         for _ in 0..steps / 10 + 1 {
             scheme.step(&rhs, &mut f, &mut next, 0.05).expect("stable");
         }
@@ -237,6 +237,37 @@ impl model::Sink for Discard {
     }
 }
 
+/// The Euler step as it was before it stepped in place: `y + dt·F(y)` into
+/// a second array (the same values bit for bit).
+struct EulerOutOfPlace<'a> {
+    old: &'a Fields,
+    dt: f64,
+}
+
+impl EulerOutOfPlace<'_> {
+    fn write(&self, f: model::Field, i: usize, rate: &[f64], out: &mut [f64]) -> bool {
+        let ns = self.old.grid.ns;
+        let old = &self.old.get(f)[i * ns..(i + 1) * ns];
+        let mut ok = true;
+        for ((x, a), b) in out.iter_mut().zip(old).zip(rate) {
+            *x = a + self.dt * b;
+            ok &= x.abs() <= 1e8;
+        }
+        ok
+    }
+}
+
+impl model::Sink for EulerOutOfPlace<'_> {
+    fn q_row(&self, i: usize, [r1, r2]: [&[f64]; 2], [o1, o2]: [&mut [f64]; 2]) -> bool {
+        self.write(model::Field::Q1, i, r1, o1) & self.write(model::Field::Q2, i, r2, o2)
+    }
+    fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
+        self.write(model::Field::U, i, ru, ou)
+            & self.write(model::Field::V, i, rv, ov)
+            & self.write(model::Field::W, i, rw, ow)
+    }
+}
+
 /// The kernel alone at 614² (its input stays put, so it is read from the
 /// cache where it fits) against an `fd2-euler` step, alternately, best of
 /// `steps`, and the memory-traffic floors of a step and of an RKC stage at
@@ -251,11 +282,12 @@ fn kernel_alone(threads: usize, bw: f64, steps: usize) {
         .num_threads(threads)
         .build()
         .expect("pool");
-    let (kernel, step) = pool.install(|| {
+    let (kernel, step, out_of_place) = pool.install(|| {
         let (rhs, mut f) = state(614, 614);
         let mut next = Fields::zeros(f.grid);
         let mut scratch = Fields::zeros(f.grid);
-        let (mut kernel, mut step) = (f64::INFINITY, f64::INFINITY);
+        let mut euler = Fd2Euler::default();
+        let (mut kernel, mut step, mut out_of_place) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
         for _ in 0..3 {
             let t0 = Instant::now();
             for _ in 0..steps {
@@ -264,11 +296,20 @@ fn kernel_alone(threads: usize, bw: f64, steps: usize) {
             kernel = kernel.min(t0.elapsed().as_secs_f64() / steps as f64);
             let t0 = Instant::now();
             for _ in 0..steps {
-                Fd2Euler.step(&rhs, &mut f, &mut next, 0.05).expect("stable");
+                euler.step(&rhs, &mut f, &mut next, 0.05).expect("stable");
             }
             step = step.min(t0.elapsed().as_secs_f64() / steps as f64);
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                assert!(
+                    rhs.apply(&f, &mut next, &EulerOutOfPlace { old: &f, dt: 0.05 }),
+                    "stable"
+                );
+                std::mem::swap(&mut f, &mut next);
+            }
+            out_of_place = out_of_place.min(t0.elapsed().as_secs_f64() / steps as f64);
         }
-        (kernel, step)
+        (kernel, step, out_of_place)
     });
     let n = 614.0 * 614.0;
     println!("  where an fd2-euler step's time goes at 614x614 on {threads} thread(s):");
@@ -277,6 +318,11 @@ fn kernel_alone(threads: usize, bw: f64, steps: usize) {
         kernel * 1e3,
         kernel / step,
         step * 1e3
+    );
+    println!(
+        "    the step out of place (two arrays)   {:>7.3} ms: in place it takes {:.2} of that",
+        out_of_place * 1e3,
+        step / out_of_place
     );
     println!(
         "    traffic floor of a step (80 B/pt)    {:>7.3} ms;  of an RKC stage (200 B/pt) {:.3} ms",

@@ -15,4 +15,4 @@ pub mod series;
 pub use fields::{Field, Fields};
 pub use grid::Grid;
 pub use params::{ModelParams, Pressure};
-pub use rhs::{Coefficients, PairSink, Rhs, Sink};
+pub use rhs::{Coefficients, PairSink, Rhs, Sink, UpdateSink};

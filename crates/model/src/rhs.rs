@@ -38,7 +38,10 @@ use crate::{Fields, Grid, ModelParams};
 use rayon::prelude::*;
 use std::sync::Mutex;
 
+mod halo;
+mod in_place;
 mod pair;
+pub use in_place::UpdateSink;
 pub use pair::PairSink;
 
 /// The constants of the equations, precomputed.
@@ -178,6 +181,8 @@ pub struct Rhs {
     scratch: Vec<Mutex<Scratch>>,
     /// Per strip, for [`Rhs::apply_pair`].
     pair: Vec<Mutex<pair::PairScratch>>,
+    /// Per strip, for [`Rhs::apply_in_place`].
+    update: Vec<Mutex<in_place::UpdateScratch>>,
 }
 
 fn row_of(x: &[f64], r: usize, ns: usize) -> &[f64] {
@@ -475,12 +480,16 @@ impl Rhs {
         let ns = grid.ns;
         let scratch = (0..strips).map(|_| Mutex::new(Scratch::new(ns))).collect();
         let pair = (0..strips).map(|_| Mutex::new(pair::PairScratch::new(ns))).collect();
+        let update = (0..strips)
+            .map(|_| Mutex::new(in_place::UpdateScratch::new(ns)))
+            .collect();
         Rhs {
             grid,
             coef,
             strip_rows,
             scratch,
             pair,
+            update,
         }
     }
 

@@ -2,13 +2,61 @@
 //! implements lives in [`crate::stepping`], so schemes in modules of their
 //! own (`rkc`) import it without importing the registry that names them.
 
-use model::{Fields, Rhs, Sink};
+use model::{Field, Fields, Rhs, Sink, UpdateSink};
 
 use crate::stepping::BLOWUP_LIMIT;
 pub use crate::stepping::{Scheme, StepFailure, C};
 
 /// Forward Euler on the fd2 right-hand side: the paper's scheme.
-pub struct Fd2Euler;
+///
+/// Steps in place ([`Rhs::apply_in_place`]: one state array streamed
+/// instead of two, issue 14, item 1), so a failed step would leave the
+/// state half updated; the scheme's contract (on failure `state` is the last
+/// good state, `next` the bad one) is kept by a copy of the state every
+/// [`BACKUP_EVERY`] steps: on failure the copy is stepped forward again, out
+/// of place, to the last good state (the same arithmetic, so the same bits)
+/// and the failing step repeated into `next`.
+#[derive(Default)]
+pub struct Fd2Euler {
+    /// The state some steps back, and the steps taken since.
+    backup: Option<Fields>,
+    since: Vec<f64>,
+}
+
+/// Steps between copies of the state (one 15 MB copy per 64 steps at 614²,
+/// and at most 64 steps recomputed after a blow-up).
+const BACKUP_EVERY: usize = 64;
+
+/// `to = from`, field by field into the existing arrays (`clone_from` of a
+/// derived `Clone` allocates anew, and the time loop allocates nothing).
+fn copy(from: &Fields, to: &mut Fields) {
+    for f in Field::ALL {
+        to.get_mut(f).copy_from_slice(from.get(f));
+    }
+}
+
+/// The Euler update in place: the row holds `y` and receives `y + dt·F`.
+struct EulerUpdate {
+    dt: f64,
+}
+
+impl UpdateSink for EulerUpdate {
+    #[inline(always)]
+    fn row(&self, _: Field, _: usize, rate: &[f64], row: &mut [f64]) -> bool {
+        let n = row.len();
+        let rate = &rate[..n];
+        let mut bad = 0u64;
+        for j in 0..n {
+            // `row[j] + dt·rate[j]`: the arithmetic of `EulerSink::write`.
+            let x = row[j] + self.dt * rate[j];
+            row[j] = x;
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
+            bad |= u64::from(out_of_range);
+        }
+        bad == 0
+    }
+}
 
 struct EulerSink<'a> {
     old: &'a Fields,
@@ -50,13 +98,42 @@ impl Scheme for Fd2Euler {
         C::ONE + z
     }
 
+    fn prepare(&mut self, _rhs: &Rhs, _initial: &Fields, _dt: f64) {
+        self.backup = None;
+    }
+
     fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
-        let ok = rhs.apply(state, next, &EulerSink { old: state, dt });
-        if !ok {
-            return Err(StepFailure);
+        match self.backup.as_mut() {
+            Some(b) if b.grid == state.grid => {
+                if self.since.len() == BACKUP_EVERY {
+                    copy(state, b);
+                    self.since.clear();
+                }
+            }
+            _ => {
+                self.backup = Some(state.clone());
+                self.since = Vec::with_capacity(BACKUP_EVERY);
+            }
         }
-        std::mem::swap(state, next);
-        Ok(())
+        if rhs.apply_in_place(state, &EulerUpdate { dt }) {
+            self.since.push(dt);
+            return Ok(());
+        }
+        // Back to the last good state: the copy, stepped out of place.
+        copy(self.backup.as_ref().expect("taken above"), state);
+        for &h in &self.since {
+            let ok = rhs.apply(state, next, &EulerSink { old: state, dt: h });
+            assert!(ok, "a step that passed in place fails out of place");
+            std::mem::swap(state, next);
+        }
+        if rhs.apply(state, next, &EulerSink { old: state, dt }) {
+            // Cannot happen (the same arithmetic as in place); if it did,
+            // this is the step's well-defined result.
+            std::mem::swap(state, next);
+            self.since.push(dt);
+            return Ok(());
+        }
+        Err(StepFailure)
     }
 }
 
@@ -86,7 +163,7 @@ pub static SCHEMES: &[SchemeEntry] = &[
         order: 1,
         adaptive: false,
         test_dt: 0.1,
-        make: || Box::new(Fd2Euler),
+        make: || Box::new(Fd2Euler::default()),
     },
     SchemeEntry {
         name: "fd2-rkc2",
@@ -108,4 +185,73 @@ pub fn by_name(name: &str) -> Option<Box<dyn Scheme>> {
 /// Names of the schemes that accept `time.tolerance`.
 pub fn adaptive_names() -> Vec<&'static str> {
     SCHEMES.iter().filter(|e| e.adaptive).map(|e| e.name).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::{Coefficients, Grid, ModelParams};
+
+    /// The step as it was before it went in place: out of place, then swap.
+    fn out_of_place(rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> bool {
+        let ok = rhs.apply(state, next, &EulerSink { old: state, dt });
+        if ok {
+            std::mem::swap(state, next);
+        }
+        ok
+    }
+
+    fn bits(f: &Fields) -> Vec<u64> {
+        Field::ALL
+            .iter()
+            .flat_map(|&x| f.get(x).iter().map(|v| v.to_bits()))
+            .collect()
+    }
+
+    /// Stepped in place, fd2-euler gives the out-of-place steps' bits, and
+    /// when a step fails (here an unstable `dt`, after more than one backup
+    /// interval) `state` is the last good state and `next` the bad one,
+    /// exactly as out of place.
+    #[test]
+    fn in_place_steps_keep_the_failure_contract() {
+        let grid = Grid::new(24, 32, 24.0, 10.0);
+        let params = ModelParams {
+            zeta: -0.04,
+            lambda: 0.01,
+            ..ModelParams::default()
+        };
+        let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
+        let mut start = Fields::zeros(grid);
+        for (n, fl) in Field::ALL.iter().enumerate() {
+            for (k, x) in start.get_mut(*fl).iter_mut().enumerate() {
+                let base = [0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2][n];
+                *x = base + 1e-6 * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
+            }
+        }
+        // Just past the stability limit of this grid: the blow-up comes at
+        // step 255, after three backup refreshes.
+        let dt = 0.66;
+        let (mut a, mut b) = (start.clone(), start.clone());
+        let (mut na, mut nb) = (Fields::zeros(grid), Fields::zeros(grid));
+        let mut euler = Fd2Euler::default();
+        let mut steps = 0;
+        loop {
+            let (fine, reference) = (
+                euler.step(&rhs, &mut a, &mut na, dt).is_ok(),
+                out_of_place(&rhs, &mut b, &mut nb, dt),
+            );
+            assert_eq!(fine, reference, "step {steps}: one failed, the other did not");
+            assert!(bits(&a) == bits(&b), "step {steps}: the states differ");
+            if !fine {
+                assert!(bits(&na) == bits(&nb), "step {steps}: the bad states differ");
+                break;
+            }
+            steps += 1;
+            assert!(steps < 2000, "dt = {dt} did not blow up");
+        }
+        assert!(
+            steps > BACKUP_EVERY,
+            "the blow-up came after {steps} steps, within the first backup interval"
+        );
+    }
 }

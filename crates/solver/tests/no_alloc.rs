@@ -59,7 +59,7 @@ fn stepping_allocates_nothing() {
             let mut f = init.build(grid);
             let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
             let mut next = Fields::zeros(grid);
-            let mut scheme = Fd2Euler;
+            let mut scheme = Fd2Euler::default();
             for _ in 0..10 {
                 scheme.step(&rhs, &mut f, &mut next, 0.05).unwrap();
             }

@@ -470,7 +470,7 @@ fn spatial_convergence_is_second_order() {
         let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
         let mut f = f0;
         let mut next = Fields::zeros(grid);
-        advance(&mut Fd2Euler, &rhs, &mut f, &mut next, 2.5e-3, 400);
+        advance(&mut Fd2Euler::default(), &rhs, &mut f, &mut next, 2.5e-3, 400);
         f
     };
     let (a, b, c) = (solve(16), solve(32), solve(64));
@@ -631,7 +631,7 @@ mod rkc2 {
         // Both schemes solve the same semi-discrete system: Euler at a small
         // step and RKC2 at a large one differ by their time errors only,
         // O(dt_euler) + O(dt_rkc²) ≈ 1e-3 of the fields here.
-        let euler = solve(&mut Fd2Euler, 0.002);
+        let euler = solve(&mut Fd2Euler::default(), 0.002);
         let rkc = solve(&mut Rkc2::default(), 0.2);
         let scale = model::Field::ALL
             .iter()
@@ -639,7 +639,7 @@ mod rkc2 {
             .fold(0.0, f64::max);
         let rel = max_diff(&euler, &rkc) / scale;
         assert!(rel < 2e-3, "RKC2 (dt 0.2) vs Euler (dt 0.002): {rel:.2e}");
-        let finer = solve(&mut Fd2Euler, 0.001);
+        let finer = solve(&mut Fd2Euler::default(), 0.001);
         assert!(
             max_diff(&euler, &finer) / scale < rel,
             "the difference should be Euler's error, not a discrepancy"

@@ -20,7 +20,8 @@
 //! `a_fused_pair_is_two_single_stages`), on any strip length and thread
 //! count.
 
-use super::{strip_chunks, Rhs, Rows3, Scratch, RING};
+use super::halo::{copy_halo, View};
+use super::{strip_chunks, Rhs, Scratch, RING};
 use crate::{Field, Fields};
 use rayon::prelude::*;
 
@@ -63,66 +64,6 @@ impl PairScratch {
             a_halo: std::array::from_fn(|_| vec![0.0; 2 * A_DEPTH * ns]),
             b_halo: std::array::from_fn(|_| vec![0.0; 2 * B_DEPTH * ns]),
         }
-    }
-}
-
-/// One strip's view of an array: its own rows (mutable) and the halo rows
-/// of `depth` on each side, by virtual row `r0 − depth .. r1 + depth`.
-struct View<'a> {
-    own: [&'a mut [f64]; 5],
-    halo: &'a mut [Vec<f64>; 5],
-    r0: isize,
-    r1: isize,
-    depth: isize,
-    ns: usize,
-}
-
-impl View<'_> {
-    /// Where virtual row `v` lives: `(true, offset)` in the own rows,
-    /// `(false, offset)` in the halo.
-    #[inline(always)]
-    fn place(&self, v: isize) -> (bool, usize) {
-        let ns = self.ns;
-        if v >= self.r0 && v < self.r1 {
-            (true, (v - self.r0) as usize * ns)
-        } else if v < self.r0 {
-            debug_assert!(v >= self.r0 - self.depth);
-            (false, (v - (self.r0 - self.depth)) as usize * ns)
-        } else {
-            debug_assert!(v < self.r1 + self.depth);
-            (false, (self.depth + v - self.r1) as usize * ns)
-        }
-    }
-
-    #[inline(always)]
-    fn row(&self, f: usize, v: isize) -> &[f64] {
-        let (own, lo) = self.place(v);
-        if own {
-            &self.own[f][lo..lo + self.ns]
-        } else {
-            &self.halo[f][lo..lo + self.ns]
-        }
-    }
-
-    #[inline(always)]
-    fn row_mut(&mut self, f: usize, v: isize) -> &mut [f64] {
-        let (own, lo) = self.place(v);
-        let ns = self.ns;
-        if own {
-            &mut self.own[f][lo..lo + ns]
-        } else {
-            &mut self.halo[f][lo..lo + ns]
-        }
-    }
-
-    /// Rows `v − 1, v, v + 1` of every field, for pass A.
-    #[inline(always)]
-    fn rows3(&self, v: isize) -> [Rows3<'_>; 5] {
-        std::array::from_fn(|f| Rows3 {
-            m: self.row(f, v - 1),
-            c: self.row(f, v),
-            p: self.row(f, v + 1),
-        })
     }
 }
 
@@ -256,15 +197,6 @@ impl Rhs {
             }
         }
         ok
-    }
-}
-
-/// The `depth` rows above strip `r0..r1` of `x` (periodic) into
-/// `halo[..depth]`, the `depth` below into `halo[depth..]`.
-fn copy_halo(x: &[f64], halo: &mut [f64], r0: isize, r1: isize, depth: isize, nz: usize, ns: usize) {
-    for (slot, v) in (r0 - depth..r0).chain(r1..r1 + depth).enumerate() {
-        let i = v.rem_euclid(nz as isize) as usize;
-        halo[slot * ns..(slot + 1) * ns].copy_from_slice(&x[i * ns..(i + 1) * ns]);
     }
 }
 
