@@ -672,11 +672,16 @@ mod tests {
 
     /// Every field excited at every wavenumber, deterministically, with
     /// values in `[−amplitude/2, amplitude/2)`.
-    fn rough_state(grid: Grid, amplitude: f64) -> Fields {
+    pub(super) fn rough_state(grid: Grid, amplitude: f64) -> Fields {
+        rough_seeded(grid, amplitude, 0)
+    }
+
+    /// [`rough_state`], a different one for each `seed`.
+    pub(super) fn rough_seeded(grid: Grid, amplitude: f64, seed: usize) -> Fields {
         let mut f = Fields::zeros(grid);
         for (n, field) in Field::ALL.iter().enumerate() {
             for (k, x) in f.get_mut(*field).iter_mut().enumerate() {
-                *x = amplitude * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
+                *x = amplitude * (((k * 7919 + n * 104729 + seed * 31) % 1013) as f64 / 1013.0 - 0.5);
             }
         }
         f

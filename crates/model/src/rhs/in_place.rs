@@ -147,6 +147,7 @@ impl Rhs {
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::rough_state;
     use super::super::{Coefficients, Sink};
     use super::*;
     use crate::{Grid, ModelParams};
@@ -190,16 +191,6 @@ mod tests {
         }
     }
 
-    fn rough(grid: Grid, amplitude: f64) -> Fields {
-        let mut f = Fields::zeros(grid);
-        for (n, field) in Field::ALL.iter().enumerate() {
-            for (k, x) in f.get_mut(*field).iter_mut().enumerate() {
-                *x = amplitude * (((k * 7919 + n * 104729) % 1013) as f64 / 1013.0 - 0.5);
-            }
-        }
-        f
-    }
-
     /// In place against out of place, bit for bit, three steps, for strips
     /// of 1 to 16 rows (halos reaching two strips away), a ragged last
     /// strip, one strip wrapping onto itself and the smallest height; on one
@@ -214,7 +205,7 @@ mod tests {
         let coef = Coefficients::new(&params, 1e-3);
         for (nz, ns) in [(37, 29), (4, 9), (16, 12)] {
             let grid = Grid::new(nz, ns, nz as f64, 5.0);
-            let start = rough(grid, 0.3);
+            let start = rough_state(grid, 0.3);
             for rows in [1, 2, 3, 5, 16, nz] {
                 for threads in [1, 3] {
                     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

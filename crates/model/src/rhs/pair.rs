@@ -202,6 +202,7 @@ impl Rhs {
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::rough_seeded;
     use super::super::{Coefficients, Sink};
     use super::*;
     use crate::{Grid, ModelParams};
@@ -272,16 +273,6 @@ mod tests {
         }
     }
 
-    fn rough(grid: Grid, amplitude: f64, seed: usize) -> Fields {
-        let mut f = Fields::zeros(grid);
-        for (n, field) in Field::ALL.iter().enumerate() {
-            for (k, x) in f.get_mut(*field).iter_mut().enumerate() {
-                *x = amplitude * (((k * 7919 + n * 104729 + seed * 31) % 1013) as f64 / 1013.0 - 0.5);
-            }
-        }
-        f
-    }
-
     /// The fused pair against two single stages, bit for bit, for strips of
     /// 1 to 16 rows (halos reaching two and four strips away), a ragged last
     /// strip, one strip wrapping onto itself, and the grid's smallest
@@ -297,8 +288,8 @@ mod tests {
         let c = [[0.1, 2.1, -1.2, 0.05, -0.04], [-0.2, 2.0, -0.8, 0.06, -0.03]];
         for (nz, ns) in [(37, 29), (4, 9), (16, 12)] {
             let grid = Grid::new(nz, ns, nz as f64, 5.0);
-            let (y0, f0) = (rough(grid, 0.3, 1), rough(grid, 0.01, 2));
-            let (a0, b0) = (rough(grid, 0.3, 3), rough(grid, 0.3, 4));
+            let (y0, f0) = (rough_seeded(grid, 0.3, 1), rough_seeded(grid, 0.01, 2));
+            let (a0, b0) = (rough_seeded(grid, 0.3, 3), rough_seeded(grid, 0.3, 4));
             let stages = Stages { y0: &y0, f0: &f0, c };
             for rows in [1, 2, 3, 4, 5, 16, nz] {
                 for threads in [1, 3] {
