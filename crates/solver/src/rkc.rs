@@ -19,7 +19,7 @@
 //! Each stage is one fused sweep: the kernel's rates go straight into the
 //! stage combination, with no full-size temporary.
 
-use crate::stepping::{Scheme, StepFailure, BLOWUP_LIMIT, C};
+use crate::stepping::{beyond_limit, Scheme, StepFailure, BLOWUP_LIMIT, C};
 use model::{Field, Fields, PairSink, Rhs, Sink};
 
 /// Damping parameter of the stability polynomial.
@@ -158,9 +158,7 @@ fn combine(c: [f64; 5], y0: &[f64], y1: &[f64], f0: &[f64], rate: &[f64], out: &
     for j in 0..n {
         let x = c0 * a[j] + mu * b[j] + nu * out[j] + mth * rate[j] + gth * d[j];
         out[j] = x;
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
-        bad |= u64::from(out_of_range);
+        bad |= beyond_limit(x);
     }
     bad == 0
 }

@@ -4,7 +4,7 @@
 
 use model::{Field, Fields, Rhs, Sink, UpdateSink};
 
-use crate::stepping::BLOWUP_LIMIT;
+use crate::stepping::beyond_limit;
 pub use crate::stepping::{Scheme, StepFailure, C};
 
 /// Forward Euler on the fd2 right-hand side: the paper's scheme.
@@ -50,9 +50,7 @@ impl UpdateSink for EulerUpdate {
             // `row[j] + dt·rate[j]`: the arithmetic of `EulerSink::write`.
             let x = row[j] + self.dt * rate[j];
             row[j] = x;
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
-            bad |= u64::from(out_of_range);
+            bad |= beyond_limit(x);
         }
         bad == 0
     }
@@ -68,15 +66,10 @@ impl EulerSink<'_> {
     fn write(&self, i: usize, old: &[f64], r: &[f64], out: &mut [f64]) -> bool {
         let ns = self.old.grid.ns;
         let o = &old[i * ns..(i + 1) * ns];
-        // `!(|x| ≤ limit)` is true for NaN, ±Inf and blow-ups alike in one
-        // comparison; an OR of comparisons vectorises, where a floating-point
-        // max or sum would be a serial chain.
         let mut bad = 0u64;
         for ((x, &a), &b) in out.iter_mut().zip(o).zip(r) {
             *x = a + self.dt * b;
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let out_of_range = !(x.abs() <= BLOWUP_LIMIT);
-            bad |= u64::from(out_of_range);
+            bad |= beyond_limit(*x);
         }
         bad == 0
     }

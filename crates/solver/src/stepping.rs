@@ -12,6 +12,17 @@ pub use complex::C;
 /// few steps of appearing.
 pub(crate) const BLOWUP_LIMIT: f64 = 1e8;
 
+/// `1` if `x` is beyond [`BLOWUP_LIMIT`] or not finite, else `0`: one
+/// comparison (`!(|x| ≤ limit)` is true for NaN and ±Inf too), to be ORed
+/// over a row, which vectorises where a floating-point max or sum would be
+/// a serial chain. Every scheme's row update checks its values with it.
+#[inline(always)]
+pub(crate) fn beyond_limit(x: f64) -> u64 {
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let out = !(x.abs() <= BLOWUP_LIMIT);
+    u64::from(out)
+}
+
 /// Why a step was refused.
 #[derive(Debug)]
 pub struct StepFailure;
