@@ -8,6 +8,7 @@ pub mod diagnostics;
 pub mod fields;
 pub mod grid;
 pub mod initial;
+pub mod modes;
 pub mod params;
 pub mod rhs;
 pub mod series;

@@ -127,6 +127,45 @@ pub(crate) fn line_quantity(name: &'static str) -> Option<Quantity> {
     Some(Quantity { name, long_name, units })
 }
 
+const MODE_M: Quantity = Quantity {
+    name: "m",
+    long_name: "axial mode number m (wavevector 2πm/Lz along z)",
+    units: "1",
+};
+const MODE_N: Quantity = Quantity {
+    name: "n",
+    long_name: "circumferential mode number n (wavevector n/R along s)",
+    units: "1",
+};
+const DIRECTOR_RE: Quantity = Quantity {
+    name: "director_re",
+    long_name: "real part of the Fourier coefficient of exp(2iψ) = (q1 + i q2)/|Q| at (m, n)",
+    units: "1",
+};
+const DIRECTOR_IM: Quantity = Quantity {
+    name: "director_im",
+    long_name: "imaginary part of the Fourier coefficient of exp(2iψ) = (q1 + i q2)/|Q| at (m, n)",
+    units: "1",
+};
+const DIRECTOR_POWER: Quantity = Quantity {
+    name: "director_power",
+    long_name: "mean of |exp(2iψ)|² (fraction of points where Q ≠ 0): the sum of |coefficient|² over all modes",
+    units: "1",
+};
+
+/// The director's long waves of every series row ([`model::modes`]):
+/// `coefficients[row][m][n]` for `m, n` in [`DirectorModes::m`], `n`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DirectorModes {
+    pub time: Vec<f64>,
+    pub m: Vec<i64>,
+    pub n: Vec<i64>,
+    /// `[rows, m, n]` row-major, `(re, im)`.
+    pub coefficients: Vec<(f64, f64)>,
+    /// `Σ |ĉ|²` over all modes, per row.
+    pub power: Vec<f64>,
+}
+
 fn line_axis(name: &str) -> Option<model::diagnostics::LineAxis> {
     model::diagnostics::LINES
         .iter()
@@ -249,7 +288,55 @@ impl<'a> Writer<'a> {
             let data: Vec<f64> = rows.iter().flat_map(|r| &r.lines[at..at + len]).copied().collect();
             self.line(name, rows.len(), &data)?;
         }
-        Ok(())
+        self.director_modes(rows)
+    }
+
+    fn director_modes(&self, rows: &[solver::checkpoint::SeriesRow]) -> Result<()> {
+        use model::modes::MODES_LEN;
+        if let Some(r) = rows.iter().find(|r| r.modes.len() != MODES_LEN) {
+            return Err(self.unknown(format!(
+                "a series row holds {} director-mode values, {MODES_LEN} expected",
+                r.modes.len()
+            )));
+        }
+        let coefficients: Vec<(f64, f64)> = rows
+            .iter()
+            .flat_map(|r| r.modes[..MODES_LEN - 1].chunks_exact(2).map(|c| (c[0], c[1])))
+            .collect();
+        let power: Vec<f64> = rows.iter().map(|r| r.modes[MODES_LEN - 1]).collect();
+        self.modes(&coefficients, &power)
+    }
+
+    /// `/modes/director_{re,im}` `[rows, m, n]` and `/modes/director_power`
+    /// `[rows]`, with `/modes/m`, `/modes/n` and `/series/time` as scales
+    /// (written after the series). `coefficients` is `[rows, m, n]`
+    /// row-major, one `(re, im)` per mode of [`model::modes`].
+    pub fn modes(&self, coefficients: &[(f64, f64)], power: &[f64]) -> Result<()> {
+        use model::modes::{mode_numbers, MODE_SIDE};
+        let rows = power.len();
+        if coefficients.len() != rows * MODE_SIDE * MODE_SIDE {
+            return Err(self.unknown(format!(
+                "{} director-mode coefficients for {rows} rows, {} expected",
+                coefficients.len(),
+                rows * MODE_SIDE * MODE_SIDE
+            )));
+        }
+        let numbers = mode_numbers();
+        for (path, q) in [("modes/m", &MODE_M), ("modes/n", &MODE_N)] {
+            write_described(self.w, path, &[MODE_SIDE], &numbers, q)?;
+            self.w.set_scale(path, q.name)?;
+        }
+        let shape = [rows, MODE_SIDE, MODE_SIDE];
+        for (part, q) in [(0, &DIRECTOR_RE), (1, &DIRECTOR_IM)] {
+            let data: Vec<f64> = coefficients.iter().map(|c| if part == 0 { c.0 } else { c.1 }).collect();
+            let path = format!("modes/{}", q.name);
+            write_described(self.w, &path, &shape, &data, q)?;
+            self.w.attach_scale(&path, 0, "series/time")?;
+            self.w.attach_scale(&path, 1, "modes/m")?;
+            self.w.attach_scale(&path, 2, "modes/n")?;
+        }
+        write_described(self.w, "modes/director_power", &[rows], power, &DIRECTOR_POWER)?;
+        self.w.attach_scale("modes/director_power", 0, "series/time")
     }
 
     pub fn outcome(&self, o: &Outcome) -> Result<()> {
@@ -426,6 +513,38 @@ impl<'a> Run<'a> {
             ));
         }
         Ok(values)
+    }
+
+    /// The director's long waves; `None` for results written before they
+    /// were recorded (formats 1–3).
+    pub fn director_modes(&self) -> Result<Option<DirectorModes>> {
+        let r = self.r;
+        if !r.has_dataset("modes/director_re") {
+            return Ok(None);
+        }
+        let time = r.array_1d("series/time")?;
+        let m: Vec<i64> = r.array_1d("modes/m")?.into_iter().map(|x| x as i64).collect();
+        let n: Vec<i64> = r.array_1d("modes/n")?.into_iter().map(|x| x as i64).collect();
+        let (shape_re, re) = r.array("modes/director_re")?;
+        let (shape_im, im) = r.array("modes/director_im")?;
+        let power = r.array_1d("modes/director_power")?;
+        let want = vec![time.len(), m.len(), n.len()];
+        if shape_re != want || shape_im != want || power.len() != time.len() {
+            return Err(format_error(
+                r,
+                format!(
+                    "/modes: shapes {shape_re:?}, {shape_im:?}, [{}], expected {want:?}",
+                    power.len()
+                ),
+            ));
+        }
+        Ok(Some(DirectorModes {
+            time,
+            m,
+            n,
+            coefficients: re.into_iter().zip(im).collect(),
+            power,
+        }))
     }
 
     pub fn outcome(&self) -> Result<Outcome> {

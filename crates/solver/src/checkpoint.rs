@@ -25,20 +25,22 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"ASHCKPT4";
+const MAGIC: &[u8; 8] = b"ASHCKPT5";
 const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM2";
 /// One series row: the named scalars of [`model::series::COLUMNS`], stored
 /// in that order, then `model::diagnostics::LINES` (`nz` or `ns` values
-/// each), the kymograph lines.
+/// each), the kymograph lines, then the director's long waves
+/// ([`model::modes::MODES_LEN`] values).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeriesRow {
     pub scalars: Columns<f64>,
     pub lines: Vec<f64>,
+    pub modes: Vec<f64>,
 }
 
 /// Bytes of one stored row on `grid`: the values, then their SHA-256.
 fn row_bytes(grid: Grid) -> u64 {
-    8 * (COLUMNS.len() + model::diagnostics::lines_len(grid)) as u64 + 32
+    8 * (COLUMNS.len() + model::diagnostics::lines_len(grid) + model::modes::MODES_LEN) as u64 + 32
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -267,8 +269,8 @@ impl WorkDir {
     pub(crate) fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
         let p = self.series_path();
         let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(io(&p))?;
-        let mut b = Vec::with_capacity(8 * (COLUMNS.len() + row.lines.len()) + 32);
-        for x in row.scalars.as_array().into_iter().chain(&row.lines) {
+        let mut b = Vec::with_capacity(8 * (COLUMNS.len() + row.lines.len() + row.modes.len()) + 32);
+        for x in row.scalars.as_array().into_iter().chain(&row.lines).chain(&row.modes) {
             b.extend_from_slice(&x.to_le_bytes());
         }
         f.write_all(&sealed(b)).map_err(io(&p))
@@ -310,9 +312,11 @@ impl WorkDir {
                         message: format!("series row {r} does not match its checksum"),
                     });
                 }
+                let lines_end = values - model::modes::MODES_LEN;
                 Ok(SeriesRow {
                     scalars: Columns::from_array(std::array::from_fn(|k| num(c, k))),
-                    lines: (COLUMNS.len()..values).map(|k| num(c, k)).collect(),
+                    lines: (COLUMNS.len()..lines_end).map(|k| num(c, k)).collect(),
+                    modes: (lines_end..values).map(|k| num(c, k)).collect(),
                 })
             })
             .collect()

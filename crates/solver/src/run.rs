@@ -154,6 +154,7 @@ pub(crate) fn series_row(
             uniformity: uniformity(state, &s),
         },
         lines: kymograph_lines(state),
+        modes: model::modes::director_modes(state),
     }
 }
 

@@ -20,7 +20,7 @@ use std::sync::{Arc, Mutex};
 /// - 3: self-describing (issue 11, item 9): `long_name` and `units` on
 ///   every dataset, dimension scales, counts as integers, flags as HDF5
 ///   booleans; the `results` crate writes and reads each kind.
-pub const FORMAT_VERSION: u64 = 3;
+pub const FORMAT_VERSION: u64 = 4;
 
 /// What checking a result against its digest found.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -729,6 +729,11 @@ impl ResultReader {
             path: self.path.clone(),
             message,
         }
+    }
+
+    /// Whether a dataset (or group) exists at `path`.
+    pub fn has_dataset(&self, path: &str) -> bool {
+        self.file.link_exists(path.trim_matches('/'))
     }
 
     pub fn has_attr(&self, object: &str, name: &str) -> bool {
