@@ -35,10 +35,11 @@
 //!    `min_two_mode_fraction`), **stripes** otherwise.
 //! 7. otherwise **other** (drifting, evolving or irregular), with the reason.
 
+use crate::director_waves::{plane_wave, ModeSeries, PlaneWave};
 use crate::growth::{fit_growth, GrowthFit, GrowthSettings};
 use crate::kymograph::{wave, ComplexKymograph, Wave};
 use crate::local::LocalModes;
-use crate::orientation::{unwrap_nematic, Defects};
+use crate::orientation::{unwrap_nematic, Defects, Winding};
 use crate::spectrum::{Pattern, PatternKind};
 use crate::temporal::{
     behaviour, cross_lag, oscillation_about_mean, phase_lag, rotation, trend, Behaviour, Oscillation,
@@ -56,11 +57,12 @@ pub enum State {
     Rotating,
     DomainMosaic,
     Other,
+    Winding,
 }
 
 impl State {
-    /// Codes 0–4 are those of classifier version 1.
-    pub const ALL: [State; 8] = [
+    /// Codes 0–4 are those of classifier version 1, 5–7 of version 2.
+    pub const ALL: [State; 9] = [
         State::Stable,
         State::StationaryStripes,
         State::StationaryDiamonds,
@@ -69,6 +71,7 @@ impl State {
         State::Rotating,
         State::DomainMosaic,
         State::Other,
+        State::Winding,
     ];
 
     pub fn name(self) -> &'static str {
@@ -80,7 +83,8 @@ impl State {
             State::TravellingWave => "travelling wave",
             State::Rotating => "rotating",
             State::DomainMosaic => "domain mosaic",
-            State::Other => "other",
+            State::Other => "not settled",
+            State::Winding => "director winding",
         }
     }
 
@@ -98,6 +102,7 @@ pub struct Thresholds {
     pub max_phase_residual: f64,
     pub min_wave_coherence: f64,
     pub min_wave_strength: f64,
+    pub min_plane_wave_coherence: f64,
     pub min_oscillation_amplitude: f64,
     pub min_half_cycles: usize,
     pub max_half_period_cv: f64,
@@ -121,8 +126,13 @@ impl Default for Thresholds {
             max_phase_residual: 0.5,
             min_wave_coherence: 0.3,
             min_wave_strength: 0.1,
+            min_plane_wave_coherence: 0.3,
             min_oscillation_amplitude: 5f64.to_radians(),
-            min_half_cycles: 3,
+            // Four half-periods (five crossings of the mean): two whole
+            // periods inside the run before it is called an oscillation; a
+            // swing seen for less is "not settled by T", since a longer run
+            // may show it is something else.
+            min_half_cycles: 4,
             max_half_period_cv: 0.35,
             max_oscillation_trend: 0.5,
             min_rotation: 90f64.to_radians(),
@@ -180,6 +190,11 @@ pub struct RunData<'a> {
     pub uniformity: &'a [f64],
     /// Kymographs (complex; `w` as real parts) of each [`LineKind`].
     pub lines: Vec<(LineKind, &'a ComplexKymograph)>,
+    /// The director's long waves at every series row; `None` for results
+    /// that predate them (the wave is then read from the lines alone).
+    pub modes: Option<ModeSeries<'a>>,
+    /// The final frame's winding of the director.
+    pub winding: Winding,
     /// The final frame's band-limited structure-factor pattern.
     pub pattern: &'a Pattern,
     /// The two-mode test of the final frame (`None` without a mirror pair).
@@ -247,6 +262,10 @@ pub struct Classification {
     /// The travelling wave that decided the state, else the director line
     /// that moved most.
     pub wave: Option<LineWave>,
+    /// The director's strongest long-wave pair over the window, read in 2-D
+    /// (its direction, wavevector and speed); `None` without `/modes`.
+    pub plane_wave: Option<PlaneWave>,
+    pub winding: Winding,
     pub oscillation: Option<Oscillation>,
     /// Period and lag of `φ̄` behind `ψ̄` when oscillating.
     pub period: Option<f64>,
@@ -278,6 +297,15 @@ fn travels(w: &Wave, th: &Thresholds) -> bool {
         && w.strength >= th.min_wave_strength
 }
 
+/// The same test for a 2-D pair of the director's long waves.
+fn travels_2d(w: &PlaneWave, th: &Thresholds) -> bool {
+    w.travelling
+        && w.dominant.travelled_wavelengths >= th.travel_wavelengths
+        && w.dominant.phase_residual <= th.max_phase_residual * w.dominant.travelled_wavelengths.max(1.0)
+        && w.coherence >= th.min_plane_wave_coherence
+        && w.strength >= th.min_wave_strength
+}
+
 pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
     let n = d.t.len();
     assert!(n >= 2, "a series of at least two rows expected");
@@ -296,6 +324,7 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         .filter_map(|(line, k)| wave(&k.since(t[0])).map(|wave| LineWave { line: *line, wave }))
         .collect();
     let a_window = &d.uniformity[start..];
+    let plane = d.modes.and_then(|m| plane_wave(&m.since(t[0])));
     let mut out = Classification {
         state: State::Other,
         other: None,
@@ -317,6 +346,8 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
                     .total_cmp(&b.wave.dominant.travelled_wavelengths)
             })
             .copied(),
+        plane_wave: plane,
+        winding: d.winding,
         oscillation: None,
         period: None,
         lag: None,
@@ -341,17 +372,28 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         return out;
     }
 
-    // 2. Travelling wave of the director.
+    // 2. Travelling wave of the director: from its 2-D long waves when the
+    // run has them (the direction is the wavevector's), else from the lines.
+    if let Some(p) = plane.filter(|p| travels_2d(p, th)) {
+        out.state = State::TravellingWave;
+        out.reason = format!(
+            "a director wave {}: moved {:.1} wavelengths, {:.0} % of the director's non-uniform power",
+            p.describe(),
+            p.dominant.travelled_wavelengths,
+            100.0 * p.coherence
+        );
+        return out;
+    }
     if let Some(lw) = waves
         .iter()
-        .filter(|w| w.line.is_director() && travels(&w.wave, th))
+        .filter(|w| d.modes.is_none() && w.line.is_director() && travels(&w.wave, th))
         .max_by(|a, b| a.wave.coherence.total_cmp(&b.wave.coherence))
     {
         let w = lw.wave;
         out.state = State::TravellingWave;
         out.wave = Some(*lw);
         out.reason = format!(
-            "{}: mode {:+} (wavelength {:.1}) moved {:.1} wavelengths at {:+.3e} per time, {:.0} % of the line's power",
+            "{}: mode {:+} (wavelength {:.1}) moved {:.1} wavelengths at {:+.3e} per time, {:.0} % of the line's power (direction from this line only: the run has no 2-D modes)",
             lw.line.name(),
             w.dominant.mode,
             w.wavelength,
@@ -437,8 +479,27 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         return out;
     }
 
-    // 5. Mosaic of director domains.
-    if out.uniformity_mean < th.max_mosaic_uniformity {
+    // 5. A director wound round the cylinder without defects (its mean
+    // vanishes, so A is small, but it is one smooth texture), or a mosaic
+    // of domains with disclinations between them.
+    if out.uniformity_mean < th.max_mosaic_uniformity && d.defects.total() == 0 && d.winding.is_wound() {
+        out.state = State::Winding;
+        out.reason = format!(
+            "the director turns {} half-turns along the axis and {} around the circumference, no disclinations (A = {:.2}){}",
+            d.winding.m,
+            d.winding.n,
+            out.uniformity_mean,
+            plane.map_or(String::new(), |p| format!(
+                "; strongest long wave ({}, {}), {:.0} % of the non-uniform power, moved {:.1} wavelengths",
+                p.dominant.m,
+                p.dominant.n,
+                100.0 * p.coherence,
+                p.dominant.travelled_wavelengths
+            ))
+        );
+        return out;
+    }
+    if out.uniformity_mean < th.max_mosaic_uniformity && d.defects.total() > 0 {
         out.state = State::DomainMosaic;
         out.reason = format!(
             "A = |⟨Q⟩|/⟨|Q|⟩ = {:.2} (mean over the window), {} + {} ±½ disclinations at the end",

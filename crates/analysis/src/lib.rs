@@ -9,12 +9,14 @@
 //! `φ = atan(n/(αR))` (§5), both defined modulo π.
 
 pub mod classify;
+pub mod director_waves;
 pub mod fft;
 pub mod growth;
 pub mod kymograph;
 pub mod local;
 pub mod orientation;
 pub mod spectrum;
+pub mod states;
 pub mod temporal;
 pub mod units;
 

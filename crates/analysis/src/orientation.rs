@@ -103,3 +103,54 @@ pub fn defects(nz: usize, ns: usize, q1: &[f64], q2: &[f64]) -> Defects {
     }
     d
 }
+
+/// How many half-turns the director makes going once round each periodic
+/// direction: `m` along the axis (at fixed `s`), `n` around the
+/// circumference (at fixed `z`), each the most common value over the lines,
+/// with the fraction of lines that have it. `e^{2iψ}` then winds `m` and `n`
+/// times: the mode `(m, n)` of [`crate::director_waves`]. Without
+/// disclinations every line has the same winding (it is topological), so
+/// `agreement` below 1 means defects or walls too sharp for the grid.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Winding {
+    pub m: i64,
+    pub n: i64,
+    /// Fractions of the lines along `z` and along `s` with the winding reported.
+    pub agreement_m: f64,
+    pub agreement_n: f64,
+}
+
+impl Winding {
+    pub fn is_wound(&self) -> bool {
+        self.m != 0 || self.n != 0
+    }
+}
+
+/// The [`Winding`] of a director field on the periodic `[nz, ns]` grid.
+pub fn winding(nz: usize, ns: usize, q1: &[f64], q2: &[f64]) -> Winding {
+    assert_eq!(q1.len(), nz * ns, "field of {nz}×{ns} expected");
+    let psi = director_angles(q1, q2);
+    let turns = |len: usize, at: &dyn Fn(usize) -> f64| -> i64 {
+        let total: f64 = (0..len).map(|k| nematic_difference(at((k + 1) % len), at(k))).sum();
+        (total / PI).round() as i64
+    };
+    let most_common = |v: Vec<i64>| -> (i64, f64) {
+        let mut counts = std::collections::BTreeMap::new();
+        for x in &v {
+            *counts.entry(*x).or_insert(0usize) += 1;
+        }
+        let (value, count) = counts
+            .into_iter()
+            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.abs().cmp(&a.0.abs())))
+            .unwrap_or((0, 0));
+        (value, count as f64 / v.len().max(1) as f64)
+    };
+    let (n, agreement_n) = most_common((0..nz).map(|i| turns(ns, &|j| psi[i * ns + j])).collect());
+    let (m, agreement_m) = most_common((0..ns).map(|j| turns(nz, &|i| psi[i * ns + j])).collect());
+    Winding {
+        m,
+        n,
+        agreement_m,
+        agreement_n,
+    }
+}

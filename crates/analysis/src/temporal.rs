@@ -90,7 +90,7 @@ pub fn phase_lag(t: &[f64], x: &[f64], y: &[f64], period: f64) -> f64 {
 
 /// Steady if the range is at most `steady_range`; else an oscillation about
 /// a fixed mean ([`oscillation_about_mean`] with the classifier's defaults:
-/// ≥ 3 half-cycles, half-period CV ≤ 0.35, trend ≤ ½ the range); else
+/// ≥ 4 half-cycles, half-period CV ≤ 0.35, trend ≤ ½ the range); else
 /// drifting if a straight line leaves an rms residual ≤ 10 % of the range;
 /// else irregular.
 pub fn behaviour(t: &[f64], x: &[f64], steady_range: f64) -> Behaviour {
@@ -198,8 +198,8 @@ fn crossings(t: &[f64], x: &[f64], level: f64, band: f64) -> Vec<f64> {
 
 /// An oscillation about a fixed mean, long periods included (issue 10): at
 /// least `min_half_cycles` alternating crossings of the mean (hysteresis
-/// ±¼ standard deviation) apart — three make one and a half cycles, so a
-/// period up to two thirds of the window is measured — half-periods with a
+/// ±¼ standard deviation) apart — the classifier asks for four, two whole
+/// periods, so a period up to half the window is measured — half-periods with a
 /// coefficient of variation ≤ `max_cv`, and between the first and last
 /// crossing a trend of at most `max_trend` of the peak-to-peak range (a
 /// rotation or drift is not an oscillation). Returns the period (twice the

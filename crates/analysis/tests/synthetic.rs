@@ -1,11 +1,13 @@
 //! Every analysis function on synthetic fields and series with a known answer.
 
 use analysis::classify::{classify, Classification, LineKind, RunData, State, Thresholds};
+use analysis::director_waves::{plane_wave, Direction, ModeSeries};
 use analysis::growth::{fit_growth, GrowthSettings};
 use analysis::kymograph::{director_kymograph, orientation_kymograph, wave, ComplexKymograph};
 use analysis::local::{mirror_modes, LocalModes, LocalThresholds};
 use analysis::orientation::{
-    defects, mean_director_angle, nematic_difference, uniformity, unwrap_nematic, wrap_half_turn, Defects,
+    defects, mean_director_angle, nematic_difference, uniformity, unwrap_nematic, winding, wrap_half_turn, Defects,
+    Winding,
 };
 use analysis::spectrum::{pattern, structure_factor, Band, Pattern, PatternKind, PatternThresholds};
 use analysis::temporal::{behaviour, cross_lag, oscillation_about_mean, phase_lag, rotation, Behaviour};
@@ -328,6 +330,34 @@ fn oscillation_about_a_fixed_mean_measures_long_periods() {
     assert!(oscillation_about_mean(&t, &once, 3, 0.35, 0.5).is_none());
 }
 
+/// The classifier's oscillation needs two whole periods inside the run
+/// between its first and last crossing of the mean
+/// (`Thresholds::min_half_cycles` = 4, five crossings): 2.2 periods of a
+/// clean swing are not yet an oscillation, 2.7 are.
+#[test]
+fn an_oscillation_needs_two_whole_periods() {
+    let th = analysis::classify::Thresholds::default();
+    let t: Vec<f64> = (0..=2500).map(|k| 100.0 * k as f64).collect();
+    let swing = |periods: f64| -> Vec<f64> {
+        let period = 250_000.0 / periods;
+        t.iter()
+            .map(|&t| (45.0 * (2.0 * PI * t / period + 0.3).sin()).to_radians())
+            .collect()
+    };
+    let osc = |x: &[f64]| {
+        oscillation_about_mean(
+            &t,
+            x,
+            th.min_half_cycles,
+            th.max_half_period_cv,
+            th.max_oscillation_trend,
+        )
+    };
+    assert!(osc(&swing(2.2)).is_none(), "{:?}", osc(&swing(2.2)));
+    let o = osc(&swing(2.7)).expect("two periods and more");
+    assert!((o.period - 250_000.0 / 2.7).abs() < 0.05 * o.period, "{o:?}");
+}
+
 #[test]
 fn a_jerky_rotation_is_a_rotation_and_a_swing_is_not() {
     let t: Vec<f64> = (0..=1500).map(|k| 50.0 * k as f64).collect();
@@ -444,6 +474,9 @@ struct Synthetic {
     pattern: Pattern,
     local: Option<LocalModes>,
     change_rate: Option<f64>,
+    modes: Option<Modes>,
+    defects: Defects,
+    winding: Winding,
 }
 
 impl Synthetic {
@@ -472,6 +505,9 @@ impl Synthetic {
             pattern,
             local: None,
             change_rate: Some(1e-6),
+            modes: None,
+            defects: Defects::default(),
+            winding: Winding::default(),
         }
     }
 
@@ -487,9 +523,11 @@ impl Synthetic {
                     (LineKind::DirectorAlongZ, &self.director_z),
                     (LineKind::DirectorAlongS, &self.director_s),
                 ],
+                modes: self.modes.as_ref().map(Modes::series),
+                winding: self.winding,
                 pattern: &self.pattern,
                 local: self.local,
-                defects: Defects::default(),
+                defects: self.defects,
                 change_rate: self.change_rate,
             },
             &Thresholds::default(),
@@ -535,8 +573,13 @@ fn classifier_names_each_state_from_its_signature() {
     assert_eq!(s.classify(), State::StationaryDiamonds);
     s.local = Some(local(0.1));
     assert_eq!(s.classify(), State::StationaryStripes);
-    // … and with a low uniformity the same fields are a mosaic.
+    // … and with a low uniformity and disclinations the same fields are a
+    // mosaic.
     s.uniformity = vec![0.2; s.t.len()];
+    s.defects = Defects {
+        plus_half: 2,
+        minus_half: 2,
+    };
     let c = s.run();
     assert_eq!(c.state, State::DomainMosaic);
     assert!((c.uniformity_mean - 0.2).abs() < 1e-12);
@@ -616,8 +659,203 @@ fn classifier_names_each_state_from_its_signature() {
 #[test]
 fn classification_codes_are_distinct_and_stable() {
     let codes: Vec<usize> = State::ALL.iter().map(|s| s.code()).collect();
-    assert_eq!(codes, vec![0, 1, 2, 3, 4, 5, 6, 7]);
+    assert_eq!(codes, vec![0, 1, 2, 3, 4, 5, 6, 7, 8]);
     // Version 1's codes are unchanged.
     assert_eq!(State::TravellingWave.code(), 4);
     assert_eq!(State::StationaryDiamonds.code(), 2);
+}
+
+/// The director's long waves of a synthetic field, as a run records them
+/// (`model::modes::director_modes` of every row): an independent path from
+/// fields to the [`ModeSeries`] the classifier reads.
+struct Modes {
+    t: Vec<f64>,
+    m: Vec<i64>,
+    n: Vec<i64>,
+    coefficients: Vec<(f64, f64)>,
+    power: Vec<f64>,
+    plane: Plane,
+}
+
+impl Modes {
+    /// `2ψ(z, s, t)` sampled on the plane at the times `t`.
+    fn of(p: Plane, t: &[f64], two_psi: impl Fn(f64, f64, f64) -> f64) -> Modes {
+        let grid = model::Grid::new(p.nz, p.ns, p.lz, R);
+        let mut coefficients = vec![];
+        let mut power = vec![];
+        for &time in t {
+            let f = ordered_field(p, time, &two_psi);
+            let row = model::modes::director_modes(&f);
+            let (pairs, last) = row.split_at(row.len() - 1);
+            coefficients.extend(pairs.chunks_exact(2).map(|c| (c[0], c[1])));
+            power.push(last[0]);
+            assert_eq!(f.grid, grid);
+        }
+        Modes {
+            t: t.to_vec(),
+            m: model::modes::mode_numbers(),
+            n: model::modes::mode_numbers(),
+            coefficients,
+            power,
+            plane: p,
+        }
+    }
+
+    fn series(&self) -> ModeSeries<'_> {
+        ModeSeries {
+            t: &self.t,
+            m: &self.m,
+            n: &self.n,
+            coefficients: &self.coefficients,
+            power: &self.power,
+            lz: self.plane.lz,
+            radius: R,
+        }
+    }
+}
+
+/// An ordered director `|Q| = 1/√2` at the angle `ψ = ½·two_psi(z, s, t)`.
+fn ordered_field(p: Plane, t: f64, two_psi: &impl Fn(f64, f64, f64) -> f64) -> model::Fields {
+    let mut f = model::Fields::zeros(model::Grid::new(p.nz, p.ns, p.lz, R));
+    for i in 0..p.nz {
+        for j in 0..p.ns {
+            let (z, s) = (i as f64 * p.lz / p.nz as f64, j as f64 * p.ls / p.ns as f64);
+            let a = two_psi(z, s, t);
+            f.q1[i * p.ns + j] = a.cos() / 2f64.sqrt();
+            f.q2[i * p.ns + j] = a.sin() / 2f64.sqrt();
+        }
+    }
+    f
+}
+
+fn wave_plane() -> Plane {
+    Plane {
+        nz: 48,
+        ns: 64,
+        lz: 600.0,
+        ls: 2.0 * PI * R,
+    }
+}
+
+/// Rows every 400 over 50 000: a wave of speed 0.05 and wavelength 600
+/// moves 4 wavelengths, 0.21 rad a row.
+fn wave_times() -> Vec<f64> {
+    (0..=125).map(|k| 400.0 * k as f64).collect()
+}
+
+#[test]
+fn a_wave_is_read_in_two_dimensions_with_its_direction_and_speed() {
+    let p = wave_plane();
+    let t = wave_times();
+    let amp = 2.0 * 40f64.to_radians();
+    let (kz1, ks1) = (2.0 * PI / p.lz, 1.0 / R);
+    // Director at 90° (2ψ = π) modulated by a travelling pattern.
+    let cases: [(&str, i64, i64, f64, Direction); 4] = [
+        ("axial", 1, 0, 0.05, Direction::Axial),
+        ("axial, towards −z", 1, 0, -0.04, Direction::Axial),
+        ("around the circumference", 0, 2, 0.03, Direction::Circumferential),
+        ("helical", 1, 1, 0.05, Direction::Helical),
+    ];
+    for (what, m, n, c, direction) in cases {
+        let (kz, ks) = (m as f64 * kz1, n as f64 * ks1);
+        let k = kz.hypot(ks);
+        let modes = Modes::of(p, &t, |z, s, t| PI + amp * (kz * z + ks * s - c * k * t).cos());
+        let w = plane_wave(&modes.series()).expect("a pair");
+        assert_eq!(w.direction, direction, "{what}: {w:?}");
+        assert_eq!((w.dominant.m.abs(), w.dominant.n.abs()), (m, n), "{what}: {w:?}");
+        assert!(w.travelling, "{what}: {w:?}");
+        assert!(
+            (w.speed() - c).abs() < 1e-3 * c.abs(),
+            "{what}: speed {} against {c}",
+            w.speed()
+        );
+        // Both members of the pair move at the same velocity along k̂.
+        assert!((w.partner.speed - c).abs() < 1e-3 * c.abs(), "{what}: {w:?}");
+        let angle = ks.atan2(kz);
+        assert!((w.wavevector_angle - angle).abs() < 1e-12, "{what}: {w:?}");
+        assert!((w.wavelength - 2.0 * PI / k).abs() < 1e-9, "{what}");
+        assert!(w.coherence > 0.5, "{what}: {w:?}");
+    }
+    // The helical wave's angle: atan((1/R)/(2π/600)) = 43.7°.
+    assert!((ks1.atan2(kz1).to_degrees() - 43.68).abs() < 0.01);
+}
+
+#[test]
+fn a_modulation_under_a_bulk_turn_is_a_standing_pattern_not_a_wave() {
+    let p = wave_plane();
+    let t = wave_times();
+    let kz = 2.0 * PI / p.lz;
+    // The whole director turns at Ω (2ψ gains 2Ω t) under a fixed axial
+    // modulation: the ±k components share the phase e^{2iΩt}.
+    let omega = 80f64.to_radians() / 1e4;
+    let modes = Modes::of(p, &t, |z, _, t| 2.0 * omega * t + 0.8 * (kz * z).cos());
+    let w = plane_wave(&modes.series()).expect("a pair");
+    assert_eq!((w.dominant.m.abs(), w.dominant.n), (1, 0), "{w:?}");
+    assert!(!w.travelling, "{w:?}");
+    assert!(w.dominant.speed * w.partner.speed < 0.0, "{w:?}");
+    // … and the classifier, given the same director as lines and modes,
+    // does not call it a wave.
+    let mut s = Synthetic::new();
+    let tt = s.t.clone();
+    s.modes = Some(Modes::of(
+        p,
+        &tt[tt.len() / 2..].iter().step_by(10).copied().collect::<Vec<_>>(),
+        |z, _, t| 2.0 * omega * t + 0.8 * (kz * z).cos(),
+    ));
+    assert_ne!(s.classify(), State::TravellingWave);
+}
+
+#[test]
+fn the_classifier_names_a_wave_by_its_wavevector_not_by_its_line() {
+    let p = wave_plane();
+    let (kz, ks) = (2.0 * PI / p.lz, 1.0 / R);
+    let k = kz.hypot(ks);
+    let mut s = Synthetic::new();
+    // Rows of the analysed window (the last half of 0..300 000), every 2000.
+    let rows: Vec<f64> = s.t.iter().copied().filter(|t| *t >= 150_000.0).step_by(10).collect();
+    s.modes = Some(Modes::of(p, &rows, |z, s, t| {
+        PI + 1.4 * (kz * z + ks * s - 0.01 * k * t).cos()
+    }));
+    let c = s.run();
+    assert_eq!(c.state, State::TravellingWave, "{}", c.reason);
+    let w = c.plane_wave.expect("a 2-D reading");
+    assert_eq!(w.direction, Direction::Helical);
+    assert!(c.reason.contains("helical at +44° to the axis"), "{}", c.reason);
+    // The still lines of Synthetic::new() would have said nothing: the 2-D
+    // reading decides.
+    assert!(c.waves.iter().all(|l| !l.wave.travelling || l.wave.strength < 0.1));
+}
+
+#[test]
+fn a_director_wound_round_the_cylinder_without_defects_is_a_winding_not_a_mosaic() {
+    let p = wave_plane();
+    // 2ψ winds once around the circumference (mode (0, 1)), a little
+    // modulated along z: its mean vanishes (A ≈ 0) but there is no defect.
+    let two_psi = |z: f64, s: f64| s / R + 0.3 * (2.0 * PI * z / p.lz).sin();
+    let f = ordered_field(p, 0.0, &|z, s, _| two_psi(z, s));
+    let (q1, q2) = (&f.q1, &f.q2);
+    let d = defects(p.nz, p.ns, q1, q2);
+    assert_eq!(d.total(), 0);
+    let wind = winding(p.nz, p.ns, q1, q2);
+    assert_eq!((wind.m, wind.n), (0, 1), "{wind:?}");
+    assert_eq!((wind.agreement_m, wind.agreement_n), (1.0, 1.0));
+    assert!(uniformity(q1, q2) < 0.05);
+
+    let mut s = Synthetic::new();
+    s.uniformity = vec![uniformity(q1, q2); s.t.len()];
+    s.defects = d;
+    s.winding = wind;
+    let c = s.run();
+    assert_eq!(c.state, State::Winding, "{}", c.reason);
+    // The same low uniformity with disclinations is a mosaic …
+    s.defects = Defects {
+        plus_half: 3,
+        minus_half: 3,
+    };
+    assert_eq!(s.classify(), State::DomainMosaic);
+    // … and without either, neither.
+    s.defects = Defects::default();
+    s.winding = Winding::default();
+    let c = s.run();
+    assert!(!matches!(c.state, State::DomainMosaic | State::Winding), "{}", c.reason);
 }
