@@ -354,10 +354,19 @@ fn polar_map() -> figures::polar_map::PolarMap {
 }
 
 fn state_diagram() -> figures::state_diagram::StateDiagram {
-    let names: Vec<String> = ["stable", "stationary stripes", "stationary diamonds", "other: drifting"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let categories = [
+        ("stable", "s"),
+        ("stationary stripes", "St"),
+        ("stationary diamonds", "D"),
+        ("not settled by T", "?"),
+    ]
+    .iter()
+    .map(|(n, m)| figures::state_diagram::StateCategory {
+        name: n.to_string(),
+        mark: m.to_string(),
+        colour: [0x56, 0xb4, 0xe9],
+    })
+    .collect();
     figures::state_diagram::StateDiagram {
         title: "states".into(),
         x_label: "λ / E".into(),
@@ -373,7 +382,7 @@ fn state_diagram() -> figures::state_diagram::StateDiagram {
                 name: None,
             })
             .collect(),
-        state_names: names,
+        categories,
     }
 }
 

@@ -29,6 +29,9 @@ pub struct Heatmap {
     pub width: u32,
     pub height: u32,
     pub panels: Vec<HeatPanel>,
+    /// Panels per row (a run's kymographs along `z` and `s` side by side,
+    /// one row per run); 0 puts them all in one row.
+    pub columns: usize,
     pub range: (f64, f64),
     pub ticks: Vec<f64>,
     pub map: fn(f64) -> RGBColor,
@@ -75,13 +78,12 @@ impl Drawing for Heatmap {
             .unwrap_or(1);
         let (plots, bar) = body.split_horizontally(w - crate::colormap::colour_bar_width(&sz, widest).max(w / 8));
         let n = self.panels.len().max(1);
-        let (pw, _) = plots.dim_in_pixel();
-        let breaks: Vec<u32> = (1..n).map(|k| k as u32 * pw / n as u32).collect();
-        for (area, p) in plots
-            .split_by_breakpoints(breaks, Vec::<u32>::new())
-            .iter()
-            .zip(&self.panels)
-        {
+        let cols = if self.columns == 0 { n } else { self.columns.min(n) };
+        let rows = n.div_ceil(cols);
+        let (pw, ph) = plots.dim_in_pixel();
+        let x_breaks: Vec<u32> = (1..cols).map(|k| k as u32 * pw / cols as u32).collect();
+        let y_breaks: Vec<u32> = (1..rows).map(|k| k as u32 * ph / rows as u32).collect();
+        for (area, p) in plots.split_by_breakpoints(x_breaks, y_breaks).iter().zip(&self.panels) {
             draw_panel(area, p, &self.y_label, self.map, &sz)?;
         }
         let fmt = |v: f64| format!("{v:.0}").replace('-', "−");

@@ -83,7 +83,12 @@ fn image(p: &FieldPanel, pw: u32, ph: u32) -> Vec<u8> {
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &FieldPanel, sz: &Sizes) -> Result<(), String> {
     let (w, _) = area.dim_in_pixel();
-    let (plot, bar) = area.split_horizontally(w - (w / 5).max(170));
+    let fmt = |v: f64| crate::style::tick(&v);
+    let widest = p.ticks.iter().map(|&t| fmt(t).chars().count()).max().unwrap_or(1);
+    // Room for the bar, its tick labels and its rotated label, with a gap
+    // of a label's height before the next panel's axis label.
+    let bar_w = crate::colormap::colour_bar_width(sz, widest) + sz.label;
+    let (plot, bar) = area.split_horizontally(w - bar_w.max(w / 6));
     let plot = plot.titled(&p.title, (FONT, sz.legend)).map_err(err)?;
     let mut chart = cartesian(&plot, 0.0..p.s_extent, 0.0..p.z_extent, ("s / R", "z / R"), false, sz)?;
     let (pw, ph) = chart.plotting_area().dim_in_pixel();
@@ -111,7 +116,6 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &FieldPanel,
         }
         chart.draw_series(segments).map_err(err)?;
     }
-    let fmt = |v: f64| crate::style::tick(&v);
     colour_bar(
         &bar.margin(sz.legend * 2, sz.label * 3, 0, 0),
         &|v| (p.map)((v - p.range.0) / (p.range.1 - p.range.0)),

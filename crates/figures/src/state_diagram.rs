@@ -1,39 +1,43 @@
 //! Fig. 2c: the classified states of a `(λ, ζ)` sweep as an ensemble
-//! diagram — each cell a square split into bands whose widths are the
-//! fractions of its runs (seeds) in each state — with a legend of all
-//! states and the paper's named points ringed.
+//! diagram. The sweeps' levels are uneven (λ from −0.08 to 0.04 in steps of
+//! 0.01 to 0.03), so both axes are categories: one cell per level, evenly
+//! spaced and labelled with its value. Each cell is a square split into
+//! bands whose widths are the fractions of its runs (seeds) in each state,
+//! each band carrying the state's mark as well as its colour, so the diagram
+//! reads without colour; the legend lists only the states present, and the
+//! paper's named points are boxed.
 
 use crate::pen::{ChartLayout, Rect};
-use crate::style::{cartesian, draw_err as err, framed, legend_height, legend_strip, LegendEntry, Swatch, FONT};
+use crate::style::{draw_err as err, framed, legend_height, legend_strip, LegendEntry, Swatch, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// One colour per displayed category: the classifier's states in
-/// `analysis::classify::State::ALL` order (stable, stripes, diamonds,
-/// oscillating, travelling wave, rotating, domain mosaic), then the kinds
-/// of "other" (drifting, evolving, irregular) in greys.
-pub(crate) const STATE_COLOURS: [RGBColor; 10] = [
-    RGBColor(0xe8, 0xe8, 0xe8),
-    RGBColor(0x00, 0x72, 0xb2),
-    RGBColor(0x00, 0x9e, 0x73),
-    RGBColor(0xd5, 0x5e, 0x00),
-    RGBColor(0xcc, 0x79, 0xa7),
-    RGBColor(0xe6, 0x9f, 0x00),
-    RGBColor(0x56, 0xb4, 0xe9),
-    RGBColor(0x66, 0x66, 0x66),
-    RGBColor(0xa8, 0xa8, 0xa8),
-    RGBColor(0x22, 0x22, 0x22),
-];
+/// A state as the diagram draws it.
+#[derive(Clone, Debug)]
+pub struct StateCategory {
+    pub name: String,
+    /// One or two letters drawn in the state's bands.
+    pub mark: String,
+    /// sRGB.
+    pub colour: [u8; 3],
+}
+
+impl StateCategory {
+    fn rgb(&self) -> RGBColor {
+        let [r, g, b] = self.colour;
+        RGBColor(r, g, b)
+    }
+}
 
 /// The runs at one `(x, y)`.
 #[derive(Clone, Debug)]
 pub struct StateCell {
     pub x: f64,
     pub y: f64,
-    /// Runs in each category (indices into the diagram's `state_names`).
+    /// Runs in each category (indices into the diagram's `categories`).
     pub counts: Vec<usize>,
-    /// A named point of the paper, ringed and labelled.
+    /// A named point of the paper, boxed and labelled.
     pub name: Option<String>,
 }
 
@@ -42,7 +46,7 @@ pub struct StateDiagram {
     pub title: String,
     pub x_label: String,
     pub y_label: String,
-    pub state_names: Vec<String>,
+    pub categories: Vec<StateCategory>,
     pub notes: Vec<String>,
     pub width: u32,
     pub height: u32,
@@ -57,12 +61,39 @@ fn levels(v: impl Iterator<Item = f64>) -> Vec<f64> {
     l
 }
 
-/// Half the smallest gap between levels (the cell's half width), and the
-/// padded range.
-fn extent(l: &[f64]) -> (f64, (f64, f64)) {
-    let gap = l.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
-    let half = if gap.is_finite() { 0.42 * gap } else { 0.01 };
-    (half, (l[0] - 1.4 * half, l[l.len() - 1] + 1.4 * half))
+/// The position of `v` among `levels`.
+fn index_of(levels: &[f64], v: f64) -> f64 {
+    levels.iter().position(|l| (l - v).abs() < 1e-12).unwrap_or(0) as f64
+}
+
+/// A level as its tick label, with a proper minus sign.
+fn level_text(v: f64) -> String {
+    format!("{v}").replace('-', "−")
+}
+
+/// Half the width of a cell, in category units.
+const HALF: f64 = 0.42;
+
+impl StateDiagram {
+    /// Runs per category over the whole diagram.
+    fn totals(&self) -> Vec<usize> {
+        (0..self.categories.len())
+            .map(|k| self.cells.iter().map(|c| c.counts.get(k).copied().unwrap_or(0)).sum())
+            .collect()
+    }
+
+    /// The legend: the categories present, each with its mark and count.
+    fn legend(&self) -> Vec<(usize, String)> {
+        self.totals()
+            .into_iter()
+            .enumerate()
+            .filter(|(_, n)| *n > 0)
+            .map(|(k, n)| {
+                let c = &self.categories[k];
+                (k, format!("{} {} ({n})", c.mark, c.name))
+            })
+            .collect()
+    }
 }
 
 impl Drawing for StateDiagram {
@@ -78,31 +109,19 @@ impl Drawing for StateDiagram {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
         let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
         let (w, h) = body.dim_in_pixel();
-        let totals: Vec<usize> = (0..self.state_names.len())
-            .map(|k| self.cells.iter().map(|c| c.counts.get(k).copied().unwrap_or(0)).sum())
-            .collect();
-        let texts: Vec<String> = self
-            .state_names
+        let present = self.legend();
+        let entries: Vec<LegendEntry> = present
             .iter()
-            .zip(&totals)
-            .map(|(name, n)| match n {
-                0 => format!("{name} (none)"),
-                n => format!("{name} ({n})"),
-            })
-            .collect();
-        let entries: Vec<LegendEntry> = texts
-            .iter()
-            .enumerate()
             .map(|(k, t)| LegendEntry {
                 swatch: Swatch::Fill,
-                colour: STATE_COLOURS[k % STATE_COLOURS.len()],
+                colour: self.categories[*k].rgb(),
                 label: t.clone(),
             })
             .collect();
         let font = (FONT, sz.tick).into_font();
-        let widest = texts
+        let widest = present
             .iter()
-            .map(|t| body.estimate_text_size(t, &font.clone().into()).map_or(0, |(tw, _)| tw))
+            .map(|(_, t)| body.estimate_text_size(t, &font.clone().into()).map_or(0, |(tw, _)| tw))
             .max()
             .unwrap_or(0);
         let (plot, legend) = if pen.paper() {
@@ -117,57 +136,88 @@ impl Drawing for StateDiagram {
         if xs.is_empty() {
             return Err("a state diagram needs at least one cell".into());
         }
-        let ((hx, xr), (hy, yr)) = (extent(&xs), extent(&ys));
-        let mut chart = cartesian(
+        let mut chart = crate::style::categorical(
             &plot,
-            xr.0..xr.1,
-            yr.0..yr.1,
-            (&self.x_label, &self.y_label),
-            false,
+            (&xs.iter().map(|v| level_text(*v)).collect::<Vec<_>>(), &self.x_label),
+            (&ys.iter().map(|v| level_text(*v)).collect::<Vec<_>>(), &self.y_label),
             &sz,
         )?;
+        let at = |c: &StateCell| (index_of(&xs, c.x), index_of(&ys, c.y));
         // Every cell's corners and centre, for the legend-overlap check.
         let points: Vec<(i32, i32)> = self
             .cells
             .iter()
             .flat_map(|c| {
+                let (x, y) = at(c);
                 [(-1.0, -1.0), (1.0, -1.0), (0.0, 0.0), (-1.0, 1.0), (1.0, 1.0)]
-                    .map(|(a, b)| (c.x + a * hx, c.y + b * hy))
+                    .map(|(a, b)| (x + a * HALF, y + b * HALF))
             })
             .map(|p| chart.backend_coord(&p))
             .collect();
+        let mark_font = (FONT, sz.tick).into_font().style(FontStyle::Bold);
+        let cell_px = {
+            let (a, b) = (
+                chart.backend_coord(&(0.0, 0.0)),
+                chart.backend_coord(&(2.0 * HALF, 0.0)),
+            );
+            (b.0 - a.0).abs()
+        };
         for c in &self.cells {
+            let (cx, cy) = at(c);
             let total: usize = c.counts.iter().sum();
-            let mut x = c.x - hx;
+            let mut x = cx - HALF;
             for (k, &n) in c.counts.iter().enumerate() {
                 if n == 0 {
                     continue;
                 }
-                let dx = 2.0 * hx * n as f64 / total.max(1) as f64;
+                let cat = &self.categories[k];
+                let dx = 2.0 * HALF * n as f64 / total.max(1) as f64;
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
-                        [(x, c.y - hy), (x + dx, c.y + hy)],
-                        STATE_COLOURS[k % STATE_COLOURS.len()].filled(),
+                        [(x, cy - HALF), (x + dx, cy + HALF)],
+                        cat.rgb().filled(),
                     )))
                     .map_err(err)?;
+                // The mark, in black or white by the band's luminance, where
+                // the band is wide enough to hold it.
+                let band_px = (cell_px as f64 * dx / (2.0 * HALF)) as u32;
+                let (tw, _) = plot
+                    .estimate_text_size(&cat.mark, &mark_font.clone().into())
+                    .unwrap_or((0, 0));
+                if band_px > tw + 2 {
+                    let [r, g, b] = cat.colour;
+                    let luma = 0.2126 * r as f64 + 0.7152 * g as f64 + 0.0722 * b as f64;
+                    let ink = if luma < 110.0 { WHITE } else { BLACK };
+                    let style = mark_font
+                        .clone()
+                        .color(&ink)
+                        .pos(plotters::style::text_anchor::Pos::new(
+                            plotters::style::text_anchor::HPos::Center,
+                            plotters::style::text_anchor::VPos::Center,
+                        ));
+                    chart
+                        .draw_series(std::iter::once(Text::new(cat.mark.clone(), (x + 0.5 * dx, cy), style)))
+                        .map_err(err)?;
+                }
                 x += dx;
             }
             chart
                 .draw_series(std::iter::once(Rectangle::new(
-                    [(c.x - hx, c.y - hy), (c.x + hx, c.y + hy)],
+                    [(cx - HALF, cy - HALF), (cx + HALF, cy + HALF)],
                     BLACK.stroke_width(1),
                 )))
                 .map_err(err)?;
             if let Some(name) = &c.name {
+                let r = 1.12 * HALF;
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
-                        [(c.x - 1.18 * hx, c.y - 1.18 * hy), (c.x + 1.18 * hx, c.y + 1.18 * hy)],
+                        [(cx - r, cy - r), (cx + r, cy + r)],
                         BLACK.stroke_width(3),
                     )))
                     .map_err(err)?;
                 chart
                     .draw_series(std::iter::once(
-                        EmptyElement::at((c.x - 1.18 * hx, c.y + 1.18 * hy))
+                        EmptyElement::at((cx - r, cy + r))
                             + Text::new(
                                 name.clone(),
                                 (2, -(sz.legend as i32) - 4),
@@ -190,7 +240,7 @@ impl Drawing for StateDiagram {
             points,
         });
         let y_step = (sz.tick as f64 * 1.7) as i32;
-        let runs: usize = totals.iter().sum();
+        let runs: usize = self.totals().iter().sum();
         legend
             .draw(&Text::new(
                 format!("{runs} runs in {} cells", self.cells.len()),
@@ -198,25 +248,72 @@ impl Drawing for StateDiagram {
                 font.clone(),
             ))
             .map_err(err)?;
-        for (k, text) in texts.into_iter().enumerate() {
-            let y = sz.label as i32 * 2 + k as i32 * y_step;
-            let col = STATE_COLOURS[k % STATE_COLOURS.len()];
-            legend
-                .draw(&Rectangle::new(
-                    [(10, y), (10 + sz.tick as i32, y + sz.tick as i32)],
-                    col.filled(),
-                ))
-                .map_err(err)?;
-            legend
-                .draw(&Rectangle::new(
-                    [(10, y), (10 + sz.tick as i32, y + sz.tick as i32)],
-                    BLACK.stroke_width(1),
-                ))
-                .map_err(err)?;
+        for (row, (k, text)) in present.into_iter().enumerate() {
+            let y = sz.label as i32 * 2 + row as i32 * y_step;
+            let col = self.categories[k].rgb();
+            for style in [col.filled(), BLACK.stroke_width(1)] {
+                legend
+                    .draw(&Rectangle::new(
+                        [(10, y), (10 + sz.tick as i32, y + sz.tick as i32)],
+                        style,
+                    ))
+                    .map_err(err)?;
+            }
             legend
                 .draw(&Text::new(text, (18 + sz.tick as i32, y), font.clone()))
                 .map_err(err)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn diagram(counts: &[[usize; 3]]) -> StateDiagram {
+        StateDiagram {
+            title: "t".into(),
+            x_label: "λ".into(),
+            y_label: "ζ".into(),
+            categories: ["a", "b", "c"]
+                .iter()
+                .map(|n| StateCategory {
+                    name: n.to_string(),
+                    mark: n.to_uppercase(),
+                    colour: [0, 0, 0],
+                })
+                .collect(),
+            notes: vec![],
+            width: 400,
+            height: 300,
+            cells: counts
+                .iter()
+                .enumerate()
+                .map(|(i, c)| StateCell {
+                    x: [-0.08, -0.05, 0.04][i % 3],
+                    y: -0.04,
+                    counts: c.to_vec(),
+                    name: None,
+                })
+                .collect(),
+        }
+    }
+
+    /// The legend lists only the states that some run is in.
+    #[test]
+    fn legend_lists_only_present_states() {
+        let d = diagram(&[[2, 0, 0], [0, 0, 1]]);
+        let names: Vec<String> = d.legend().into_iter().map(|(_, t)| t).collect();
+        assert_eq!(names, vec!["A a (2)".to_string(), "C c (1)".to_string()]);
+    }
+
+    /// Uneven levels become evenly spaced categories, in order.
+    #[test]
+    fn uneven_levels_are_categories() {
+        let xs = levels([0.04, -0.08, -0.05, -0.05].into_iter());
+        assert_eq!(xs, vec![-0.08, -0.05, 0.04]);
+        assert_eq!(index_of(&xs, 0.04), 2.0);
+        assert_eq!(index_of(&xs, -0.05), 1.0);
     }
 }

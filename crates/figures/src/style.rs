@@ -315,6 +315,43 @@ pub(crate) fn cartesian<'a, DB: plotters::prelude::DrawingBackend>(
     Ok(chart)
 }
 
+/// A chart whose axes are categories: level `k` of each axis sits at
+/// `k` (cells from `k − ½` to `k + ½`) and is labelled with its name, so
+/// uneven sweep levels are drawn evenly spaced.
+pub(crate) fn categorical<'a, DB: plotters::prelude::DrawingBackend>(
+    area: &'a plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    (x_names, x_label): (&[String], &str),
+    (y_names, y_label): (&[String], &str),
+    sz: &Sizes,
+) -> Result<Chart<'a, DB>, String> {
+    let (nx, ny) = (x_names.len().max(1), y_names.len().max(1));
+    let mut chart = chart_on(area, -0.5..nx as f64 - 0.5, -0.5..ny as f64 - 0.5, sz)?;
+    let name = |names: &[String], v: f64| {
+        let k = v.round();
+        if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < names.len() {
+            names[k as usize].clone()
+        } else {
+            String::new()
+        }
+    };
+    let fx = |v: &f64| name(x_names, *v);
+    let fy = |v: &f64| name(y_names, *v);
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, sz.tick))
+        .axis_desc_style((FONT, sz.label))
+        .x_labels(nx)
+        .y_labels(ny)
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .disable_mesh()
+        .draw()
+        .map_err(draw_err)?;
+    Ok(chart)
+}
+
 /// [`cartesian`] with the y ticks exactly at `ticks` (wrapped angles at
 /// −90, −45, 0, 45, 90), drawn by hand because plotters picks its own; or
 /// plotters' ticks when `None`.
