@@ -4,9 +4,10 @@
 //! from a manifest.
 
 use analysis::classify::{classify, Classification, LineKind, RunData, Thresholds};
+use analysis::director_waves::ModeSeries;
 use analysis::kymograph::{director_kymograph, orientation_kymograph, ComplexKymograph, Kymograph};
 use analysis::local::{mirror_modes, LocalThresholds};
-use analysis::orientation::defects;
+use analysis::orientation::{defects, winding};
 use analysis::spectrum::{pattern, structure_factor, Band, Pattern, PatternThresholds};
 use analysis::Plane;
 use anyhow::{Context, Result};
@@ -19,6 +20,9 @@ use store::ResultReader;
 #[derive(Clone, Debug, Serialize)]
 pub struct RunAnalysis {
     pub classification: Classification,
+    /// The state as the diagrams and the gallery name it (a travelling
+    /// wave split by direction; "not settled by T" for `other`).
+    pub category: analysis::states::Category,
     /// Band-limited structure-factor pattern of the final frame.
     pub pattern: Pattern,
     pub band: Band,
@@ -182,6 +186,7 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     let director_s = director_lines(res, &s, "z0", false).with_context(ctx)?;
     let w_z = kymograph(res, &s, "w_s0", true).with_context(ctx)?.to_complex();
     let w_s = kymograph(res, &s, "w_z0", false).with_context(ctx)?.to_complex();
+    let modes = run.director_modes().with_context(ctx)?;
     let c = classify(
         &RunData {
             t: &s.t,
@@ -195,6 +200,16 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
                 (LineKind::WAlongZ, &w_z),
                 (LineKind::WAlongS, &w_s),
             ],
+            modes: modes.as_ref().map(|m| ModeSeries {
+                t: &m.time,
+                m: &m.m,
+                n: &m.n,
+                coefficients: &m.coefficients,
+                power: &m.power,
+                lz: s.plane.lz,
+                radius: params.R,
+            }),
+            winding: winding(s.plane.nz, s.plane.ns, &q1, &q2),
             pattern: &pat,
             local,
             defects: defects(s.plane.nz, s.plane.ns, &q1, &q2),
@@ -205,6 +220,7 @@ pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     let last = s.t.len() - 1;
     Ok(RunAnalysis {
         model: params,
+        category: analysis::states::Category::of(&c),
         classification: c,
         pattern: pat,
         band,
@@ -240,8 +256,22 @@ pub fn one_line(a: &RunAnalysis) -> String {
         ),
         _ => "flat".into(),
     };
+    let director = c.plane_wave.map_or(String::new(), |p| {
+        format!(
+            "; director's strongest long wave {} ({}, {:.0} % of its non-uniform power, moved {:.1} wavelengths)",
+            p.describe(),
+            p.motion(),
+            100.0 * p.coherence,
+            p.dominant.travelled_wavelengths
+        )
+    });
+    let wound = if c.winding.is_wound() {
+        format!("; director winding ({}, {})", c.winding.m, c.winding.n)
+    } else {
+        String::new()
+    };
     format!(
-        "{} ({}); {pk}; t = {}: rms w = {:.3e}, ⟨ψ⟩ = {:+.1}°, ⟨φ⟩ = {:+.1}°, A = {:.2}, defects {}",
+        "{} ({}); {pk}{director}{wound}; t = {}: rms w = {:.3e}, ⟨ψ⟩ = {:+.1}°, ⟨φ⟩ = {:+.1}°, A = {:.2}, defects {}",
         c.state.name(),
         c.reason,
         a.t_end,

@@ -56,6 +56,18 @@ pub fn export(source: &Path, out: &Path, every: usize, workspace: &Path) -> Resu
             .collect();
         fx.line(l, rows.len(), &kept)?;
     }
+    // The director's modes, thinned like the series (results of formats
+    // 1–3 have none; their fixtures then have none either).
+    if let Some(d) = run.director_modes()? {
+        let per_row = d.m.len() * d.n.len();
+        let coefficients: Vec<(f64, f64)> = rows
+            .iter()
+            .flat_map(|&k| &d.coefficients[k * per_row..(k + 1) * per_row])
+            .copied()
+            .collect();
+        let power: Vec<f64> = rows.iter().map(|&k| d.power[k]).collect();
+        fx.modes(&coefficients, &power)?;
+    }
     let times = run.times();
     let last: Vec<f64> = times[times.len().saturating_sub(2)..].to_vec();
     fx.times(&last)?;

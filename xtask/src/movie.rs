@@ -129,7 +129,7 @@ impl<'a> Source<'a> {
         };
         Ok(MovieFrame {
             title: format!(
-                "{} — t A Γ = {}",
+                "{} — tAΓ = {}",
                 self.text.title,
                 grouped(self.times[k] * self.time_scale)
             ),

@@ -6,7 +6,7 @@
 
 use crate::analyse::{analyse, diamonds_since, orientation_lines, series, timeline};
 use crate::resolved::Resolved;
-use analysis::classify::{LineKind, OtherKind, State};
+use analysis::classify::{LineKind, State};
 use analysis::kymograph::Kymograph;
 use analysis::orientation::{nematic_difference, wrap_half_turn};
 use anyhow::{bail, Result};
@@ -275,7 +275,7 @@ pub fn orientation_series(store: &Store, r: &Resolved, fig: &FigureSection, titl
         });
     Ok(TimeSeries {
         title: title.to_string(),
-        x_label: "t A Γ".into(),
+        x_label: TIME_LABEL.into(),
         y_label: "angle (degrees, modulo 180)".into(),
         notes: vec![
             measured,
@@ -346,107 +346,173 @@ fn wave_text(c: &analysis::classify::Classification, line: LineKind) -> String {
     }
 }
 
-/// Fig. 2d: the director angle along `z` (line `s = 0`) and along `s` (line
-/// `z = 0`) against `tAΓ`, with the wave each carries.
-pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<Heatmap> {
-    let (sim, hash) = one_simulation(r)?;
-    let res = store.open_result(hash)?;
-    let s = series(&res)?;
-    let a = analyse(&res)?;
-    let at = sim.model.A * sim.model.Gamma;
-    let dt = if s.t.len() > 1 { s.t[1] - s.t[0] } else { 1.0 };
-    let c = &a.classification;
-    let rr = sim.grid.radius;
-    let along_z = orientation_lines(&res, &s, "s0", true)?;
-    let along_s = orientation_lines(&res, &s, "z0", false)?;
-    let scaled = |k: Kymograph| Kymograph {
-        t: k.t.iter().map(|t| t * at).collect(),
-        ..k
-    };
-    let (kz, ks) = (scaled(along_z), scaled(along_s));
-    let t0 = kz.t[0];
-    let travelling = match (c.state, c.wave) {
-        (State::TravellingWave, Some(w)) => format!(
-            "travelling wave: {}, c = {:+.2e} per unit time",
-            w.line.name(),
-            w.wave.speed()
+/// Every point of a sweep (or the one point) as a simulation with its hash.
+fn simulations(r: &Resolved) -> Result<Vec<(&solver::SimSpec, &str)>> {
+    r.experiment
+        .points
+        .iter()
+        .zip(&r.hashes)
+        .map(|(p, h)| match &p.spec {
+            RunSpec::Simulation { sim, .. } => Ok((&**sim, h.as_str())),
+            _ => bail!("{}: this figure draws simulations", r.experiment.id),
+        })
+        .collect()
+}
+
+/// The classification of a run as the diagrams name it, with the 2-D
+/// reading of its director's strongest long wave.
+fn state_with_wave(c: &analysis::classify::Classification) -> String {
+    let cat = analysis::states::Category::of(c).info().name;
+    match c.plane_wave {
+        Some(p) => format!(
+            "{cat}; strongest long wave {} ({}, {:.0} % of the non-uniform power)",
+            p.describe(),
+            p.motion(),
+            100.0 * p.coherence
         ),
-        _ => "no travelling wave of the director in the last half".into(),
-    };
+        None => cat.to_string(),
+    }
+}
+
+/// Fig. 2d: for each run, the director angle along `z` (line `s = 0`) and
+/// along `s` (line `z = 0`) against `t̃ = tAΓ`, one row per run: the paper's
+/// point, and the nearest point where the full-length ensemble gives a wave
+/// along the axis. The notes give each run's classification, wavevector and
+/// speed from the 2-D mode reading.
+pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<Heatmap> {
+    let runs = simulations(r)?;
+    let several = runs.len() > 1;
+    let mut panels = vec![];
+    let mut notes = vec![];
+    for (i, (sim, hash)) in runs.iter().enumerate() {
+        let res = store.open_result(hash)?;
+        let s = series(&res)?;
+        let a = analyse(&res)?;
+        let at = sim.model.A * sim.model.Gamma;
+        let dt = if s.t.len() > 1 { s.t[1] - s.t[0] } else { 1.0 };
+        let c = &a.classification;
+        let rr = sim.grid.radius;
+        // In thousands of the paper's time unit, so the ticks stay short.
+        let at = at / 1e3;
+        let scaled = |k: Kymograph| Kymograph {
+            t: k.t.iter().map(|t| t * at).collect(),
+            ..k
+        };
+        let kz = scaled(orientation_lines(&res, &s, "s0", true)?);
+        let ks = scaled(orientation_lines(&res, &s, "z0", false)?);
+        let t0 = kz.t[0];
+        let who = if several {
+            format!(
+                "{} (ζ = {}, λ = {})",
+                r.label(i),
+                signed(sim.model.zeta),
+                signed(sim.model.lambda)
+            )
+        } else {
+            String::new()
+        };
+        let prefix = if several {
+            format!("{}: ", r.label(i))
+        } else {
+            String::new()
+        };
+        panels.push(kymograph_panel(
+            &kz,
+            t0,
+            dt * at,
+            rr,
+            "z / R (line s = 0)",
+            format!("{prefix}ψ along z"),
+        ));
+        panels.push(kymograph_panel(
+            &ks,
+            t0,
+            dt * at,
+            rr,
+            "s / R (line z = 0)",
+            format!("{prefix}ψ along s"),
+        ));
+        let lines = format!(
+            "lines, last half — {}; {}",
+            wave_text(c, LineKind::DirectorAlongZ),
+            wave_text(c, LineKind::DirectorAlongS)
+        );
+        if several {
+            notes.push(format!("{who}: {}", state_with_wave(c)));
+        } else {
+            notes.push(format!("{} ({})", state_with_wave(c), c.reason));
+            notes.push(lines);
+        }
+    }
+    let (first, _) = runs
+        .first()
+        .ok_or_else(|| anyhow::anyhow!("{}: no runs", r.experiment.id))?;
+    notes.push(if several {
+        let ends: Vec<String> = runs
+            .iter()
+            .enumerate()
+            .map(|(i, (sim, _))| format!("{} to t = {}", r.label(i), sim.time.t_end))
+            .collect();
+        format!(
+            "{}; {}",
+            run_text(first, &r.experiment.profile, true)
+                .split_once("; ")
+                .map_or(String::new(), |(_, rest)| rest.to_string())
+                .replace(&format!(" to t = {}", first.time.t_end), ""),
+            ends.join(", ")
+        )
+    } else {
+        run_line(first, &r.experiment.profile)
+    });
     Ok(Heatmap {
         title: title.to_string(),
-        y_label: "t A Γ".into(),
+        y_label: "tAΓ / 10³".into(),
         colour_label: "ψ (degrees, cyclic)".into(),
-        notes: vec![
-            format!("{} ({}); {travelling}", c.state.name(), c.reason),
-            format!(
-                "last half — {}; {}",
-                wave_text(c, LineKind::DirectorAlongZ),
-                wave_text(c, LineKind::DirectorAlongS)
-            ),
-            format!(
-                "{}; {}",
-                wave_text(c, LineKind::WAlongZ),
-                wave_text(c, LineKind::WAlongS)
-            ),
-            run_line(sim, &r.experiment.profile),
-        ],
+        notes,
         width: fig.width.unwrap_or(1600),
-        height: fig.height.unwrap_or(1200),
-        panels: vec![
-            kymograph_panel(
-                &kz,
-                t0,
-                dt * at,
-                rr,
-                "z / R (line s = 0)",
-                "director along z (line s = 0)".into(),
-            ),
-            kymograph_panel(
-                &ks,
-                t0,
-                dt * at,
-                rr,
-                "s / R (line z = 0)",
-                "director along s (line z = 0)".into(),
-            ),
-        ],
+        height: fig.height.unwrap_or(if several { 1700 } else { 1200 }),
+        panels,
+        columns: 2,
         range: (-90.0, 90.0),
         ticks: vec![-90.0, -45.0, 0.0, 45.0, 90.0],
         map: |d| cyclic_half_turn(d.to_radians()),
     })
 }
 
-/// The state diagram's categories: the seven named states, then "other"
-/// split by kind (drifting, evolving, irregular).
-fn category_names() -> Vec<String> {
-    let mut v: Vec<String> = State::ALL[..7].iter().map(|s| s.name().to_string()).collect();
-    // The kinds of [`OtherKind`], in its order.
-    v.extend(["other: drifting", "other: evolving", "other: irregular"].map(String::from));
-    v
-}
+/// The dimensionless time of the paper's figures (its t̃ = tAΓ), written
+/// as the product: a combining tilde does not render reliably in the figure
+/// fonts.
+pub const TIME_LABEL: &str = "tAΓ";
 
-fn display_category(c: &analysis::classify::Classification) -> usize {
-    match (c.state, c.other) {
-        (State::Other, Some(OtherKind::Drifting)) => 7,
-        (State::Other, Some(OtherKind::Evolving)) => 8,
-        (State::Other, _) => 9,
-        (s, _) => s.code(),
-    }
+/// The diagrams' categories, from the one table of states
+/// ([`analysis::states::CATEGORIES`]): name, mark and colour.
+fn categories() -> Vec<figures::state_diagram::StateCategory> {
+    analysis::states::CATEGORIES
+        .iter()
+        .map(|c| figures::state_diagram::StateCategory {
+            name: c.name.to_string(),
+            mark: c.mark.to_string(),
+            colour: analysis::states::rgb(c.colour),
+        })
+        .collect()
 }
 
 /// Fig. 2c: the runs of a `(λ, ζ)` sweep (several seeds per point), each
 /// cell split by the fraction of its runs in each state; the paper's named
 /// points ringed, with what the paper shows there against what the runs do.
 pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<StateDiagram> {
-    let names = category_names();
+    let cats = categories();
     let mut cells: Vec<StateCell> = vec![];
     let mut sim0 = None;
+    let mut ends: Vec<f64> = vec![];
     for (p, h) in r.experiment.points.iter().zip(&r.hashes) {
         let RunSpec::Simulation { sim, .. } = &p.spec else {
             bail!("{}: a state diagram draws simulations", r.experiment.id)
         };
         sim0.get_or_insert(sim);
+        if !ends.contains(&sim.time.t_end) {
+            ends.push(sim.time.t_end);
+        }
         let a = analyse(&store.open_result(h)?)?;
         // The cell's place from the result's own parameters (the hashed
         // resolved spec it carries), not from today's reading of the manifest.
@@ -460,39 +526,55 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
                 cells.push(StateCell {
                     x,
                     y,
-                    counts: vec![0; names.len()],
+                    counts: vec![0; cats.len()],
                     name: None,
                 });
                 cells.len() - 1
             }
         };
-        cells[k].counts[display_category(&a.classification)] += 1;
+        cells[k].counts[analysis::states::Category::of(&a.classification).index()] += 1;
     }
     let comparisons: Vec<String> = fig
         .markers
         .iter()
-        .filter_map(|m| m.lambda.map(|l| name_and_compare(&mut cells, &names, m, l)))
+        .filter_map(|m| m.lambda.map(|l| name_and_compare(&mut cells, m, l)))
         .collect();
     let sim0 = sim0.ok_or_else(|| anyhow::anyhow!("{}: no runs", r.experiment.id))?;
     let seeds = r.experiment.points.len() / cells.len().max(1);
     let mut notes = vec![
         format!(
-            "{} cells × {seeds} runs (seeds); {}",
+            "{} cells × {seeds} {} (seeds); {}",
             cells.len(),
-            run_text(sim0, &r.experiment.profile, false)
-                .split("; ")
-                .skip(1)
-                .collect::<Vec<_>>()
-                .join("; ")
+            if seeds == 1 { "run" } else { "runs" },
+            {
+                let run = run_text(sim0, &r.experiment.profile, false)
+                    .split("; ")
+                    .skip(1)
+                    .collect::<Vec<_>>()
+                    .join("; ");
+                if ends.len() > 1 {
+                    run.replace(&format!(" to t = {}", sim0.time.t_end), "")
+                } else {
+                    run
+                }
+            }
         ),
-        "states from the classifier (README, \"State classifier\"); boxed: the paper's named points".into(),
+        "states from the classifier (docs/classifier.md); letters: each state's mark; boxed: the paper's named points"
+            .into(),
     ];
+    if ends.len() > 1 {
+        let t: Vec<String> = ends.iter().map(|t| format!("{t}")).collect();
+        notes.push(format!(
+            "each run to its own end time ({}): the named points are the panels' runs",
+            t.join(", ")
+        ));
+    }
     notes.extend(comparisons);
     Ok(StateDiagram {
         title: title.to_string(),
         x_label: "λ / E (strain–nematic coupling)".into(),
         y_label: "ζ / E (effective activity)".into(),
-        state_names: names,
+        categories: cats,
         notes,
         width: fig.width.unwrap_or(1500),
         height: fig.height.unwrap_or(1100),
@@ -502,7 +584,8 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
 
 /// Names the cell of the paper's point `m` (at `λ = l`) and says what the
 /// runs there are, against the paper's state where it names one.
-fn name_and_compare(cells: &mut [StateCell], names: &[String], m: &spec::manifest::MarkerSpec, l: f64) -> String {
+fn name_and_compare(cells: &mut [StateCell], m: &spec::manifest::MarkerSpec, l: f64) -> String {
+    let names: Vec<&str> = analysis::states::CATEGORIES.iter().map(|c| c.name).collect();
     let Some(cell) = cells
         .iter_mut()
         .find(|c| (c.x - l).abs() < 1e-12 && (c.y - m.zeta).abs() < 1e-12)
@@ -520,7 +603,17 @@ fn name_and_compare(cells: &mut [StateCell], names: &[String], m: &spec::manifes
         .collect();
     let verdict = match &m.paper {
         Some(paper) => {
-            let agree = names.iter().position(|n| n == paper).map_or(0, |k| cell.counts[k]);
+            // The paper's state name covers one or more categories (any
+            // direction of a travelling wave is its "travelling wave").
+            let agree: usize = match State::ALL.iter().find(|s| s.name() == paper) {
+                Some(&state) => analysis::states::CATEGORIES
+                    .iter()
+                    .zip(&cell.counts)
+                    .filter(|(c, _)| c.category.is_state(state))
+                    .map(|(_, n)| n)
+                    .sum(),
+                None => 0,
+            };
             format!(
                 "paper: {paper}; {} — {}",
                 found.join(", "),

@@ -103,9 +103,12 @@ fn panel(ctx: &Context, store: &Store, r: &Resolved) -> Result<Panel> {
 
 fn verdict(a: &crate::analyse::RunAnalysis) -> String {
     let c = &a.classification;
+    // The category of the one table of states (analysis::states), as the
+    // diagrams and the kymograph name it.
+    let name = analysis::states::Category::of(c).info().name;
     let state = match c.other {
-        Some(o) => format!("{} ({})", c.state.name(), o.name()),
-        None => c.state.name().to_string(),
+        Some(o) => format!("{name} ({})", o.name()),
+        None => name.to_string(),
     };
     format!("{state}: {}", c.reason)
 }

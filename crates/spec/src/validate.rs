@@ -601,7 +601,20 @@ pub(crate) fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -
                 return Err(c.err("figure.kind", format!("\"mode-render\" draws one linear mode (linear.task = \"mode\"); this manifest resolves to {} point(s)", specs.len())));
             }
         }
-        FigureKind::SurfaceRender | FigureKind::OrientationSeries | FigureKind::Kymograph => {
+        FigureKind::Kymograph => {
+            // One row of kymographs per run, at most four rows.
+            if specs.is_empty() || specs.len() > 4 || specs.iter().any(|s| !matches!(s, RunSpec::Simulation { .. })) {
+                return Err(c.err(
+                    "figure.kind",
+                    format!(
+                        "\"kymograph\" draws one to four simulations (a row each); this manifest resolves to {} point(s) of kind {}",
+                        specs.len(),
+                        specs.first().map_or("none", |s| s.kind())
+                    ),
+                ));
+            }
+        }
+        FigureKind::SurfaceRender | FigureKind::OrientationSeries => {
             if specs.len() != 1 || !matches!(specs[0], RunSpec::Simulation { .. }) {
                 return Err(c.err(
                     "figure.kind",

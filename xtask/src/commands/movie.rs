@@ -59,7 +59,7 @@ fn movie(
             crate::panels::run_line(sim, &r.experiment.profile),
             format!(
                 "classified at the end: {} ({})",
-                a.classification.state.name(),
+                analysis::states::Category::of(&a.classification).info().name,
                 a.classification.reason
             ),
         ],
