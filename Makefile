@@ -7,10 +7,18 @@ APT_PACKAGES := libhdf5-dev pkg-config
 TEST_APT_PACKAGES := slurm-wlm munge procps ffmpeg python3 python3-venv chromium fonts-dejavu-core librsvg2-bin poppler-utils
 TEST_PYTHON := target/test-python
 
-.PHONY: figures test lint deps deps-test toolchain clean
+.PHONY: figures movies test lint deps deps-test toolchain clean
 
 figures: deps
 	$(CARGO) xtask reproduce-figure all
+
+# The movies of Fig. 2a (the diamonds forming) and of Fig. 2d's axial wave,
+# beside the figures (the gallery links them); runs computed if missing.
+movies: deps
+	$(CARGO) xtask movie fig2a-surface
+	$(CARGO) xtask movie fig2d-kymograph --point "axial wave"
+	$(CARGO) xtask movie fig2d-kymograph --point "2d point"
+	$(CARGO) xtask report
 
 # The attack list (tests/attack.rs) runs on its own so that its table of
 # attempts and outcomes is printed.

@@ -162,3 +162,32 @@ fn rings_at_the_papers_end_time_are_still_evolving() {
     assert_eq!(c.other, Some(analysis::classify::OtherKind::Evolving));
     assert!(a.pattern.primary.unwrap().phi.abs() < 1e-9);
 }
+
+#[test]
+fn the_paper_length_carries_a_director_wave_along_the_axis() {
+    // fig2d-kymograph, point "axial wave" (ζ = −0.08, λ = −0.05, seed 1),
+    // 154² on Lz = 614, T = 100 000. numpy's 2-D FFT of exp(2iψ) of the
+    // saved frames (every 1 000) over the last half: the strongest pair is
+    // (m, n) = (±2, 0), wavelength 307, mode (2, 0) moving at +0.0496 and
+    // its mirror (−2, 0) at +0.0462 along +z (both the same way: travelling),
+    // 43 % of the non-uniform power. The line along z alone cannot tell this
+    // from a wave around the shell crossing it; the 2-D reading can.
+    let a = fixture("axial-wave");
+    let c = &a.classification;
+    assert_eq!(c.state, State::TravellingWave, "{}", c.reason);
+    let p = c.plane_wave.expect("the fixture holds /modes");
+    assert_eq!(
+        p.direction,
+        analysis::director_waves::Direction::Axial,
+        "{}",
+        p.describe()
+    );
+    assert_eq!((p.dominant.m.abs(), p.dominant.n), (2, 0));
+    close("wavelength", p.wavelength, 307.0, 1.0);
+    // The fixture's modes are thinned to every 20th row (every 1 000 time
+    // units, 6 samples a period): the phase line's slope is kept to ~5 %.
+    close("speed", p.speed(), 0.049, 0.004);
+    assert!(p.travelling && p.dominant.travelled_wavelengths > 3.0);
+    close("coherence", p.coherence, 0.43, 0.05);
+    assert_eq!(analysis::states::Category::of(c), analysis::states::Category::AxialWave);
+}

@@ -172,3 +172,65 @@ fn every_job_survives_the_plan_file_and_keeps_its_hash() {
     }
     assert!(checked > 500, "only {checked} jobs");
 }
+
+/// The hashes of a repository manifest under `profile`, with each point's
+/// `(λ, ζ)`.
+fn repo_points(file: &str, profile: &str) -> Vec<((f64, f64), String)> {
+    let m = load_manifest(&workspace_tests::repo().join("experiments").join(file)).unwrap();
+    let e = m.resolve(profile).unwrap();
+    e.points
+        .iter()
+        .map(|pt| {
+            let spec::RunSpec::Simulation { sim, .. } = &pt.spec else {
+                panic!("{file}: a simulation expected")
+            };
+            (
+                (sim.model.lambda, sim.model.zeta),
+                store::content_hash(&pt.spec.hash_input()),
+            )
+        })
+        .collect()
+}
+
+/// No figure contradicts another: in the default reproduction, the state
+/// diagram's cells at the paper's named points are the panels' own runs
+/// (2a, 2b, and both rows of 2d), so they cannot report a different state.
+/// Fails as soon as a panel's or the diagram's time spec drifts apart.
+#[test]
+fn the_quick_state_diagram_holds_the_panels_runs() {
+    let diagram = repo_points("fig2c-state-diagram.toml", "quick");
+    let mut panels = repo_points("fig2a-surface.toml", "quick");
+    panels.extend(repo_points("fig2b-orientation.toml", "quick"));
+    panels.extend(repo_points("fig2d-kymograph.toml", "quick"));
+    assert_eq!(panels.len(), 4);
+    for (at, hash) in &panels {
+        let cell = diagram.iter().find(|(p, _)| p == at);
+        assert_eq!(
+            cell.map(|(_, h)| h),
+            Some(hash),
+            "the diagram's run at (λ, ζ) = {at:?} is not the panel's"
+        );
+    }
+}
+
+/// Every Fig. 2 run of the default reproduction is on the paper's domain:
+/// the axial length 614 and radius 100 (what the quick profile cuts is the
+/// resolution and, for some states, the end time).
+#[test]
+fn the_quick_fig2_runs_have_the_papers_domain() {
+    for file in [
+        "fig2a-surface.toml",
+        "fig2b-orientation.toml",
+        "fig2c-state-diagram.toml",
+        "fig2c-disordered.toml",
+        "fig2d-kymograph.toml",
+    ] {
+        let m = load_manifest(&workspace_tests::repo().join("experiments").join(file)).unwrap();
+        for pt in m.resolve("quick").unwrap().points {
+            let spec::RunSpec::Simulation { sim, .. } = &pt.spec else {
+                panic!("{file}: a simulation expected")
+            };
+            assert_eq!((sim.grid.lz, sim.grid.radius), (614.0, 100.0), "{file}");
+        }
+    }
+}
