@@ -411,27 +411,23 @@ pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) 
         } else {
             String::new()
         };
-        let prefix = if several {
-            format!("{}: ", r.label(i))
+        // The subtitles carry the run and its state, so the paper style
+        // (which has no notes) still names what each row shows.
+        let (left, right) = if several {
+            let cat = analysis::states::Category::of(c);
+            let speed = match c.plane_wave {
+                Some(p) if cat.is_state(State::TravellingWave) => format!(", c = {:+.3}", p.speed()),
+                _ => String::new(),
+            };
+            (
+                format!("{}, ζ = {}", r.label(i), signed(sim.model.zeta)),
+                format!("{}{speed}", cat.info().name),
+            )
         } else {
-            String::new()
+            ("ψ along z".to_string(), "ψ along s".to_string())
         };
-        panels.push(kymograph_panel(
-            &kz,
-            t0,
-            dt * at,
-            rr,
-            "z / R (line s = 0)",
-            format!("{prefix}ψ along z"),
-        ));
-        panels.push(kymograph_panel(
-            &ks,
-            t0,
-            dt * at,
-            rr,
-            "s / R (line z = 0)",
-            format!("{prefix}ψ along s"),
-        ));
+        panels.push(kymograph_panel(&kz, t0, dt * at, rr, "z / R (line s = 0)", left));
+        panels.push(kymograph_panel(&ks, t0, dt * at, rr, "s / R (line z = 0)", right));
         let lines = format!(
             "lines, last half — {}; {}",
             wave_text(c, LineKind::DirectorAlongZ),

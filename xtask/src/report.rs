@@ -104,13 +104,10 @@ fn panel(ctx: &Context, store: &Store, r: &Resolved) -> Result<Panel> {
 fn verdict(a: &crate::analyse::RunAnalysis) -> String {
     let c = &a.classification;
     // The category of the one table of states (analysis::states), as the
-    // diagrams and the kymograph name it.
+    // diagrams and the kymograph name it; for "not settled by T" the reason
+    // begins with its kind (drifting, evolving, irregular).
     let name = analysis::states::Category::of(c).info().name;
-    let state = match c.other {
-        Some(o) => format!("{name} ({})", o.name()),
-        None => name.to_string(),
-    };
-    format!("{state}: {}", c.reason)
+    format!("{name}: {}", c.reason)
 }
 
 /// The movies `cargo xtask movie` wrote for this experiment (`<id>.mp4`,

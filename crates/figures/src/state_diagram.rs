@@ -71,8 +71,9 @@ fn level_text(v: f64) -> String {
     format!("{v}").replace('-', "−")
 }
 
-/// Half the width of a cell, in category units.
-const HALF: f64 = 0.42;
+/// Half the width of a cell, in category units (the gap between cells
+/// holds a named point's box and label).
+const HALF: f64 = 0.38;
 
 impl StateDiagram {
     /// Runs per category over the whole diagram.
@@ -154,7 +155,6 @@ impl Drawing for StateDiagram {
             })
             .map(|p| chart.backend_coord(&p))
             .collect();
-        let mark_font = (FONT, sz.tick).into_font().style(FontStyle::Bold);
         let cell_px = {
             let (a, b) = (
                 chart.backend_coord(&(0.0, 0.0)),
@@ -178,23 +178,22 @@ impl Drawing for StateDiagram {
                         cat.rgb().filled(),
                     )))
                     .map_err(err)?;
-                // The mark, in black or white by the band's luminance, where
-                // the band is wide enough to hold it.
-                let band_px = (cell_px as f64 * dx / (2.0 * HALF)) as u32;
-                let (tw, _) = plot
-                    .estimate_text_size(&cat.mark, &mark_font.clone().into())
-                    .unwrap_or((0, 0));
-                if band_px > tw + 2 {
+                // The mark, in black or white by the band's luminance, in
+                // the tick font or smaller so that it fits a narrow band (a
+                // third of a cell for one run of three).
+                let band_px = cell_px as f64 * dx / (2.0 * HALF);
+                let chars = cat.mark.chars().count().max(1) as f64;
+                let size = (sz.tick as f64).min(band_px / (0.7 * chars + 0.4)).floor() as u32;
+                if size >= 7 {
                     let [r, g, b] = cat.colour;
                     let luma = 0.2126 * r as f64 + 0.7152 * g as f64 + 0.0722 * b as f64;
                     let ink = if luma < 110.0 { WHITE } else { BLACK };
-                    let style = mark_font
-                        .clone()
-                        .color(&ink)
-                        .pos(plotters::style::text_anchor::Pos::new(
+                    let style = (FONT, size).into_font().style(FontStyle::Bold).color(&ink).pos(
+                        plotters::style::text_anchor::Pos::new(
                             plotters::style::text_anchor::HPos::Center,
                             plotters::style::text_anchor::VPos::Center,
-                        ));
+                        ),
+                    );
                     chart
                         .draw_series(std::iter::once(Text::new(cat.mark.clone(), (x + 0.5 * dx, cy), style)))
                         .map_err(err)?;
@@ -208,7 +207,7 @@ impl Drawing for StateDiagram {
                 )))
                 .map_err(err)?;
             if let Some(name) = &c.name {
-                let r = 1.12 * HALF;
+                let r = 1.1 * HALF;
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
                         [(cx - r, cy - r), (cx + r, cy + r)],
@@ -220,8 +219,8 @@ impl Drawing for StateDiagram {
                         EmptyElement::at((cx - r, cy + r))
                             + Text::new(
                                 name.clone(),
-                                (2, -(sz.legend as i32) - 4),
-                                (FONT, sz.legend).into_font().style(FontStyle::Bold),
+                                (2, -(sz.tick as i32) - 2),
+                                (FONT, sz.tick).into_font().style(FontStyle::Bold),
                             ),
                     ))
                     .map_err(err)?;
