@@ -3,7 +3,7 @@
 //! mosaic, or other — each with the numbers that decided it.
 //!
 //! Decision order, each step with the thresholds of [`Thresholds`]
-//! (documented with their reasons in the README, "State classifier"):
+//! (documented with their reasons in docs/classifier.md):
 //! 1. **stable** if the perturbation dies away: rms `w` ends no higher than
 //!    it started and still falls by more than `still_decaying` over the
 //!    analysed window (the last `analysed_fraction` of the run).
@@ -551,12 +551,37 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         OtherKind::Irregular
     });
     out.reason = format!(
-        "{}: ⟨ψ⟩ changes by {:.1}°, ⟨φ⟩ by {:.1}°, w by {} per 1000",
+        "{}: ⟨ψ⟩ changes by {:.1}°, ⟨φ⟩ by {:.1}°, w by {} per 1000{}",
         out.other.map_or("not steady", |k| k.name()),
         range(psi).to_degrees(),
         range(phi).to_degrees(),
         d.change_rate
-            .map_or("an unknown amount".into(), |r| format!("{:.2} %", 100.0 * r * 1e3))
+            .map_or("an unknown amount".into(), |r| format!("{:.2} %", 100.0 * r * 1e3)),
+        smooth_texture(&out, plane, th)
     );
     out
+}
+
+/// For an unsettled run of low uniformity without disclinations, what its
+/// texture is: not a mosaic (no domains), not a winding (no net turn along
+/// any line), but a smooth modulation of the director, named by its
+/// strongest long wave.
+fn smooth_texture(out: &Classification, plane: Option<PlaneWave>, th: &Thresholds) -> String {
+    if out.uniformity_mean >= th.max_mosaic_uniformity || out.defects.total() > 0 {
+        return String::new();
+    }
+    match plane {
+        Some(p) => format!(
+            "; A = {:.2} without disclinations or a net winding: a smooth director modulation, strongest long wave ({}, ±{}) {}, {:.0} % of all the director's power",
+            out.uniformity_mean,
+            p.dominant.m.abs(),
+            p.dominant.n.abs(),
+            p.motion(),
+            100.0 * p.strength
+        ),
+        None => format!(
+            "; A = {:.2} without disclinations or a net winding: a smooth director modulation",
+            out.uniformity_mean
+        ),
+    }
 }

@@ -48,8 +48,8 @@ pub enum PatternKind {
     Diamonds,
 }
 
-/// Thresholds of [`pattern`], documented with the classifier (README,
-/// "State classifier").
+/// Thresholds of [`pattern`], documented with the classifier
+/// (docs/classifier.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PatternThresholds {
     /// The mirror family (the power in a sector around the partner peak) must

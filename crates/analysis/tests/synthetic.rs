@@ -853,9 +853,29 @@ fn a_director_wound_round_the_cylinder_without_defects_is_a_winding_not_a_mosaic
         minus_half: 3,
     };
     assert_eq!(s.classify(), State::DomainMosaic);
-    // … and without either, neither.
+    // … and without either, neither: when it has not settled, the reason
+    // names it a smooth director modulation.
     s.defects = Defects::default();
     s.winding = Winding::default();
     let c = s.run();
     assert!(!matches!(c.state, State::DomainMosaic | State::Winding), "{}", c.reason);
+    // With the mean angles still wandering (not settled), the reason
+    // names the texture a smooth director modulation.
+    // A mean-reverting random walk (a fixed LCG): no period, no trend.
+    let walk = |seed: u64| -> Vec<f64> {
+        let (mut x, mut r) = (0.0f64, seed);
+        (0..s.t.len())
+            .map(|_| {
+                r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                x = 0.97 * x + 0.08 * ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+                x
+            })
+            .collect()
+    };
+    s.psi = walk(1);
+    s.phi = walk(2);
+    s.change_rate = Some(5e-5);
+    let c = s.run();
+    assert_eq!(c.state, State::Other, "{}", c.reason);
+    assert!(c.reason.contains("smooth director modulation"), "{}", c.reason);
 }
