@@ -210,8 +210,8 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The paper's words for a panel (Figs. 1 and 2 of
-/// `../shared/paper`, LaTeX turned into plain text).
+/// The paper's words for a panel (the captions of its Figs. 1 and 2,
+/// LaTeX turned into plain text).
 pub fn caption(panel: &str) -> Option<&'static str> {
     Some(match panel {
         "1a" => "Axial mode (n = 0, α = 4): purely z-dependent deformation forming axial stripes, with director aligned along the azimuthal direction (ψ = ±90°).",

@@ -288,22 +288,51 @@ fn median(x: &[f64]) -> f64 {
     v[v.len() / 2]
 }
 
+/// The travelling-wave test shared by the line and the 2-D readings: one-way
+/// motion over at least `travel_wavelengths` along a straight phase line,
+/// with enough of the power (`min_coherence` differs between the readings).
+fn moves_as_a_wave(
+    travelling: bool,
+    travelled: f64,
+    residual: f64,
+    coherence: f64,
+    strength: f64,
+    min_coherence: f64,
+    th: &Thresholds,
+) -> bool {
+    travelling
+        && travelled >= th.travel_wavelengths
+        && residual <= th.max_phase_residual * travelled.max(1.0)
+        && coherence >= min_coherence
+        && strength >= th.min_wave_strength
+}
+
 /// Whether a line's pair counts as a travelling wave.
 fn travels(w: &Wave, th: &Thresholds) -> bool {
-    w.travelling
-        && w.dominant.travelled_wavelengths >= th.travel_wavelengths
-        && w.dominant.phase_residual <= th.max_phase_residual * w.dominant.travelled_wavelengths.max(1.0)
-        && w.coherence >= th.min_wave_coherence
-        && w.strength >= th.min_wave_strength
+    let d = &w.dominant;
+    moves_as_a_wave(
+        w.travelling,
+        d.travelled_wavelengths,
+        d.phase_residual,
+        w.coherence,
+        w.strength,
+        th.min_wave_coherence,
+        th,
+    )
 }
 
 /// The same test for a 2-D pair of the director's long waves.
 fn travels_2d(w: &PlaneWave, th: &Thresholds) -> bool {
-    w.travelling
-        && w.dominant.travelled_wavelengths >= th.travel_wavelengths
-        && w.dominant.phase_residual <= th.max_phase_residual * w.dominant.travelled_wavelengths.max(1.0)
-        && w.coherence >= th.min_plane_wave_coherence
-        && w.strength >= th.min_wave_strength
+    let d = &w.dominant;
+    moves_as_a_wave(
+        w.travelling,
+        d.travelled_wavelengths,
+        d.phase_residual,
+        w.coherence,
+        w.strength,
+        th.min_plane_wave_coherence,
+        th,
+    )
 }
 
 pub fn classify(d: &RunData, th: &Thresholds) -> Classification {

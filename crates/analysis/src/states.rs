@@ -129,16 +129,9 @@ impl Category {
     /// wave its direction (from the 2-D reading; a wave read from one line
     /// only is placed by that line's axis).
     pub fn of(c: &Classification) -> Category {
-        match c.state {
-            State::Stable => Category::Stable,
-            State::StationaryStripes => Category::StationaryStripes,
-            State::StationaryDiamonds => Category::StationaryDiamonds,
-            State::Oscillating => Category::Oscillating,
-            State::Rotating => Category::Rotating,
-            State::Winding => Category::Winding,
-            State::DomainMosaic => Category::DomainMosaic,
-            State::Other => Category::NotSettled,
-            State::TravellingWave => match (c.plane_wave, c.wave) {
+        match Category::of_plain_state(c.state) {
+            Some(plain) => plain,
+            None => match (c.plane_wave, c.wave) {
                 (Some(p), _) if p.travelling => match p.direction {
                     Direction::Axial => Category::AxialWave,
                     Direction::Helical => Category::HelicalWave,
