@@ -621,3 +621,687 @@ fn short(err: &str) -> String {
         format!("; said: {}", first_line(said[0]))
     }
 }
+
+/// A path made a FIFO (`mkfifo`).
+fn mkfifo(p: &Path) {
+    let c = std::ffi::CString::new(p.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo on a path of the scratch workspace.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo {}", p.display());
+}
+
+/// A process id that cannot be alive (above Linux's largest pid).
+const DEAD_PID: u32 = 4_194_305;
+
+/// Round three: every class of the issue that found 37 more failures
+/// beyond the list above, one attempt or more each. Each row says what was
+/// tried and what came back; the test fails on any wrong result served, a
+/// hang (every command runs under a time limit), a panic (exit 101), a
+/// good result lost, or a write outside the scratch workspace's cache.
+#[test]
+fn the_attack_list_round_three_closes_every_class() {
+    let started = Instant::now();
+    let k1 = manifest("k1", 32, 400.0, 100.0, 1);
+    let (k1_hash, k1_ref, _) = reference(&k1, "k1");
+    let other = manifest("other", 32, 3000.0, 20.0, 2).replace("checkpoint_every = 20.0", "checkpoint_every = 2.0");
+    let mut a = Attack {
+        s: scratch![],
+        table: Table { rows: vec![] },
+        unreadable: vec![],
+    };
+    std::fs::write(a.s.manifest("k1.toml"), &k1).unwrap();
+    let limit = Duration::from_secs(120);
+    let run = |a: &Attack, args: &[&str]| wait(a.spawn(args), limit);
+    let no_panic = |code: Option<i32>| code.is_some() && code != Some(101);
+    let k1_path = a.run_path("k1");
+    assert_eq!(run(&a, &["run", &k1_path]).0, Some(0));
+    let result = |a: &Attack| a.cache().join("runs").join(format!("{k1_hash}.h5"));
+
+    // 1. A NaN in a cached result: `run --json` must not call it cached;
+    // `run --analyse` recomputes and analyses.
+    let nan = |p: &Path| {
+        let f = open_rw(p);
+        let d = f.dataset("series/w_rms").unwrap();
+        let mut v = d.read_raw::<f64>().unwrap();
+        v[2] = f64::NAN;
+        d.write_raw(&v).unwrap();
+    };
+    nan(&result(&a));
+    let c = a.spawn(&["run", "--json", &k1_path]);
+    let out = c.wait_with_output().unwrap();
+    let status = serde_json::from_slice::<serde_json::Value>(&out.stdout)
+        .ok()
+        .and_then(|v| v["runs"][0]["status"].as_str().map(str::to_string))
+        .unwrap_or_default();
+    let ok = out.status.code() == Some(0) && status == "computed" && a.same(&k1_hash, &k1_ref);
+    a.table.row(
+        "1 NaN in /series/w_rms; run --json",
+        format!("exit {:?}; reported {status:?}; bit-identical: {ok}", out.status.code()),
+        ok,
+    );
+    nan(&result(&a));
+    let (code, err) = run(&a, &["run", "--analyse", &k1_path]);
+    let ok = code == Some(0) && err.contains("moved aside") && a.same(&k1_hash, &k1_ref);
+    a.table.row(
+        "1 NaN in /series/w_rms; run --analyse",
+        format!("exit {code:?}; recomputed and analysed: {ok}"),
+        ok,
+    );
+
+    // 2. Another hash's killed work directory renamed to this hash's.
+    std::fs::write(a.s.manifest("other.toml"), &other).unwrap();
+    std::fs::remove_file(result(&a)).unwrap();
+    let mut c = a.spawn(&["run", &a.run_path("other")]);
+    let t0 = Instant::now();
+    let frames_of = |a: &Attack| {
+        a.work_dirs()
+            .iter()
+            .map(|w| std::fs::read_dir(w.join("frames")).map_or(0, |d| d.count()))
+            .sum::<usize>()
+    };
+    while frames_of(&a) < 2 && t0.elapsed() < Duration::from_secs(60) && c.try_wait().unwrap().is_none() {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    sigkill(&mut c);
+    let foreign = a.work_dirs().into_iter().next();
+    let row = match foreign {
+        Some(w) => {
+            std::fs::rename(&w, a.cache().join("runs").join(format!(".{k1_hash}.work"))).unwrap();
+            let (code, err) = run(&a, &["run", &k1_path]);
+            let same = a.same(&k1_hash, &k1_ref);
+            // Bit-identical is the proof: resuming the other run's frames
+            // (another seed and end) cannot give this run's bits. Its note
+            // ("the work directory of another run; discarded") is not
+            // printed under --quiet.
+            let ok = code == Some(0) && same;
+            let v = a.s.cli(&["verify"]);
+            (
+                format!(
+                    "exit {code:?}; bit-identical: {same}; verify exit {}; said: {}",
+                    v.code,
+                    first_line(err.lines().find(|l| l.contains("another")).unwrap_or(&err))
+                ),
+                ok && v.code == 0,
+            )
+        }
+        None => ("the other run ended before the kill".to_string(), false),
+    };
+    a.table
+        .row("2 another hash's .work renamed to this one's", row.0, row.1);
+
+    // 3. A failed run's record copied over its result name.
+    let boom = manifest("boom", 32, 4000.0, 1000.0, 1)
+        .replace("dt = 0.2", "dt = 20.0")
+        .replace("series_every = 10.0", "series_every = 100.0")
+        .replace("checkpoint_every = 20.0", "checkpoint_every = 200.0");
+    std::fs::write(a.s.manifest("boom.toml"), &boom).unwrap();
+    let (code, _) = run(&a, &["run", &a.run_path("boom")]);
+    let failed: Vec<PathBuf> = std::fs::read_dir(a.cache().join("runs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.to_string_lossy().ends_with(".failed.h5"))
+        .collect();
+    a.table.row(
+        "3 a run that blows up",
+        format!("exit {code:?}; {} failed record(s)", failed.len()),
+        code == Some(2) && failed.len() == 1,
+    );
+    if let Some(f) = failed.first() {
+        let as_result = PathBuf::from(f.to_string_lossy().replace(".failed.h5", ".h5"));
+        for args in [
+            vec!["verify"],
+            vec!["run", "--analyse", a.s.manifest("boom.toml").to_str().unwrap()],
+            vec!["reproduce-figure", "boom"],
+            vec!["movie", "boom", "--apng"],
+            vec!["report"],
+        ] {
+            std::fs::copy(f, &as_result).unwrap();
+            let c = a.spawn(&args);
+            let out = c.wait_with_output().unwrap();
+            let (code, err) = (
+                out.status.code(),
+                String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout),
+            );
+            let said = err.contains("failed attempt") || err.contains("blow-up");
+            let ok = no_panic(code) && code != Some(0) && said;
+            a.table.row(
+                format!("3 the failed record as <hash>.h5; {}", args[0]),
+                format!("exit {code:?}; {}", first_line(err.lines().last().unwrap_or(""))),
+                ok,
+            );
+        }
+        let _ = std::fs::remove_file(&as_result);
+    }
+    std::fs::remove_file(a.s.manifest("boom.toml")).unwrap();
+
+    // 4. The XDMF sidecar deleted, then pointed at another result.
+    let xmf = a.cache().join("runs").join(format!("{k1_hash}.xmf"));
+    let good_xmf = std::fs::read_to_string(&xmf).unwrap_or_default();
+    std::fs::remove_file(&xmf).unwrap();
+    let r = a.s.cli(&["report"]);
+    let ok = std::fs::read_to_string(&xmf).is_ok_and(|x| x == good_xmf) && !good_xmf.is_empty();
+    a.table.row(
+        "4 .xmf deleted; report",
+        format!("exit {}; rewritten as the result gives it: {ok}", r.code),
+        ok,
+    );
+    std::fs::write(&xmf, good_xmf.replace(&k1_hash, &"0".repeat(64))).unwrap();
+    let v = a.s.cli(&["verify"]);
+    let ok = std::fs::read_to_string(&xmf).is_ok_and(|x| x == good_xmf) && v.stdout.contains("rewritten");
+    a.table.row(
+        "4 .xmf pointed at another result; verify",
+        format!("exit {}; rewritten: {ok}", v.code),
+        ok,
+    );
+
+    // 5. verify while a recompute holds the hash: the file is left to it.
+    tamper_w_rms(&result(&a));
+    let lock_path = a.cache().join("runs").join(format!(".{k1_hash}.lock"));
+    let held = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock_path)
+        .unwrap();
+    // SAFETY: flock on a descriptor this test owns.
+    assert_eq!(
+        unsafe { libc::flock(std::os::fd::AsRawFd::as_raw_fd(&held), libc::LOCK_EX) },
+        0
+    );
+    let v = a.s.cli(&["verify", "--json"]);
+    let kept = result(&a).exists();
+    a.table.row(
+        "5 verify of a damaged result while its hash's lock is held",
+        format!("exit {}; left in place for the lock holder: {kept}", v.code),
+        kept && v.stdout.contains("\"running\""),
+    );
+    drop(held);
+    let _ = std::fs::remove_file(&lock_path);
+    let (code, _) = run(&a, &["run", &k1_path]);
+    let ok = code == Some(0) && a.same(&k1_hash, &k1_ref);
+    a.table.row(
+        "5 then run",
+        format!("exit {code:?}; recomputed, bit-identical: {ok}"),
+        ok,
+    );
+
+    // 6. A figure truncated after its key bytes is redrawn.
+    assert_eq!(run(&a, &["reproduce-figure", "k1"]).0, Some(0));
+    for ext in ["png", "svg", "pdf"] {
+        let f = a.s.path(&format!("figures/k1.{ext}"));
+        let len = std::fs::metadata(&f).map_or(0, |m| m.len());
+        let cut = if ext == "png" { 800 } else { len.saturating_sub(40) };
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&f)
+            .unwrap()
+            .set_len(cut)
+            .unwrap();
+        let r = a.s.cli(&["reproduce-figure", "k1"]);
+        let redrawn = r.stdout.contains("drawn in") && std::fs::metadata(&f).is_ok_and(|m| m.len() == len);
+        a.table.row(
+            format!("6 figures/k1.{ext} cut to {cut} of {len} bytes"),
+            format!("exit {}; redrawn whole: {redrawn}", r.code),
+            r.code == 0 && redrawn,
+        );
+    }
+
+    // 7. Ids that would name the same figure files.
+    std::fs::write(
+        a.s.manifest("k1-annotated.toml"),
+        k1.replace("id = \"k1\"", "id = \"k1.annotated\""),
+    )
+    .unwrap();
+    let r = a.s.cli(&["list"]);
+    std::fs::remove_file(a.s.manifest("k1-annotated.toml")).unwrap();
+    a.table.row(
+        "7 ids k1 and k1.annotated",
+        format!("exit {}; {}", r.code, first_line(&r.stderr)),
+        r.code == 2 && r.stderr.contains("experiment.id"),
+    );
+
+    // 8. FIFOs where a manifest, a result or a plan should be.
+    let fifo_manifest = a.s.manifest("fifo.toml");
+    mkfifo(&fifo_manifest);
+    for args in [
+        vec!["list"],
+        vec!["status", "all"],
+        vec!["reproduce-figure", "k1"],
+        vec!["gc", "--dry-run"],
+    ] {
+        let (code, err) = wait(a.spawn(&args), Duration::from_secs(20));
+        a.table.row(
+            format!("8 experiments/fifo.toml a FIFO; {}", args.join(" ")),
+            format!("exit {code:?}; {}", first_line(&err)),
+            code == Some(2) && err.contains("FIFO"),
+        );
+    }
+    let (code, err) = wait(
+        a.spawn(&["run", fifo_manifest.to_str().unwrap()]),
+        Duration::from_secs(20),
+    );
+    a.table.row(
+        "8 run <fifo>",
+        format!("exit {code:?}; {}", first_line(&err)),
+        code == Some(2) && err.contains("FIFO"),
+    );
+    std::fs::remove_file(&fifo_manifest).unwrap();
+    let fifo_result = a.cache().join("runs").join(format!("{}.h5", "f".repeat(64)));
+    mkfifo(&fifo_result);
+    for args in [
+        vec!["verify"],
+        vec!["gc", "--dry-run"],
+        vec!["status", "all"],
+        vec!["run", &k1_path],
+    ] {
+        let (code, err) = wait(a.spawn(&args), Duration::from_secs(20));
+        a.table.row(
+            format!("8 a FIFO as cache/runs/<hash>.h5; {}", args.join(" ")),
+            format!("exit {code:?}; {}", first_line(err.lines().last().unwrap_or(""))),
+            code.is_some() && no_panic(code),
+        );
+    }
+    let _ = std::fs::remove_file(&fifo_result);
+    let fifo_plan = a.s.path("plan.json");
+    mkfifo(&fifo_plan);
+    let (code, err) = wait(
+        a.spawn(&["run-hash", "--plan", fifo_plan.to_str().unwrap(), "--task-index", "0"]),
+        Duration::from_secs(20),
+    );
+    std::fs::remove_file(&fifo_plan).unwrap();
+    a.table.row(
+        "8 run-hash --plan <fifo>",
+        format!("exit {code:?}; {}", first_line(&err)),
+        code == Some(2) && err.contains("FIFO"),
+    );
+
+    // 9. Symbolic-link loops in the experiments tree.
+    std::fs::create_dir(a.s.path("experiments/studies")).unwrap();
+    std::os::unix::fs::symlink("..", a.s.path("experiments/studies/loop")).unwrap();
+    std::os::unix::fs::symlink(".", a.s.path("experiments/self")).unwrap();
+    let (code, _) = wait(a.spawn(&["gc", "--dry-run"]), Duration::from_secs(20));
+    let r = a.s.cli(&["gc", "--dry-run"]);
+    let counted = r.stdout.contains("gc: 2 manifests");
+    a.table.row(
+        "9 experiments/self -> . and studies/loop -> ..; gc --dry-run",
+        format!(
+            "exit {code:?}; {}",
+            r.stdout
+                .lines()
+                .last()
+                .unwrap_or("")
+                .chars()
+                .take(60)
+                .collect::<String>()
+        ),
+        code == Some(0) && counted,
+    );
+    std::fs::remove_file(a.s.path("experiments/studies/loop")).unwrap();
+    std::fs::remove_file(a.s.path("experiments/self")).unwrap();
+    std::fs::remove_dir(a.s.path("experiments/studies")).unwrap();
+
+    // 10, 11, 14. Values the solver or the drawing cannot handle, a thread
+    // count that only spawns threads, a plan without end, a value of
+    // 100 000 digits: refused up front in one short error, nothing written.
+    let cached_before = committed(&a.cache());
+    let digits = "1".repeat(100_000);
+    let zeta_set = format!("model.zeta={digits}");
+    let attempts: Vec<(String, Vec<&str>, &str)> = vec![
+        (
+            "10 --set model.R=1e308".into(),
+            vec!["--set", "model.R=1e308", "run", &k1_path],
+            "model.R",
+        ),
+        (
+            "10 --set time.tolerance=1e-320".into(),
+            vec![
+                "--set",
+                "time.scheme=\"fd2-rkc2\"",
+                "--set",
+                "time.tolerance=1e-320",
+                "run",
+                &k1_path,
+            ],
+            "time.tolerance",
+        ),
+        (
+            "10 --set time.dt=1e-300".into(),
+            vec!["--set", "time.dt=1e-300", "run", &k1_path],
+            "time.",
+        ),
+        (
+            "11 --threads 1000000".into(),
+            vec!["--threads", "1000000", "run", &k1_path],
+            "--threads",
+        ),
+        (
+            "11 run-hash --plan /dev/zero".into(),
+            vec!["run-hash", "--plan", "/dev/zero", "--task-index", "0"],
+            "/dev/zero",
+        ),
+        (
+            "14 --set model.zeta=<100 000 digits>".into(),
+            vec!["--set", &zeta_set, "run", &k1_path],
+            "model.zeta",
+        ),
+    ];
+    for (what, args, names) in attempts {
+        let t0 = Instant::now();
+        let (code, err) = wait(a.spawn(&args), Duration::from_secs(20));
+        let lines = err.trim_end().lines().count();
+        let ok = code == Some(2) && err.contains(names) && err.len() < 2000 && lines <= 2;
+        a.table.row(
+            what,
+            format!(
+                "exit {code:?} in {:.1} s; {} bytes, {lines} line(s): {}",
+                t0.elapsed().as_secs_f64(),
+                err.len(),
+                first_line(&err)
+            ),
+            ok,
+        );
+    }
+    a.table.row(
+        "10–14 nothing computed by the refused commands",
+        "cache unchanged".to_string(),
+        committed(&a.cache()) == cached_before && a.work_dirs().is_empty(),
+    );
+
+    // 12. Task indices past the plan, in arithmetic that would overflow.
+    let plan = a.s.cli(&["plan", "k1"]);
+    let plan_path = plan.stdout.trim().to_string();
+    std::fs::remove_file(result(&a)).unwrap();
+    let plan = a.s.cli(&["plan", "k1"]);
+    let plan_path = if plan.stdout.trim().is_empty() {
+        plan_path
+    } else {
+        plan.stdout.trim().to_string()
+    };
+    for (index, chunk) in [
+        ("18446744073709551615", "18446744073709551615"),
+        ("4294967296", "4294967296"),
+        ("1", "1"),
+    ] {
+        let (code, err) = run(
+            &a,
+            &[
+                "run-hash",
+                "--plan",
+                &plan_path,
+                "--task-index",
+                index,
+                "--chunk",
+                chunk,
+            ],
+        );
+        let computed = committed(&a.cache()).contains_key(&k1_hash);
+        a.table.row(
+            format!("12 run-hash --task-index {index} --chunk {chunk} on a one-run plan"),
+            format!("exit {code:?}; computed: {computed}; {}", first_line(&err)),
+            code == Some(2) && !computed && err.contains("task ind"),
+        );
+    }
+    assert_eq!(run(&a, &["run", &k1_path]).0, Some(0));
+
+    // 13. figure.simulations naming itself or a non-simulation.
+    let map = "[experiment]\nid = \"map\"\n\n[initial]\nq0 = 0.5\n\n[linear]\ntask = \"stability-map\"\nactivity = \"extensile\"\nh_prime = 1.2e-5\nmodes = \"continuous\"\nzeta_max = 0.025\nzeta_count = 10\npsi_count = 12\n\n[figure]\nkind = \"polar-stability-map\"\nsimulations = \"SELF\"\n";
+    for (target, what) in [("map", "itself"), ("k1map", "another map")] {
+        let text = map.replace("SELF", target);
+        std::fs::write(a.s.manifest("map.toml"), &text).unwrap();
+        std::fs::write(
+            a.s.manifest("k1map.toml"),
+            map.replace("\"map\"", "\"k1map\"").replace("SELF", "k1"),
+        )
+        .unwrap();
+        let before = committed(&a.cache());
+        for args in [vec!["status", "map"], vec!["reproduce-figure", "map"]] {
+            let r = a.s.cli(&args);
+            let ok = r.code == 2 && r.stderr.contains("figure.simulations") && committed(&a.cache()) == before;
+            a.table.row(
+                format!("13 figure.simulations naming {what}; {}", args[0]),
+                format!(
+                    "exit {}; nothing computed: {}; {}",
+                    r.code,
+                    committed(&a.cache()) == before,
+                    first_line(&r.stderr)
+                ),
+                ok,
+            );
+        }
+    }
+    std::fs::remove_file(a.s.manifest("map.toml")).unwrap();
+    std::fs::remove_file(a.s.manifest("k1map.toml")).unwrap();
+
+    // 14. A full disk: one line saying what failed and why (where a tmpfs
+    // can be mounted: as root).
+    let tiny = a.s.path("tiny");
+    std::fs::create_dir(&tiny).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=1500k", "tmpfs", tiny.to_str().unwrap()])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if mounted {
+        let out = Command::new(BIN)
+            .args(["--quiet", "--cache-dir", tiny.join("cache").to_str().unwrap()])
+            .args([
+                "--experiments",
+                a.s.path("experiments").to_str().unwrap(),
+                "run",
+                &k1_path,
+            ])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        let _ = Command::new("umount").arg(&tiny).status();
+        a.table.row(
+            "14 a cache on a full 1.5 MB disk",
+            format!(
+                "exit {:?}; {} bytes: {}",
+                out.status.code(),
+                err.len(),
+                first_line(&err)
+            ),
+            out.status.code() == Some(2) && err.len() < 700 && err.matches("No space left").count() == 1,
+        );
+    } else {
+        a.table.row(
+            "14 a cache on a full disk",
+            "not tried: no tmpfs can be mounted here (not root)",
+            true,
+        );
+    }
+    std::fs::remove_dir(&tiny).unwrap();
+
+    // 15. SIGINT while a movie is drawn: stops, exit 130, nothing written.
+    let many = manifest("many", 32, 400.0, 2.0, 3).replace("series_every = 10.0", "series_every = 2.0");
+    std::fs::write(a.s.manifest("many.toml"), &many).unwrap();
+    assert_eq!(run(&a, &["run", &a.run_path("many")]).0, Some(0));
+    let movie = a.s.path("figures/many.png");
+    // How long drawing it takes whole (elsewhere), then a signal halfway.
+    let full = a.s.path("full.png");
+    let t0 = Instant::now();
+    assert_eq!(
+        run(&a, &["movie", "many", "--apng", "--out", full.to_str().unwrap()]).0,
+        Some(0)
+    );
+    let whole = t0.elapsed();
+    let c = a.spawn(&["movie", "many", "--apng"]);
+    std::thread::sleep(whole / 2);
+    // SAFETY: kill(2) on our own child.
+    unsafe { libc::kill(c.id() as i32, libc::SIGINT) };
+    let t0 = Instant::now();
+    let (code, _) = wait(c, Duration::from_secs(30));
+    let partials = std::fs::read_dir(a.s.path("figures"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".partial"))
+        .count();
+    a.table.row(
+        format!(
+            "15 SIGINT {:.2} s into drawing a movie of 201 frames ({:.2} s whole)",
+            whole.as_secs_f64() / 2.0,
+            whole.as_secs_f64()
+        ),
+        format!(
+            "exit {code:?} after {:.1} s; movie written: {}; partials left: {partials}",
+            t0.elapsed().as_secs_f64(),
+            movie.exists()
+        ),
+        code == Some(130) && !movie.exists() && partials == 0,
+    );
+
+    // 16. Debris of killed processes outside runs/, and what an
+    // interrupted regression-check says.
+    let stale = a.s.path(&format!("figures/.many.mp4.{DEAD_PID}.1.0.partial"));
+    std::fs::write(&stale, b"half a movie").unwrap();
+    let scratch_dir = a.cache().join(format!("regression-check/{DEAD_PID}.abc"));
+    std::fs::create_dir_all(scratch_dir.join("runs")).unwrap();
+    let r = a.s.cli(&["gc"]);
+    a.table.row(
+        "16 a killed movie's .partial and regression-check's cache; gc",
+        format!(
+            "exit {}; cleared: {} and {}",
+            r.code,
+            !stale.exists(),
+            !scratch_dir.exists()
+        ),
+        r.code == 0 && !stale.exists() && !scratch_dir.exists(),
+    );
+    let c = a.spawn(&["regression-check"]);
+    std::thread::sleep(Duration::from_millis(300));
+    // SAFETY: kill(2) on our own child.
+    unsafe { libc::kill(c.id() as i32, libc::SIGINT) };
+    let (code, err) = wait(c, Duration::from_secs(60));
+    let left = std::fs::read_dir(a.cache().join("regression-check")).map_or(0, |d| d.count());
+    a.table.row(
+        "16 SIGINT during regression-check",
+        format!(
+            "exit {code:?}; fresh caches left: {left}; {}",
+            first_line(err.lines().last().unwrap_or(""))
+        ),
+        code == Some(130) && left == 0 && !err.contains("rerun to resume"),
+    );
+
+    // 17. Links planted in the cache: refused, nothing written through them.
+    let outside_dir = a.s.path("outside");
+    std::fs::create_dir(&outside_dir).unwrap();
+    let outside_file = outside_dir.join("file");
+    std::fs::write(&outside_file, b"mine").unwrap();
+    std::fs::remove_file(result(&a)).unwrap();
+    for (name, target) in [
+        (format!(".{k1_hash}.lock"), outside_file.clone()),
+        (format!(".{k1_hash}.work"), outside_dir.clone()),
+    ] {
+        let link = a.cache().join("runs").join(&name);
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let (code, err) = run(&a, &["run", &k1_path]);
+        let ok = code == Some(2)
+            && err.contains("symbolic link")
+            && std::fs::read(&outside_file).is_ok_and(|b| b == b"mine")
+            && std::fs::read_dir(&outside_dir).map_or(0, |d| d.count()) == 1;
+        a.table.row(
+            format!(
+                "17 runs/.<hash>.{} a link outside; run",
+                name.rsplit('.').next().unwrap()
+            ),
+            format!("exit {code:?}; {}", first_line(err.lines().last().unwrap_or(""))),
+            ok,
+        );
+        std::fs::remove_file(&link).unwrap();
+    }
+    assert_eq!(run(&a, &["run", &k1_path]).0, Some(0));
+    for dir in ["quarantine", "trash"] {
+        let real = a.cache().join(dir);
+        let _ = std::fs::remove_dir_all(&real);
+        std::os::unix::fs::symlink(&outside_dir, &real).unwrap();
+        tamper_w_rms(&result(&a));
+        let (code, err) = run(&a, &["verify"]);
+        let r = a.s.cli(&["gc", "--purge"]);
+        let ok = code == Some(2) && r.code == 2 && std::fs::read_dir(&outside_dir).map_or(0, |d| d.count()) == 1;
+        a.table.row(
+            format!("17 cache/{dir} a link outside; verify, gc --purge"),
+            format!(
+                "exit {code:?}, {}; {}",
+                r.code,
+                first_line(err.lines().last().unwrap_or(""))
+            ),
+            ok,
+        );
+        std::fs::remove_file(&real).unwrap();
+        assert_eq!(run(&a, &["run", &k1_path]).0, Some(0));
+    }
+    let elsewhere = outside_dir.join("result.h5");
+    std::fs::copy(result(&a), &elsewhere).unwrap();
+    let bytes = std::fs::read(&elsewhere).unwrap();
+    let kept = a.cache().join("kept.h5");
+    std::fs::rename(result(&a), &kept).unwrap();
+    std::os::unix::fs::symlink(&elsewhere, result(&a)).unwrap();
+    let v = a.s.cli(&["verify", "--adopt"]);
+    let ok = std::fs::read(&elsewhere).is_ok_and(|b| b == bytes);
+    a.table.row(
+        "17 runs/<hash>.h5 a link to a file outside; verify --adopt",
+        format!("exit {}; target unchanged: {ok}", v.code),
+        ok && v.code == 1,
+    );
+    let _ = std::fs::remove_file(result(&a));
+    std::fs::rename(&kept, result(&a)).unwrap();
+    std::fs::remove_file(&elsewhere).unwrap();
+
+    // 18. fixture checks its input; outputs may not point into the cache.
+    let damaged = a.s.path("damaged.h5");
+    std::fs::copy(result(&a), &damaged).unwrap();
+    tamper_w_rms(&damaged);
+    let r = a.s.cli(&[
+        "fixture",
+        damaged.to_str().unwrap(),
+        a.s.path("fx.h5").to_str().unwrap(),
+    ]);
+    a.table.row(
+        "18 fixture of a damaged result",
+        format!("exit {}; {}", r.code, first_line(&r.stderr)),
+        r.code == 2 && !a.s.path("fx.h5").exists(),
+    );
+    let good = a.s.path("good.h5");
+    std::fs::copy(result(&a), &good).unwrap();
+    let target = result(&a);
+    let via_dots = a.cache().join("runs/../runs").join(format!("{k1_hash}.h5"));
+    for (what, args) in [
+        (
+            "fixture good.h5 cache/runs/<hash>.h5",
+            vec!["fixture", good.to_str().unwrap(), target.to_str().unwrap()],
+        ),
+        (
+            "fixture good.h5 cache/runs/../runs/<hash>.h5",
+            vec!["fixture", good.to_str().unwrap(), via_dots.to_str().unwrap()],
+        ),
+        (
+            "movie k1 --out cache/runs/<hash>.h5",
+            vec!["movie", "k1", "--apng", "--out", target.to_str().unwrap()],
+        ),
+    ] {
+        let r = a.s.cli(&args);
+        let intact = a.same(&k1_hash, &k1_ref);
+        let ok = r.code == 2 && r.stderr.contains("inside the cache") && intact;
+        a.table.row(
+            format!("18 {what}"),
+            format!("exit {}; result intact: {intact}", r.code),
+            ok,
+        );
+    }
+
+    let intact = a.same(&k1_hash, &k1_ref);
+    a.table.row(
+        "at the end: the k1 result",
+        format!("present and bit-identical: {intact}"),
+        intact,
+    );
+    let table = a.table.render();
+    println!(
+        "attack list, round three ({:.0} s):\n{table}",
+        started.elapsed().as_secs_f64()
+    );
+    let failed = a.table.rows.iter().filter(|r| !r.2).count();
+    assert_eq!(failed, 0, "{failed} attempt(s) failed:\n{table}");
+}

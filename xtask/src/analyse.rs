@@ -162,6 +162,15 @@ fn change_rate(res: &ResultReader) -> Result<Option<f64>> {
 pub fn analyse(res: &ResultReader) -> Result<RunAnalysis> {
     let ctx = || format!("analysing {}", res.path().display());
     let s = series(res).with_context(ctx)?;
+    // The classifier reads a run's course: one row is no course (a
+    // failed attempt's record, or a run shorter than one series interval).
+    if s.t.len() < 2 {
+        anyhow::bail!(
+            "{}: {} row(s) in /series; a run is classified from at least two (is it a failed attempt's record?)",
+            res.path().display(),
+            s.t.len()
+        );
+    }
     let params = model_params(res).with_context(ctx)?;
     let band = Band::around_classical(params.classical_wavelength());
     let run = Run::open(res).with_context(ctx)?;

@@ -53,8 +53,12 @@ pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, 
         }
         Err(e) => return Err(e.into()),
     };
-    if !job.recompute && store.is_cached(hash) {
-        return Ok((store.path_of(hash), Done::FoundCached));
+    if !job.recompute {
+        match store.usable_locked(hash, &lock) {
+            Ok(true) => return Ok((store.path_of(hash), Done::FoundCached)),
+            Ok(false) => {}
+            Err(e) => eprintln!("{e}; recomputing it"),
+        }
     }
     Ok((compute_locked(ctx, store, &lock, job)?, Done::Computed))
 }

@@ -35,6 +35,13 @@ impl Context {
         }
     }
 
+    /// Where `regression-check` keeps its fresh caches,
+    /// `<pid>.<random>` each, inside the cache so that `gc` finds one a
+    /// kill left.
+    pub fn regression_scratch(&self) -> PathBuf {
+        self.cache.join("regression-check")
+    }
+
     pub fn regression_file(&self, id: &str) -> PathBuf {
         self.regression.join(format!("{id}.json"))
     }

@@ -15,16 +15,26 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use store::{EntryState, Store};
 
-/// Every `*.toml` under `dir`, recursively, sorted.
+/// Every `*.toml` under `dir`, recursively, sorted, each file once.
+/// Directories are told apart by (device, inode), so a symbolic link that
+/// loops back (or a second path to one directory) is listed once and the
+/// walk ends; a manifest reached by two paths counts once.
 fn manifests_under(dir: &Path) -> Result<Vec<PathBuf>> {
+    use std::os::unix::fs::MetadataExt;
+    let id = |p: &Path| std::fs::metadata(p).map(|m| (m.dev(), m.ino()));
     let mut out = vec![];
+    let mut seen_dirs = std::collections::HashSet::new();
+    let mut seen_files = std::collections::HashSet::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
+        if !seen_dirs.insert(id(&d).with_context(|| format!("{}: cannot list", d.display()))?) {
+            continue;
+        }
         for e in std::fs::read_dir(&d).with_context(|| format!("{}: cannot list", d.display()))? {
             let p = e?.path();
             if p.is_dir() {
                 stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "toml") {
+            } else if p.extension().is_some_and(|x| x == "toml") && id(&p).map_or(true, |i| seen_files.insert(i)) {
                 out.push(p);
             }
         }
@@ -53,8 +63,13 @@ fn reachable(dir: &Path) -> Result<(usize, BTreeSet<String>)> {
     Ok((paths.len(), hashes))
 }
 
+/// Bytes under `p`, not following links (a link is its own few bytes:
+/// removing it frees nothing of what it points at).
 fn size_of(p: &Path) -> u64 {
-    if p.is_dir() {
+    let Ok(m) = std::fs::symlink_metadata(p) else { return 0 };
+    if m.file_type().is_symlink() {
+        0
+    } else if m.is_dir() {
         std::fs::read_dir(p)
             .into_iter()
             .flatten()
@@ -62,7 +77,7 @@ fn size_of(p: &Path) -> u64 {
             .map(|e| size_of(&e.path()))
             .sum()
     } else {
-        std::fs::metadata(p).map_or(0, |m| m.len())
+        m.len()
     }
 }
 
@@ -98,6 +113,36 @@ struct Plan {
     /// Debris of killed processes.
     debris: Vec<PathBuf>,
     kept: usize,
+}
+
+/// Debris outside `runs/`: a killed drawing's or movie's `.partial` under
+/// the figures directory, and a killed `regression-check`'s fresh cache
+/// (`<cache>/regression-check/<pid>.<random>`), each only when the process
+/// that made it is gone. Links are not followed.
+fn other_debris(ctx: &Context) -> Vec<PathBuf> {
+    let mut out = vec![];
+    let mut stack = vec![ctx.figures.clone()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let (p, name) = (e.path(), e.file_name().to_string_lossy().into_owned());
+            match e.file_type() {
+                Ok(t) if t.is_dir() => stack.push(p),
+                Ok(t) if t.is_file() && name.ends_with(".partial") && !partial_pid(&name).is_some_and(alive) => {
+                    out.push(p)
+                }
+                _ => {}
+            }
+        }
+    }
+    let scratch = ctx.regression_scratch();
+    for e in std::fs::read_dir(&scratch).into_iter().flatten().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let pid = name.split('.').next().and_then(|p| p.parse::<u32>().ok());
+        if e.file_type().is_ok_and(|t| t.is_dir()) && !pid.is_some_and(alive) {
+            out.push(e.path());
+        }
+    }
+    out
 }
 
 fn plan(store: &Store, reachable: &BTreeSet<String>) -> Result<Plan> {
@@ -158,7 +203,7 @@ fn plan(store: &Store, reachable: &BTreeSet<String>) -> Result<Plan> {
 }
 
 fn remove(p: &Path) -> Result<()> {
-    if p.is_dir() {
+    if std::fs::symlink_metadata(p).is_ok_and(|m| m.is_dir()) {
         std::fs::remove_dir_all(p)
     } else {
         std::fs::remove_file(p)
@@ -173,7 +218,8 @@ pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
         return Ok(0);
     }
     let store = Store::open(&ctx.cache)?;
-    let p = plan(&store, &reachable)?;
+    let mut p = plan(&store, &reachable)?;
+    p.debris.extend(other_debris(ctx));
     let trash_root = ctx.cache.join("trash");
     let unreachable_bytes: u64 = p.unreachable.iter().flat_map(|(_, f)| f).map(|f| size_of(f)).sum();
     let debris_bytes: u64 = p.debris.iter().map(|f| size_of(f)).sum();

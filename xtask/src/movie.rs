@@ -188,8 +188,10 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
     let partial = durable::Partial::beside(out)?;
     let tmp = partial.path().to_path_buf();
     let pb = bar(n, quiet);
-    let draw =
-        |k: usize| render_rgb(&src.frame(k)?).map_err(|e| anyhow::anyhow!("drawing frame {k} of the movie: {e}"));
+    let draw = |k: usize| {
+        crate::signals::check()?;
+        render_rgb(&src.frame(k)?).map_err(|e| anyhow::anyhow!("drawing frame {k} of the movie: {e}"))
+    };
     match format {
         Format::Mp4 => {
             let (w, h, _) = draw(0)?;
@@ -214,7 +216,7 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
                 .stdin(Stdio::piped())
                 .spawn()
                 .context("starting ffmpeg")?;
-            {
+            let fed = (|| -> Result<()> {
                 let mut stdin = child.stdin.take().context("ffmpeg's stdin")?;
                 for k in 0..n {
                     let (fw, fh, rgb) = draw(k)?;
@@ -222,6 +224,14 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
                     stdin.write_all(&rgb).context("writing to ffmpeg")?;
                     pb.inc(1);
                 }
+                Ok(())
+            })();
+            if let Err(e) = fed {
+                // ffmpeg is stopped before its temporary goes: left running,
+                // it would write (and with +faststart, re-create) it after.
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(e);
             }
             let status = child.wait().context("waiting for ffmpeg")?;
             if !status.success() {
@@ -252,6 +262,7 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
         }
     }
     pb.finish_and_clear();
+    crate::signals::check()?;
     partial.commit()?;
     Ok(n)
 }

@@ -53,8 +53,26 @@ fn is_small(spec: &spec::RunSpec) -> bool {
 /// every hash not cached (all with `force`), once, in the order of the
 /// experiments and their points. The dry run (`status`, `reproduce-figure
 /// -n`) lists exactly these (issue 11, item 10).
+///
+/// A result counts as cached only when it may be served: present and
+/// intact against its digest ([`served_from_cache`]); one that is not is
+/// moved aside and counts as missing, so every command that goes through
+/// here recomputes it rather than reporting it cached.
 pub fn missing(store: &Store, rs: &[&Resolved], force: bool) -> Vec<(usize, usize)> {
-    missing_by(rs, force, |h| store.is_cached(h))
+    missing_by(rs, force, |h| served_from_cache(store, h))
+}
+
+/// Whether the result of `hash` may be served: present and intact (its
+/// digest checked once per process, [`Store::usable`]). A damaged one is
+/// moved to the quarantine, said on stderr, and is not served.
+pub fn served_from_cache(store: &Store, hash: &str) -> bool {
+    match store.usable(hash) {
+        Ok(usable) => usable,
+        Err(e) => {
+            eprintln!("{e}; recomputing it");
+            false
+        }
+    }
 }
 
 /// [`missing`] with the cache looked up by `is_cached` (the dry run peeks

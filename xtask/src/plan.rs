@@ -73,8 +73,13 @@ pub fn write(ctx: &Context, p: &Plan) -> Result<PathBuf> {
     Ok(path)
 }
 
+/// A plan lists runs and their specs, a few KiB each: a path to
+/// `/dev/zero` or a runaway file must not be read until memory runs out.
+pub const MAX_PLAN_BYTES: u64 = 64 << 20;
+
 pub fn read(path: &Path) -> Result<Plan> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading the plan {}", path.display()))?;
+    let text = durable::read_text_capped(path, MAX_PLAN_BYTES)
+        .with_context(|| format!("reading the plan {}", path.display()))?;
     let value: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("{}: not a plan (not JSON)", path.display()))?;
     // The format first, so an old plan is named as one rather than failing on a field.

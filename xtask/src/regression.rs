@@ -59,7 +59,8 @@ pub struct RegressionFile {
 
 impl RegressionFile {
     pub fn read(path: &Path) -> Result<RegressionFile> {
-        let text = std::fs::read_to_string(path).with_context(|| {
+        // Regression data is a page of JSON per experiment.
+        let text = durable::read_text_capped(path, 16 << 20).with_context(|| {
             format!(
                 "{}: cannot read regression data (create it with `cargo xtask bless <id>`)",
                 path.display()

@@ -133,6 +133,8 @@ pub fn draw_with<D: figures::Drawing>(
         fig,
         title: &title,
     };
-    let (png, svg) = figures::save(&panel(&input)?, &stem, &meta)?;
+    crate::signals::check()?;
+    let drawing = panel(&input)?;
+    let (png, svg) = figures::output::save_unless(&drawing, &stem, &meta, &|| crate::signals::received().is_some())?;
     Ok(Drawn::Drawn(png, svg))
 }

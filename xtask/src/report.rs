@@ -60,6 +60,7 @@ pub fn write(ctx: &Context, profile: &str) -> Result<(PathBuf, usize)> {
     }
     let missing = panels.iter().filter(|p| !p.png.is_file()).count();
     let html = page(ctx, profile, &dir, &panels);
+    crate::signals::check()?;
     durable::write(&index, html.as_bytes())?;
     Ok((index, missing))
 }
@@ -78,12 +79,14 @@ fn panel(ctx: &Context, store: &Store, r: &Resolved) -> Result<Panel> {
             }
             _ => None,
         };
-        let xmf = store.root().join("runs").join(format!("{h}.xmf"));
+        // Linked only as the intact result gives it (rewritten if not).
+        let xmf = store.xdmf_path(h);
+        let xmf_ok = res.is_some() && crate::xdmf::ensure_fields_xdmf(store, h).is_ok();
         runs.push(RunRow {
             label: r.label(i),
             hash: h.clone(),
             h5: cached.then(|| store.path_of(h)),
-            xmf: xmf.is_file().then_some(xmf),
+            xmf: (xmf_ok && xmf.is_file()).then_some(xmf),
             wall_s,
             verdict,
         });

@@ -59,13 +59,33 @@ pub fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Re
     let Some(id) = r.experiment.figure.as_ref().and_then(|f| f.simulations.as_ref()) else {
         return Ok(vec![]);
     };
-    let catalog = Catalog::load(&ctx.experiments)?;
-    match catalog.manifests.iter().find(|m| &m.manifest.experiment.id == id) {
-        Some(m) => Ok(vec![resolve_set(m, profile, &ctx.overrides)?]),
-        None => bail!(
-            "{}: figure.simulations: no experiment with id {id:?} in {}",
-            r.experiment.manifest_path.display(),
-            ctx.experiments.display()
-        ),
+    let file = r.experiment.manifest_path.display();
+    if id == &r.experiment.id {
+        bail!(
+            "{file}: key `figure.simulations`: names this experiment itself; expected the id of a sweep of simulations"
+        );
     }
+    let catalog = Catalog::load(&ctx.experiments)?;
+    let Some(m) = catalog.manifests.iter().find(|m| &m.manifest.experiment.id == id) else {
+        bail!(
+            "{file}: key `figure.simulations`: no experiment with id {id:?} in {}",
+            ctx.experiments.display()
+        )
+    };
+    let dep = resolve_set(m, profile, &ctx.overrides)?;
+    // Checked here, before anything runs: the markers are drawn from
+    // simulations, and finding out after computing the map wasted it.
+    if let Some(p) = dep
+        .experiment
+        .points
+        .iter()
+        .find(|p| !matches!(p.spec, spec::RunSpec::Simulation { .. }))
+    {
+        bail!(
+            "{file}: key `figure.simulations`: {id:?} ({}) resolves to a {} point; expected a sweep of simulations",
+            m.path.display(),
+            p.spec.kind()
+        );
+    }
+    Ok(vec![dep])
 }

@@ -76,7 +76,7 @@ pub fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Resul
             let pending = store.begin(hash)?;
             write_run(&pending.writer(), sim, &work, &fin)?;
             let path = pending.commit(&job.provenance(ctx, t0.elapsed().as_secs_f64()))?;
-            crate::xdmf::write_fields_xdmf(store, hash, sim)?;
+            crate::xdmf::write_fields_xdmf(store, hash)?;
             drop(work);
             std::fs::remove_dir_all(&work_path).with_context(|| format!("removing {}", work_path.display()))?;
             let _ = std::fs::remove_file(store.failed_path(hash));

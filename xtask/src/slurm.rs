@@ -51,7 +51,7 @@ pub enum RunOutcome {
 /// Computes one job of a plan into the store, under the hash's lock, from
 /// the job alone (no manifest is read).
 pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
-    if store.is_cached(&run.hash) {
+    if crate::pipeline::served_from_cache(store, &run.hash) {
         return Ok(RunOutcome::AlreadyCached);
     }
     run.check()?;
@@ -65,8 +65,10 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
         ),
         Err(e) => return Err(e.into()),
     };
-    if store.is_cached(&run.hash) {
-        return Ok(RunOutcome::AlreadyCached);
+    match store.usable_locked(&run.hash, &lock) {
+        Ok(true) => return Ok(RunOutcome::AlreadyCached),
+        Ok(false) => {}
+        Err(e) => eprintln!("{e}; recomputing it"),
     }
     crate::compute::compute_locked(ctx, store, &lock, run)
         .with_context(|| format!("computing {} ({})", run.label, run.hash))?;
@@ -74,11 +76,22 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
     Ok(RunOutcome::Computed)
 }
 
-/// The runs of array task `index` with `chunk` runs per task.
-pub fn task_runs(plan: &Plan, index: usize, chunk: usize) -> &[Job] {
-    let start = (index * chunk).min(plan.runs.len());
-    let end = (start + chunk).min(plan.runs.len());
-    &plan.runs[start..end]
+/// The runs of array task `index` with `chunk` runs per task. An index
+/// past the plan's last task is an error (in checked arithmetic: a product
+/// that overflows must not wrap round to task 0 and compute its runs).
+pub fn task_runs(plan: &Plan, index: usize, chunk: usize) -> Result<&[Job]> {
+    let n = plan.runs.len();
+    if chunk == 0 {
+        bail!("--chunk: expected a positive number of runs per task, got 0");
+    }
+    let tasks = n.div_ceil(chunk);
+    match index.checked_mul(chunk) {
+        Some(start) if start < n => Ok(&plan.runs[start..(start + chunk).min(n)]),
+        _ => bail!(
+            "--task-index {index} with --chunk {chunk}: the plan has {n} run(s), so task indices 0 to {} (none past the last)",
+            tasks.saturating_sub(1)
+        ),
+    }
 }
 
 fn shell_quote(s: &str) -> String {
@@ -206,7 +219,7 @@ impl Executor for Slurm {
             Ok((_, None)) => return done,
             Err(e) => {
                 // Nothing was submitted: every job failed the same way.
-                let why = format!("{e:#}");
+                let why = crate::cli::describe(&e);
                 for j in jobs {
                     done.insert(j.hash.clone(), Err(anyhow::anyhow!("{}: {why}", j.label)));
                 }
@@ -214,7 +227,7 @@ impl Executor for Slurm {
             }
         };
         for (k, j) in jobs.iter().enumerate() {
-            let res = if store.is_cached(&j.hash) {
+            let res = if crate::pipeline::served_from_cache(store, &j.hash) {
                 Ok((store.path_of(&j.hash), 0.0, true))
             } else {
                 Err(anyhow::anyhow!(
@@ -231,7 +244,7 @@ impl Executor for Slurm {
 }
 
 pub fn last_submission(ctx: &Context, name: &str) -> Option<Submission> {
-    std::fs::read_to_string(dir(ctx, name).join("submissions.jsonl"))
+    durable::read_text_capped(&dir(ctx, name).join("submissions.jsonl"), 64 << 20)
         .ok()?
         .lines()
         .rev()

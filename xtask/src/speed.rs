@@ -77,7 +77,8 @@ pub fn record(cache: &Path, s: &Sample) {
 }
 
 pub fn samples(cache: &Path) -> Vec<Sample> {
-    std::fs::read_to_string(ledger(cache))
+    // A line per run; a ledger past this size is not read (the estimate then has no samples).
+    durable::read_text_capped(&ledger(cache), 64 << 20)
         .unwrap_or_default()
         .lines()
         .filter_map(|l| serde_json::from_str(l).ok())

@@ -16,13 +16,11 @@
 use anyhow::Result;
 use model::Field;
 use results::simulation::Run;
-use solver::SimSpec;
 use std::path::PathBuf;
 use store::Store;
 
 /// XDMF of `/fields/*`, one uniform grid per saved frame.
-pub fn fields_xdmf(h5_name: &str, sim: &SimSpec, times: &[f64]) -> String {
-    let g = sim.grid;
+pub fn fields_xdmf(h5_name: &str, g: model::Grid, times: &[f64]) -> String {
     let (nz, ns, n) = (g.nz, g.ns, times.len());
     let mut x = String::from(
         "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n <Domain>\n  <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
@@ -51,13 +49,51 @@ pub fn fields_xdmf(h5_name: &str, sim: &SimSpec, times: &[f64]) -> String {
     x
 }
 
-/// Writes `<hash>.xmf` for a committed simulation.
-pub fn write_fields_xdmf(store: &Store, hash: &str, sim: &SimSpec) -> Result<PathBuf> {
+/// Writes `<hash>.xmf` for a simulation just committed (by this process).
+pub fn write_fields_xdmf(store: &Store, hash: &str) -> Result<PathBuf> {
     let r = store.open_unverified(hash)?;
-    let times = Run::open(&r)?.times().to_vec();
+    write_sidecar(store, hash, &r)
+}
+
+/// The sidecar as the result gives it: from the result alone (its grid and
+/// times), so it can be checked and rewritten without the manifest.
+fn write_sidecar(store: &Store, hash: &str, r: &store::ResultReader) -> Result<PathBuf> {
+    let run = Run::open(r)?;
     let path = store.xdmf_path(hash);
-    durable::write(&path, fields_xdmf(&format!("{hash}.h5"), sim, &times).as_bytes())?;
+    // A rename replaces a planted link itself; nothing is written through it.
+    durable::write(
+        &path,
+        fields_xdmf(&format!("{hash}.h5"), run.grid(), run.times()).as_bytes(),
+    )?;
     Ok(path)
+}
+
+/// Makes the `<hash>.xmf` sidecar of a cached simulation what its
+/// (verified) result gives: a sidecar deleted, pointed at another result
+/// or edited is rewritten, so nothing that links it (the gallery,
+/// ParaView) serves another run's data. `Some(what was done)`, or `None`
+/// when it was right (or the result has no fields: not a simulation).
+pub fn ensure_fields_xdmf(store: &Store, hash: &str) -> Result<Option<String>> {
+    let r = store.open_result(hash)?;
+    if r.attr_str("kind").ok().as_deref() != Some(results::simulation::KIND) {
+        return Ok(None);
+    }
+    let run = Run::open(&r)?;
+    let want = fields_xdmf(&format!("{hash}.h5"), run.grid(), run.times());
+    let path = store.xdmf_path(hash);
+    let found = match std::fs::symlink_metadata(&path) {
+        Ok(m) if m.file_type().is_symlink() => Some("a symbolic link"),
+        Ok(_) => match durable::read_text_capped(&path, (want.len() as u64).saturating_mul(2) + 4096) {
+            Ok(text) if text == want => return Ok(None),
+            _ => Some("stale"),
+        },
+        Err(_) => None,
+    };
+    write_sidecar(store, hash, &r)?;
+    Ok(Some(match found {
+        None => "XDMF sidecar missing; rewritten".into(),
+        Some(what) => format!("XDMF sidecar {what}; rewritten"),
+    }))
 }
 
 /// The points, `w`, `ψ` and director of frame `k` on the closed mesh

@@ -111,6 +111,89 @@ pub fn copy(from: &Path, to: &Path) -> Result<(), Error> {
     p.commit().map(|_| ())
 }
 
+/// Why a path may not be read as a file of ours.
+fn refused(path: &Path, what: &str) -> Error {
+    Error {
+        path: path.to_path_buf(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, what.to_string()),
+    }
+}
+
+/// Whether `path` names a regular file (through symbolic links), without
+/// opening it: a FIFO, a device or a directory is an error that says what
+/// it is. Opening a FIFO for reading blocks until a writer appears, so
+/// nothing of ours opens a path that this has not passed.
+pub fn regular_file(path: &Path) -> Result<std::fs::Metadata, Error> {
+    let m = std::fs::metadata(path).map_err(at(path))?;
+    if m.is_file() {
+        return Ok(m);
+    }
+    Err(refused(
+        path,
+        &format!("not a regular file (a {})", kind(&m.file_type())),
+    ))
+}
+
+/// A file type in words, for errors.
+pub fn kind(t: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_dir() {
+        "directory"
+    } else if t.is_fifo() {
+        "FIFO"
+    } else if t.is_socket() {
+        "socket"
+    } else if t.is_block_device() || t.is_char_device() {
+        "device"
+    } else if t.is_symlink() {
+        "symbolic link"
+    } else {
+        "regular file"
+    }
+}
+
+/// The bytes of the regular file at `path`, at most `cap` of them: a FIFO,
+/// a device (`/dev/zero`) or a file larger than `cap` is an error, never a
+/// read that blocks or fills memory. The file is opened without blocking
+/// and checked on the open descriptor, so a path swapped for a FIFO after
+/// a check cannot block either.
+pub fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>, Error> {
+    use std::io::Read;
+    use std::os::unix::fs::OpenOptionsExt;
+    let f = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(at(path))?;
+    let m = f.metadata().map_err(at(path))?;
+    if !m.is_file() {
+        return Err(refused(
+            path,
+            &format!("not a regular file (a {})", kind(&m.file_type())),
+        ));
+    }
+    if m.len() > cap {
+        return Err(refused(
+            path,
+            &format!("{} bytes, more than the {cap} expected of it", m.len()),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(m.len() as usize);
+    f.take(cap + 1).read_to_end(&mut bytes).map_err(at(path))?;
+    if bytes.len() as u64 > cap {
+        return Err(refused(
+            path,
+            &format!("grew beyond the {cap} bytes expected of it while read"),
+        ));
+    }
+    Ok(bytes)
+}
+
+/// [`read_capped`] as UTF-8 text.
+pub fn read_text_capped(path: &Path, cap: u64) -> Result<String, Error> {
+    String::from_utf8(read_capped(path, cap)?).map_err(|e| refused(path, &format!("not UTF-8 text ({e})")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,6 +205,24 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn a_fifo_a_device_and_an_oversized_file_are_refused_without_blocking() {
+        let d = tempfile::tempdir().unwrap();
+        let fifo = d.path().join("plan.json");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: mkfifo on a path we own.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let e = read_capped(&fifo, 1 << 20).unwrap_err();
+        assert!(e.source.to_string().contains("FIFO"), "{e}");
+        assert!(regular_file(&fifo).is_err());
+        let e = read_capped(Path::new("/dev/zero"), 1 << 20).unwrap_err();
+        assert!(e.source.to_string().contains("device"), "{e}");
+        let big = d.path().join("big");
+        std::fs::write(&big, vec![b'x'; 101]).unwrap();
+        assert!(read_capped(&big, 100).is_err());
+        assert_eq!(read_capped(&big, 101).unwrap().len(), 101);
     }
 
     #[test]

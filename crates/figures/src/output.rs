@@ -363,25 +363,91 @@ pub fn file(stem: &Path, style: Style, ext: &str) -> PathBuf {
 
 pub const EXTENSIONS: [&str; 3] = ["png", "svg", "pdf"];
 
-/// Whether every file of every style exists and carries `key`.
+/// Whether every file of every style exists, carries `key`, and is whole:
+/// the entire file is read and checked as its format requires (a PNG
+/// decoded to its last pixel with every chunk's CRC and its `IEND`, an SVG
+/// parsed as XML to its closing tag, a PDF from `%PDF-` to `%%EOF`). A file
+/// cut short after its key bytes, or damaged inside, is redrawn.
 pub fn up_to_date(stem: &Path, key: &str) -> bool {
-    let has = |p: PathBuf| std::fs::read(p).is_ok_and(|b| b.windows(key.len()).any(|w| w == key.as_bytes()));
     !key.is_empty()
         && Style::ALL
             .iter()
-            .all(|&s| EXTENSIONS.iter().all(|ext| has(file(stem, s, ext))))
+            .all(|&s| EXTENSIONS.iter().all(|ext| whole(&file(stem, s, ext), ext, key)))
+}
+
+/// A figure file larger than this is not one of ours.
+const MAX_FIGURE_BYTES: u64 = 512 << 20;
+
+fn whole(path: &Path, ext: &str, key: &str) -> bool {
+    let Ok(b) = durable::read_capped(path, MAX_FIGURE_BYTES) else {
+        return false;
+    };
+    if !b.windows(key.len()).any(|w| w == key.as_bytes()) {
+        return false;
+    }
+    match ext {
+        "png" => png_whole(&b),
+        "svg" => std::str::from_utf8(&b).is_ok_and(|t| {
+            t.trim_end().ends_with("</svg>")
+                && usvg::roxmltree::Document::parse(t).is_ok_and(|d| d.root_element().has_tag_name("svg"))
+        }),
+        "pdf" => b.starts_with(b"%PDF-") && b.trim_ascii_end().ends_with(b"%%EOF"),
+        _ => false,
+    }
+}
+
+/// A PNG decoded whole: every chunk's CRC, every pixel, and `IEND` last.
+fn png_whole(b: &[u8]) -> bool {
+    const IEND: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];
+    if !b.ends_with(&IEND) {
+        return false;
+    }
+    let Ok(mut reader) = png::Decoder::new(std::io::Cursor::new(b)).read_info() else {
+        return false;
+    };
+    let mut buf = vec![0; reader.output_buffer_size()];
+    reader.next_frame(&mut buf).is_ok() && reader.finish().is_ok()
 }
 
 /// Writes the PNG, SVG and PDF of both styles; returns the paper style's
 /// PNG and SVG paths.
 pub fn save(fig: &impl Drawing, stem: &Path, meta: &FigureMeta) -> Result<(PathBuf, PathBuf), FigureError> {
+    save_unless(fig, stem, meta, &|| false)
+}
+
+/// [`save`], asking `stop` before each file is written (a signal, say):
+/// every style is rendered first, so the six files are written in a burst,
+/// and a stop leaves the files as they were (or some new and some old,
+/// which the up-to-date check then redraws), never a torn file.
+pub fn save_unless(
+    fig: &impl Drawing,
+    stem: &Path,
+    meta: &FigureMeta,
+    stop: &dyn Fn() -> bool,
+) -> Result<(PathBuf, PathBuf), FigureError> {
+    let mut rendered = vec![];
     for style in Style::ALL {
-        let r = render(fig, meta, style)?;
-        durable::write(&file(stem, style, "png"), &r.png)?;
-        durable::write(&file(stem, style, "svg"), r.svg.as_bytes())?;
-        durable::write(&file(stem, style, "pdf"), &r.pdf)?;
+        if stop() {
+            return Err(stopped());
+        }
+        rendered.push((style, render(fig, meta, style)?));
+    }
+    for (style, r) in &rendered {
+        for (ext, bytes) in [("png", &r.png[..]), ("svg", r.svg.as_bytes()), ("pdf", &r.pdf[..])] {
+            if stop() {
+                return Err(stopped());
+            }
+            durable::write(&file(stem, *style, ext), bytes)?;
+        }
     }
     Ok((file(stem, Style::Paper, "png"), file(stem, Style::Paper, "svg")))
+}
+
+fn stopped() -> FigureError {
+    FigureError::Draw {
+        what: "the figure files".into(),
+        message: "interrupted before they were written".into(),
+    }
 }
 
 #[cfg(test)]

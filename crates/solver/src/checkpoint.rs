@@ -6,7 +6,12 @@
 //! <work>/checkpoint.bin       position, state; replaced atomically (temp + rename)
 //! <work>/frames/NNNNNN.bin    one saved frame each, with its position, written atomically
 //! <work>/series.bin           fixed-size rows, each sealed, appended; truncated on resume
+//! <work>/owner.bin            the run key (the content hash) the directory belongs to
 //! ```
+//!
+//! A directory is bound to its run: one that names another run, or none
+//! (a directory renamed from another hash's), is discarded whole before
+//! anything in it is read as a resume point.
 //!
 //! The checkpoint records how many frames and series rows existed when it
 //! was taken; anything beyond is discarded on resume and recomputed (with
@@ -23,10 +28,15 @@ use model::{Field, Fields, Grid};
 use sha2::{Digest, Sha256};
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
+use std::os::unix::fs::OpenOptionsExt;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"ASHCKPT5";
 const FRAME_MAGIC: &[u8; 8] = b"ASHFRAM2";
+const OWNER_MAGIC: &[u8; 8] = b"ASHOWNR1";
+/// The series is appended in place, so a link planted under its name
+/// must not carry the writes elsewhere.
+const NOFOLLOW: i32 = libc::O_NOFOLLOW;
 /// One series row: the named scalars of [`model::series::COLUMNS`], stored
 /// in that order, then `model::diagnostics::LINES` (`nz` or `ns` values
 /// each), the kymograph lines, then the director's long waves
@@ -169,6 +179,15 @@ impl WorkDir {
     /// caller's: the pipeline holds the run's hash lock (`store::lock`)
     /// from before it opens the directory until the result is committed.
     pub fn open(path: &Path) -> Result<WorkDir, WorkError> {
+        // A planted link would carry every write of the run elsewhere.
+        for p in [path.to_path_buf(), path.join("frames")] {
+            if std::fs::symlink_metadata(&p).is_ok_and(|m| !m.is_dir()) {
+                return Err(WorkError::Corrupt {
+                    path: p,
+                    message: "not a directory (a symbolic link or a file); refused: remove it".into(),
+                });
+            }
+        }
         std::fs::create_dir_all(path.join("frames")).map_err(io(path))?;
         // A checkpoint being written when a process was killed: debris,
         // since only the holder of the hash's lock writes here.
@@ -192,6 +211,37 @@ impl WorkDir {
 
     fn series_path(&self) -> PathBuf {
         self.path.join("series.bin")
+    }
+
+    fn owner_path(&self) -> PathBuf {
+        self.path.join("owner.bin")
+    }
+
+    /// The run key the directory is bound to; `None` when it names none
+    /// or its record is damaged.
+    fn owner(&self) -> Option<String> {
+        let p = self.owner_path();
+        let body = unseal(&p, &std::fs::read(&p).ok()?).ok()?;
+        (body.len() > 8 && &body[..8] == OWNER_MAGIC)
+            .then(|| String::from_utf8(body[8..].to_vec()).ok())
+            .flatten()
+    }
+
+    /// Binds the directory to `run_key` (before the run writes anything).
+    pub(crate) fn claim(&self, run_key: &str) -> Result<(), WorkError> {
+        if self.owner().as_deref() == Some(run_key) {
+            return Ok(());
+        }
+        let mut b = OWNER_MAGIC.to_vec();
+        b.extend_from_slice(run_key.as_bytes());
+        Ok(durable::write(&self.owner_path(), &sealed(b))?)
+    }
+
+    /// Whether anything of a run is here (a checkpoint, a series, a frame).
+    fn holds_anything(&self) -> bool {
+        self.checkpoint_path().exists()
+            || self.series_path().exists()
+            || std::fs::read_dir(self.path.join("frames")).is_ok_and(|mut d| d.next().is_some())
     }
 
     /// The last checkpoint, if there is a valid one for this grid and run.
@@ -268,7 +318,12 @@ impl WorkDir {
     /// checkpoint's count and is cut off on resume).
     pub(crate) fn append_series(&self, row: &SeriesRow) -> Result<(), WorkError> {
         let p = self.series_path();
-        let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(io(&p))?;
+        let mut f = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .custom_flags(NOFOLLOW)
+            .open(&p)
+            .map_err(io(&p))?;
         let mut b = Vec::with_capacity(8 * (COLUMNS.len() + row.lines.len() + row.modes.len()) + 32);
         for x in row.scalars.as_array().into_iter().chain(&row.lines).chain(&row.modes) {
             b.extend_from_slice(&x.to_le_bytes());
@@ -330,6 +385,17 @@ impl WorkDir {
     /// [`WorkDir::rewind`] to cut off.
     pub(crate) fn recover(&self, grid: Grid, run_key: &str) -> Result<(Option<Checkpoint>, Vec<String>), WorkError> {
         let mut notes = vec![];
+        if self.owner().as_deref() != Some(run_key) && self.holds_anything() {
+            let whose = match self.owner() {
+                Some(_) => "the work directory of another run",
+                None => "a work directory that names no run",
+            };
+            notes.push(format!(
+                "{}: {whose}; discarded whole, starting afresh",
+                self.path.display()
+            ));
+            return Ok((None, notes));
+        }
         let mut point = match self.load_checkpoint(grid, run_key) {
             Ok(c) => c,
             Err(WorkError::Corrupt { path, message }) => {
@@ -396,7 +462,7 @@ impl WorkDir {
 
     fn truncate(&self, frames: u64, series_rows: u64, series_bytes: u64) -> Result<(), WorkError> {
         let sp = self.series_path();
-        if let Ok(f) = OpenOptions::new().write(true).open(&sp) {
+        if let Ok(f) = OpenOptions::new().write(true).custom_flags(NOFOLLOW).open(&sp) {
             f.set_len(series_bytes).map_err(io(&sp))?;
             let mut f = f;
             f.seek(SeekFrom::End(0)).map_err(io(&sp))?;

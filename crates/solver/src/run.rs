@@ -279,7 +279,7 @@ fn start(
     for n in &notes {
         progress.note(n);
     }
-    Ok(match checkpoint {
+    let resumed = match checkpoint {
         Some(c) => {
             work.rewind(c.at.frames, c.at.series_rows, grid)?;
             (c.state, c.at, Some(c.at.step))
@@ -296,7 +296,9 @@ fn start(
             };
             (initial, at, None)
         }
-    })
+    };
+    work.claim(&control.run_key)?;
+    Ok(resumed)
 }
 
 /// Fixed steps, counted: `t = step·dt` exactly.

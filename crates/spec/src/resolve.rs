@@ -64,23 +64,18 @@ fn parse_error(file: &Path, e: impl std::fmt::Display) -> ManifestError {
 pub(crate) const MAX_MANIFEST_BYTES: u64 = 1 << 20;
 
 fn read_bounded(path: &Path) -> Result<String, ManifestError> {
-    use std::io::Read;
-    let io = |source| ManifestError::Io {
-        file: path.to_path_buf(),
-        source,
-    };
-    let mut bytes = vec![];
-    std::fs::File::open(path)
-        .map_err(io)?
-        .take(MAX_MANIFEST_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_MANIFEST_BYTES {
-        return Err(ManifestError::Parse {
+    // Opened without blocking and checked to be a regular file: a FIFO
+    // named `x.toml` in the catalog must not hang every command.
+    let bytes = durable::read_capped(path, MAX_MANIFEST_BYTES).map_err(|e| match e.source.kind() {
+        std::io::ErrorKind::InvalidInput => ManifestError::Parse {
             file: path.to_path_buf(),
-            message: format!("larger than {MAX_MANIFEST_BYTES} bytes; a manifest is a page of TOML"),
-        });
-    }
+            message: format!("{}; a manifest is a page of TOML in a regular file", e.source),
+        },
+        _ => ManifestError::Io {
+            file: path.to_path_buf(),
+            source: e.source,
+        },
+    })?;
     String::from_utf8(bytes).map_err(|e| ManifestError::Parse {
         file: path.to_path_buf(),
         message: format!("not UTF-8 text ({e})"),

@@ -46,6 +46,19 @@ impl Check<'_> {
         }
     }
 
+    /// `v` within `[lo, hi]`: the range the solver and the drawing are
+    /// made for. Beyond it a finite value still breaks something — an
+    /// `R = 1e308` gives an infinite circumference (and a kymograph axis
+    /// plotters never finishes), a tolerance of `1e-320` a step that never
+    /// advances — so it is refused here, before anything runs.
+    fn within(&self, key: &str, v: f64, lo: f64, hi: f64, why: &str) -> Result<f64, ManifestError> {
+        if (lo..=hi).contains(&self.finite(key, v)?) {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("expected a value in [{lo:e}, {hi:e}] ({why}), got {v:e}")))
+        }
+    }
+
     fn count(&self, key: &str, v: i64, min: i64) -> Result<usize, ManifestError> {
         if v >= min {
             Ok(v as usize)
@@ -96,14 +109,17 @@ fn shown(s: &str) -> String {
     }
 }
 
-/// `[experiment] id`: it names files, so it must be a plain file name.
+/// `[experiment] id`: it names files, so it must be a plain file name —
+/// and without a dot: a figure's files are `<id><style>.<ext>` with styles
+/// `""` and `".annotated"`, so ids `k1` and `k1.annotated` (or `k1.png`
+/// beside `k1`) would name the same files and draw over each other.
 pub(crate) fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
-    if !is_file_name(id) {
+    if !is_file_name(id) || id.contains('.') {
         return Err(ManifestError::invalid(
             file,
             "experiment.id",
             format!(
-                "expected 1–100 characters from [A-Za-z0-9._-], not starting with '.' and without '..' or '/', got {}",
+                "expected 1–100 characters from [A-Za-z0-9_-] (no '.': an id names `figures/<id>.png` and `figures/<id>.annotated.png`), got {}",
                 shown(id)
             ),
         ));
@@ -147,6 +163,38 @@ fn model_params(c: &Check, m: &Manifest) -> Result<ModelParams, ManifestError> {
             ))
         }
     };
+    // Magnitudes the model's scales are made for: the paper's are O(1)
+    // (R = 100, ζ ~ 0.05); six decades either way leaves every product of
+    // them (stiffnesses, rates, the circumference) far inside f64.
+    let scale = |k: &str, v: f64| c.within(&format!("model.{k}"), v, 1e-6, 1e6, "a material or geometric scale");
+    for (k, v) in [
+        ("E", s.E.unwrap_or(d.E)),
+        ("h", s.h.unwrap_or(d.h)),
+        ("R", s.R.unwrap_or(d.R)),
+        ("eta", s.eta.unwrap_or(d.eta)),
+        ("gamma", s.gamma.unwrap_or(d.gamma)),
+        ("Gamma", s.Gamma.unwrap_or(d.Gamma)),
+    ] {
+        c.positive(&format!("model.{k}"), v)?;
+        scale(k, v)?;
+    }
+    for (k, v) in [
+        ("L", s.L.unwrap_or(d.L)),
+        ("A", s.A.unwrap_or(d.A)),
+        ("zeta", s.zeta.unwrap_or(d.zeta)),
+        ("lambda", s.lambda.unwrap_or(d.lambda)),
+    ] {
+        c.within(
+            &format!("model.{k}"),
+            v,
+            -1e6,
+            1e6,
+            "a coupling of O(1) or less in the paper",
+        )?;
+    }
+    if let Pressure::Value(p) = pressure {
+        c.within("model.pressure", p, -1e6, 1e6, "a pressure of O(E h / R) or less")?;
+    }
     Ok(ModelParams {
         E: pos("E", s.E, d.E)?,
         nu,
@@ -223,18 +271,31 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), Manifes
     c.count("grid.nz", g.nz(), 4)?;
     c.count("grid.ns", g.ns(), 4)?;
     let lz = c.positive("grid.lz", g.lz())?;
+    c.within(
+        "grid.lz",
+        lz,
+        1e-6,
+        1e7,
+        "a length of the model's scales; the paper's is 614",
+    )?;
     let t = &m.time;
     let schemes: Vec<&str> = solver::SCHEMES.iter().map(|s| s.name).collect();
     c.word("time.scheme", t.scheme(), &schemes)?;
     let dt = c.positive("time.dt", t.dt())?;
     let t_end = c.positive("time.t_end", t.t_end())?;
     let save_every = c.positive("time.save_every", t.save_every())?;
+    c.within("time.dt", dt, 1e-9, 1e6, "a step the run can take")?;
+    c.within("time.t_end", t_end, 1e-9, 1e10, "an end time the run can reach")?;
     if dt > t_end {
         return Err(c.err("time.dt", format!("the step {dt} exceeds t_end = {t_end}")));
     }
     let scheme = t.scheme();
     if let Some(tol) = t.tolerance {
         c.positive("time.tolerance", tol)?;
+        // Below ~1e-12 the local error estimate is at the level of f64
+        // rounding in the stage sums: the controller shrinks the step
+        // without end instead of meeting it.
+        c.within("time.tolerance", tol, 1e-12, 0.1, "a relative local error f64 can meet")?;
         if !solver::scheme::entry(scheme).is_some_and(|e| e.adaptive) {
             return Err(c.err(
                 "time.tolerance",
@@ -253,6 +314,15 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), Manifes
             return Err(c.err("time.dt_max", "only meaningful with time.tolerance (adaptive stepping)"));
         }
         c.multiple_of_dt("time.t_end", t_end, dt)?;
+        if t_end / dt > 1e10 {
+            return Err(c.err(
+                "time.t_end",
+                format!(
+                    "t_end / dt = {:e} fixed steps; at most 1e10 (a paper run is 5e5)",
+                    t_end / dt
+                ),
+            ));
+        }
         c.multiple_of_dt("time.save_every", save_every, dt)?;
         if let Some(se) = t.series_every {
             c.multiple_of_dt("time.series_every", c.positive("time.series_every", se)?, dt)?;

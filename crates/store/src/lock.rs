@@ -16,7 +16,7 @@
 
 use crate::error::StoreError;
 use std::fs::File;
-use std::os::unix::fs::MetadataExt;
+use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
 use std::os::unix::io::AsRawFd;
 use std::path::{Path, PathBuf};
 
@@ -41,7 +41,9 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
 pub fn lock(path: &Path, wait: bool) -> Result<HashLock, StoreError> {
     let mut tries = 0;
     loop {
+        // Never through a link planted under the lock's name.
         let file = std::fs::OpenOptions::new()
+            .custom_flags(libc::O_NOFOLLOW)
             .create(true)
             .truncate(false)
             .write(true)

@@ -84,7 +84,14 @@ pub enum H5Mode {
 /// does not rely on that lock: writers are serialised by the per-hash lock
 /// ([`crate::lock`]), a result appears only by rename when complete, and
 /// the one in-place change ([`Store::adopt`]) takes the hash lock.
+///
+/// *Regular files only*: a path to read is checked first (a FIFO would
+/// block HDF5's open until a writer came, a device would be read without
+/// end).
 pub fn open_h5(path: &Path, mode: H5Mode) -> hdf5::Result<hdf5::File> {
+    if mode != H5Mode::Create {
+        durable::regular_file(path).map_err(|e| hdf5::Error::from(e.to_string().as_str()))?;
+    }
     let mut b = hdf5::File::with_options();
     b.with_fapl(|p| p.fclose_degree(hdf5::file::FileCloseDegree::Strong).file_locking(false));
     match mode {
@@ -119,6 +126,75 @@ impl EntryState {
     }
 }
 
+/// What [`Store::set_aside`] did with a result found not intact.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SetAside {
+    /// Still not intact under the hash's lock: moved to the quarantine.
+    Moved { reason: String, to: PathBuf },
+    /// Replaced meanwhile by an intact result (a recompute committed it).
+    Intact,
+    /// Gone meanwhile (another process set it aside).
+    Gone,
+    /// A process holds the hash's lock: it is recomputing it, and its
+    /// commit will replace the file; left alone.
+    Busy,
+}
+
+/// Refuses a symbolic link where the cache keeps its own files: the
+/// store writes, renames and removes only what is inside it, and a
+/// planted link would carry those writes (a lock, a work directory, the
+/// quarantine, an adopted digest) to wherever it points.
+pub fn refuse_symlink(path: &Path) -> Result<(), StoreError> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => Err(StoreError::Format {
+            path: path.to_path_buf(),
+            message: "is a symbolic link inside the cache; refused (the cache follows no links: remove it)".into(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses `out` as an output path of a command when it lies inside the
+/// cache at `root`: the cache holds only what the store writes (a
+/// `fixture` or `movie --out` aimed at `runs/<hash>.h5` replaced a good
+/// result). Links are resolved: the nearest existing ancestor of `out` is
+/// canonicalised and compared with the canonical root.
+pub fn refuse_inside(root: &Path, out: &Path) -> Result<(), StoreError> {
+    let Ok(root_c) = std::fs::canonicalize(root) else {
+        return Ok(());
+    };
+    let abs = if out.is_absolute() {
+        out.to_path_buf()
+    } else {
+        std::env::current_dir().map_err(io(out))?.join(out)
+    };
+    let mut probe = abs.as_path();
+    let mut rest = vec![];
+    let canon = loop {
+        if let Ok(c) = std::fs::canonicalize(probe) {
+            break c;
+        }
+        match (probe.parent(), probe.file_name()) {
+            (Some(p), Some(n)) => {
+                rest.push(n.to_os_string());
+                probe = p;
+            }
+            _ => return Ok(()),
+        }
+    };
+    let full = rest.iter().rev().fold(canon, |p, n| p.join(n));
+    if full.starts_with(&root_c) {
+        return Err(StoreError::Format {
+            path: out.to_path_buf(),
+            message: format!(
+                "inside the cache {}; the cache holds only what the store writes: choose an output path outside it",
+                root.display()
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// A cache directory.
 #[derive(Clone, Debug)]
 pub struct Store {
@@ -135,6 +211,10 @@ fn is_hash(s: &str) -> bool {
 impl Store {
     pub fn open(root: &Path) -> Result<Store, StoreError> {
         let runs = root.join("runs");
+        // The root may be a link (a cache on another disk); what is inside may not.
+        for d in ["runs", "quarantine", "trash", "plans", "slurm", "regression-check"] {
+            refuse_symlink(&root.join(d))?;
+        }
         std::fs::create_dir_all(&runs).map_err(io(&runs))?;
         Ok(Store {
             root: root.to_path_buf(),
@@ -154,7 +234,7 @@ impl Store {
     /// hash; anything else (say, a file copied in by hand) is recomputed.
     pub fn is_cached(&self, hash: &str) -> bool {
         let path = self.path_of(hash);
-        path.is_file()
+        std::fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file())
             && ResultReader::open(&path)
                 .and_then(|r| r.attr_str("hash"))
                 .is_ok_and(|h| h == hash)
@@ -172,6 +252,7 @@ impl Store {
     /// Takes the hash's lock; with `wait`, blocks while another process
     /// holds it, else fails with [`StoreError::Busy`].
     pub fn lock(&self, hash: &str, wait: bool) -> Result<crate::lock::HashLock, StoreError> {
+        refuse_symlink(&self.lock_path(hash))?;
         crate::lock::lock(&self.lock_path(hash), wait)
     }
 
@@ -180,30 +261,10 @@ impl Store {
     /// using a result, which checks each once per process.
     pub fn verify(&self, hash: &str) -> Verification {
         let path = self.path_of(hash);
-        let file = match open_h5(&path, H5Mode::Read) {
-            Ok(f) => f,
-            Err(e) => return Verification::Damaged(format!("does not open: {e}")),
-        };
-        let attr = |name: &str| -> Option<String> {
-            file.attr(name)
-                .ok()?
-                .read_scalar::<VarLenUnicode>()
-                .ok()
-                .map(|v| v.as_str().to_string())
-        };
-        match attr("hash") {
-            Some(h) if h == hash => {}
-            Some(h) => return Verification::Damaged(format!("says it is {h}")),
-            None => return Verification::Damaged("has no hash attribute".into()),
+        if let Err(e) = refuse_symlink(&path) {
+            return Verification::Damaged(e.to_string());
         }
-        let Some(stored) = attr(DIGEST_ATTR) else {
-            return Verification::Legacy;
-        };
-        match content_digest(&file) {
-            Ok(d) if d == stored => Verification::Intact,
-            Ok(_) => Verification::Damaged("content differs from its digest".into()),
-            Err(e) => Verification::Damaged(format!("unreadable: {e}")),
-        }
+        verify_file(&path, Some(hash))
     }
 
     /// Where damaged results go: `<root>/quarantine/`, never deleted by the tool.
@@ -215,6 +276,7 @@ impl Store {
     /// says when; returns where it went.
     pub fn quarantine(&self, hash: &str) -> Result<PathBuf, StoreError> {
         let dir = self.quarantine_dir();
+        refuse_symlink(&dir)?;
         std::fs::create_dir_all(&dir).map_err(io(&dir))?;
         // Seconds say when; a counter keeps two quarantines in one second apart.
         let stamp = crate::provenance::now_utc().replace(':', "");
@@ -249,13 +311,66 @@ impl Store {
         if self.verified.lock().expect("no panics while held").contains(hash) {
             return Ok(true);
         }
+        if self.verify(hash) == Verification::Intact {
+            self.mark_verified(hash);
+            return Ok(true);
+        }
+        self.served(self.set_aside(hash)?, hash)
+    }
+
+    /// [`Store::usable`] for the holder of the hash's lock (a run that
+    /// found the result present after waiting for the lock).
+    pub fn usable_locked(&self, hash: &str, held: &crate::lock::HashLock) -> Result<bool, StoreError> {
+        if !self.is_cached(hash) {
+            return Ok(false);
+        }
+        if self.verified.lock().expect("no panics while held").contains(hash) {
+            return Ok(true);
+        }
+        self.served(self.set_aside_locked(hash, held)?, hash)
+    }
+
+    fn mark_verified(&self, hash: &str) {
+        self.verified
+            .lock()
+            .expect("no panics while held")
+            .insert(hash.to_string());
+    }
+
+    fn served(&self, s: SetAside, hash: &str) -> Result<bool, StoreError> {
+        match s {
+            SetAside::Intact => Ok(true),
+            SetAside::Gone | SetAside::Busy => Ok(false),
+            SetAside::Moved { reason, to } => Err(StoreError::Damaged {
+                path: self.path_of(hash),
+                reason,
+                moved_to: to,
+            }),
+        }
+    }
+
+    /// Moves a result that failed [`Store::verify`] to the quarantine —
+    /// under the hash's lock and after verifying it again there, so that a
+    /// result a recompute committed since the first look is never the one
+    /// moved (a `verify` racing a recompute lost good results). While
+    /// another process holds the lock the file is left to it.
+    pub fn set_aside(&self, hash: &str) -> Result<SetAside, StoreError> {
+        match self.lock(hash, false) {
+            Ok(held) => self.set_aside_locked(hash, &held),
+            Err(StoreError::Busy { .. }) => Ok(SetAside::Busy),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// [`Store::set_aside`] for the holder of the hash's lock.
+    pub fn set_aside_locked(&self, hash: &str, _held: &crate::lock::HashLock) -> Result<SetAside, StoreError> {
+        if std::fs::symlink_metadata(self.path_of(hash)).is_err() {
+            return Ok(SetAside::Gone);
+        }
         let reason = match self.verify(hash) {
             Verification::Intact => {
-                self.verified
-                    .lock()
-                    .expect("no panics while held")
-                    .insert(hash.to_string());
-                return Ok(true);
+                self.mark_verified(hash);
+                return Ok(SetAside::Intact);
             }
             Verification::Legacy => {
                 "written without a content digest (format 1; `cargo xtask verify --adopt` vouches for such files)"
@@ -263,12 +378,8 @@ impl Store {
             }
             Verification::Damaged(r) => r,
         };
-        let moved_to = self.quarantine(hash)?;
-        Err(StoreError::Damaged {
-            path: self.path_of(hash),
-            reason,
-            moved_to,
-        })
+        let to = self.quarantine(hash)?;
+        Ok(SetAside::Moved { reason, to })
     }
 
     /// Gives a format-1 result (no digest) the digest of its present
@@ -276,6 +387,8 @@ impl Store {
     /// or does not say it is this hash.
     pub fn adopt(&self, hash: &str) -> Result<(), StoreError> {
         let path = self.path_of(hash);
+        // Never a digest written through a link into a file elsewhere.
+        refuse_symlink(&path)?;
         // Under the hash's lock: no run commits this hash meanwhile.
         let _held = self.lock(hash, true)?;
         if self.verify(hash) != Verification::Legacy {
@@ -401,6 +514,42 @@ impl Store {
     pub fn remove(&self, hash: &str) -> Result<(), StoreError> {
         let p = self.path_of(hash);
         std::fs::remove_file(&p).map_err(io(&p))
+    }
+}
+
+/// Checks the result file at `path` against the content digest it
+/// carries (and, given `hash`, that it names that hash): what serving a
+/// result from the cache checks, for a file anywhere (`fixture` checks its
+/// input, so a damaged result never leaves with a fresh digest).
+pub fn verify_file(path: &Path, hash: Option<&str>) -> Verification {
+    let file = match open_h5(path, H5Mode::Read) {
+        Ok(f) => f,
+        Err(e) => return Verification::Damaged(format!("does not open: {e}")),
+    };
+    let attr = |name: &str| -> Option<String> {
+        file.attr(name)
+            .ok()?
+            .read_scalar::<VarLenUnicode>()
+            .ok()
+            .map(|v| v.as_str().to_string())
+    };
+    match (attr("hash"), hash) {
+        (Some(h), Some(want)) if h != want => return Verification::Damaged(format!("says it is {h}")),
+        (Some(_), _) => {}
+        (None, _) => return Verification::Damaged("has no hash attribute".into()),
+    }
+    // A failed attempt's record (`<hash>.failed.h5`) names its hash and
+    // carries a digest too, but it is never a result.
+    if file.attr("error").is_ok() {
+        return Verification::Damaged("is the record of a failed attempt (it carries `error`), not a result".into());
+    }
+    let Some(stored) = attr(DIGEST_ATTR) else {
+        return Verification::Legacy;
+    };
+    match content_digest(&file) {
+        Ok(d) if d == stored => Verification::Intact,
+        Ok(_) => Verification::Damaged("content differs from its digest".into()),
+        Err(e) => Verification::Damaged(format!("unreadable: {e}")),
     }
 }
 
@@ -938,6 +1087,55 @@ mod tests {
             f.unlink("series/w_rms").unwrap();
         }
         assert!(matches!(store.verify(&hash), Verification::Damaged(r) if r.contains("differs")));
+    }
+
+    #[test]
+    fn a_result_replaced_or_locked_while_checked_is_not_set_aside() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = committed(&store, "race");
+        let good = std::fs::read(store.path_of(&hash)).unwrap();
+        let damage = || {
+            let f = open_h5(&store.path_of(&hash), H5Mode::ReadWrite).unwrap();
+            f.dataset("series/w_rms").unwrap().write_raw(&[1.0, 2.5, 3.0]).unwrap();
+        };
+        damage();
+        assert!(matches!(store.verify(&hash), Verification::Damaged(_)));
+        // A recompute commits an intact result between the first look and
+        // the move: the second look, under the lock, keeps it.
+        std::fs::write(store.path_of(&hash), &good).unwrap();
+        assert_eq!(store.set_aside(&hash).unwrap(), SetAside::Intact);
+        assert_eq!(std::fs::read(store.path_of(&hash)).unwrap(), good);
+        // A process holds the hash (a recompute in progress): left to it.
+        damage();
+        let held = crate::lock::lock(&store.lock_path(&hash), false).unwrap();
+        let other = Store::open(dir.path()).unwrap();
+        assert_eq!(other.set_aside(&hash).unwrap(), SetAside::Busy);
+        assert!(store.path_of(&hash).exists());
+        // Its holder sets it aside.
+        assert!(matches!(
+            store.set_aside_locked(&hash, &held).unwrap(),
+            SetAside::Moved { .. }
+        ));
+        assert!(!store.path_of(&hash).exists());
+    }
+
+    #[test]
+    fn a_failed_record_under_a_result_name_and_a_link_are_not_intact() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path()).unwrap();
+        let hash = committed(&store, "failed");
+        let f = open_h5(&store.path_of(&hash), H5Mode::ReadWrite).unwrap();
+        write_str_attr(&f, &store.path_of(&hash), "error", "blow-up").unwrap();
+        drop(f);
+        assert!(matches!(store.verify(&hash), Verification::Damaged(r) if r.contains("failed attempt")));
+        let other = committed(&store, "linked");
+        let elsewhere = dir.path().join("elsewhere.h5");
+        std::fs::rename(store.path_of(&other), &elsewhere).unwrap();
+        std::os::unix::fs::symlink(&elsewhere, store.path_of(&other)).unwrap();
+        assert!(!store.is_cached(&other));
+        assert!(matches!(store.verify(&other), Verification::Damaged(r) if r.contains("symbolic link")));
+        assert!(store.adopt(&other).is_err());
     }
 
     #[test]

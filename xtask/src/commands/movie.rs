@@ -23,6 +23,9 @@ fn movie(
     apng: bool,
 ) -> Result<i32> {
     let store = Store::open(&ctx.cache)?;
+    if let Some(o) = &out {
+        store::refuse_inside(&ctx.cache, o)?;
+    }
     let (r, i, labels, sim) = one_simulation_point(ctx, &store, "movie", experiment, point, profile)?;
     let sim = &sim;
     let format = if apng {

@@ -14,6 +14,7 @@ pub fn run(ctx: &Context, a: ParaviewArgs) -> Result<i32> {
 fn paraview(ctx: &Context, experiment: &str, point: Option<&str>, profile: &str) -> Result<i32> {
     let store = Store::open(&ctx.cache)?;
     let (r, i, labels, _) = one_simulation_point(ctx, &store, "paraview", experiment, point, profile)?;
+    crate::xdmf::ensure_fields_xdmf(&store, &r.hashes[i])?;
     let xmf = crate::xdmf::write_view(&store, &r.hashes[i])?;
     println!("{}", xmf.display());
     ctx.say(format!(

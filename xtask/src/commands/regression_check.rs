@@ -18,7 +18,19 @@ pub fn run(ctx: &Context, a: RegressionCheckArgs) -> Result<i32> {
 
 fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str) -> Result<i32> {
     let resolved = resolve_targets(ctx, &[id.unwrap_or("all")], profile)?;
-    let fresh = tempfile::tempdir()?;
+    // The fresh cache lives in the cache, named for this process, so that
+    // `gc` clears one a kill left (a temporary directory elsewhere was
+    // never found again); an interruption says it is not resumable.
+    let scratch = ctx.regression_scratch();
+    store::refuse_symlink(&scratch)?;
+    std::fs::create_dir_all(&scratch)?;
+    let fresh = tempfile::Builder::new()
+        .prefix(&format!("{}.", std::process::id()))
+        .tempdir_in(&scratch)?;
+    crate::signals::on_interrupt(
+        "regression-check interrupted; its fresh cache is removed, so a rerun starts afresh (nothing to resume)",
+        fresh.path().to_path_buf(),
+    );
     let store = Store::open(if cached { &ctx.cache } else { fresh.path() })?;
     let mut failures = 0;
     for r in &resolved {
@@ -38,7 +50,7 @@ fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str
         let expected = match RegressionFile::read(&path) {
             Ok(f) => f,
             Err(e) => {
-                println!("{id}: FAIL: {e:#}");
+                println!("{id}: FAIL: {}", crate::cli::describe(&e));
                 failures += 1;
                 continue;
             }

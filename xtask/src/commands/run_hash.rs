@@ -48,7 +48,7 @@ fn run_hash_cmd(
     let runs: Vec<Job> = match (plan, task) {
         (Some(p), Some(t)) => {
             let plan = crate::plan::read(p)?;
-            crate::slurm::task_runs(&plan, t, chunk).to_vec()
+            crate::slurm::task_runs(&plan, t, chunk)?.to_vec()
         }
         (Some(p), None) => {
             let plan = crate::plan::read(p)?;
@@ -86,7 +86,7 @@ fn run_hash_cmd(
             ),
             Err(e) => {
                 failed += 1;
-                eprintln!("error: {e:#}");
+                eprintln!("error: {}", crate::cli::describe(&e));
             }
         }
     }

@@ -52,10 +52,36 @@ fn verify(ctx: &Context, adopt: bool, json_out: bool) -> Result<i32> {
                     None,
                 )
             }
-            store::Verification::Damaged(r) => {
-                bad += 1;
-                ("damaged", r, Some(store.quarantine(&h)?))
-            }
+            // Set aside under the hash's lock, after a second look: a
+            // recompute may have replaced the file since the first.
+            store::Verification::Damaged(r) => match store.set_aside(&h)? {
+                store::SetAside::Moved { reason, to } => {
+                    bad += 1;
+                    ("damaged", reason, Some(to))
+                }
+                store::SetAside::Intact => (
+                    "intact",
+                    format!("replaced by an intact result while checked ({r})"),
+                    None,
+                ),
+                store::SetAside::Gone => ("gone", format!("removed while checked ({r})"), None),
+                store::SetAside::Busy => (
+                    "running",
+                    format!("{r}; a process is recomputing it (its lock is held), so it is left to that run"),
+                    None,
+                ),
+            },
+        };
+        // The ParaView sidecar is derived from the result: rewritten when
+        // missing or not what the intact result gives.
+        let reason = match state {
+            "intact" | "adopted" => match crate::xdmf::ensure_fields_xdmf(&store, &h) {
+                Ok(Some(what)) if reason.is_empty() => what,
+                Ok(Some(what)) => format!("{reason}; {what}"),
+                Ok(None) => reason,
+                Err(e) => format!("{reason}; its XDMF sidecar could not be written: {e:#}"),
+            },
+            _ => reason,
         };
         if !json_out {
             println!(
