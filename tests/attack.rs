@@ -830,7 +830,13 @@ fn the_attack_list_round_three_closes_every_class() {
     for ext in ["png", "svg", "pdf"] {
         let f = a.s.path(&format!("figures/k1.{ext}"));
         let len = std::fs::metadata(&f).map_or(0, |m| m.len());
-        let cut = if ext == "png" { 800 } else { len.saturating_sub(40) };
+        // Just after the figure key's bytes (the check once read only those).
+        let bytes = std::fs::read(&f).unwrap_or_default();
+        let key_at = bytes.windows(10).position(|w| w == b"figure_key").unwrap_or(8);
+        // The iTXt chunk that holds it: length, type, data, CRC.
+        let chunk_len = u32::from_be_bytes(bytes[key_at - 8..key_at - 4].try_into().unwrap()) as u64;
+        let after_key = key_at as u64 + chunk_len + 4;
+        let cut = if ext == "png" { after_key + 8 } else { len.saturating_sub(40) };
         std::fs::OpenOptions::new()
             .write(true)
             .open(&f)
