@@ -836,7 +836,11 @@ fn the_attack_list_round_three_closes_every_class() {
         // The iTXt chunk that holds it: length, type, data, CRC.
         let chunk_len = u32::from_be_bytes(bytes[key_at - 8..key_at - 4].try_into().unwrap()) as u64;
         let after_key = key_at as u64 + chunk_len + 4;
-        let cut = if ext == "png" { after_key + 8 } else { len.saturating_sub(40) };
+        let cut = if ext == "png" {
+            after_key + 8
+        } else {
+            len.saturating_sub(40)
+        };
         std::fs::OpenOptions::new()
             .write(true)
             .open(&f)
@@ -1162,7 +1166,8 @@ fn the_attack_list_round_three_closes_every_class() {
     // interrupted regression-check says.
     let stale = a.s.path(&format!("figures/.many.mp4.{DEAD_PID}.1.0.partial"));
     std::fs::write(&stale, b"half a movie").unwrap();
-    let scratch_dir = a.cache().join(format!("regression-check/{DEAD_PID}.abc"));
+    let scratch_root = std::env::temp_dir().join("active-shell-regression-check");
+    let scratch_dir = scratch_root.join(format!("{DEAD_PID}.abc"));
     std::fs::create_dir_all(scratch_dir.join("runs")).unwrap();
     let r = a.s.cli(&["gc"]);
     a.table.row(
@@ -1176,11 +1181,17 @@ fn the_attack_list_round_three_closes_every_class() {
         r.code == 0 && !stale.exists() && !scratch_dir.exists(),
     );
     let c = a.spawn(&["regression-check"]);
+    let pid = c.id();
     std::thread::sleep(Duration::from_millis(300));
     // SAFETY: kill(2) on our own child.
-    unsafe { libc::kill(c.id() as i32, libc::SIGINT) };
+    unsafe { libc::kill(pid as i32, libc::SIGINT) };
     let (code, err) = wait(c, Duration::from_secs(60));
-    let left = std::fs::read_dir(a.cache().join("regression-check")).map_or(0, |d| d.count());
+    let left = std::fs::read_dir(&scratch_root)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&format!("{pid}.")))
+        .count();
     a.table.row(
         "16 SIGINT during regression-check",
         format!(

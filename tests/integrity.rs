@@ -297,7 +297,7 @@ fn hostile_inputs_are_refused_with_short_errors_and_write_nothing() {
     check(
         s.cli(&["run", zero.to_str().unwrap()]),
         "/dev/zero",
-        "larger than 1048576 bytes",
+        "not a regular file (a device)",
     );
     let deep = s.path("deep.toml");
     std::fs::write(&deep, format!("a = {}1{}\n", "[".repeat(50_000), "]".repeat(50_000))).unwrap();

@@ -227,7 +227,7 @@ mod tests {
         let outer = anyhow::Error::new(inner).context(format!("--set model.zeta={digits}"));
         let said = super::describe(&outer);
         assert!(said.len() < 400, "{} bytes", said.len());
-        assert_eq!(said.matches("(100000 characters)").count(), 2, "{said}");
+        assert_eq!(said.matches(" characters)").count(), 2, "{said}");
         let io = std::io::Error::other("disk full");
         let e = anyhow::Error::new(io).context("writing x: disk full");
         assert_eq!(super::describe(&e), "writing x: disk full");

@@ -35,11 +35,12 @@ impl Context {
         }
     }
 
-    /// Where `regression-check` keeps its fresh caches,
-    /// `<pid>.<random>` each, inside the cache so that `gc` finds one a
-    /// kill left.
+    /// Where `regression-check` keeps its fresh caches, `<pid>.<random>`
+    /// each: in the system's temporary directory (a fresh check never
+    /// touches the user's cache), under a name of ours so that `gc` finds
+    /// one a kill left.
     pub fn regression_scratch(&self) -> PathBuf {
-        self.cache.join("regression-check")
+        std::env::temp_dir().join("active-shell-regression-check")
     }
 
     pub fn regression_file(&self, id: &str) -> PathBuf {

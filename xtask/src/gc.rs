@@ -117,8 +117,8 @@ struct Plan {
 
 /// Debris outside `runs/`: a killed drawing's or movie's `.partial` under
 /// the figures directory, and a killed `regression-check`'s fresh cache
-/// (`<cache>/regression-check/<pid>.<random>`), each only when the process
-/// that made it is gone. Links are not followed.
+/// (`$TMPDIR/active-shell-regression-check/<pid>.<random>`), each only
+/// when the process that made it is gone. Links are not followed.
 fn other_debris(ctx: &Context) -> Vec<PathBuf> {
     let mut out = vec![];
     let mut stack = vec![ctx.figures.clone()];

@@ -17,6 +17,6 @@ pub use hash::{canonical_json, content_hash, sha256_hex};
 pub use hdf5::H5Type;
 pub use provenance::{BuildInfo, Provenance};
 pub use result::{
-    open_h5, refuse_inside, refuse_symlink, verify_file, EntryState, H5Mode, PendingResult, ResultReader, ResultWriter,
-    SetAside, Store, Verification, FORMAT_VERSION,
+    open_h5, refuse_inside, verify_file, EntryState, H5Mode, PendingResult, ResultReader, ResultWriter, SetAside,
+    Store, Verification, FORMAT_VERSION,
 };

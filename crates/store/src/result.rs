@@ -144,7 +144,7 @@ pub enum SetAside {
 /// store writes, renames and removes only what is inside it, and a
 /// planted link would carry those writes (a lock, a work directory, the
 /// quarantine, an adopted digest) to wherever it points.
-pub fn refuse_symlink(path: &Path) -> Result<(), StoreError> {
+pub(crate) fn refuse_symlink(path: &Path) -> Result<(), StoreError> {
     match std::fs::symlink_metadata(path) {
         Ok(m) if m.file_type().is_symlink() => Err(StoreError::Format {
             path: path.to_path_buf(),
@@ -212,7 +212,7 @@ impl Store {
     pub fn open(root: &Path) -> Result<Store, StoreError> {
         let runs = root.join("runs");
         // The root may be a link (a cache on another disk); what is inside may not.
-        for d in ["runs", "quarantine", "trash", "plans", "slurm", "regression-check"] {
+        for d in ["runs", "quarantine", "trash", "plans", "slurm"] {
             refuse_symlink(&root.join(d))?;
         }
         std::fs::create_dir_all(&runs).map_err(io(&runs))?;
@@ -363,7 +363,7 @@ impl Store {
     }
 
     /// [`Store::set_aside`] for the holder of the hash's lock.
-    pub fn set_aside_locked(&self, hash: &str, _held: &crate::lock::HashLock) -> Result<SetAside, StoreError> {
+    pub(crate) fn set_aside_locked(&self, hash: &str, _held: &crate::lock::HashLock) -> Result<SetAside, StoreError> {
         if std::fs::symlink_metadata(self.path_of(hash)).is_err() {
             return Ok(SetAside::Gone);
         }

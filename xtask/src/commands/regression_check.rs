@@ -18,11 +18,10 @@ pub fn run(ctx: &Context, a: RegressionCheckArgs) -> Result<i32> {
 
 fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str) -> Result<i32> {
     let resolved = resolve_targets(ctx, &[id.unwrap_or("all")], profile)?;
-    // The fresh cache lives in the cache, named for this process, so that
-    // `gc` clears one a kill left (a temporary directory elsewhere was
+    // The fresh cache is named for this process in a directory of ours, so
+    // that `gc` clears one a kill left (an anonymous temporary directory was
     // never found again); an interruption says it is not resumable.
     let scratch = ctx.regression_scratch();
-    store::refuse_symlink(&scratch)?;
     std::fs::create_dir_all(&scratch)?;
     let fresh = tempfile::Builder::new()
         .prefix(&format!("{}.", std::process::id()))
