@@ -1,4 +1,4 @@
-//! The README's manifest reference documents every key of the schema. The
+//! docs/manifest.md documents every key of the schema. The
 //! keys are read from the schema itself: an unknown key makes serde list the
 //! ones it expects.
 
@@ -21,7 +21,7 @@ fn expected_keys(section_toml: &str) -> Vec<String> {
 
 #[test]
 fn readme_documents_every_manifest_key() {
-    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(repo().join("docs/manifest.md")).unwrap();
     let head = "[experiment]\nid = \"x\"\n";
     let mut missing = vec![];
     let sections: Vec<(String, String)> = vec![
@@ -72,9 +72,43 @@ fn readme_documents_every_manifest_key() {
             missing.push(format!("sweep axis `{key}`"));
         }
     }
-    assert!(
-        missing.is_empty(),
-        "README.md's manifest reference lacks: {}",
-        missing.join(", ")
-    );
+    assert!(missing.is_empty(), "docs/manifest.md lacks: {}", missing.join(", "));
+}
+
+/// A clone holds only the repository: every relative link of the README
+/// and `docs/` names a file in it, none climbs out of it, and no text
+/// points at the team's `shared/` directory, which a clone does not have.
+#[test]
+fn every_link_in_the_readme_and_docs_resolves_inside_the_repository() {
+    let root = std::fs::canonicalize(repo()).unwrap();
+    let mut files = vec![root.join("README.md")];
+    for e in std::fs::read_dir(root.join("docs")).unwrap().flatten() {
+        if e.path().extension().is_some_and(|x| x == "md") {
+            files.push(e.path());
+        }
+    }
+    let mut bad = vec![];
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        if text.contains("../shared") || text.contains("shared/paper") {
+            bad.push(format!("{}: names ../shared", f.display()));
+        }
+        for (k, _) in text.match_indices("](") {
+            let target = &text[k + 2..];
+            let target = &target[..target.find(')').unwrap_or(target.len())];
+            let path = target.split('#').next().unwrap();
+            if path.is_empty() || path.contains("://") || path.starts_with("mailto:") {
+                continue;
+            }
+            let resolved = f.parent().unwrap().join(path);
+            let inside = std::fs::canonicalize(&resolved).is_ok_and(|p| p.starts_with(&root));
+            if !inside {
+                bad.push(format!(
+                    "{}: ({target}) does not resolve inside the repository",
+                    f.display()
+                ));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
 }

@@ -7,7 +7,7 @@
 //! The reduced problem is the quick profile's cylinder (64 × 256 points,
 //! `lz = 64`, `R = 100`) to `t = 6000`, director at 45°, noise 1e-3 on `w`;
 //! `fd2-euler` runs at `dt = 0.2`, its largest step stable over the run
-//! (NOTES.md), `fd2-rkc2` at the tolerance the `paper` profile uses, with
+//! (docs/findings.md, "Scheme equivalence"), `fd2-rkc2` at the tolerance the `paper` profile uses, with
 //! no `dt_max`: the growth bound (`σh ≤ 0.05`, solver `growth_bound`) is
 //! what keeps its growth phase accurate. Without any bound on the step
 //! (issue 14, item 2: steps no longer end at series rows) this test fails:
@@ -186,7 +186,7 @@ fn fast_scheme_reaches_the_paper_schemes_diamonds() {
 
 /// Issue 10, item 7: from disordered starts, in distribution over seeds.
 /// The same disordered state can end on different branches under the two
-/// schemes (NOTES.md), so they are compared as ensembles: four seeds of
+/// schemes (docs/findings.md, "Scheme equivalence"), so they are compared as ensembles: four seeds of
 /// experiments/studies/equivalence-disordered.toml (λ = −0.05, where
 /// mosaics, rotation and drift all occur) under each scheme. Over the
 /// study's twelve seeds the counts per state differ by at most one and the

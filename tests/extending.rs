@@ -1,4 +1,4 @@
-//! README "Extending", checked by doing it: a throwaway figure kind's panel
+//! docs/architecture.md, "Extending", checked by doing it: a throwaway figure kind's panel
 //! drawn from stored results through `render::draw_with`, and a throwaway
 //! analysis of a stored run guarded by the regression check. (The scheme
 //! and the executor have theirs in `crates/solver/tests/physics.rs` and

@@ -288,7 +288,7 @@ fn run_takes_a_manifest_from_anywhere_and_reports_json() {
     assert_eq!(plain.stdout.lines().count(), 2);
 }
 
-/// A throwaway executor, as a contributor would add one (README
+/// A throwaway executor, as a contributor would add one (docs/architecture.md,
 /// "Extending"): it runs the missing points in reverse order. Through
 /// `pipeline::ensure_with` it gives every point the same result, under the
 /// same hash, as the built-in one, and a second call finds all cached.

@@ -78,7 +78,7 @@ fn every_dataset_of_every_kind_is_described_scaled_and_typed() {
         assert_eq!(type_of(&f, "git_dirty"), TypeDescriptor::Boolean, "{kind}");
         let r = ResultReader::open(&path).unwrap();
         assert_eq!(r.format_version().unwrap(), store::FORMAT_VERSION);
-        assert!(r.attr_str("units_convention").unwrap().contains("MODEL.md"));
+        assert!(r.attr_str("units_convention").unwrap().contains("docs/model.md"));
         match kind {
             "simulation" => {
                 for a in ["nz", "ns", "steps", "rejected_steps"] {

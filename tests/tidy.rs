@@ -1,6 +1,6 @@
 //! Tidiness checks in the manner of rust-analyzer's `tidy.rs` (issue 12,
 //! item 8): every source file says what it holds in a `//!` line, and the
-//! README's "Layout and architecture" lists exactly the crates and `xtask`
+//! docs/architecture.md's "Layout and architecture" lists exactly the crates and `xtask`
 //! modules that exist — no more, no fewer — and every manifest key the
 //! code accepts is in its manifest reference, and no library `pub fn`/const is
 //! unused outside its crate.
@@ -39,7 +39,7 @@ fn every_source_file_opens_with_a_module_doc_line() {
 
 /// The fenced block under "## Layout and architecture".
 fn layout_block() -> String {
-    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(repo().join("docs/architecture.md")).unwrap();
     let section = &readme[readme.find("## Layout and architecture").expect("the section")..];
     let start = section.find("```\n").unwrap() + 4;
     let end = start + section[start..].find("```").unwrap();
@@ -76,7 +76,7 @@ fn the_readme_layout_lists_exactly_the_crates_and_xtask_modules() {
     assert_eq!(
         listed("src/", ".rs"),
         modules,
-        "xtask/src modules in the README vs on disk"
+        "xtask/src modules in docs/architecture.md vs on disk"
     );
     let crates = existing("crates", &|p| {
         p.join("Cargo.toml")
@@ -90,7 +90,7 @@ fn the_readme_layout_lists_exactly_the_crates_and_xtask_modules() {
         .filter(|w| !w.starts_with("src"))
         .collect();
     in_readme.sort();
-    assert_eq!(in_readme, crates, "crates in the README vs on disk");
+    assert_eq!(in_readme, crates, "crates in docs/architecture.md vs on disk");
     // The commands directory: every command module named on its lines.
     let commands = existing("xtask/src/commands", &|p| {
         let stem = p.file_stem()?.to_str()?.to_string();
@@ -108,7 +108,7 @@ fn the_readme_layout_lists_exactly_the_crates_and_xtask_modules() {
     let missing: Vec<&String> = commands.iter().filter(|c| !named.contains(&c.as_str())).collect();
     assert!(
         missing.is_empty(),
-        "command modules the README does not name: {missing:?}"
+        "command modules docs/architecture.md does not name: {missing:?}"
     );
 }
 
@@ -126,11 +126,11 @@ fn accepted_keys(toml_with_probe: &str) -> Vec<String> {
     list.split('`').skip(1).step_by(2).map(str::to_string).collect()
 }
 
-/// Every key the manifest structs accept is in README's manifest reference
+/// Every key the manifest structs accept is in docs/manifest.md
 /// as `` `section.key` ``, so a new key cannot land undocumented.
 #[test]
 fn every_manifest_key_is_in_the_readme_reference() {
-    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(repo().join("docs/manifest.md")).unwrap();
     let base = "[experiment]\nid = \"x\"\n";
     let sections = [
         ("experiment", "[experiment]\nid = \"x\"\nzz_probe = 1\n".to_string()),
@@ -165,10 +165,7 @@ fn every_manifest_key_is_in_the_readme_reference() {
         seen > 60,
         "only {seen} keys read: the probe no longer reaches the sections"
     );
-    assert!(
-        missing.is_empty(),
-        "manifest keys not in README's reference: {missing:?}"
-    );
+    assert!(missing.is_empty(), "manifest keys not in docs/manifest.md: {missing:?}");
 }
 
 fn has_word(text: &str, word: &str) -> bool {

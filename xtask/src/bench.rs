@@ -42,7 +42,7 @@ pub fn triad_bandwidth(threads: usize) -> f64 {
     })
 }
 
-/// Fig. 2a-like physics and initial state: MODEL.md §4, ζ = −0.04,
+/// Fig. 2a-like physics and initial state: docs/model.md §4, ζ = −0.04,
 /// λ = 0.01, p = 0, director at 45°, noise 1e-3 on w.
 fn fig2a_like() -> (ModelParams, Initial) {
     let params = ModelParams {

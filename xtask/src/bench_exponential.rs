@@ -1,10 +1,10 @@
 //! `cargo xtask bench --exponential RESULT.h5`: the measurement that decides
 //! whether an exponential integrator on the Fourier-diagonal linear part of
-//! fd2 can beat adaptive `fd2-rkc2` (issue 14, item 3; README, "Why there is
+//! fd2 can beat adaptive `fd2-rkc2` (issue 14, item 3; docs/solver.md, "Why there is
 //! no exponential integrator").
 //!
 //! On the doubly periodic grid the linearisation of fd2 about the uniform
-//! ordered state is one `5 × 5` block per discrete mode (MODEL.md §5,
+//! ordered state is one `5 × 5` block per discrete mode (docs/model.md §5,
 //! `linear::discrete::operator`). Splitting `F(x) = L x + N(x)` with that `L`
 //! makes bending, membrane and Frank stiffness exact, and leaves in `N` what
 //! the pattern adds: the von Kármán terms of large slopes and the director's
@@ -478,7 +478,7 @@ mod tests {
         }
     }
 
-    /// `L` is fd2's own linearisation (MODEL.md §5): `∂F v = L v` at the
+    /// `L` is fd2's own linearisation (docs/model.md §5): `∂F v = L v` at the
     /// uniform state for noise `v`, every mode at once; a block built about
     /// another director angle fails by orders of magnitude.
     #[test]

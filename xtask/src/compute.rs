@@ -1,5 +1,5 @@
 //! Turning a run spec into stored numbers, in the layout of the `results`
-//! crate (README, "Result files").
+//! crate (docs/results.md, "Result files").
 
 use crate::context::Context;
 use crate::job::Job;

@@ -218,7 +218,7 @@ pub struct BenchArgs {
     #[arg(long)]
     pub quick: bool,
     /// Instead: measure whether an exponential integrator on fd2's Fourier-diagonal linear part could
-    /// beat fd2-rkc2, from the last frame of this simulation result (README, "Why there is no exponential integrator")
+    /// beat fd2-rkc2, from the last frame of this simulation result (docs/solver.md, "Why there is no exponential integrator")
     #[arg(long, value_name = "RESULT.h5")]
     pub exponential: Option<std::path::PathBuf>,
     /// With --exponential: the ETD2RK steps to try

@@ -122,7 +122,7 @@ pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -
 
 /// The execute and reduce stages with a given executor: it runs the jobs
 /// (the missing points of `rs`, [`Job::all_of`]), and every point of `rs`
-/// gets its outcome. The extension point for a new way of running jobs (README
+/// gets its outcome. The extension point for a new way of running jobs (docs/architecture.md,
 /// "Extending"). A job the executor left out (not run, or still queued on a
 /// cluster) has no outcome; the first failure, in the order of the
 /// experiments and their points, is the error.

@@ -88,7 +88,7 @@ pub fn draw(ctx: &Context, store: &Store, r: &Resolved, deps: &[Resolved], force
 
 /// [`draw`] with a given panel: the up-to-date check, the title, the
 /// provenance and the PNG and SVG are the same for every figure kind; a new
-/// kind brings only its panel (README "Extending").
+/// kind brings only its panel (docs/architecture.md, "Extending").
 pub fn draw_with<D: figures::Drawing>(
     ctx: &Context,
     store: &Store,

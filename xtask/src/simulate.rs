@@ -2,7 +2,7 @@
 //! (`runs/.<hash>.work`, resumable), then the run file is assembled under a
 //! temporary name and renamed into place, with an XDMF sidecar for ParaView.
 //! A blow-up leaves `runs/<hash>.failed.h5` holding the last good state and
-//! the error, and is never a cache hit. Layout: README, "Run files".
+//! the error, and is never a cache hit. Layout: docs/results.md.
 
 use crate::context::Context;
 use crate::job::Job;

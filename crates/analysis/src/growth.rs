@@ -1,5 +1,5 @@
 //! Growth-rate fit: the slope of `ln A(t)` over an automatically chosen
-//! window where it is a straight line (the linear phase of MODEL.md §5).
+//! window where it is a straight line (the linear phase of docs/model.md §5).
 //!
 //! The window is a run of consecutive samples, at least `min_points` long,
 //! whose least-squares line leaves an rms residual of at most

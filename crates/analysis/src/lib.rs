@@ -4,7 +4,7 @@
 //! turn a run into the quantities the paper's panels show. Each is tested on
 //! synthetic fields with a known answer (`tests/synthetic.rs`).
 //!
-//! Angle conventions follow MODEL.md: the director angle with the cylinder
+//! Angle conventions follow docs/model.md: the director angle with the cylinder
 //! axis is `ψ = ½ atan2(q2, q1)` (§1), a wavevector `(α, n/R)` has angle
 //! `φ = atan(n/(αR))` (§5), both defined modulo π.
 

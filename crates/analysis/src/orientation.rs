@@ -1,4 +1,4 @@
-//! Nematic orientation (MODEL.md §1) and angle unwrapping.
+//! Nematic orientation (docs/model.md §1) and angle unwrapping.
 
 use std::f64::consts::PI;
 

@@ -108,7 +108,7 @@ impl Band {
     /// `[¼, 2½] ×` the classical axisymmetric buckling wavelength of the
     /// cylinder, `λc = 2π √(Rh) / (12(1 − ν²))^¼` (34.6 at the paper's
     /// `R = 100, h = 1, ν = 0.3`): the helices (16), rings (22) and diamond
-    /// cells (46–57) of NOTES.md lie inside, domain-scale `w` (138–628)
+    /// cells (46–57) measured in a first exploration of the model lie inside, domain-scale `w` (138–628)
     /// outside.
     pub fn around_classical(classical_wavelength: f64) -> Band {
         Band {

@@ -407,7 +407,7 @@ fn a_travelling_pattern_moves_both_components_the_same_way() {
     let (n, length) = (128, 2.0 * PI * R);
     let k = 2.0 * PI / length;
     // A director swinging ±50° around the circumference, travelling at 0.03
-    // (the wave of NOTES.md's disordered starts).
+    // (the wave seen from disordered starts, docs/findings.md).
     let w = wave(&complex_lines(&t, n, length, |x, t| {
         let psi = 0.3 + 50f64.to_radians() * (k * (x - 0.03 * t)).cos();
         Complex64::from_polar(1.0, 2.0 * psi)

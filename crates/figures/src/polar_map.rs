@@ -51,7 +51,7 @@ pub struct PolarMap {
     pub points: Vec<LabelledPoint>,
     pub simulations: Vec<SimulationMarker>,
     /// The onset the simulation markers are compared with (their own `q₀`,
-    /// `h′`; MODEL.md §5), per `ψ`, and its legend entry.
+    /// `h′`; docs/model.md §5), per `ψ`, and its legend entry.
     pub runs_boundary: Option<(Vec<Option<f64>>, String)>,
     /// Lines under the plot (the markers' agreement with their theory).
     pub footer: Vec<String>,

@@ -1,5 +1,5 @@
 //! A throwaway drawing, as a contributor adding a figure kind writes one
-//! (README "Extending"): implement `figures::Drawing` and `figures::save`
+//! (docs/architecture.md, "Extending"): implement `figures::Drawing` and `figures::save`
 //! gives the PNG, SVG and PDF of both styles with the provenance every
 //! figure carries.
 

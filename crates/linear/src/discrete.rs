@@ -1,7 +1,7 @@
 //! The exact linearisation of the `fd2` semi-discretisation (the model
 //! crate's `rhs`) about the uniform ordered state, one `5×5` real matrix per
 //! discrete mode `(m, n)`, with in-plane dynamics at finite `η` and the
-//! nematic included (issue 3, item 5; MODEL.md §7.1).
+//! nematic included (issue 3, item 5; docs/model.md §7.1).
 //!
 //! A mode `x(z, s) = Re[x̂ e^{i(k_z z + k_s s)}]`, `k_z = 2πm/Lz`, `k_s = n/R`,
 //! sees the scheme's symbols: `D_z → i a_z` with `a_z = sin(k_z dz)/dz`,
@@ -58,7 +58,7 @@ impl Symbols {
 }
 
 /// The rates of the linearised system at amplitude `x = (ũ, ṽ, ŵ, q̂1, q̂2)`,
-/// written term by term from MODEL.md §2–3 (the matrix is built from this).
+/// written term by term from docs/model.md §2–3 (the matrix is built from this).
 fn linear_rates(p: &ModelParams, q0: f64, psi: f64, s: &Symbols, x: [f64; 5]) -> [f64; 5] {
     let [u, v, w, q1, q2] = x;
     let c = p.E * p.h / (1.0 - p.nu * p.nu);
@@ -123,7 +123,7 @@ fn euler_rate(m: &Matrix5<f64>, dt: f64) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// MODEL.md §5 evaluated with the scheme's symbols: the in-plane fields
+/// docs/model.md §5 evaluated with the scheme's symbols: the in-plane fields
 /// slaved (`η → 0`: their rows set to zero and eliminated) and the director
 /// frozen. Returns `σ`; with continuum symbols this is eq. (10).
 pub fn slaved_rate(p: &ModelParams, q0: f64, psi: f64, s: &Symbols) -> f64 {
@@ -176,7 +176,7 @@ mod tests {
 
     #[test]
     fn finite_eta_lowers_the_rate_slightly_and_euler_tends_to_it() {
-        // MODEL.md §7.1: at η = 1 the true rate is 0.03–1 % below the slaved one.
+        // docs/model.md §7.1: at η = 1 the true rate is 0.03–1 % below the slaved one.
         let p = params(-0.04);
         let sp = Spacing {
             dz: 1.0,

@@ -1,4 +1,4 @@
-//! Domain-quantised spectra (MODEL.md §5, last paragraph): on a periodic
+//! Domain-quantised spectra (docs/model.md §5, last paragraph): on a periodic
 //! cylinder of axial length `Lz` the modes are `α = 2πm/Lz`, `n ∈ ℤ`, i.e.
 //! `α' = αR = 2πm/(Lz/R)`, `k'² = α'² + n²`, `φ = atan(n/α')`.
 

@@ -1,4 +1,4 @@
-//! Growth rates of a single buckling mode: MODEL.md §5, paper eq. (10)
+//! Growth rates of a single buckling mode: docs/model.md §5, paper eq. (10)
 //! (dimensional), eq. (11) (dimensionless) and the flat-plate limit of the
 //! End Matter.
 
@@ -42,7 +42,7 @@ pub struct Shell {
     /// Dimensionless thickness `h' = (h/R)²/(12(1−ν²))`; the paper's Fig. 1
     /// uses `1.2e-5`, its simulations `≈ 9.16e-6`.
     pub h_prime: f64,
-    /// Eigenvalue magnitude of the prebuckling `Q⁰` (MODEL.md §5 Decision):
+    /// Eigenvalue magnitude of the prebuckling `Q⁰` (docs/model.md §5 Decision):
     /// the paper's eq. (11) has `½`, the simulated ordered state `1/√2`.
     pub q0: f64,
     pub geometry: Geometry,
@@ -155,7 +155,7 @@ mod tests {
 
     #[test]
     fn simulation_h_prime_matches_model_md() {
-        // MODEL.md §5: h' = 1/(12·0.91·10⁴) ≈ 9.16e-6.
+        // docs/model.md §5: h' = 1/(12·0.91·10⁴) ≈ 9.16e-6.
         let hp = sim_shell().h_prime();
         assert!((hp - 1.0 / (12.0 * 0.91 * 1e4)).abs() < 1e-18);
         assert!((hp - 9.16e-6).abs() < 1e-8);

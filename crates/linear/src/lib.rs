@@ -1,5 +1,5 @@
 //! Linear stability of the uniform ordered state of an active nematic shell:
-//! MODEL.md §5, the paper's eqs. (9)–(15) and its flat-plate End Matter.
+//! docs/model.md §5, the paper's eqs. (9)–(15) and its flat-plate End Matter.
 //!
 //! Everything here is dimensionless in the paper's units (`ζ' = ζ/E`,
 //! `h' = (h/R)²/(12(1−ν²))`, `k' = kR`, `σ' = σγR²/(hE)`) except

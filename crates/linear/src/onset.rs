@@ -1,5 +1,5 @@
 //! Onset activity `ζ_c(ψ)` in the continuum, found numerically by minimising
-//! eq. (12) over `k` and `φ` (MODEL.md §5), to be compared with the closed
+//! eq. (12) over `k` and `φ` (docs/model.md §5), to be compared with the closed
 //! form of eq. (15) ([`Shell::onset_closed_form`]).
 
 use crate::optimise::{brent_minimise, grid_then_brent};
@@ -106,7 +106,7 @@ mod tests {
 
     #[test]
     fn contractile_onset_is_the_extensile_one_turned_by_a_quarter() {
-        // Symmetry (ζ, ψ) → (−ζ, ψ + π/2) of MODEL.md §5.
+        // Symmetry (ζ, ψ) → (−ζ, ψ + π/2) of docs/model.md §5.
         let shell = paper();
         for deg in [-80.0, -33.0, 0.0, 17.0, 44.0, 60.0, 89.0] {
             let psi = f64::to_radians(deg);

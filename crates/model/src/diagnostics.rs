@@ -1,5 +1,5 @@
 //! Discrete free energy, dissipation and summary statistics of a state
-//! (MODEL.md §3, "Discrete F"). The free energy is written out here
+//! (docs/model.md §3, "Discrete F"). The free energy is written out here
 //! independently of the right-hand side in [`crate::rhs`], so that the
 //! dissipation identity `dF/dt = −Σ(η u̇² + η v̇² + γ ẇ² + (2/Γ)(q̇1² + q̇2²)) dz ds`
 //! tests one against the other.
@@ -273,7 +273,7 @@ pub fn summary(f: &Fields) -> Summary {
 pub struct Texture {
     /// Angle of J's principal axis with the cylinder axis, in (−π/2, π/2]:
     /// for stripes `cos(α z + n s/R)` it is the wavevector angle
-    /// `φ = atan(n/(αR))` of MODEL.md §5.
+    /// `φ = atan(n/(αR))` of docs/model.md §5.
     pub phi: f64,
     /// `(λ₁ − λ₂)/(λ₁ + λ₂)` of J: 1 for stripes, `|cos 2φ|` for two mirror
     /// modes ±φ of equal weight (diamonds), 0 for no gradient at all.

@@ -1,4 +1,4 @@
-//! The five fields `u, v, w, q1, q2` (MODEL.md §1), each a row-major
+//! The five fields `u, v, w, q1, q2` (docs/model.md §1), each a row-major
 //! `[nz][ns]` array of f64.
 
 use crate::Grid;

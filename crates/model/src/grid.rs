@@ -1,4 +1,4 @@
-//! The doubly periodic grid of MODEL.md §1: `z_i = i·dz` (`dz = Lz/nz`),
+//! The doubly periodic grid of docs/model.md §1: `z_i = i·dz` (`dz = Lz/nz`),
 //! `s_j = j·ds` (`ds = 2πR/ns`), stored row-major with `s` fastest.
 
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! The active nematic shell model of MODEL.md §1–4: parameters and their
+//! The active nematic shell model of docs/model.md §1–4: parameters and their
 //! defaults (§4), and the paper's finite-difference semi-discretisation
 //! (`fd2`): the right-hand side of the equations of motion (§3) on the doubly
 //! periodic grid, its discrete free energy and dissipation, diagnostics, and

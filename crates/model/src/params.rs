@@ -1,9 +1,9 @@
 //! Physical parameters with the defaults of the paper's simulations
-//! (MODEL.md §4). Names are the ASCII of the paper's symbols.
+//! (docs/model.md §4). Names are the ASCII of the paper's symbols.
 
 use serde::{Deserialize, Serialize};
 
-/// Radial pressure `p` (MODEL.md §4 Decision).
+/// Radial pressure `p` (docs/model.md §4 Decision).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Pressure {
@@ -14,7 +14,7 @@ pub enum Pressure {
     Balanced,
 }
 
-/// Everything in `[model]`: MODEL.md §2–3 symbols, §4 defaults.
+/// Everything in `[model]`: docs/model.md §2–3 symbols, §4 defaults.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[allow(non_snake_case)]
 pub struct ModelParams {
@@ -86,7 +86,7 @@ impl ModelParams {
         ]
     }
 
-    /// The activity `ζ/E` of MODEL.md §5 and the paper's Fig. 1–2 axes
+    /// The activity `ζ/E` of docs/model.md §5 and the paper's Fig. 1–2 axes
     /// (`ζ` is stored in absolute units).
     pub fn zeta_over_e(&self) -> f64 {
         self.zeta / self.E
@@ -103,19 +103,19 @@ impl ModelParams {
         self.h * self.E / (self.gamma * self.R * self.R)
     }
 
-    /// Flexural rigidity `D = E h³ / (12 (1 − ν²))` (MODEL.md §2).
+    /// Flexural rigidity `D = E h³ / (12 (1 − ν²))` (docs/model.md §2).
     pub fn rigidity(&self) -> f64 {
         self.E * self.h.powi(3) / (12.0 * (1.0 - self.nu * self.nu))
     }
 
-    /// Dimensionless thickness `h' = (h/R)² / (12 (1 − ν²))` (MODEL.md §5).
+    /// Dimensionless thickness `h' = (h/R)² / (12 (1 − ν²))` (docs/model.md §5).
     pub fn h_prime(&self) -> f64 {
         (self.h / self.R).powi(2) / (12.0 * (1.0 - self.nu * self.nu))
     }
 
     /// The classical axisymmetric buckling wavelength of the cylinder under
-    /// axial compression, `λc = 2π √(R h) / (12(1 − ν²))^¼` (34.6 at MODEL.md
-    /// §4's `R = 100, h = 1, ν = 0.3`): in MODEL.md §5's units `k* = h'^(−¼)/R`
+    /// axial compression, `λc = 2π √(R h) / (12(1 − ν²))^¼` (34.6 at docs/model.md
+    /// §4's `R = 100, h = 1, ν = 0.3`): in docs/model.md §5's units `k* = h'^(−¼)/R`
     /// at `φ = 0`. The scale against which the classifier's band of pattern
     /// wavelengths is set.
     pub fn classical_wavelength(&self) -> f64 {

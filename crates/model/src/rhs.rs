@@ -1,4 +1,4 @@
-//! The right-hand side of MODEL.md §3 in the paper's finite-difference
+//! The right-hand side of docs/model.md §3 in the paper's finite-difference
 //! semi-discretisation, which we call `fd2`:
 //!
 //! - every first derivative is the 2-point central difference
@@ -8,7 +8,7 @@
 //! - `∇²` is the 5-point Laplacian `Δ_h`, and `∇⁴ = Δ_h Δ_h`;
 //!
 //! so that, with `ε_zz = D_z u + ½(D_z w)²`, `ε_ss = D_s v − w/R + ½(D_s w)²`,
-//! `ε_zs = ½(D_s u + D_z v) + ½ D_z w D_s w` and `N` of MODEL.md §2,
+//! `ε_zs = ½(D_s u + D_z v) + ½ D_z w D_s w` and `N` of docs/model.md §2,
 //!
 //! ```text
 //! η u̇  = D_z N_zz + D_s N_zs
@@ -720,7 +720,7 @@ mod tests {
 
     /// The strip compiled for this CPU (AVX-512 or AVX2 where present)
     /// against the portable build of the same code, bit for bit, on a
-    /// state with every term of MODEL.md §3 active. On a CPU without AVX2
+    /// state with every term of docs/model.md §3 active. On a CPU without AVX2
     /// both sides are the portable build and the test cannot fail: it
     /// says so.
     #[test]

@@ -4,7 +4,7 @@
 //! fixed order and the result file's `/series/<name>` carries the same
 //! `long_name` and `units` — no reader indexes a column by position.
 //!
-//! Units are the model's own (MODEL.md §4): `length` is the unit in which
+//! Units are the model's own (docs/model.md §4): `length` is the unit in which
 //! `h`, `R` and `lz` are given, `time` the one of `t_end` and `dt`,
 //! `energy` = `E · length³` (the free energy is an integral over the
 //! surface of an energy per area), `1` a pure number.
@@ -53,8 +53,8 @@ macro_rules! columns {
 columns! {
     /// Simulated time of the row.
     time: "time", "simulated time";
-    /// The discrete free energy (MODEL.md §3, "Discrete F").
-    free_energy: "energy", "free energy F (MODEL.md §3, the discrete fd2 form)";
+    /// The discrete free energy (docs/model.md §3, "Discrete F").
+    free_energy: "energy", "free energy F (docs/model.md §3, the discrete fd2 form)";
     /// `Σ(ηu̇² + ηv̇² + γẇ² + (2/Γ)(q̇1² + q̇2²)) dz ds` = `−dF/dt` for `ζ̃ = 0`.
     dissipation: "energy/time", "dissipation Σ(η u̇² + η v̇² + γ ẇ² + (2/Γ)(q̇1² + q̇2²)) dz ds";
     w_mean: "length", "mean radial displacement ⟨w⟩ (positive inward)";

@@ -13,7 +13,7 @@
 //! files of `tests/fixtures/format2/`, written by the format-2 code, and
 //! compares them with the same runs written now.
 //!
-//! Units are the model's own (MODEL.md §4; [`UNITS_CONVENTION`]).
+//! Units are the model's own (docs/model.md §4; [`UNITS_CONVENTION`]).
 
 pub mod linear;
 pub mod simulation;
@@ -22,9 +22,9 @@ pub use model::series::Quantity;
 pub use store::FORMAT_VERSION;
 
 /// The root attribute `units_convention` of every format-3 result.
-pub const UNITS_CONVENTION: &str = "model units (MODEL.md §4): `length` is the unit of h, R and lz, \
+pub const UNITS_CONVENTION: &str = "model units (docs/model.md §4): `length` is the unit of h, R and lz, \
 `time` the unit of dt and t_end, `energy` is E·length³, `1` a pure number, `rad` radians; \
-growth rates of the linear theory are σγR²/(hE) and activities ζ/E (MODEL.md §5)";
+growth rates of the linear theory are σγR²/(hE) and activities ζ/E (docs/model.md §5)";
 
 pub type Result<T> = std::result::Result<T, store::StoreError>;
 

@@ -1,4 +1,4 @@
-//! The three kinds of linear-theory result (MODEL.md §5, paper eqs. 9–15):
+//! The three kinds of linear-theory result (docs/model.md §5, paper eqs. 9–15):
 //! a single mode (Fig. 1a–c), a polar stability map with its onset curve
 //! (Fig. 1d, e) and a growth-rate spectrum (Fig. 1f). Growth rates are the
 //! dimensionless `σ' = σγR²/(hE)`, activities `ζ/E`.

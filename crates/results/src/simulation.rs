@@ -1,5 +1,5 @@
 //! `kind = "simulation"`: a run's saved frames, its series and kymograph
-//! lines, and how it went (README, "Result files"). A blown-up run's
+//! lines, and how it went (docs/results.md, "Result files"). A blown-up run's
 //! `<hash>.failed.h5` has the same layout with one frame (the last good
 //! state) and a [`Failure`]; a test fixture (`cargo xtask fixture`) too,
 //! thinned and in `f32`.
@@ -69,7 +69,7 @@ pub struct Failure {
     pub value: f64,
 }
 
-/// `/fields/<name>`'s meaning (MODEL.md §1).
+/// `/fields/<name>`'s meaning (docs/model.md §1).
 pub(crate) fn field_quantity(f: Field) -> Quantity {
     let (long_name, units) = match f {
         Field::U => ("axial displacement u", "length"),

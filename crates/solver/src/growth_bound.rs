@@ -4,7 +4,7 @@
 //! Why: the local error estimate weighs errors by `tol·(1 + |y|)`, so while
 //! a growing pattern is small (`w ~ 1e-4` after noise of 1e-3) it sees an
 //! absolute error and lets a mode growing at `σ` take steps with `σh ~ 1`,
-//! where `R(σh)` is off `e^{σh}` by per cents (issue 14, item 2; README,
+//! where `R(σh)` is off `e^{σh}` by per cents (docs/solver.md,
 //! "Fast solver"). Bounding `σh` keeps each step's relative error of the
 //! growing pattern small whatever its amplitude; once the pattern saturates
 //! `σ → 0` and only the error estimate limits the step.

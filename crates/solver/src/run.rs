@@ -115,7 +115,7 @@ pub fn steps_of(interval: f64, dt: f64) -> u64 {
     ((interval / dt).round() as u64).max(1)
 }
 
-/// `p` of MODEL.md §4: a number, or `−ζ h ⟨q1⟩/R` of the initial state.
+/// `p` of docs/model.md §4: a number, or `−ζ h ⟨q1⟩/R` of the initial state.
 pub fn resolve_pressure(m: &ModelParams, initial: &Fields) -> f64 {
     match m.pressure {
         Pressure::Value(p) => p,

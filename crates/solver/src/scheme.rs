@@ -144,7 +144,7 @@ pub struct SchemeEntry {
     /// scheme accepts `time.tolerance`.
     pub adaptive: bool,
     /// A step inside the scheme's stability region at which the physics
-    /// tests measure single-mode growth (MODEL.md §5, 64 × 256 grid).
+    /// tests measure single-mode growth (docs/model.md §5, 64 × 256 grid).
     pub test_dt: f64,
     pub make: fn() -> Box<dyn Scheme>,
 }

@@ -1,4 +1,4 @@
-//! The solver checked against physics (issue 3, item 6; MODEL.md §7):
+//! The solver checked against physics (issue 3, item 6; docs/model.md §7):
 //! growth rates against the exact discrete linearisation, the gradient-flow
 //! dissipation identity, symmetries, determinism and convergence. Every test
 //! loops over all registered schemes where the property holds for them.
@@ -50,7 +50,7 @@ fn amplitude(f: &Fields, m: i64, n: i64) -> f64 {
     (re * re + im * im).sqrt()
 }
 
-/// A throwaway scheme, as a contributor would add one (README
+/// A throwaway scheme, as a contributor would add one (docs/architecture.md,
 /// "Extending"): Heun's explicit trapezoid rule, order 2, in a few lines
 /// and one registry entry. It is not registered in the solver, but every
 /// test here runs it with the registered ones, which shows that a new
@@ -122,7 +122,7 @@ fn advance(scheme: &mut dyn Scheme, rhs: &Rhs, f: &mut Fields, next: &mut Fields
     }
 }
 
-/// MODEL.md §5 in the scheme's own discretisation: a single mode on the
+/// docs/model.md §5 in the scheme's own discretisation: a single mode on the
 /// uniform state grows, per step, by the scheme's amplification `R(dt·λ)`
 /// of the exact eigenvalues `λ` of the fd2 linear operator (to 1e-6), and
 /// that rate tends to `λ` at the scheme's order.
@@ -206,7 +206,7 @@ fn single_mode_growth_is_each_schemes_amplification_of_the_discrete_eigenvalues(
             let lambda = leading_eigenvalue(&op).re;
             let bound = dt.powi(e.order as i32) * lambda.abs().powi(e.order as i32 + 1);
             assert!((expected - lambda).abs() <= bound, "{case}: {expected} vs {lambda}");
-            // MODEL.md §5 with the scheme's symbols (in-plane slaved, director frozen).
+            // docs/model.md §5 with the scheme's symbols (in-plane slaved, director frozen).
             let slaved = slaved_rate(&params, FRAC_1_SQRT_2, psi_deg.to_radians(), &sym);
             assert!(
                 (lambda - slaved).abs() <= 0.01 * slaved.abs(),
@@ -241,7 +241,7 @@ fn smooth_random_state(grid: Grid) -> Initial {
 }
 
 fn gradient_flow_params() -> ModelParams {
-    // ζ̃ = 0 ⇔ ζ = −λ (MODEL.md §3), p = 0.
+    // ζ̃ = 0 ⇔ ζ = −λ (docs/model.md §3), p = 0.
     ModelParams {
         zeta: -0.05,
         lambda: 0.05,
@@ -877,7 +877,7 @@ mod nonlinear_equivalence {
 
     #[test]
     fn adaptive_rkc2_reproduces_fd2_euler_into_the_nonlinear_regime() {
-        // Euler at its largest stable step (NOTES.md: dt = 0.2) against RKC2
+        // Euler at its largest stable step (dt = 0.2, measured on these grids) against RKC2
         // at tolerance 1e-5, as the paper profiles run it, with no dt_max.
         // The growth bound (σh ≤ 0.05, solver `growth_bound`) is what keeps
         // the growth phase accurate: the error estimate weighs errors by

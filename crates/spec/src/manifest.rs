@@ -1,9 +1,9 @@
 //! The manifest schema, exactly as written in TOML. Every section rejects
-//! unknown keys; every physics key is optional here and takes its MODEL.md §4
+//! unknown keys; every physics key is optional here and takes its docs/model.md §4
 //! default when a run spec is resolved, so a missing key and a default are
 //! distinguishable (which the conflict checks need).
 //!
-//! The README's "Manifest reference" documents every key; a test keeps the
+//! docs/manifest.md documents every key; a test keeps the
 //! two in sync.
 
 use serde::{Deserialize, Serialize};
@@ -203,7 +203,7 @@ pub enum NematicStart {
     Disordered,
 }
 
-/// A field of MODEL.md §1, as manifests name it.
+/// A field of docs/model.md §1, as manifests name it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FieldName {

@@ -34,7 +34,7 @@ pub enum RunSpec {
         alpha_prime: f64,
         n: i64,
     },
-    /// A nonlinear run of the shell model (MODEL.md §1–4).
+    /// A nonlinear run of the shell model (docs/model.md §1–4).
     Simulation {
         #[serde(flatten)]
         sim: Box<solver::SimSpec>,

@@ -1,5 +1,5 @@
 //! Semantic checks of one fully overlaid, swept manifest, and the
-//! construction of its [`RunSpec`] with MODEL.md §4 defaults filled in.
+//! construction of its [`RunSpec`] with docs/model.md §4 defaults filled in.
 //! Every check runs on every section present, used by the task or not, so a
 //! bad value never hides in a section that happens to be ignored today.
 
