@@ -21,10 +21,13 @@ movies: deps
 	$(CARGO) xtask report
 
 # The attack list (tests/attack.rs) runs on its own so that its table of
-# attempts and outcomes is printed.
+# attempts and outcomes is printed. Tests build in the release profile, the
+# one `cargo xtask` (and so `make figures` and regression-check) uses: one
+# build of the workspace instead of a second, optimised dev build of every
+# dependency (on a fresh clone of this 2-core machine that build was ~10 min).
 test: deps deps-test
-	$(CARGO) test --workspace -- --skip the_attack_list
-	$(CARGO) test -p workspace-tests --test attack -- --nocapture
+	$(CARGO) test --release --workspace -- --skip the_attack_list
+	$(CARGO) test --release -p workspace-tests --test attack -- --nocapture
 	$(CARGO) xtask regression-check
 
 lint: deps toolchain

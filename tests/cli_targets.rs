@@ -181,14 +181,7 @@ fn json_outputs_carry_a_schema_version_and_plain_values() {
         vec!["verify", "--json"],
     ] {
         let out = s.cli(&args);
-        assert!(
-            out.code == 0 || args[0] == "reproduce-figure",
-            "{args:?}: {}",
-            out.stderr
-        );
-        if out.stdout.trim().is_empty() {
-            continue;
-        }
+        assert_eq!(out.code, 0, "{args:?}: {}", out.stderr);
         let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}"));
         assert_eq!(v["schema_version"], 1, "{args:?}: {v}");
     }
@@ -239,4 +232,22 @@ fn an_overridden_movie_does_not_replace_the_manifests() {
         dir.starts_with("quick+set-") && s.path(&format!("figures/{dir}/tiny.apng")).is_file(),
         "{dirs:?}"
     );
+}
+
+/// `reproduce-figure -n --json` is the documented machine-readable dry run
+/// (the same object as `status --json`); a mistyped id names the id it
+/// most likely meant rather than listing every one.
+#[test]
+fn the_dry_run_speaks_json_and_a_typo_gets_a_suggestion() {
+    let s = scratch![SPECTRA];
+    let r = s.cli(&["reproduce-figure", "-n", "fig1f", "--json"]).ok();
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let status: serde_json::Value = serde_json::from_str(&s.cli(&["status", "fig1f", "--json"]).ok().stdout).unwrap();
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["to_compute"], status["to_compute"], "{v}");
+    assert_eq!(v["points"], status["points"], "{v}");
+    let r = s.cli(&["reproduce-figure", "fig1ff"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("did you mean fig1f?"), "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
 }

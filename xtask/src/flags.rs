@@ -94,6 +94,9 @@ pub struct ReproduceFigureArgs {
     /// List what would be computed (as `status` does) and stop
     #[arg(long, short = 'n')]
     pub dry_run: bool,
+    /// With -n: print the dry run as JSON (as `status --json`)
+    #[arg(long, requires = "dry_run")]
+    pub json: bool,
     /// When a target fails, finish the others, then exit 2
     #[arg(long)]
     pub keep_going: bool,

@@ -126,7 +126,13 @@ impl solver::Progress for RunProgress {
             let due = s.last_line.is_none_or(|l| l.elapsed() >= every) || time >= s.t_end;
             if due {
                 s.last_line = Some(Instant::now());
-                eprintln!("{}: {}", self.label, line(&s, step, time));
+                // In a log (Slurm, `2> file`) each line says when it was written.
+                eprintln!(
+                    "{} {}: {}",
+                    store::provenance::now_utc(),
+                    self.label,
+                    line(&s, step, time)
+                );
             }
         }
     }

@@ -14,7 +14,7 @@ use store::Store;
 
 pub fn run(ctx: &Context, a: ReproduceFigureArgs) -> Result<i32> {
     if a.dry_run {
-        return crate::dry_run::run(ctx, &a.targets, &a.profile, a.force, false);
+        return crate::dry_run::run(ctx, &a.targets, &a.profile, a.force, a.json);
     }
     match a.executor {
         Executor::Local => reproduce_with(
