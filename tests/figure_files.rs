@@ -159,6 +159,17 @@ fn png_svg_and_pdf_are_one_picture_with_one_provenance() {
     let stem = dir.path().join("helix");
     figures::save(&helix(), &stem, &meta()).unwrap();
     for style in Style::ALL {
+        // Every text names the font it was laid out in, not a generic family.
+        let svg = std::fs::read_to_string(file(&stem, style, "svg")).unwrap();
+        let families: Vec<&str> = svg
+            .split("font-family=\"")
+            .skip(1)
+            .map(|t| &t[..t.find('"').unwrap()])
+            .collect();
+        assert!(
+            !families.is_empty() && families.iter().all(|f| *f == figures::output::FONT_FAMILY),
+            "{style:?}: {families:?}"
+        );
         let ours = read_png(&file(&stem, style, "png"));
         // Resolution: pHYs says the style's dpi.
         let dpi = style.dpi();

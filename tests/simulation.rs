@@ -468,7 +468,15 @@ fn progress_in_a_log_is_plain_lines_with_the_real_step_count() {
         !err.contains('\u{1b}') && !err.contains('\r'),
         "control characters in a log: {err:?}"
     );
-    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("sim: step ")).collect();
+    // Each line is stamped with its UTC time ("2026-12-21T18:13:59Z sim: step 1, …").
+    let lines: Vec<&str> = err
+        .lines()
+        .filter_map(|l| {
+            let (stamp, rest) = l.split_once(' ')?;
+            (stamp.len() == 20 && stamp.ends_with('Z') && stamp.as_bytes()[10] == b'T').then_some(rest)
+        })
+        .filter(|l| l.starts_with("sim: step "))
+        .collect();
     assert!(lines.len() >= 2, "{err}");
     let last = lines.last().unwrap();
     assert!(last.contains("t = 200.0 of 200 (100.0 %)"), "{last}");

@@ -263,7 +263,7 @@ pub fn run(ctx: &Context, targets: &[String], profile: &str, force: bool, json_o
         _ => None,
     };
     if json_out {
-        crate::commands::print_json(None, d.to_json(slurm.as_ref()))?;
+        crate::terminal::print_json(None, d.to_json(slurm.as_ref()))?;
     } else {
         d.print(slurm.as_ref());
     }

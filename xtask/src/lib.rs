@@ -32,4 +32,5 @@ pub mod signals;
 pub mod simulate;
 pub mod slurm;
 pub mod speed;
+pub mod terminal;
 pub mod xdmf;

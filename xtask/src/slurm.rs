@@ -219,7 +219,7 @@ impl Executor for Slurm {
             Ok((_, None)) => return done,
             Err(e) => {
                 // Nothing was submitted: every job failed the same way.
-                let why = crate::cli::describe(&e);
+                let why = crate::terminal::describe(&e);
                 for j in jobs {
                     done.insert(j.hash.clone(), Err(anyhow::anyhow!("{}: {why}", j.label)));
                 }

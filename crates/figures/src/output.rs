@@ -120,6 +120,9 @@ pub struct Rendered {
     pub layout: Layout,
 }
 
+/// What every text element of an SVG names: the embedded font first.
+pub const FONT_FAMILY: &str = "DejaVu Sans, sans-serif";
+
 /// Draws the SVG: plotters' elements over a white background and the
 /// drawing's raster layers; its size in inches at the style's resolution.
 fn draw_svg(fig: &impl Drawing, meta: &FigureMeta, style: Style) -> Result<(String, Layout), FigureError> {
@@ -148,7 +151,12 @@ fn draw_svg(fig: &impl Drawing, meta: &FigureMeta, style: Style) -> Result<(Stri
     for r in &layout.rasters {
         svg.push_str(&raster_element(r)?);
     }
-    svg.push_str(&subscripts(&body[open_end..]));
+    // The font is named, not left to the reader's generic "sans-serif": the
+    // text was measured and laid out in DejaVu Sans (the embedded font), and
+    // an editor or journal pipeline that substitutes another sans overflows
+    // boxes that fit.
+    let body = body[open_end..].replace("font-family=\"sans-serif\"", &format!("font-family=\"{FONT_FAMILY}\""));
+    svg.push_str(&subscripts(&body));
     Ok((svg, layout))
 }
 

@@ -156,7 +156,20 @@ impl Drawing for Spectra {
             })
             .collect();
         let (_, h) = root.dim_in_pixel();
-        let foot_h = if pen.paper() { 0 } else { sz.tick * 3 };
+        // The footer is the annotated style's (the paper style carries no
+        // notes), with room for every line: drawn into no room, its lines
+        // were clipped at the canvas's edge.
+        let footer: Vec<&str> = if pen.paper() {
+            vec![]
+        } else {
+            self.footer.lines().collect()
+        };
+        let line_h = sz.tick * 5 / 4;
+        let foot_h = if footer.is_empty() {
+            0
+        } else {
+            footer.len() as u32 * line_h + sz.tick / 2
+        };
         let (root, foot) = root.split_vertically(h - foot_h);
         let (body, legend) = root.split_vertically(h - foot_h - legend_height(&root, &entries, &sz));
         let (_, bh) = body.dim_in_pixel();
@@ -192,10 +205,10 @@ impl Drawing for Spectra {
             legend: Some(rect),
             points: vec![],
         });
-        for (i, line) in self.footer.lines().enumerate() {
+        for (i, line) in footer.iter().enumerate() {
             foot.draw(&Text::new(
                 line.to_string(),
-                (sz.tick as i32, (i as u32 * sz.tick * 5 / 4) as i32),
+                (sz.tick as i32, (i as u32 * line_h) as i32),
                 (FONT, sz.tick * 4 / 5).into_font().color(&BLACK.mix(0.7)),
             ))
             .map_err(err)?;

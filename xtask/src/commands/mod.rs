@@ -26,26 +26,7 @@ use anyhow::Result;
 use std::path::Path;
 use store::Store;
 
-/// Version of every command's `--json` output (issue 13, item 9): bumped
-/// when a key changes meaning or goes away. Enum values are snake_case
-/// words, angles are in degrees under keys ending `_deg`.
-pub const JSON_SCHEMA_VERSION: u32 = 1;
-
-/// Prints `--json` output: `body` (an object) with `schema_version`, or,
-/// with `key`, `{"schema_version": …, key: body}` (a list).
-pub(crate) fn print_json(key: Option<&str>, body: impl serde::Serialize) -> Result<()> {
-    let body = serde_json::to_value(body)?;
-    let out = match (key, body) {
-        (Some(k), b) => serde_json::json!({ "schema_version": JSON_SCHEMA_VERSION, k: b }),
-        (None, serde_json::Value::Object(mut m)) => {
-            m.insert("schema_version".into(), JSON_SCHEMA_VERSION.into());
-            serde_json::Value::Object(m)
-        }
-        (None, other) => anyhow::bail!("--json output must be an object, got {other}"),
-    };
-    println!("{}", serde_json::to_string_pretty(&out)?);
-    Ok(())
-}
+pub(crate) use crate::terminal::print_json;
 
 /// `(computed, cached)` among the outcomes.
 pub(crate) fn summary(outcomes: &[Outcome]) -> (usize, usize) {

@@ -49,7 +49,7 @@ fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str
         let expected = match RegressionFile::read(&path) {
             Ok(f) => f,
             Err(e) => {
-                println!("{id}: FAIL: {}", crate::cli::describe(&e));
+                println!("{id}: FAIL: {}", crate::terminal::describe(&e));
                 failures += 1;
                 continue;
             }

@@ -97,7 +97,7 @@ fn reproduce_slurm(
         }
         Ok(_) => reproduce(ctx, &[which.to_string()], profile, false),
         Err(e) => {
-            eprintln!("error: {}", crate::cli::describe(&e));
+            eprintln!("error: {}", crate::terminal::describe(&e));
             let still = crate::pipeline::missing(&store, &batch, false).len();
             let logs = crate::slurm::last_submission(ctx, &name)
                 .map(|sub| crate::slurm::progress(ctx, &store, &name, &sub).failed_logs)
@@ -138,7 +138,7 @@ fn draw_recomputing_damaged(
         match crate::render::draw(ctx, store, r, deps, force) {
             Err(e) if damaged(&e) && attempts > 0 => {
                 attempts -= 1;
-                eprintln!("{}: {}; recomputing it", r.experiment.id, crate::cli::describe(&e));
+                eprintln!("{}: {}; recomputing it", r.experiment.id, crate::terminal::describe(&e));
                 let batch: Vec<&Resolved> = std::iter::once(r).chain(deps).collect();
                 crate::pipeline::ensure_all(ctx, store, &batch, false)?;
             }
@@ -195,7 +195,7 @@ fn reproduce_with(ctx: &Context, targets: &[String], profile: &str, mode: Mode) 
             if !mode.keep_going {
                 return Err(e);
             }
-            eprintln!("error: {}: {}", r.experiment.id, crate::cli::describe(&e));
+            eprintln!("error: {}: {}", r.experiment.id, crate::terminal::describe(&e));
             failed.push(r.experiment.id.clone());
         }
     }

@@ -86,7 +86,7 @@ fn run_hash_cmd(
             ),
             Err(e) => {
                 failed += 1;
-                eprintln!("error: {}", crate::cli::describe(&e));
+                eprintln!("error: {}", crate::terminal::describe(&e));
             }
         }
     }
