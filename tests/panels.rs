@@ -21,8 +21,39 @@ fn figure_files(dir: &Path, id: &str) -> (PathBuf, PathBuf) {
     (dir.join(format!("{id}.png")), dir.join(format!("{id}.svg")))
 }
 
+/// Pixels of ink in a PNG's outer frame, `width` pixels wide: a figure
+/// whose text or marks reach the canvas's edge is clipped there.
+fn ink_in_frame(png: &Path, width: usize) -> usize {
+    let mut r = png::Decoder::new(std::fs::File::open(png).unwrap())
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; r.output_buffer_size()];
+    let info = r.next_frame(&mut buf).unwrap();
+    let (w, h, ch) = (info.width as usize, info.height as usize, info.color_type.samples());
+    let mut ink = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let edge = x < width || y < width || x >= w - width || y >= h - width;
+            let p = &buf[(y * w + x) * ch..(y * w + x) * ch + 3];
+            if edge && p.iter().any(|&c| c < 235) {
+                ink += 1;
+            }
+        }
+    }
+    ink
+}
+
 fn assert_drawn(dir: &Path, id: &str, title: &str) {
     let (png, svg) = figure_files(dir, id);
+    for style_png in [png.clone(), png.with_extension("annotated.png")] {
+        let ink = ink_in_frame(&style_png, 3);
+        assert_eq!(
+            ink,
+            0,
+            "{}: {ink} pixels of ink in the outer 3-pixel frame (clipped)",
+            style_png.display()
+        );
+    }
     let png = std::fs::read(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
     assert_eq!(&png[1..4], b"PNG", "{id}");
     let svg = std::fs::read_to_string(&svg).unwrap();

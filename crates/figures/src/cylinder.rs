@@ -191,7 +191,9 @@ impl Drawing for CylinderRender {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
         let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
         let (w, _) = body.dim_in_pixel();
-        let bar_w = crate::colormap::colour_bar_width(&sz, 5).max(w / 7);
+        // Room for the longest tick label the formatter below writes
+        // ("−5.0e-3", 7 characters): with 5 the rotated label was clipped.
+        let bar_w = crate::colormap::colour_bar_width(&sz, 7).max(w / 7);
         let (scene, bar) = body.split_horizontally(w - bar_w);
         let (nz, ns) = (self.nz, self.ns);
         let points = self.points();

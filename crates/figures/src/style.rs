@@ -68,9 +68,12 @@ impl Sizes {
     }
 }
 
-/// The paper's Fig. 1d/e palette: stable red, unstable navy.
-pub const STABLE: RGBColor = RGBColor(0xd7, 0x30, 0x27);
-pub const UNSTABLE: RGBColor = RGBColor(0x1f, 0x2a, 0x6b);
+/// Fig. 1d/e: unstable warm, stable cool, as a reader expects of a
+/// stability map (the paper's own figure has them the other way round:
+/// `figure.stable_color = "#d73027"`, `figure.unstable_color = "#1f2a6b"`
+/// in a manifest gives its palette back).
+pub const STABLE: RGBColor = RGBColor(0x1f, 0x2a, 0x6b);
+pub const UNSTABLE: RGBColor = RGBColor(0xd7, 0x30, 0x27);
 /// Fig. 2b's markers, as the paper's: the nematic angle in green circles,
 /// the deformation angle in orange triangles.
 pub const NEMATIC_GREEN: RGBColor = RGBColor(0x1b, 0x9e, 0x4b);
@@ -570,6 +573,16 @@ pub fn sci(x: f64) -> String {
 
 #[cfg(test)]
 mod tests {
+    /// A stability map reads "red is unstable": the unstable fill is the
+    /// warm one, and the two differ in lightness too (not by hue alone).
+    #[test]
+    fn unstable_is_drawn_warm_and_stable_cool() {
+        let (u, s) = (super::UNSTABLE, super::STABLE);
+        assert!(u.0 > u.2 + 100 && s.2 > s.0 + 50, "{u:?} {s:?}");
+        let luma = |c: plotters::style::RGBColor| 0.299 * c.0 as f64 + 0.587 * c.1 as f64 + 0.114 * c.2 as f64;
+        assert!((luma(u) - luma(s)).abs() > 30.0);
+    }
+
     use super::{proper_minus, tick};
 
     #[test]
