@@ -251,3 +251,33 @@ fn the_dry_run_speaks_json_and_a_typo_gets_a_suggestion() {
     assert!(r.stderr.contains("did you mean fig1f?"), "{}", r.stderr);
     assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
 }
+
+/// `movie` and `paraview` take a run's content hash (or its first 12
+/// digits, as `status` prints them) as well as an experiment id.
+#[test]
+fn movie_and_paraview_take_a_hash() {
+    let s = scratch![];
+    std::fs::write(
+        s.manifest("tiny.toml"),
+        BLOWS_UP.replace("dt = 2.0", "dt = 0.1").replace("blows-up", "tiny"),
+    )
+    .unwrap();
+    let v: serde_json::Value = serde_json::from_str(
+        &s.cli(&["run", s.manifest("tiny.toml").to_str().unwrap(), "--json"])
+            .ok()
+            .stdout,
+    )
+    .unwrap();
+    let hash = v["runs"][0]["hash"].as_str().unwrap().to_string();
+    let by_id = s.cli(&["paraview", "tiny"]).ok().stdout;
+    for h in [hash.as_str(), &hash[..12]] {
+        assert_eq!(s.cli(&["paraview", h]).ok().stdout, by_id, "{h}");
+    }
+    let out = s.path("tiny-by-hash.png");
+    s.cli(&["movie", &hash[..12], "--apng", "--out", out.to_str().unwrap()])
+        .ok();
+    assert!(out.is_file());
+    let r = s.cli(&["paraview", "0123456789ab"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("hashes to 0123456789ab"), "{}", r.stderr);
+}

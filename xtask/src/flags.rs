@@ -235,7 +235,7 @@ pub struct BenchArgs {
 // `movie`
 #[derive(Args, Debug)]
 pub struct MovieArgs {
-    /// Experiment id, or the path of a manifest anywhere on disk
+    /// Experiment id, the path of a manifest anywhere on disk, or a run's content hash (8+ leading hex digits)
     pub experiment: String,
     /// The sweep point, by its label [default: the only point]
     #[arg(long)]
@@ -256,7 +256,7 @@ pub struct MovieArgs {
 // `paraview`
 #[derive(Args, Debug)]
 pub struct ParaviewArgs {
-    /// Experiment id, or the path of a manifest anywhere on disk
+    /// Experiment id, the path of a manifest anywhere on disk, or a run's content hash (8+ leading hex digits)
     pub experiment: String,
     /// The sweep point, by its label [default: the only point]
     #[arg(long)]

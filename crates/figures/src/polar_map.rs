@@ -198,7 +198,13 @@ impl Drawing for PolarMap {
             let (x, y) = polar(r_max * 1.085, t);
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("{d}°"),
+                    // The angular axis says what it is once, at the top
+                    // where the label has room: the director angle ψ.
+                    if d == 90 {
+                        format!("ψ = {d}°")
+                    } else {
+                        format!("{d}°")
+                    },
                     (x, y),
                     (FONT, sz.tick).into_font().color(&BLACK).pos(anchor),
                 )))

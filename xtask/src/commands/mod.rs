@@ -45,6 +45,35 @@ pub(crate) fn one_simulation_point(
     point: Option<&str>,
     profile: &str,
 ) -> Result<(Resolved, usize, Vec<String>, solver::SimSpec)> {
+    // A content hash (or a prefix of 8+ hex digits, as `status` prints
+    // 12): the point of the catalog, under this profile, that hashes to it.
+    if experiment.len() >= 8 && experiment.len() <= 64 && experiment.bytes().all(|b| b.is_ascii_hexdigit()) {
+        let catalog = Catalog::load(&ctx.experiments)?;
+        let mut found = vec![];
+        for m in &catalog.manifests {
+            let r = resolve_set(m, profile, &ctx.overrides)?;
+            for (i, h) in r.hashes.iter().enumerate() {
+                if h.starts_with(&experiment.to_ascii_lowercase()) {
+                    found.push((m.clone(), r.label(i)));
+                }
+            }
+        }
+        found.dedup_by(|a, b| a.1 == b.1 && a.0.id() == b.0.id());
+        let (m, label) = match &found[..] {
+            [one] => one.clone(),
+            [] => anyhow::bail!(
+                "{command}: no point of any experiment in {} hashes to {experiment}… under profile {profile:?}",
+                ctx.experiments.display()
+            ),
+            many => anyhow::bail!(
+                "{command}: {experiment}… is the prefix of {} points' hashes; give more digits",
+                many.len()
+            ),
+        };
+        let id = m.id().to_string();
+        let label = (label != id).then_some(label);
+        return one_simulation_point_of(ctx, store, m, label.as_deref().or(point), profile);
+    }
     let m = if experiment.ends_with(".toml") {
         spec::load_manifest(Path::new(experiment))?
     } else {
@@ -53,6 +82,16 @@ pub(crate) fn one_simulation_point(
         anyhow::ensure!(sel.len() == 1, "{command}: name one experiment, not {experiment:?}");
         sel.remove(0).clone()
     };
+    one_simulation_point_of(ctx, store, m, point, profile)
+}
+
+fn one_simulation_point_of(
+    ctx: &Context,
+    store: &Store,
+    m: spec::LoadedManifest,
+    point: Option<&str>,
+    profile: &str,
+) -> Result<(Resolved, usize, Vec<String>, solver::SimSpec)> {
     let r = resolve_set(&m, profile, &ctx.overrides)?;
     let labels: Vec<String> = (0..r.hashes.len()).map(|i| r.label(i)).collect();
     let i = match point {
