@@ -53,12 +53,8 @@ pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, 
         }
         Err(e) => return Err(e.into()),
     };
-    if !job.recompute {
-        match store.usable_locked(hash, &lock) {
-            Ok(true) => return Ok((store.path_of(hash), Done::FoundCached)),
-            Ok(false) => {}
-            Err(e) => eprintln!("{e}; recomputing it"),
-        }
+    if !job.recompute && crate::pipeline::served_locked(store, hash, &lock) {
+        return Ok((store.path_of(hash), Done::FoundCached));
     }
     Ok((compute_locked(ctx, store, &lock, job)?, Done::Computed))
 }

@@ -62,6 +62,18 @@ pub fn missing(store: &Store, rs: &[&Resolved], force: bool) -> Vec<(usize, usiz
     missing_by(rs, force, |h| served_from_cache(store, h))
 }
 
+/// [`served_from_cache`] for the holder of the hash's lock: a process that
+/// waited for it finds the result done (or damaged: then said, and not served).
+pub fn served_locked(store: &Store, hash: &str, held: &store::lock::HashLock) -> bool {
+    match store.usable_locked(hash, held) {
+        Ok(usable) => usable,
+        Err(e) => {
+            eprintln!("{e}; recomputing it");
+            false
+        }
+    }
+}
+
 /// Whether the result of `hash` may be served: present and intact (its
 /// digest checked once per process, [`Store::usable`]). A damaged one is
 /// moved to the quarantine, said on stderr, and is not served.

@@ -65,10 +65,8 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
         ),
         Err(e) => return Err(e.into()),
     };
-    match store.usable_locked(&run.hash, &lock) {
-        Ok(true) => return Ok(RunOutcome::AlreadyCached),
-        Ok(false) => {}
-        Err(e) => eprintln!("{e}; recomputing it"),
+    if crate::pipeline::served_locked(store, &run.hash, &lock) {
+        return Ok(RunOutcome::AlreadyCached);
     }
     crate::compute::compute_locked(ctx, store, &lock, run)
         .with_context(|| format!("computing {} ({})", run.label, run.hash))?;

@@ -28,7 +28,7 @@ pub(crate) fn print_json(key: Option<&str>, body: impl serde::Serialize) -> Resu
 
 /// An error chain as one line for a person: each cause once (an error
 /// whose text already holds its source's is not followed by it again —
-/// `{e:#}` printed such causes twice), HDF5's stack of calls cut to what
+/// `{e:#}` printed such causes twice), HDF5's write report cut to what
 /// failed and why, and any word longer than 256 characters (a pasted value
 /// of 100 000 digits) cut to its start and length; paths stay whole.
 pub fn describe(e: &anyhow::Error) -> String {
@@ -50,7 +50,7 @@ pub fn describe(e: &anyhow::Error) -> String {
 const MAX_ERROR_CHARS: usize = 1500;
 
 fn condense(msg: &str) -> String {
-    let mut words: Vec<String> = msg
+    let words: Vec<String> = msg
         .split(' ')
         .map(|w| {
             let n = w.chars().count();
@@ -61,26 +61,6 @@ fn condense(msg: &str) -> String {
             }
         })
         .collect();
-    // HDF5 reports its whole call stack ("H5Dwrite(): … : H5FD_sec2_write():
-    // … errno = 28, …"): the first call and the system's reason say it.
-    let text = words.join(" ");
-    let hdf5_calls: Vec<&str> = text
-        .split(": ")
-        .filter(|p| p.contains("(): ") || p.ends_with("()"))
-        .collect();
-    if hdf5_calls.len() > 3 {
-        let parts: Vec<&str> = text.split(": ").collect();
-        let reason = parts
-            .iter()
-            .rev()
-            .find(|p| p.contains("errno") || p.contains("error message"))
-            .copied();
-        let first = parts.iter().take(2).copied().collect::<Vec<_>>().join(": ");
-        words = vec![match reason {
-            Some(r) if !first.contains(r) => format!("{first}: … {r}"),
-            _ => first,
-        }];
-    }
     let mut s = words.join(" ");
     // HDF5's low-level write report ("file write failed: time = …,
     // filename = …, file descriptor = 6, errno = 28, error message = 'No

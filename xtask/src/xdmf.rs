@@ -52,20 +52,17 @@ pub fn fields_xdmf(h5_name: &str, g: model::Grid, times: &[f64]) -> String {
 /// Writes `<hash>.xmf` for a simulation just committed (by this process).
 pub fn write_fields_xdmf(store: &Store, hash: &str) -> Result<PathBuf> {
     let r = store.open_unverified(hash)?;
-    write_sidecar(store, hash, &r)
+    let path = store.xdmf_path(hash);
+    // A rename replaces a planted link itself; nothing is written through it.
+    durable::write(&path, sidecar_of(hash, &r)?.as_bytes())?;
+    Ok(path)
 }
 
 /// The sidecar as the result gives it: from the result alone (its grid and
 /// times), so it can be checked and rewritten without the manifest.
-fn write_sidecar(store: &Store, hash: &str, r: &store::ResultReader) -> Result<PathBuf> {
+fn sidecar_of(hash: &str, r: &store::ResultReader) -> Result<String> {
     let run = Run::open(r)?;
-    let path = store.xdmf_path(hash);
-    // A rename replaces a planted link itself; nothing is written through it.
-    durable::write(
-        &path,
-        fields_xdmf(&format!("{hash}.h5"), run.grid(), run.times()).as_bytes(),
-    )?;
-    Ok(path)
+    Ok(fields_xdmf(&format!("{hash}.h5"), run.grid(), run.times()))
 }
 
 /// Makes the `<hash>.xmf` sidecar of a cached simulation what its
@@ -78,8 +75,7 @@ pub fn ensure_fields_xdmf(store: &Store, hash: &str) -> Result<Option<String>> {
     if r.attr_str("kind").ok().as_deref() != Some(results::simulation::KIND) {
         return Ok(None);
     }
-    let run = Run::open(&r)?;
-    let want = fields_xdmf(&format!("{hash}.h5"), run.grid(), run.times());
+    let want = sidecar_of(hash, &r)?;
     let path = store.xdmf_path(hash);
     let found = match std::fs::symlink_metadata(&path) {
         Ok(m) if m.file_type().is_symlink() => Some("a symbolic link"),
@@ -89,7 +85,7 @@ pub fn ensure_fields_xdmf(store: &Store, hash: &str) -> Result<Option<String>> {
         },
         Err(_) => None,
     };
-    write_sidecar(store, hash, &r)?;
+    durable::write(&path, want.as_bytes())?;
     Ok(Some(match found {
         None => "XDMF sidecar missing; rewritten".into(),
         Some(what) => format!("XDMF sidecar {what}; rewritten"),

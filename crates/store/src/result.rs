@@ -305,29 +305,35 @@ impl Store {
     /// once per process). A damaged or unverifiable one is moved aside and
     /// the error says why and where; the caller recomputes it.
     pub fn usable(&self, hash: &str) -> Result<bool, StoreError> {
-        if !self.is_cached(hash) {
-            return Ok(false);
-        }
-        if self.verified.lock().expect("no panics while held").contains(hash) {
-            return Ok(true);
-        }
-        if self.verify(hash) == Verification::Intact {
-            self.mark_verified(hash);
-            return Ok(true);
-        }
-        self.served(self.set_aside(hash)?, hash)
+        self.usable_with(hash, None)
     }
 
     /// [`Store::usable`] for the holder of the hash's lock (a run that
     /// found the result present after waiting for the lock).
     pub fn usable_locked(&self, hash: &str, held: &crate::lock::HashLock) -> Result<bool, StoreError> {
+        self.usable_with(hash, Some(held))
+    }
+
+    /// The one path of both: present, verified once per process, and if
+    /// not intact set aside (taking the lock unless `held`).
+    fn usable_with(&self, hash: &str, held: Option<&crate::lock::HashLock>) -> Result<bool, StoreError> {
         if !self.is_cached(hash) {
             return Ok(false);
         }
         if self.verified.lock().expect("no panics while held").contains(hash) {
             return Ok(true);
         }
-        self.served(self.set_aside_locked(hash, held)?, hash)
+        let s = match held {
+            Some(h) => self.set_aside_locked(hash, h)?,
+            // The first look without the lock: an intact result (the usual
+            // case) never waits on a lock file.
+            None if self.verify(hash) == Verification::Intact => {
+                self.mark_verified(hash);
+                return Ok(true);
+            }
+            None => self.set_aside(hash)?,
+        };
+        self.served(s, hash)
     }
 
     fn mark_verified(&self, hash: &str) {
