@@ -3,7 +3,8 @@ CARGO ?= cargo
 APT_PACKAGES := libhdf5-dev pkg-config
 # The Slurm tests' local cluster (tests/slurm/start-local-slurm.sh), the MP4 half of
 # the movie test (ffmpeg) and the Python that runs VTK's own XDMF reader in
-# tests/xdmf.rs (python3-venv; vtk, h5py and numpy go into TEST_PYTHON).
+# tests/xdmf.rs and xarray for tests/self_describing.rs (python3-venv; vtk, h5py,
+# numpy, xarray and h5netcdf go into TEST_PYTHON).
 TEST_APT_PACKAGES := slurm-wlm munge procps ffmpeg python3 python3-venv chromium fonts-dejavu-core librsvg2-bin poppler-utils
 TEST_PYTHON := target/test-python
 
@@ -53,10 +54,10 @@ deps-test:
 	      || echo "could not install$$missing: the Slurm tests and the MP4 half of the movie test will skip, the gallery and figure-file tests will fail"; \
 	  fi; \
 	fi
-	@if [ ! -x $(TEST_PYTHON)/bin/python3 ] || ! $(TEST_PYTHON)/bin/python3 -c "import vtk, h5py, numpy" 2>/dev/null; then \
-	  echo "installing vtk, h5py, numpy into $(TEST_PYTHON) for the ParaView test"; \
-	  { python3 -m venv $(TEST_PYTHON) && $(TEST_PYTHON)/bin/pip install -q --no-cache-dir vtk h5py numpy; } \
-	    || echo "could not install the Python test modules: tests/xdmf.rs will skip"; \
+	@if [ ! -x $(TEST_PYTHON)/bin/python3 ] || ! $(TEST_PYTHON)/bin/python3 -c "import vtk, h5py, numpy, xarray, h5netcdf" 2>/dev/null; then \
+	  echo "installing vtk, h5py, numpy, xarray, h5netcdf into $(TEST_PYTHON) for the ParaView and xarray tests"; \
+	  { python3 -m venv $(TEST_PYTHON) && $(TEST_PYTHON)/bin/pip install -q --no-cache-dir vtk h5py numpy xarray h5netcdf; } \
+	    || echo "could not install the Python test modules: tests/xdmf.rs and the xarray test will skip"; \
 	fi
 
 toolchain:

@@ -45,7 +45,7 @@ fn sweep(id: &str, seeds: &[u64]) -> String {
 type Fingerprint = BTreeMap<String, Vec<u64>>;
 
 /// An unreadable file is an error here, not a panic, so that the table says
-/// which attempt left it so.
+/// which attempt left it so. The frames' times are `/fields/time` (format 5).
 fn fingerprint(p: &Path) -> Result<Fingerprint, String> {
     let e = |e: hdf5::Error| format!("{}: {e}", p.display());
     let f = store::open_h5(p, store::H5Mode::Read).map_err(e)?;
@@ -57,8 +57,6 @@ fn fingerprint(p: &Path) -> Result<Fingerprint, String> {
             out.insert(format!("{group}/{name}"), v.into_iter().map(f64::to_bits).collect());
         }
     }
-    let t: Vec<f64> = f.dataset("time").and_then(|d| d.read_raw()).map_err(e)?;
-    out.insert("time".into(), t.into_iter().map(f64::to_bits).collect());
     let steps = f.attr("steps").and_then(|a| a.read_scalar::<u64>()).map_err(e)?;
     out.insert("steps".into(), vec![steps]);
     Ok(out)

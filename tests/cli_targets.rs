@@ -183,7 +183,7 @@ fn json_outputs_carry_a_schema_version_and_plain_values() {
         let out = s.cli(&args);
         assert_eq!(out.code, 0, "{args:?}: {}", out.stderr);
         let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}"));
-        assert_eq!(v["schema_version"], 1, "{args:?}: {v}");
+        assert_eq!(v["schema_version"], 2, "{args:?}: {v}");
     }
     let v: serde_json::Value = serde_json::from_str(&s.cli(&["run", tiny, "--json", "--analyse"]).ok().stdout).unwrap();
     let a = &v["runs"][0]["analysis"];
@@ -243,7 +243,7 @@ fn the_dry_run_speaks_json_and_a_typo_gets_a_suggestion() {
     let r = s.cli(&["reproduce-figure", "-n", "fig1f", "--json"]).ok();
     let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
     let status: serde_json::Value = serde_json::from_str(&s.cli(&["status", "fig1f", "--json"]).ok().stdout).unwrap();
-    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["schema_version"], 2);
     assert_eq!(v["to_compute"], status["to_compute"], "{v}");
     assert_eq!(v["points"], status["points"], "{v}");
     let r = s.cli(&["reproduce-figure", "fig1ff"]);

@@ -49,7 +49,7 @@ fn status(s: &Scratch, args: &[&str]) -> serde_json::Value {
 
 fn listed(v: &serde_json::Value) -> BTreeSet<String> {
     let runs = v["runs_to_compute"].as_array().unwrap_or_else(|| panic!("{v}"));
-    let set: BTreeSet<String> = runs.iter().map(|r| r["hash"].as_str().unwrap().to_string()).collect();
+    let set: BTreeSet<String> = runs.iter().map(|r| r.as_str().unwrap().to_string()).collect();
     assert_eq!(set.len(), runs.len(), "a hash listed twice: {v}");
     assert_eq!(v["to_compute"].as_u64(), Some(runs.len() as u64), "{v}");
     set
@@ -80,6 +80,18 @@ fn on_a_fresh_cache_the_dry_run_lists_what_the_real_run_computes() {
         let s = catalog();
         let dry = status(&s, targets);
         let before = listed(&dry);
+        // Each run once (schema 2): its state and path are not repeated
+        // under the experiments that share it.
+        let points = dry["points"].as_array().unwrap();
+        let hashes: BTreeSet<&str> = points.iter().map(|p| p["hash"].as_str().unwrap()).collect();
+        assert_eq!(hashes.len(), points.len(), "{targets:?}: a run listed twice: {dry}");
+        let text = dry.to_string();
+        assert_eq!(text.matches("\"path\"").count(), points.len(), "{targets:?}: {dry}");
+        for e in dry["experiments"].as_array().unwrap() {
+            for p in e["points"].as_array().unwrap() {
+                assert!(hashes.contains(p["hash"].as_str().unwrap()), "{p}");
+            }
+        }
         assert!(!s.path("cache").exists(), "{targets:?}: the dry run wrote a cache");
         // `reproduce-figure -n` prints what `status` prints.
         let mut n = vec!["reproduce-figure", "-n"];

@@ -52,7 +52,7 @@ time = { scheme = "fd2-rkc2", dt = 0.1, tolerance = 1e-5 }
 
 fn analyses(out: &str) -> Vec<Value> {
     let v: Value = serde_json::from_str(out).expect("JSON");
-    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["schema_version"], 2);
     v["runs"]
         .as_array()
         .expect("array")

@@ -3,7 +3,8 @@
 //! side by side equals the same sweep computed one run at a time, bit for
 //! bit; markers on a map come from a referenced experiment, and a missing
 //! reference is a clear error; `status` estimates the cost of what is
-//! missing from measured speed.
+//! missing from measured speed. Every figure kind in both styles has no
+//! ink in its outer frame, no text under 7 pt and no two texts overlapping.
 
 use std::path::{Path, PathBuf};
 use store::ResultReader;
@@ -43,8 +44,54 @@ fn ink_in_frame(png: &Path, width: usize) -> usize {
     ink
 }
 
+/// Every text of both styles' SVG at 7 pt or more at print size (the
+/// paper style's is its size in inches, the annotated style's 150 dpi), and
+/// no two texts' boxes overlapping: a referee's two first checks of a
+/// figure, read from the text as usvg sets it for the PNG and the PDF.
+fn assert_text_readable(svg: &Path) {
+    let text = std::fs::read_to_string(svg).unwrap();
+    let set = figures::output::set_text(&text).unwrap();
+    assert!(set.len() >= 3, "{}: {} texts", svg.display(), set.len());
+    for t in &set {
+        assert!(
+            t.points >= 7.0 - 1e-6,
+            "{}: {:?} is set at {:.2} pt (under 7 pt at print size)",
+            svg.display(),
+            t.text,
+            t.points
+        );
+        // Subscripts are set at 75 % (`output::subscripts`); 5 pt is the floor journals
+        // give for them.
+        assert!(
+            t.smallest_points >= 5.0 - 1e-6,
+            "{}: a subscript of {:?} is set at {:.2} pt",
+            svg.display(),
+            t.text,
+            t.smallest_points
+        );
+    }
+    // A pixel of slack: usvg's boxes are the lines' full ascent–descent, so
+    // two lines of a note set at their line spacing may touch.
+    for (i, a) in set.iter().enumerate() {
+        for b in &set[i + 1..] {
+            let ox = a.rect[2].min(b.rect[2]) - a.rect[0].max(b.rect[0]);
+            let oy = a.rect[3].min(b.rect[3]) - a.rect[1].max(b.rect[1]);
+            assert!(
+                ox <= 1.0 || oy <= 1.0,
+                "{}: {:?} and {:?} overlap ({ox:.1} × {oy:.1} px)",
+                svg.display(),
+                a.text,
+                b.text
+            );
+        }
+    }
+}
+
 fn assert_drawn(dir: &Path, id: &str, title: &str) {
     let (png, svg) = figure_files(dir, id);
+    for style_svg in [svg.clone(), svg.with_extension("annotated.svg")] {
+        assert_text_readable(&style_svg);
+    }
     for style_png in [png.clone(), png.with_extension("annotated.png")] {
         let ink = ink_in_frame(&style_png, 3);
         assert_eq!(
@@ -168,11 +215,19 @@ fn status_estimates_the_cost_of_missing_runs_from_measured_speed() {
     let r = s.cli(&["status", "one"]).ok();
     assert!(
         r.stdout
-            .contains("estimated cost of what is missing: unknown (no adaptive fd2-rkc2 run measured"),
+            .contains("estimated cost of what is missing: unknown: no adaptive fd2-rkc2 run measured"),
         "{}",
         r.stdout
     );
     s.cli(&["reproduce-figure", "one"]).ok();
+    // Nothing missing is said as such, not as "0 s".
+    let r = s.cli(&["status", "one"]).ok();
+    assert!(
+        r.stdout
+            .contains("estimated cost of what is missing: none: nothing to compute"),
+        "{}",
+        r.stdout
+    );
     // Another run of the same scheme, twice as long: estimated from the first.
     std::fs::write(
         s.manifest("two.toml"),

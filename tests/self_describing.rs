@@ -89,14 +89,26 @@ fn every_dataset_of_every_kind_is_described_scaled_and_typed() {
                 for fld in Field::ALL {
                     assert_eq!(
                         scales(&r, &format!("fields/{}", fld.name())),
-                        [["/time"], ["/grid/z"], ["/grid/s"]],
+                        [["/fields/time"], ["/fields/z"], ["/fields/s"]],
                         "{}",
                         fld.name()
                     );
                 }
                 assert_eq!(scales(&r, "series/w_rms"), [["/series/time"]]);
-                assert_eq!(scales(&r, "lines/w_savg"), [["/series/time"], ["/grid/z"]]);
-                assert_eq!(scales(&r, "lines/q2_z0"), [["/series/time"], ["/grid/s"]]);
+                assert_eq!(scales(&r, "lines/w_savg"), [["/lines/time"], ["/lines/z"]]);
+                assert_eq!(scales(&r, "lines/q2_z0"), [["/lines/time"], ["/lines/s"]]);
+                assert_eq!(
+                    scales(&r, "modes/director_re"),
+                    [["/modes/time"], ["/modes/m"], ["/modes/n"]]
+                );
+                for g in ["lines", "modes"] {
+                    let t = r.array_1d(&format!("{g}/time")).unwrap();
+                    assert_eq!(bits(&t), bits(&r.array_1d("series/time").unwrap()), "/{g}/time");
+                }
+                assert!(
+                    !r.has_dataset("time") && !r.has_dataset("grid/z"),
+                    "format 5 has no root /time or /grid"
+                );
                 let units = |p: &str| str_attr(&f.dataset(p).unwrap(), "units").unwrap();
                 assert_eq!(units("fields/w"), "length");
                 assert_eq!(units("fields/q1"), "1");
@@ -200,5 +212,33 @@ fn a_format_2_cache_is_used_without_recomputing() {
         runs[0]["analysis"]["classification"]["state"].is_string(),
         "{}",
         out.stdout
+    );
+}
+
+/// xarray's `h5netcdf` engine opens `/fields`, `/series`, `/lines` and
+/// `/modes` of a fresh result on their own, with labelled dimensions whose
+/// coordinates are the group's own scales (`tests/xarray/open_with_xarray.py`).
+/// `make test` installs xarray and h5netcdf into `target/test-python`;
+/// without them this test says so and skips.
+#[test]
+fn xarray_opens_every_group_of_a_simulation() {
+    let s = scratch![];
+    let path = run_now(&s, "simulation");
+    let venv = repo().join("target/test-python/bin/python3");
+    let python = if venv.exists() { venv } else { "python3".into() };
+    let out = std::process::Command::new(&python)
+        .arg(repo().join("tests/xarray/open_with_xarray.py"))
+        .arg(&path)
+        .output()
+        .unwrap_or_else(|e| panic!("{}: {e}", python.display()));
+    let said = String::from_utf8_lossy(&out.stdout);
+    if out.status.code() == Some(3) {
+        eprintln!("skipped: {said} (make test installs xarray, h5netcdf)");
+        return;
+    }
+    assert!(out.status.success(), "{said}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        said.contains("/fields:") && said.contains("/lines:") && said.ends_with("OK\n"),
+        "{said}"
     );
 }

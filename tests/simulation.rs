@@ -39,7 +39,10 @@ fn run_path(out: &str) -> PathBuf {
 /// Every dataset of a run file, as bit patterns.
 fn contents(p: &Path) -> Vec<(String, Vec<u64>)> {
     let r = ResultReader::open(p).unwrap();
-    let mut names: Vec<String> = ["time", "grid/z", "grid/s"].iter().map(|s| s.to_string()).collect();
+    let mut names: Vec<String> = ["fields/time", "fields/z", "fields/s"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     names.extend(["u", "v", "w", "q1", "q2"].iter().map(|f| format!("fields/{f}")));
     names.extend(
         [
@@ -77,13 +80,13 @@ fn run_file_layout_and_xdmf_sidecar() {
     let path = run_path(&out.stdout);
     let r = ResultReader::open(&path).unwrap();
     // Frames at t = 0, every save_every, and t_end.
-    assert_eq!(r.array_1d("time").unwrap(), vec![0.0, 50.0, 100.0, 150.0, 200.0]);
+    assert_eq!(r.array_1d("fields/time").unwrap(), vec![0.0, 50.0, 100.0, 150.0, 200.0]);
     for f in ["u", "v", "w", "q1", "q2"] {
         assert_eq!(r.array(&format!("fields/{f}")).unwrap().0, vec![5, 64, 128], "{f}");
     }
-    assert_eq!(r.array_1d("grid/z").unwrap().len(), 64);
+    assert_eq!(r.array_1d("fields/z").unwrap().len(), 64);
     assert_eq!(
-        r.array_1d("grid/s").unwrap()[1],
+        r.array_1d("fields/s").unwrap()[1],
         2.0 * std::f64::consts::PI * 100.0 / 128.0
     );
     // Initial frame: the uniform director at 45° (noise is on w and q2 only).
@@ -238,7 +241,11 @@ fn damaged_work_files_are_discarded_and_recomputed_bit_identically() {
             .stdout,
     );
     let hash = ref_path.file_stem().unwrap().to_str().unwrap().to_string();
-    let total = ResultReader::open(&ref_path).unwrap().array_1d("time").unwrap().len();
+    let total = ResultReader::open(&ref_path)
+        .unwrap()
+        .array_1d("fields/time")
+        .unwrap()
+        .len();
     for (damage, force) in [
         ("series-start", false),
         ("series-middle", false),
@@ -315,7 +322,11 @@ fn killed_twice(text: &str) {
     let m = s.path("sim.toml");
     std::fs::write(&m, &text).unwrap();
     let final_path = s.path("cache/runs").join(ref_path.file_name().unwrap());
-    let total = ResultReader::open(&ref_path).unwrap().array_1d("time").unwrap().len();
+    let total = ResultReader::open(&ref_path)
+        .unwrap()
+        .array_1d("fields/time")
+        .unwrap()
+        .len();
     for target in [total / 3, 2 * total / 3] {
         kill_at_frame(&s, &m, target);
         assert!(
@@ -396,7 +407,7 @@ fn a_blow_up_stops_the_run_names_the_point_and_is_not_cached() {
     assert!(failure.step >= 1 && failure.error.contains("blow-up"), "{failure:?}");
     let w = rec.frame("fields/w", 0).unwrap();
     assert!(w.iter().all(|x| x.is_finite()), "the last good state must be finite");
-    assert_eq!(rec.array_1d("time").unwrap(), vec![(step - 1.0) * 2.0]);
+    assert_eq!(rec.array_1d("fields/time").unwrap(), vec![(step - 1.0) * 2.0]);
     // Asking again fails again, and still caches nothing.
     assert_eq!(s.cli(&["run", m.to_str().unwrap()]).code, 2);
     std::fs::create_dir_all(s.path("experiments")).unwrap();

@@ -37,7 +37,8 @@ def fail(msg):
 
 xmf, h5path = sys.argv[1], sys.argv[2]
 h = h5py.File(h5path, "r")
-times = h["time"][:]
+# Format 5 keeps the frames' times in /fields; formats 1-4 at the root.
+times = h["fields/time"][:] if "fields/time" in h else h["time"][:]
 r, steps = reader(xmf)
 if not np.array_equal(np.array(steps), times):
     fail(f"time steps {steps[:3]}… against {times[:3]}…")
@@ -64,11 +65,17 @@ if len(sys.argv) > 3:
         out = frame(v, t)
         pts = vtk_to_numpy(out.GetPoints().GetData()).reshape(nz, ns + 1, 3)
         f = {n: h[f"fields/{n}"][k] for n in ["u", "v", "w", "q1", "q2"]}
+        theta0 = jj * ds / R
+        ref = np.stack([R * np.cos(theta0), R * np.sin(theta0), zz * dz], axis=-1)
+        if not np.allclose(pts, ref, rtol=0, atol=1e-4 * R):
+            fail(f"view frame {k}: points off the undeformed cylinder by {np.abs(pts - ref).max()}")
         theta = (jj * ds + f["v"][zz, jw]) / R
         rad = R - f["w"][zz, jw]
-        want = np.stack([rad * np.cos(theta), rad * np.sin(theta), zz * dz + f["u"][zz, jw]], axis=-1).astype(np.float32)
-        if not np.allclose(pts, want, rtol=0, atol=1e-4 * R):
-            fail(f"view frame {k}: points off by {np.abs(pts - want).max()}")
+        want = np.stack([rad * np.cos(theta), rad * np.sin(theta), zz * dz + f["u"][zz, jw]], axis=-1)
+        disp = vtk_to_numpy(out.GetPointData().GetArray("displacement")).reshape(nz, ns + 1, 3)
+        # Warp By Vector at scale 1: the deformed shell.
+        if not np.allclose(ref + disp, want, rtol=0, atol=1e-4 * R):
+            fail(f"view frame {k}: points + displacement off the deformed shell by {np.abs(ref + disp - want).max()}")
         w = vtk_to_numpy(out.GetPointData().GetArray("w")).reshape(nz, ns + 1)
         if not np.array_equal(w, f["w"][zz, jw].astype(np.float32)):
             fail(f"view frame {k}: w differs")
@@ -85,7 +92,12 @@ if len(sys.argv) > 3:
         if not np.allclose(around, order * np.sin(psi), atol=1e-5):
             fail(f"view frame {k}: director's circumferential part differs")
         p = vtk_to_numpy(out.GetPointData().GetArray("psi_deg")).reshape(nz, ns + 1)
-        if not np.allclose(p, np.degrees(psi), atol=1e-3):
-            fail(f"view frame {k}: psi_deg differs")
+        # The same angle modulo 180°, within a half-turn of the frame's mean.
+        turns = (p - np.degrees(psi)) / 180.0
+        if not np.allclose(turns, np.round(turns), atol=1e-5):
+            fail(f"view frame {k}: psi_deg is not psi modulo 180")
+        centre = np.degrees(0.5 * np.arctan2(f["q2"].sum(), f["q1"].sum()))
+        if not (np.all(p > centre - 90 - 1e-3) and np.all(p <= centre + 90 + 1e-3)):
+            fail(f"view frame {k}: psi_deg leaves the half-turn about {centre}")
     print(f"view: {len(times)} frames, the deformed shell and the director match h5py")
 print("OK")

@@ -33,7 +33,7 @@ pub struct Point {
     pub path: String,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug)]
 pub struct ExperimentRows {
     pub id: String,
     /// The target whose figure draws this experiment; `None` for a target.
@@ -127,8 +127,23 @@ pub fn dry_run(ctx: &Context, sel: &Selection, targets: &[String], profile: &str
 /// Seconds the missing simulations would take at the solver speed measured
 /// in this cache (`speed.jsonl`), run as [`crate::pipeline::ensure_all`]
 /// runs them (side by side on one thread each, or one after another on all
-/// cores); linear results cost about a second and are not counted.
+/// cores); linear results cost about a second and are not counted. `Err`
+/// says in full why there is no number (nothing missing, nothing but linear
+/// results, or no run of a scheme measured yet), never a made-up 0 s.
 fn estimate(ctx: &Context, batch: &[&Resolved], missing: &[(usize, usize)]) -> std::result::Result<Estimate, String> {
+    let simulations = missing
+        .iter()
+        .filter(|&&(e, i)| matches!(batch[e].experiment.points[i].spec, spec::RunSpec::Simulation { .. }))
+        .count();
+    if missing.is_empty() {
+        return Err("none: nothing to compute".into());
+    }
+    if simulations == 0 {
+        return Err(format!(
+            "about {} s: only linear results are missing (about a second each), no simulation",
+            missing.len()
+        ));
+    }
     let samples = crate::speed::samples(&ctx.cache);
     let together = crate::pipeline::batch_side_by_side(batch, missing);
     let cores = rayon::current_num_threads();
@@ -150,7 +165,7 @@ fn estimate(ctx: &Context, batch: &[&Resolved], missing: &[(usize, usize)]) -> s
             };
             let (s, basis) = crate::speed::estimate(&samples, &q).ok_or_else(|| {
                 format!(
-                    "no {} {} run measured in {} yet",
+                    "unknown: no {} {} run measured in {} yet (each finished run is timed; the next status will have a number)",
                     if adaptive { "adaptive" } else { "fixed-step" },
                     sim.time.scheme,
                     ctx.cache.display()
@@ -178,8 +193,45 @@ impl DryRun {
         self.to_compute.iter().filter(|p| p.state == state).count()
     }
 
+    /// The `--json` shape (schema 2): each run once under `points`, with
+    /// the experiments and labels that use it; the experiments name their
+    /// points by hash; `runs_to_compute` is the order of computation, by
+    /// hash. (Schema 1 repeated every point three times.)
     pub fn to_json(&self, slurm: Option<&crate::slurm::Progress>) -> serde_json::Value {
-        let points: Vec<&Point> = self.experiments.iter().flat_map(|e| &e.points).collect();
+        let mut points: Vec<serde_json::Value> = vec![];
+        let mut at: std::collections::HashMap<&str, usize> = Default::default();
+        for e in &self.experiments {
+            for p in &e.points {
+                let used = json!({ "experiment": p.experiment, "label": p.label });
+                match at.get(p.hash.as_str()) {
+                    Some(&k) => points[k]["uses"].as_array_mut().expect("an array").push(used),
+                    None => {
+                        at.insert(&p.hash, points.len());
+                        points.push(json!({
+                            "hash": p.hash,
+                            "kind": p.kind,
+                            "state": p.state,
+                            "cached": p.cached,
+                            "path": p.path,
+                            "uses": [used],
+                        }));
+                    }
+                }
+            }
+        }
+        let experiments: Vec<serde_json::Value> = self
+            .experiments
+            .iter()
+            .map(|e| {
+                json!({
+                    "id": e.id,
+                    "needed_by": e.needed_by,
+                    "cached": e.cached,
+                    "to_compute": e.to_compute,
+                    "points": e.points.iter().map(|p| json!({ "label": p.label, "hash": p.hash })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
         json!({
             "targets": self.targets,
             "profile": self.profile,
@@ -192,8 +244,8 @@ impl DryRun {
             "estimate_basis": self.estimate.as_ref().ok().map(|e| e.basis),
             "estimate_note": self.estimate.as_ref().err(),
             "slurm": slurm,
-            "runs_to_compute": self.to_compute,
-            "experiments": self.experiments,
+            "runs_to_compute": self.to_compute.iter().map(|p| p.hash.as_str()).collect::<Vec<_>>(),
+            "experiments": experiments,
             "points": points,
         })
     }
@@ -224,7 +276,7 @@ impl DryRun {
                 duration(e.seconds),
                 e.basis.describe()
             ),
-            Err(why) => println!("  estimated cost of what is missing: unknown ({why})"),
+            Err(why) => println!("  estimated cost of what is missing: {why}"),
         }
         if let Some(p) = slurm {
             println!(

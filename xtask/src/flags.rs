@@ -70,7 +70,7 @@ pub enum Command {
     Bench(BenchArgs),
     /// Animate a simulation's saved frames: w and the director side by side, time-stamped (MP4 through ffmpeg when present, else animated PNG)
     Movie(MovieArgs),
-    /// The deformed shell of a run (points at R − w), w, ψ and the director as a vector, for ParaView: writes <cache>/runs/<hash>.view.{h5,xmf}
+    /// The shell of a run for ParaView: the undeformed cylinder with the displacement to the deformed shell as a vector (Warp By Vector), w, ψ and the director as a vector; writes <cache>/runs/<hash>.view.{h5,xmf}
     Paraview(ParaviewArgs),
     /// Write a compact copy of a simulation result for the classifier's tests: the series and lines thinned to every K-th row, the last two frames
     Fixture(FixtureArgs),

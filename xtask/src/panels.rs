@@ -231,8 +231,12 @@ pub fn pressure_text(sim: &solver::SimSpec) -> String {
     }
 }
 
-/// Fig. 2b: `ψ̄(t)` and `φ̄(t)` wrapped to (−90°, 90°] as the paper plots a
-/// nematic angle (green circles, orange triangles), with period and lag.
+/// Fig. 2b: `ψ̄(t)` and `φ̄(t)` (green circles, orange triangles), with
+/// period and lag. Both angles are known modulo 180°; each curve is drawn
+/// continuous ([`analysis::orientation::continuous_half_turns`]) rather
+/// than wrapped into one fixed window, because the paper's oscillation
+/// swings `ψ̄` about 0° and `φ̄` about 90°: any shared window cuts one of
+/// them, and a cut draws a stray point at the opposite edge.
 pub fn orientation_series(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<TimeSeries> {
     let (sim, hash) = one_simulation(r)?;
     let res = store.open_result(hash)?;
@@ -241,17 +245,19 @@ pub fn orientation_series(store: &Store, r: &Resolved, fig: &FigureSection, titl
     let c = &a.classification;
     // At most ~450 markers per curve: one every `k` rows.
     let k = stride(s.t.len(), 450);
-    let deg = |v: &[f64]| {
+    let deg = |v: &[f64]| -> Vec<(f64, f64)> {
+        let drawn = analysis::orientation::continuous_half_turns(v, 1.5 * std::f64::consts::PI);
         s.t.iter()
-            .zip(v)
+            .zip(drawn)
             .step_by(k)
-            .map(|(t, a)| (*t, wrap_half_turn(*a).to_degrees()))
+            .map(|(t, a)| (*t, a.to_degrees()))
             .collect()
     };
+    let (psi, phi) = (deg(&s.psi_mean), deg(&s.phi_w));
     let measured = match (c.state, c.oscillation, c.lag, c.rotation) {
         (State::Oscillating, Some(o), Some(l), _) => format!(
             "oscillating about {:+.1}°: period {:.0}, amplitude {:.1}°, ⟨φ⟩ lags ⟨ψ⟩ by {l:.0} ({:.0}° of phase), {} whole cycles",
-            o.mean.to_degrees(),
+            wrap_half_turn(o.mean).to_degrees(),
             o.period,
             o.amplitude.to_degrees(),
             360.0 * l / o.period,
@@ -276,31 +282,44 @@ pub fn orientation_series(store: &Store, r: &Resolved, fig: &FigureSection, titl
     Ok(TimeSeries {
         title: title.to_string(),
         x_label: TIME_LABEL.into(),
-        y_label: "angle (degrees, modulo 180)".into(),
+        y_label: "angle (degrees, mod 180)".into(),
         notes: vec![
             measured,
             format!("{left}; A = {:.2} at the end", c.uniformity_final),
             run_line(sim, &r.experiment.profile),
-            "⟨φ⟩: principal axis of the structure tensor ⟨∇w ∇wᵀ⟩ (the wavevector angle of stripes)".into(),
+            "⟨φ⟩: principal axis of the structure tensor ⟨∇w ∇wᵀ⟩ (the wavevector angle of stripes); each curve drawn continuous, moved by whole half-turns to a mean in (−90°, 90°]".into(),
         ],
         width: fig.width.unwrap_or(1500),
         height: fig.height.unwrap_or(900),
         curves: vec![
             Curve {
                 label: "⟨ψ⟩ nematic, ½ atan2(⟨q2⟩, ⟨q1⟩)".into(),
-                points: deg(&s.psi_mean),
+                points: psi.clone(),
                 mark: Mark::Circles,
                 colour: Some(NEMATIC_GREEN),
             },
             Curve {
                 label: "⟨φ⟩ deformation".into(),
-                points: deg(&s.phi_w),
+                points: phi.clone(),
                 mark: Mark::Triangles,
                 colour: Some(DEFORMATION_ORANGE),
             },
         ],
-        y_range: Some((-90.0, 90.0, vec![-90.0, -45.0, 0.0, 45.0, 90.0])),
+        y_range: Some(half_turn_axis(psi.iter().chain(&phi).map(|p| p.1))),
     })
+}
+
+/// A y axis in whole 45° steps that holds every drawn angle (degrees), at
+/// least −90…90.
+fn half_turn_axis(values: impl Iterator<Item = f64>) -> (f64, f64, Vec<f64>) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((-90.0f64, 90.0f64), |(l, h), v| (l.min(v), h.max(v)));
+    let (lo, hi) = ((lo / 45.0).floor() * 45.0, (hi / 45.0).ceil() * 45.0);
+    let ticks = (0..=((hi - lo) / 45.0).round() as usize)
+        .map(|k| lo + 45.0 * k as f64)
+        .collect();
+    (lo, hi, ticks)
 }
 
 /// One kymograph panel: `ψ` along a line, at most 300 × 400 cells.

@@ -8,7 +8,12 @@ use anyhow::Result;
 /// Version of every command's `--json` output (issue 13, item 9): bumped
 /// when a key changes meaning or goes away. Enum values are snake_case
 /// words, angles are in degrees under keys ending `_deg`.
-pub const JSON_SCHEMA_VERSION: u32 = 1;
+///
+/// 2: `status --json` (and `reproduce-figure -n --json`) lists each run
+/// once, under `points`, with the experiments and labels that use it;
+/// `experiments[].points` are `{label, hash}` and `runs_to_compute` a list
+/// of hashes (1 repeated every point in all three places).
+pub const JSON_SCHEMA_VERSION: u32 = 2;
 
 /// Prints `--json` output: `body` (an object) with `schema_version`, or,
 /// with `key`, `{"schema_version": …, key: body}` (a list).

@@ -7,11 +7,18 @@
 //!   result is `nz × ns` — a 2D topology's shape (`1 × nz × ns` made VTK
 //!   read every field wrong).
 //! - `<hash>.view.h5` + `<hash>.view.xmf`, written on demand by `cargo
-//!   xtask paraview`: the deformed shell itself as a curvilinear surface
-//!   (`3DSMesh`, one point thick), points at radius `R − w`, angle `(s + v)/R`, height
-//!   `z + u`, the seam closed by repeating the first column; with `w`, the
-//!   director angle `ψ` and the director as a 3D vector
-//!   `|Q|√2 (cos ψ e_z + sin ψ e_θ)` (float32).
+//!   xtask paraview`: the shell as a curvilinear surface (`3DSMesh`, one
+//!   point thick) on the undeformed cylinder of radius `R`, the seam closed
+//!   by repeating the first column, with the `displacement` to the
+//!   deformed shell (radius `R − w`, angle `(s + v)/R`, height `z + u`) as
+//!   a vector, so that ParaView's Warp By Vector draws the deformed shell at
+//!   scale 1 and exaggerates it at larger scales (`w` is a few percent of
+//!   `R`, invisible at scale 1 on a whole cylinder); with `w`, the director
+//!   angle `ψ` and the director as a 3D vector `|Q|√2 (cos ψ e_z + sin ψ
+//!   e_θ)` (float32). The director is headless, so `ψ` is only defined
+//!   modulo 180°; `psi_deg` is wrapped into the half-turn centred on the
+//!   frame's mean director angle, so that a uniform director reads one
+//!   value instead of jumping between +90° and −90° from point to point.
 
 use anyhow::Result;
 use model::Field;
@@ -92,10 +99,11 @@ pub fn ensure_fields_xdmf(store: &Store, hash: &str) -> Result<Option<String>> {
     }))
 }
 
-/// The points, `w`, `ψ` and director of frame `k` on the closed mesh
-/// `nz × (ns + 1)`, row-major.
+/// The points, displacement, `w`, `ψ` and director of frame `k` on the
+/// closed mesh `nz × (ns + 1)`, row-major.
 struct ViewFrame {
     xyz: Vec<f32>,
+    displacement: Vec<f32>,
     w: Vec<f32>,
     psi_deg: Vec<f32>,
     director: Vec<f32>,
@@ -112,8 +120,10 @@ fn view_frame(run: &Run, k: usize, nz: usize, ns: usize, lz: f64, r: f64) -> Res
     );
     let (dz, ds) = (lz / nz as f64, 2.0 * std::f64::consts::PI * r / ns as f64);
     let m = ns + 1;
+    let centre = analysis::orientation::mean_director_angle(&q1, &q2);
     let mut out = ViewFrame {
         xyz: Vec::with_capacity(nz * m * 3),
+        displacement: Vec::with_capacity(nz * m * 3),
         w: Vec::with_capacity(nz * m),
         psi_deg: Vec::with_capacity(nz * m),
         director: Vec::with_capacity(nz * m * 3),
@@ -127,13 +137,18 @@ fn view_frame(run: &Run, k: usize, nz: usize, ns: usize, lz: f64, r: f64) -> Res
                 (jj, 0.0)
             };
             let at = i * ns + j;
+            let theta0 = j as f64 * ds / r + turn;
+            let reference = [r * theta0.cos(), r * theta0.sin(), i as f64 * dz];
             let theta = (j as f64 * ds + v[at]) / r + turn;
             let rad = r - w[at];
-            out.xyz
-                .extend([rad * theta.cos(), rad * theta.sin(), i as f64 * dz + u[at]].map(|x| x as f32));
+            let deformed = [rad * theta.cos(), rad * theta.sin(), i as f64 * dz + u[at]];
+            out.xyz.extend(reference.map(|x| x as f32));
+            out.displacement
+                .extend([0, 1, 2].map(|c| (deformed[c] - reference[c]) as f32));
             out.w.push(w[at] as f32);
             let psi = 0.5 * q2[at].atan2(q1[at]);
-            out.psi_deg.push(psi.to_degrees() as f32);
+            out.psi_deg
+                .push(analysis::orientation::wrap_about(psi, centre).to_degrees() as f32);
             let order = std::f64::consts::SQRT_2 * q1[at].hypot(q2[at]);
             // cos ψ e_z + sin ψ e_θ, e_θ = (−sin θ, cos θ, 0).
             out.director
@@ -170,7 +185,12 @@ fn view_xdmf(h5_name: &str, times: &[f64], nz: usize, m: usize) -> String {
             "   <Grid Name=\"frame {k}\" GridType=\"Uniform\">\n    <Time Value=\"{t}\"/>\n    <Topology TopologyType=\"3DSMesh\" Dimensions=\"{nz} {m} 1\"/>\n    <Geometry GeometryType=\"XYZ\">{}</Geometry>\n",
             slab("xyz", k, Some(3), &format!("{nz} {m} 3"))
         ));
-        for (name, c) in [("w", None), ("psi_deg", None), ("director", Some(3))] {
+        for (name, c) in [
+            ("w", None),
+            ("psi_deg", None),
+            ("director", Some(3)),
+            ("displacement", Some(3)),
+        ] {
             x.push_str(&format!(
                 "    <Attribute Name=\"{name}\" AttributeType=\"{}\" Center=\"Node\">{}</Attribute>\n",
                 if c.is_some() { "Vector" } else { "Scalar" },
@@ -206,17 +226,20 @@ pub fn write_view(store: &Store, hash: &str) -> Result<PathBuf> {
         let w = pending.writer();
         let n = times.len();
         let mut xyz = Vec::with_capacity(n * nz * m * 3);
+        let mut disp = Vec::with_capacity(n * nz * m * 3);
         let mut wv = Vec::with_capacity(n * nz * m);
         let mut psi = Vec::with_capacity(n * nz * m);
         let mut dir = Vec::with_capacity(n * nz * m * 3);
         for k in 0..n {
             let f = view_frame(&run, k, nz, ns, lz, r)?;
             xyz.extend(f.xyz);
+            disp.extend(f.displacement);
             wv.extend(f.w);
             psi.extend(f.psi_deg);
             dir.extend(f.director);
         }
         w.array_nd("xyz", &[n, nz, m, 3], &xyz)?;
+        w.array_nd("displacement", &[n, nz, m, 3], &disp)?;
         w.array_nd("w", &[n, nz, m], &wv)?;
         w.array_nd("psi_deg", &[n, nz, m], &psi)?;
         w.array_nd("director", &[n, nz, m, 3], &dir)?;
@@ -224,11 +247,20 @@ pub fn write_view(store: &Store, hash: &str) -> Result<PathBuf> {
         for (path, long_name, units) in [
             (
                 "xyz",
-                "points of the deformed shell (R − w) on the mesh nz × (ns + 1), seam closed",
+                "points of the undeformed cylinder (radius R) on the mesh nz × (ns + 1), seam closed",
+                "length",
+            ),
+            (
+                "displacement",
+                "displacement from the undeformed cylinder to the deformed shell (radius R − w, angle (s + v)/R, height z + u) in x, y, z: Warp By Vector at scale 1 draws the deformed shell",
                 "length",
             ),
             ("w", "radial displacement w, positive inward", "length"),
-            ("psi_deg", "director angle ψ from the cylinder axis", "degree"),
+            (
+                "psi_deg",
+                "director angle ψ from the cylinder axis, modulo 180° wrapped into the half-turn centred on the frame's mean director angle",
+                "degree",
+            ),
             ("director", "director √2|Q| (cos ψ e_z + sin ψ e_θ) in x, y, z", "1"),
             ("time", "simulated time of the frame", "time"),
         ] {

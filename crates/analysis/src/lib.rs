@@ -9,6 +9,7 @@
 //! `φ = atan(n/(αR))` (§5), both defined modulo π.
 
 pub mod classify;
+pub mod colour_vision;
 pub mod director_waves;
 pub mod fft;
 pub mod growth;

@@ -47,9 +47,86 @@ pub fn wrap_half_turn(a: f64) -> f64 {
     }
 }
 
+/// The representative of an angle modulo π in `(centre − π/2, centre + π/2]`:
+/// a field of headless directors drawn about its own mean angle, so that a
+/// director near the cut of [`wrap_half_turn`] (a circumferential one, at
+/// ±π/2) does not jump between the two ends from point to point.
+pub fn wrap_about(a: f64, centre: f64) -> f64 {
+    let d = (a - centre).rem_euclid(PI);
+    centre + if d > PI / 2.0 { d - PI } else { d }
+}
+
+/// An angle series known modulo π as one continuous curve for a plot:
+/// unwrapped, then moved by whole half-turns so that its mean lies in
+/// `(−π/2, π/2]`. A curve that turns through more than `max_span` (a bulk
+/// rotation) is instead wrapped point by point into `(−π/2, π/2]`: its
+/// unwrapped values would leave any fixed axis.
+pub fn continuous_half_turns(angles: &[f64], max_span: f64) -> Vec<f64> {
+    let u = unwrap_nematic(angles);
+    let (lo, hi) = u
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+    if u.is_empty() || hi - lo > max_span {
+        return angles.iter().map(|a| wrap_half_turn(*a)).collect();
+    }
+    let mean = u.iter().sum::<f64>() / u.len() as f64;
+    let shift = wrap_half_turn(mean) - mean;
+    u.iter().map(|v| v + shift).collect()
+}
+
 /// Smallest difference of two angles modulo π.
 pub fn nematic_difference(a: f64, b: f64) -> f64 {
     wrap_half_turn(a - b)
+}
+
+#[cfg(test)]
+mod display_tests {
+    use super::*;
+
+    #[test]
+    fn a_curve_about_the_cut_is_drawn_without_jumps() {
+        // Oscillating about 90° by 40°: wrapped into (−90°, 90°] it jumps.
+        let raw: Vec<f64> = (0..400)
+            .map(|k| wrap_half_turn((90.0 + 40.0 * (k as f64 * 0.05).sin()).to_radians()))
+            .collect();
+        assert!(
+            raw.windows(2).any(|w| (w[1] - w[0]).abs() > 1.0),
+            "the wrapped curve jumps"
+        );
+        let c = continuous_half_turns(&raw, 1.5 * PI);
+        assert!(c.windows(2).all(|w| (w[1] - w[0]).abs() < 0.2), "no jump left");
+        let mean = c.iter().sum::<f64>() / c.len() as f64;
+        assert!(mean > -PI / 2.0 && mean <= PI / 2.0 + 1e-12, "{mean}");
+        for (a, b) in raw.iter().zip(&c) {
+            assert!(nematic_difference(*a, *b).abs() < 1e-12, "same angle modulo π");
+        }
+    }
+
+    #[test]
+    fn a_bulk_rotation_stays_wrapped() {
+        let raw: Vec<f64> = (0..400).map(|k| wrap_half_turn(k as f64 * 0.02)).collect();
+        let c = continuous_half_turns(&raw, 1.5 * PI);
+        assert!(c.iter().all(|a| *a > -PI / 2.0 && *a <= PI / 2.0));
+    }
+
+    #[test]
+    fn wrapping_about_a_centre_keeps_the_angle_and_the_window() {
+        for centre in [0.0, 1.2, PI / 2.0, -1.4] {
+            for k in -20..=20 {
+                let a = k as f64 * 0.13;
+                let w = wrap_about(a, centre);
+                assert!(w > centre - PI / 2.0 - 1e-12 && w <= centre + PI / 2.0 + 1e-12);
+                assert!(nematic_difference(a, w).abs() < 1e-12, "{a} → {w}");
+            }
+        }
+        // A circumferential director with q2 = ±0 reads one angle.
+        let raw = [0.5 * (1e-17f64).atan2(-0.7), 0.5 * (-1e-17f64).atan2(-0.7)];
+        assert!(raw[0] > 0.0 && raw[1] < 0.0, "{raw:?}");
+        let centre = mean_director_angle(&[-0.7, -0.7], &[1e-17, -1e-17]);
+        for a in raw {
+            assert!((wrap_about(a, centre) - PI / 2.0).abs() < 1e-9);
+        }
+    }
 }
 
 /// Director uniformity `A = |⟨Q⟩| / ⟨|Q|⟩` (issue 10): 1 for a uniform

@@ -180,62 +180,7 @@ pub fn rgb(hex: &str) -> [u8; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// sRGB byte to linear light.
-    fn linear(c: u8) -> f64 {
-        let c = c as f64 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    }
-
-    /// Oklab (Ottosson 2020) of linear sRGB.
-    fn oklab([r, g, b]: [f64; 3]) -> [f64; 3] {
-        let l = (0.4122214708 * r + 0.5363325363 * g + 0.0514459929 * b).cbrt();
-        let m = (0.2119034982 * r + 0.6806995451 * g + 0.1073969566 * b).cbrt();
-        let s = (0.0883024619 * r + 0.2817188376 * g + 0.6299787005 * b).cbrt();
-        [
-            0.2104542553 * l + 0.7936177850 * m - 0.0040720468 * s,
-            1.9779984951 * l - 2.4285922050 * m + 0.4505937099 * s,
-            0.0259040371 * l + 0.7827717662 * m - 0.8086757660 * s,
-        ]
-    }
-
-    /// Machado, Oliveira & Fernandes (2009), severity 1, on linear RGB.
-    const SIMULATIONS: [(&str, [[f64; 3]; 3]); 4] = [
-        ("normal", [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
-        (
-            "protanopia",
-            [
-                [0.152286, 1.052583, -0.204868],
-                [0.114503, 0.786281, 0.099216],
-                [-0.003882, -0.048116, 1.051998],
-            ],
-        ),
-        (
-            "deuteranopia",
-            [
-                [0.367322, 0.860646, -0.227968],
-                [0.280085, 0.672501, 0.047413],
-                [-0.011820, 0.042940, 0.968881],
-            ],
-        ),
-        (
-            "tritanopia",
-            [
-                [1.255528, -0.076749, -0.178779],
-                [-0.078411, 0.930809, 0.147602],
-                [0.004733, 0.691367, 0.303900],
-            ],
-        ),
-    ];
-
-    fn seen(hex: &str, m: &[[f64; 3]; 3]) -> [f64; 3] {
-        let c = rgb(hex).map(linear);
-        oklab([0, 1, 2].map(|i| (m[i][0] * c[0] + m[i][1] * c[1] + m[i][2] * c[2]).clamp(0.0, 1.0)))
-    }
+    use crate::colour_vision::{distance, seen, SIMULATIONS};
 
     /// Every pair of state colours stays apart for normal vision and under
     /// each colour-vision deficiency: Oklab distance ≥ 0.09 (a just-noticeable
@@ -245,11 +190,10 @@ mod tests {
     /// its state's mark.
     #[test]
     fn colours_stay_apart_under_colour_vision_deficiency() {
-        for (name, m) in &SIMULATIONS {
+        for (name, m) in SIMULATIONS {
             for (i, a) in CATEGORIES.iter().enumerate() {
                 for b in &CATEGORIES[i + 1..] {
-                    let (p, q) = (seen(a.colour, m), seen(b.colour, m));
-                    let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+                    let d = distance(seen(rgb(a.colour), m), seen(rgb(b.colour), m));
                     assert!(d >= 0.09, "{name}: {} and {} are {d:.3} apart", a.name, b.name);
                 }
             }

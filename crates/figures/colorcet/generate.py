@@ -10,7 +10,10 @@ import colorcet
 MAPS = {
     # name in Rust: (colorcet name, what it is for)
     "CET_D1": ("CET_D1", "diverging blue-white-red, perceptually uniform: signed fields such as w"),
-    "CET_C2": ("CET_C2", "cyclic magenta-yellow-green-blue, perceptually uniform: nematic angles (mod pi)"),
+    # C3 rather than C2: C2 (magenta-yellow-green-blue) keeps angles 45 degrees
+    # apart only 0.085 apart in Oklab under protanopia; C3 keeps them 0.149 apart
+    # under every dichromacy (crates/figures/src/colormap.rs tests).
+    "CET_C3": ("CET_C3", "cyclic white-red-black-blue, four phases: nematic angles (mod pi), readable under colour-vision deficiency"),
 }
 
 out = [

@@ -2,7 +2,7 @@
 //! (`w`) and a cyclic one for nematic angles, which are defined modulo π,
 //! both colorcet's published tables (`colorcet.rs`), not hand-picked stops.
 
-use crate::colorcet::{CET_C2, CET_D1};
+use crate::colorcet::{CET_C3, CET_D1};
 use crate::style::{draw_err as err, Sizes, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -31,11 +31,13 @@ pub fn diverging(x: f64) -> RGBColor {
     sample(&CET_D1, 0.5 * (x + 1.0), false)
 }
 
-/// colorcet's cyclic CET-C2 for an angle modulo π: `0` and `π` are the
-/// same colour, and equal steps in angle are equal steps in perceived
-/// colour.
+/// colorcet's cyclic CET-C3 for an angle modulo π: `0` and `π` are the
+/// same colour; 0° white, +45° red, ±90° black, −45° blue, so that the
+/// four quarter-turns read apart in lightness as well as hue and stay apart
+/// under every colour-vision deficiency (CET-C2, used before, did not:
+/// tested below).
 pub fn cyclic_half_turn(angle: f64) -> RGBColor {
-    sample(&CET_C2, angle / std::f64::consts::PI, true)
+    sample(&CET_C3, angle / std::f64::consts::PI, true)
 }
 
 /// A vertical colour bar in `area` (its full height), `map` over
@@ -144,5 +146,63 @@ mod tests {
         assert!(l[10..].windows(2).all(|w| w[1] <= w[0] + 0.5), "{l:?}");
         assert!(diverging(-1.0).2 > diverging(-1.0).0, "−1 is blue");
         assert!(diverging(1.0).0 > diverging(1.0).2, "+1 is red");
+    }
+}
+
+#[cfg(test)]
+mod colour_vision_tests {
+    use super::*;
+    use analysis::colour_vision::{distance, seen, SIMULATIONS};
+
+    fn bytes(c: RGBColor) -> [u8; 3] {
+        [c.0, c.1, c.2]
+    }
+
+    /// The smallest Oklab distance, under `m`, between two entries of a map
+    /// at least `apart` of its range from each other around the circle.
+    fn worst(map: impl Fn(f64) -> RGBColor, apart: f64, m: [[f64; 3]; 3]) -> f64 {
+        let n = 128;
+        let xs: Vec<f64> = (0..n).map(|k| k as f64 / n as f64).collect();
+        let mut worst = f64::INFINITY;
+        for (i, a) in xs.iter().enumerate() {
+            for b in &xs[i + 1..] {
+                let d = (b - a).min(1.0 - (b - a));
+                if d >= apart {
+                    worst = worst.min(distance(seen(bytes(map(*a)), m), seen(bytes(map(*b)), m)));
+                }
+            }
+        }
+        worst
+    }
+
+    /// Director angles a quarter of a half-turn (45°) or more apart stay
+    /// ≥ 0.12 apart in Oklab (about the distance that separates patches at
+    /// a glance) for normal vision and under protanopia, deuteranopia and
+    /// tritanopia; CET-C2, the cyclic map before, reached only 0.085 under
+    /// protanopia. A signed value and its opposite (the sign of `w`) keep
+    /// under each deficiency at least 80 % of the distance normal vision
+    /// sees (protanopia keeps 83 % at the ends), and ≥ 0.08 from a quarter
+    /// of the range out (the diverging
+    /// map's light centre is near-white by design: ±¼ are 0.094 apart even
+    /// for normal vision).
+    #[test]
+    fn the_colour_maps_read_under_colour_vision_deficiency() {
+        let pi = std::f64::consts::PI;
+        for (name, m) in SIMULATIONS {
+            let cyclic = worst(|x| cyclic_half_turn(x * pi), 0.25, m);
+            assert!(
+                cyclic >= 0.12,
+                "{name}: the cyclic map's 45° steps are {cyclic:.3} apart"
+            );
+            let normal = SIMULATIONS[0].1;
+            for x in (32..=128).map(|k| k as f64 / 128.0) {
+                let apart = |m| distance(seen(bytes(diverging(x)), m), seen(bytes(diverging(-x)), m));
+                let (d, d0) = (apart(m), apart(normal));
+                assert!(
+                    d >= 0.08 && d >= 0.8 * d0,
+                    "{name}: ±{x} of the diverging map are {d:.3} apart ({d0:.3} for normal vision)"
+                );
+            }
+        }
     }
 }

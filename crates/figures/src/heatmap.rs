@@ -67,6 +67,15 @@ impl Drawing for Heatmap {
         (self.width, self.height)
     }
 
+    /// Both columns of the page: two kymographs side by side, each with its
+    /// time axis and subtitle, and a colour bar do not fit one column at
+    /// 7 pt (tried: the subtitles ran into each other and into the bar).
+    fn paper_inches(&self) -> (f64, f64) {
+        let n = self.panels.len().max(1);
+        let cols = if self.columns == 0 { n } else { self.columns.min(n) };
+        (crate::pen::TWO_COLUMN_IN, 0.5 + 2.0 * n.div_ceil(cols) as f64)
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: &crate::pen::Pen) -> Result<(), String> {
         let (body, sz) = framed(root, &self.title, &self.notes, pen)?;
         let (w, _) = body.dim_in_pixel();

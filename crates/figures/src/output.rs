@@ -244,6 +244,54 @@ fn fonts() -> Arc<usvg::fontdb::Database> {
     .clone()
 }
 
+/// One text of a figure as it is set: what it says, its em size at print
+/// size and its box on the page (CSS pixels, 96 per inch; usvg's box of the
+/// laid-out line: advance × ascent–descent).
+#[derive(Clone, Debug)]
+pub struct SetText {
+    pub text: String,
+    /// The text's own size (its largest span).
+    pub points: f64,
+    /// Its smallest span: a subscript ([`subscripts`]) is set smaller.
+    pub smallest_points: f64,
+    pub rect: [f32; 4],
+}
+
+/// Every text of an SVG figure, set in the embedded font as the PNG and PDF
+/// set it: what a referee's "is any text under 7 pt, do two labels
+/// collide" reads (`tests/panels.rs`).
+pub fn set_text(svg: &str) -> Result<Vec<SetText>, FigureError> {
+    fn walk(g: &usvg::Group, out: &mut Vec<SetText>) {
+        for n in g.children() {
+            match n {
+                usvg::Node::Group(g) => walk(g, out),
+                usvg::Node::Text(t) => {
+                    let (sx, sy) = t.abs_transform().get_scale();
+                    let scale = f64::from(sx.max(sy));
+                    let ems: Vec<f64> = t
+                        .chunks()
+                        .iter()
+                        .flat_map(|c| c.spans())
+                        .map(|s| f64::from(s.font_size().get()) * scale * 72.0 / 96.0)
+                        .collect();
+                    let b = t.abs_bounding_box();
+                    out.push(SetText {
+                        text: t.chunks().iter().map(|c| c.text()).collect::<Vec<_>>().join(" "),
+                        points: ems.iter().copied().fold(0.0, f64::max),
+                        smallest_points: ems.iter().copied().fold(f64::INFINITY, f64::min),
+                        rect: [b.left(), b.top(), b.right(), b.bottom()],
+                    });
+                }
+                _ => {}
+            }
+        }
+    }
+    let tree = parse_svg(svg)?;
+    let mut out = vec![];
+    walk(tree.root(), &mut out);
+    Ok(out)
+}
+
 /// The SVG as usvg's tree, text set in the embedded font.
 fn parse_svg(svg: &str) -> Result<usvg::Tree, FigureError> {
     let opt = usvg::Options {

@@ -195,18 +195,28 @@ impl Drawing for PolarMap {
                 )))
                 .map_err(err)?;
             let anchor = Pos::new(HPos::Center, VPos::Center);
-            let (x, y) = polar(r_max * 1.085, t);
+            // The angular axis says what it is once, at the top where the
+            // label has room: the director angle ψ.
+            let label = if d == 90 {
+                format!("ψ = {d}°")
+            } else {
+                format!("{d}°")
+            };
+            let font = (FONT, sz.tick).into_font();
+            // The label's centre sits out from the rim by half its extent
+            // along the spoke plus a gap, so that a wide label ("150°") at
+            // the sides clears the circle as a short one does at the top.
+            let (tw, th) = left
+                .estimate_text_size(&label, &TextStyle::from(font.clone()))
+                .map_err(err)?;
+            let per_px = 2.0 * lim / f64::from(chart.plotting_area().dim_in_pixel().0.max(1));
+            let half_extent = 0.5 * (f64::from(tw) * t.cos().abs() + f64::from(th) * t.sin().abs());
+            let (x, y) = polar(r_max + per_px * (half_extent + f64::from(sz.tick) * 0.3), t);
             chart
                 .draw_series(std::iter::once(Text::new(
-                    // The angular axis says what it is once, at the top
-                    // where the label has room: the director angle ψ.
-                    if d == 90 {
-                        format!("ψ = {d}°")
-                    } else {
-                        format!("{d}°")
-                    },
+                    label,
                     (x, y),
-                    (FONT, sz.tick).into_font().color(&BLACK).pos(anchor),
+                    font.color(&BLACK).pos(anchor),
                 )))
                 .map_err(err)?;
         }

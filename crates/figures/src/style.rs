@@ -35,15 +35,29 @@ pub(crate) fn pt(points: f64) -> u32 {
     (points * crate::pen::PAPER_DPI / 72.0).round() as u32
 }
 
+/// Plotters' SVG backend writes a font of size `s` as `font-size = s / 1.24`
+/// (its size is the bitmap backend's line height, not the em), so a font
+/// asked for at `pt(7)` printed at 5.6 pt. The paper style's sizes are asked
+/// for this much larger, so that the SVG (and the PNG and PDF drawn from
+/// it) carries the stated em size; `tests/panels.rs` reads every
+/// `font-size` back at print size.
+pub(crate) const PLOTTERS_SVG_FONT_SCALE: f64 = 1.24;
+
+/// A font of `points` em at the paper style's resolution, as plotters must
+/// be asked for it.
+pub(crate) fn font_pt(points: f64) -> u32 {
+    (points * PLOTTERS_SVG_FONT_SCALE * crate::pen::PAPER_DPI / 72.0).ceil() as u32
+}
+
 impl Sizes {
     /// The paper style: 9 pt titles, 8 pt axis labels, 7 pt ticks and
     /// legends, 0.75 pt lines, whatever the figure's width.
     pub(crate) fn paper() -> Sizes {
         Sizes {
-            title: pt(9.0),
-            label: pt(8.0),
-            tick: pt(7.0),
-            legend: pt(7.0),
+            title: font_pt(9.0),
+            label: font_pt(8.0),
+            tick: font_pt(7.0),
+            legend: font_pt(7.0),
             line: pt(0.75),
         }
     }

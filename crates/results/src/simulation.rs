@@ -90,6 +90,11 @@ const TIME: Quantity = Quantity {
     long_name: "simulated time of the saved frame",
     units: "time",
 };
+const SERIES_TIME: Quantity = Quantity {
+    name: "time",
+    long_name: "simulated time of the series row",
+    units: "time",
+};
 const Z: Quantity = Quantity {
     name: "z",
     long_name: "axial coordinate z",
@@ -175,20 +180,31 @@ fn line_axis(name: &str) -> Option<model::diagnostics::LineAxis> {
 
 /// Writes a simulation result's datasets and root attributes (provenance
 /// comes with [`store::PendingResult::commit`]).
+///
+/// From format 5 every group that holds data also holds its own
+/// coordinates as dimension scales (`/fields/{time,z,s}`,
+/// `/series/time`, `/lines/{time,z,s}`, `/modes/{time,m,n}`), so that a
+/// netCDF reader opening one group (xarray's `h5netcdf` engine with
+/// `group="fields"`) finds every dimension it names: netCDF looks a
+/// dimension up in the group and its ancestors only, never in a sibling
+/// such as the `/grid` of formats 3–4.
 pub struct Writer<'a> {
     w: &'a ResultWriter<'a>,
     grid: Grid,
+    /// `/series/time`, kept for the lines' and modes' own time scale.
+    series_time: std::cell::RefCell<Option<Vec<f64>>>,
+    /// Groups whose coordinates are written already.
+    with_axes: std::cell::RefCell<Vec<&'static str>>,
 }
 
 impl<'a> Writer<'a> {
-    /// The grid (`/grid/z`, `/grid/s`, both dimension scales) and the
-    /// run's attributes.
+    /// The run's attributes and `/fields/z`, `/fields/s` (dimension scales).
     pub fn new(w: &'a ResultWriter<'a>, a: &RunAttrs) -> Result<Writer<'a>> {
         let g = a.grid;
-        write_described(w, "grid/z", &[g.nz], &g.z(), &Z)?;
-        w.set_scale("grid/z", "z")?;
-        write_described(w, "grid/s", &[g.ns], &g.s(), &S)?;
-        w.set_scale("grid/s", "s")?;
+        for (path, values, q) in [("fields/z", g.z(), &Z), ("fields/s", g.s(), &S)] {
+            write_described(w, path, &[values.len()], &values, q)?;
+            w.set_scale(path, q.name)?;
+        }
         write_units_convention(w)?;
         w.attr_str("/", "scheme", &a.scheme)?;
         for (k, v) in [
@@ -211,13 +227,43 @@ impl<'a> Writer<'a> {
         for (k, v) in ModelParams::SCALAR_NAMES.iter().zip(a.model.scalars()) {
             w.attr_f64("/", &format!("model_{k}"), v)?;
         }
-        Ok(Writer { w, grid: g })
+        Ok(Writer {
+            w,
+            grid: g,
+            series_time: Default::default(),
+            with_axes: Default::default(),
+        })
     }
 
-    /// `/time`, the frames' times (a dimension scale). Before [`Frames::finish`].
+    /// `/fields/time`, the frames' times (a dimension scale). Before [`Frames::finish`].
     pub fn times(&self, times: &[f64]) -> Result<()> {
-        write_described(self.w, "time", &[times.len()], times, &TIME)?;
-        self.w.set_scale("time", "time")
+        write_described(self.w, "fields/time", &[times.len()], times, &TIME)?;
+        self.w.set_scale("fields/time", "time")
+    }
+
+    /// `/<group>/time` (the series rows' times) and, for the lines, `z`
+    /// and `s`: written once per group, after [`Writer::series`].
+    fn group_axes(&self, group: &'static str) -> Result<()> {
+        if self.with_axes.borrow().contains(&group) {
+            return Ok(());
+        }
+        let time = self.series_time.borrow().clone().ok_or_else(|| {
+            self.unknown(format!(
+                "/{group} written before /series (its time is the series rows')"
+            ))
+        })?;
+        let path = format!("{group}/time");
+        write_described(self.w, &path, &[time.len()], &time, &SERIES_TIME)?;
+        self.w.set_scale(&path, "time")?;
+        if group == "lines" {
+            let g = self.grid;
+            for (path, values, q) in [("lines/z", g.z(), &Z), ("lines/s", g.s(), &S)] {
+                write_described(self.w, path, &[values.len()], &values, q)?;
+                self.w.set_scale(path, q.name)?;
+            }
+        }
+        self.with_axes.borrow_mut().push(group);
+        Ok(())
     }
 
     /// `/fields/*` `[frames, nz, ns]` written frame by frame.
@@ -245,9 +291,9 @@ impl<'a> Writer<'a> {
     }
 
     fn attach_field(&self, path: &str) -> Result<()> {
-        self.w.attach_scale(path, 0, "time")?;
-        self.w.attach_scale(path, 1, "grid/z")?;
-        self.w.attach_scale(path, 2, "grid/s")
+        self.w.attach_scale(path, 0, "fields/time")?;
+        self.w.attach_scale(path, 1, "fields/z")?;
+        self.w.attach_scale(path, 2, "fields/s")
     }
 
     /// `/series/<column>` `[rows]`, `/series/time` their dimension scale.
@@ -255,10 +301,11 @@ impl<'a> Writer<'a> {
         for (q, v) in s.named() {
             write_described(self.w, &format!("series/{}", q.name), &[v.len()], v, q)?;
         }
-        self.w.set_scale("series/time", "time (series rows)")?;
+        self.w.set_scale("series/time", "time")?;
         for q in COLUMNS.iter().filter(|q| q.name != "time") {
             self.w.attach_scale(&format!("series/{}", q.name), 0, "series/time")?;
         }
+        *self.series_time.borrow_mut() = Some(s.time.clone());
         Ok(())
     }
 
@@ -269,12 +316,13 @@ impl<'a> Writer<'a> {
             (Some(q), Some(a)) => (q, a),
             _ => return Err(self.unknown(format!("no kymograph line is called {name:?}"))),
         };
+        self.group_axes("lines")?;
         let path = format!("lines/{name}");
         write_described(self.w, &path, &[rows, axis.len(self.grid)], values, &q)?;
-        self.w.attach_scale(&path, 0, "series/time")?;
+        self.w.attach_scale(&path, 0, "lines/time")?;
         let scale = match axis {
-            model::diagnostics::LineAxis::Z => "grid/z",
-            model::diagnostics::LineAxis::S => "grid/s",
+            model::diagnostics::LineAxis::Z => "lines/z",
+            model::diagnostics::LineAxis::S => "lines/s",
         };
         self.w.attach_scale(&path, 1, scale)
     }
@@ -321,6 +369,7 @@ impl<'a> Writer<'a> {
                 rows * MODE_SIDE * MODE_SIDE
             )));
         }
+        self.group_axes("modes")?;
         let numbers = mode_numbers();
         for (path, q) in [("modes/m", &MODE_M), ("modes/n", &MODE_N)] {
             write_described(self.w, path, &[MODE_SIDE], &numbers, q)?;
@@ -331,12 +380,12 @@ impl<'a> Writer<'a> {
             let data: Vec<f64> = coefficients.iter().map(|c| if part == 0 { c.0 } else { c.1 }).collect();
             let path = format!("modes/{}", q.name);
             write_described(self.w, &path, &shape, &data, q)?;
-            self.w.attach_scale(&path, 0, "series/time")?;
+            self.w.attach_scale(&path, 0, "modes/time")?;
             self.w.attach_scale(&path, 1, "modes/m")?;
             self.w.attach_scale(&path, 2, "modes/n")?;
         }
         write_described(self.w, "modes/director_power", &[rows], power, &DIRECTOR_POWER)?;
-        self.w.attach_scale("modes/director_power", 0, "series/time")
+        self.w.attach_scale("modes/director_power", 0, "modes/time")
     }
 
     pub fn outcome(&self, o: &Outcome) -> Result<()> {
@@ -458,7 +507,12 @@ impl<'a> Run<'a> {
         Ok(Run {
             r,
             attrs,
-            times: r.array_1d("time")?,
+            // Formats 1–4 kept the frames' times at the root.
+            times: r.array_1d(if r.has_dataset("fields/time") {
+                "fields/time"
+            } else {
+                "time"
+            })?,
         })
     }
 

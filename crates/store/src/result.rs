@@ -20,7 +20,11 @@ use std::sync::{Arc, Mutex};
 /// - 3: self-describing (issue 11, item 9): `long_name` and `units` on
 ///   every dataset, dimension scales, counts as integers, flags as HDF5
 ///   booleans; the `results` crate writes and reads each kind.
-pub const FORMAT_VERSION: u64 = 4;
+/// - 4: the director's long waves (`/modes`).
+/// - 5: every group holds its own coordinates (`/fields/{time,z,s}`,
+///   `/lines/{time,z,s}`, `/modes/time`) in place of the root `/time` and
+///   `/grid`, so that a netCDF reader opens each group on its own.
+pub const FORMAT_VERSION: u64 = 5;
 
 /// What checking a result against its digest found.
 #[derive(Clone, Debug, PartialEq, Eq)]
