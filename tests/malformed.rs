@@ -42,6 +42,15 @@ fn each_malformed_manifest_is_refused_clearly_and_writes_nothing() {
                 r.stderr
             );
             assert!(r.stderr.contains(&expect), "{name}: must say {expect:?}:\n{}", r.stderr);
+            // Said once: the parser's report gives where, not the message again.
+            let said = expect.split(';').next().unwrap_or(&expect);
+            let without_path = r.stderr.replace(&s.manifest(&name).display().to_string(), "");
+            assert_eq!(
+                without_path.matches(said).count(),
+                1,
+                "{name}: {said:?} said twice:\n{}",
+                r.stderr
+            );
             assert_eq!(
                 r.stderr.matches("error:").count(),
                 1,

@@ -65,7 +65,7 @@ impl Catalog {
             };
             if hits.is_empty() {
                 let ids: Vec<&str> = self.manifests.iter().map(|m| m.id()).collect();
-                let close = close_to(t, &ids);
+                let close = spec::suggest::close_to(t, &ids);
                 if !close.is_empty() && !t.contains(['*', '?', '[']) {
                     bail!(
                         "no experiment with id \"{t}\"; did you mean {}? (`cargo xtask list` shows all {})",
@@ -97,54 +97,5 @@ impl Catalog {
             .zip(chosen)
             .filter_map(|(m, c)| c.then_some(m))
             .collect())
-    }
-}
-
-/// The ids within a small edit distance of `typed` (a third of its length,
-/// at least 2), closest first: what a mistyped id most likely meant.
-pub(crate) fn close_to<'a>(typed: &str, ids: &[&'a str]) -> Vec<&'a str> {
-    let limit = (typed.chars().count() / 3).max(2);
-    let mut scored: Vec<(usize, &str)> = ids
-        .iter()
-        .map(|id| (edit_distance(typed, id), *id))
-        .filter(|(d, _)| *d <= limit)
-        .collect();
-    scored.sort();
-    let best = scored.first().map_or(0, |s| s.0);
-    scored.into_iter().filter(|s| s.0 == best).map(|s| s.1).collect()
-}
-
-/// Levenshtein distance over characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let here = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(row[j + 1] + 1);
-            prev = here;
-        }
-    }
-    row[b.len()]
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn a_mistyped_id_finds_the_one_it_meant() {
-        let ids = [
-            "fig1d",
-            "fig1e",
-            "fig2a-surface",
-            "fig2b-orientation",
-            "fig2d-kymograph",
-        ];
-        assert_eq!(super::close_to("fig2a-surfce", &ids), ["fig2a-surface"]);
-        assert_eq!(super::close_to("fig2b-orientaton", &ids), ["fig2b-orientation"]);
-        assert_eq!(super::close_to("fig1x", &ids), ["fig1d", "fig1e"]);
-        assert!(super::close_to("something-else", &ids).is_empty());
-        assert_eq!(super::edit_distance("kitten", "sitting"), 3);
     }
 }

@@ -10,6 +10,7 @@ pub mod manifest;
 pub mod overrides;
 pub mod resolve;
 pub mod run_spec;
+pub mod suggest;
 pub mod sweep;
 mod toml_errors;
 mod validate;

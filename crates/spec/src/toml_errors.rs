@@ -78,6 +78,19 @@ fn bounded(s: &str) -> String {
     format!("{} … ({} more bytes)", &s[..cut], s.len() - cut)
 }
 
+/// "; did you mean `lambda`?" for serde's "unknown field `lamda`, expected
+/// one of `E`, …, `lambda`, …" (or "expected `a` or `b`").
+fn unknown_key_hint(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return String::new();
+    };
+    let Some((typed, expected)) = rest.split_once('`') else {
+        return String::new();
+    };
+    let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    crate::suggest::did_you_mean(typed, &candidates)
+}
+
 /// A TOML syntax or schema error, with the dotted key when it can be found.
 pub(crate) fn toml_error(file: &Path, text: &str, e: toml::de::Error) -> ManifestError {
     let key = e
@@ -85,18 +98,27 @@ pub(crate) fn toml_error(file: &Path, text: &str, e: toml::de::Error) -> Manifes
         .and_then(|sp| key_path_at(text, sp, e.message()))
         .map(|k| bounded(&k));
     // Each line of the parser's report cut to length.
-    let message = e
-        .to_string()
-        .trim_end()
-        .lines()
-        .map(bounded)
-        .collect::<Vec<_>>()
-        .join("\n");
+    let report = e.to_string();
+    let message = report.trim_end().lines().map(bounded).collect::<Vec<_>>().join("\n");
     match key {
-        Some(k) => ManifestError::Parse {
-            file: file.to_path_buf(),
-            message: format!("key `{k}`: {}\n{message}", bounded(e.message())),
-        },
+        Some(k) => {
+            // The report ends with the message the first line already
+            // gives: keep only where it is (line, column, the source line).
+            let place = report
+                .trim_end()
+                .strip_suffix(e.message().trim_end())
+                .unwrap_or(&report)
+                .trim_end()
+                .lines()
+                .map(bounded)
+                .collect::<Vec<_>>()
+                .join("\n");
+            let hint = unknown_key_hint(e.message());
+            ManifestError::Parse {
+                file: file.to_path_buf(),
+                message: format!("key `{k}`: {}{hint}\n{place}", bounded(e.message())),
+            }
+        }
         None => ManifestError::Parse {
             file: file.to_path_buf(),
             message,
