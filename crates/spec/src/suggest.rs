@@ -37,7 +37,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// "; did you mean `x`?" for the candidates close to `typed`, or nothing.
-pub fn did_you_mean(typed: &str, candidates: &[&str]) -> String {
+pub(crate) fn did_you_mean(typed: &str, candidates: &[&str]) -> String {
     match close_to(typed, candidates).as_slice() {
         [] => String::new(),
         close => format!(
