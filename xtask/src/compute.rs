@@ -53,7 +53,7 @@ pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, 
         }
         Err(e) => return Err(e.into()),
     };
-    if !job.recompute && crate::pipeline::served_locked(store, hash, &lock) {
+    if !job.recompute && served_locked(store, hash, &lock) {
         return Ok((store.path_of(hash), Done::FoundCached));
     }
     Ok((compute_locked(ctx, store, &lock, job)?, Done::Computed))
@@ -184,5 +184,30 @@ fn map_result(
         zeta_abs: map.zeta_abs,
         sigma_max: map.sigma_max,
         phi_at_max: map.phi_at_max,
+    }
+}
+
+/// [`served_from_cache`] for the holder of the hash's lock: a process that
+/// waited for it finds the result done (or damaged: then said, and not served).
+pub fn served_locked(store: &Store, hash: &str, held: &store::lock::HashLock) -> bool {
+    match store.usable_locked(hash, held) {
+        Ok(usable) => usable,
+        Err(e) => {
+            eprintln!("{e}; recomputing it");
+            false
+        }
+    }
+}
+
+/// Whether the result of `hash` may be served: present and intact (its
+/// digest checked once per process, [`Store::usable`]). A damaged one is
+/// moved to the quarantine, said on stderr, and is not served.
+pub fn served_from_cache(store: &Store, hash: &str) -> bool {
+    match store.usable(hash) {
+        Ok(usable) => usable,
+        Err(e) => {
+            eprintln!("{e}; recomputing it");
+            false
+        }
     }
 }

@@ -55,36 +55,11 @@ fn is_small(spec: &spec::RunSpec) -> bool {
 /// -n`) lists exactly these (issue 11, item 10).
 ///
 /// A result counts as cached only when it may be served: present and
-/// intact against its digest ([`served_from_cache`]); one that is not is
+/// intact against its digest ([`crate::compute::served_from_cache`]); one that is not is
 /// moved aside and counts as missing, so every command that goes through
 /// here recomputes it rather than reporting it cached.
 pub fn missing(store: &Store, rs: &[&Resolved], force: bool) -> Vec<(usize, usize)> {
-    missing_by(rs, force, |h| served_from_cache(store, h))
-}
-
-/// [`served_from_cache`] for the holder of the hash's lock: a process that
-/// waited for it finds the result done (or damaged: then said, and not served).
-pub fn served_locked(store: &Store, hash: &str, held: &store::lock::HashLock) -> bool {
-    match store.usable_locked(hash, held) {
-        Ok(usable) => usable,
-        Err(e) => {
-            eprintln!("{e}; recomputing it");
-            false
-        }
-    }
-}
-
-/// Whether the result of `hash` may be served: present and intact (its
-/// digest checked once per process, [`Store::usable`]). A damaged one is
-/// moved to the quarantine, said on stderr, and is not served.
-pub fn served_from_cache(store: &Store, hash: &str) -> bool {
-    match store.usable(hash) {
-        Ok(usable) => usable,
-        Err(e) => {
-            eprintln!("{e}; recomputing it");
-            false
-        }
-    }
+    missing_by(rs, force, |h| crate::compute::served_from_cache(store, h))
 }
 
 /// [`missing`] with the cache looked up by `is_cached` (the dry run peeks

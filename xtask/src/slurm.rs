@@ -51,7 +51,7 @@ pub enum RunOutcome {
 /// Computes one job of a plan into the store, under the hash's lock, from
 /// the job alone (no manifest is read).
 pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
-    if crate::pipeline::served_from_cache(store, &run.hash) {
+    if crate::compute::served_from_cache(store, &run.hash) {
         return Ok(RunOutcome::AlreadyCached);
     }
     run.check()?;
@@ -65,7 +65,7 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
         ),
         Err(e) => return Err(e.into()),
     };
-    if crate::pipeline::served_locked(store, &run.hash, &lock) {
+    if crate::compute::served_locked(store, &run.hash, &lock) {
         return Ok(RunOutcome::AlreadyCached);
     }
     crate::compute::compute_locked(ctx, store, &lock, run)
@@ -225,7 +225,7 @@ impl Executor for Slurm {
             }
         };
         for (k, j) in jobs.iter().enumerate() {
-            let res = if crate::pipeline::served_from_cache(store, &j.hash) {
+            let res = if crate::compute::served_from_cache(store, &j.hash) {
                 Ok((store.path_of(&j.hash), 0.0, true))
             } else {
                 Err(anyhow::anyhow!(
