@@ -112,3 +112,28 @@ fn every_link_in_the_readme_and_docs_resolves_inside_the_repository() {
     }
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
+
+/// docs/classifier.md describes the classifier's rules in the order
+/// `analysis::classify` tries them (its `RULES`), so the prose and the
+/// ladder cannot drift apart.
+#[test]
+fn the_classifier_doc_lists_the_rules_in_the_order_of_the_code() {
+    let doc = std::fs::read_to_string(repo().join("docs/classifier.md")).unwrap();
+    let names = analysis::classify::rule_names();
+    // What each rule is called in the doc's bold headings.
+    let key = |name: &str| match name {
+        "stationary pattern" => "stationary diamonds / stripes**".to_string(),
+        n => format!("{}**", n.split(',').next().unwrap()),
+    };
+    let at: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            doc.find(&key(n))
+                .unwrap_or_else(|| panic!("docs/classifier.md does not name the rule {n:?}"))
+        })
+        .collect();
+    assert!(
+        at.windows(2).all(|w| w[0] <= w[1]),
+        "docs/classifier.md orders the rules differently from analysis::classify: {names:?} at {at:?}"
+    );
+}

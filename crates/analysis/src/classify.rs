@@ -94,26 +94,78 @@ impl State {
     }
 }
 
+/// Every number the rules decide by, with its unit and why it has the value
+/// [`Thresholds::default`] gives (docs/classifier.md has the same in prose;
+/// `crates/analysis/tests/synthetic.rs` and `tests/classifier_runs.rs` test
+/// each rule at these values).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Thresholds {
+    /// Fraction of the run, at its end, that the rules read (1). A half:
+    /// late enough that the linear growth is over, long enough for a slow
+    /// rotation or drift to show.
     pub analysed_fraction: f64,
+    /// Stable when rms `w` still falls by more than this fraction over the
+    /// window (1). 5 %: a saturated pattern's rms wanders by less.
     pub still_decaying: f64,
+    /// A wave must have moved at least this many wavelengths (1). One: less
+    /// cannot be told from a pattern that shifts once and stops.
     pub travel_wavelengths: f64,
+    /// Rms residual of the phase about a straight line, per wavelength
+    /// moved (rad). 0.5: a wave moves at a steady speed; a jerky shift of a
+    /// standing pattern does not.
     pub max_phase_residual: f64,
+    /// A line's wave must hold this fraction of the line's non-uniform power
+    /// (1). 0.3: the travelling pair must be a main part of the texture.
     pub min_wave_coherence: f64,
+    /// … and this fraction of all its power, the uniform part included (1).
+    /// 0.1: a weak modulation riding on a director that turns as a whole is
+    /// not a wave.
     pub min_wave_strength: f64,
+    /// The 2-D reading's version of `min_wave_coherence`: the pair's share
+    /// of the director's non-uniform power over all long waves (1).
     pub min_plane_wave_coherence: f64,
+    /// Smallest swing of `ψ̄` or `φ̄` called an oscillation (rad). 5°: the
+    /// steady states' angles wander by less than `steady_angle`.
     pub min_oscillation_amplitude: f64,
+    /// Half-periods needed (count). 4, five crossings of the mean: two whole
+    /// periods inside the run; a swing seen for less is "not settled by T",
+    /// since a longer run may show it is something else.
     pub min_half_cycles: usize,
+    /// Largest coefficient of variation of the half-periods (1). 0.35: an
+    /// oscillation keeps its period; irregular swings do not.
     pub max_half_period_cv: f64,
+    /// Largest trend between the first and last crossing, as a fraction of
+    /// the peak-to-peak range (1). ½: a swing about a fixed mean, not a
+    /// drift with wiggles.
     pub max_oscillation_trend: f64,
+    /// Smallest turn of `ψ̄` over the window called a rotation (rad). 90°:
+    /// half of a nematic's whole turn (a swing of wider range, Fig. 2b's
+    /// ±50°, fails `max_rotation_residual`).
     pub min_rotation: f64,
+    /// Rms residual of `ψ̄` about its straight line, as a fraction of the
+    /// turn (1). ¼: a jerky but one-way rotation qualifies, a swing does not.
     pub max_rotation_residual: f64,
+    /// `φ̄` follows a rotation when its mean rate is within this fraction of
+    /// `ψ̄`'s (1). ½.
     pub follow_tolerance: f64,
+    /// Smallest peak correlation of `φ̄`'s jerks with `ψ̄`'s for a lag to be
+    /// reported (1). ½.
     pub min_lag_correlation: f64,
+    /// Below this mean director uniformity `A = |⟨Q⟩|/⟨|Q|⟩` over the window
+    /// a director is not one texture (1). 0.7: a uniform director, whatever
+    /// its order, has `A = 1`, and the patterned states stay near it (Fig.
+    /// 2a's diamonds end at 0.999).
     pub max_mosaic_uniformity: f64,
+    /// `ψ̄` and `φ̄` are steady when they stay within this angle over the
+    /// window (rad). 3°.
     pub steady_angle: f64,
+    /// The pattern `w − ⟨w⟩` is still when it changes by at most this
+    /// (relative, per unit time) between the last two frames (1/time).
+    /// 3e-5: 3 % per 1000 time units.
     pub max_change_rate: f64,
+    /// Diamonds need local windows that hold both mirror modes to carry at
+    /// least this fraction of the pair (1). ½: two mirror modes in
+    /// separate patches of the shell are stripes, not diamonds.
     pub min_two_mode_fraction: f64,
 }
 
@@ -128,10 +180,6 @@ impl Default for Thresholds {
             min_wave_strength: 0.1,
             min_plane_wave_coherence: 0.3,
             min_oscillation_amplitude: 5f64.to_radians(),
-            // Four half-periods (five crossings of the mean): two whole
-            // periods inside the run before it is called an oscillation; a
-            // swing seen for less is "not settled by T", since a longer run
-            // may show it is something else.
             min_half_cycles: 4,
             max_half_period_cv: 0.35,
             max_oscillation_trend: 0.5,
@@ -335,37 +383,135 @@ fn travels_2d(w: &PlaneWave, th: &Thresholds) -> bool {
     )
 }
 
+/// What every rule reads, computed once from the run: the analysed window
+/// (the last `analysed_fraction`), the unwrapped angles, the behaviour of
+/// each, the kymograph waves and the 2-D director wave.
+struct Evidence<'r, 'a> {
+    d: &'r RunData<'a>,
+    th: &'r Thresholds,
+    /// First row of the analysed window.
+    start: usize,
+    psi_all: Vec<f64>,
+    phi_all: Vec<f64>,
+    psi_b: Behaviour,
+    phi_b: Behaviour,
+    waves: Vec<LineWave>,
+    plane: Option<PlaneWave>,
+    uniformity_mean: f64,
+    growth: Option<GrowthFit>,
+}
+
+impl Evidence<'_, '_> {
+    fn t(&self) -> &[f64] {
+        &self.d.t[self.start..]
+    }
+
+    fn psi(&self) -> &[f64] {
+        &self.psi_all[self.start..]
+    }
+
+    fn phi(&self) -> &[f64] {
+        &self.phi_all[self.start..]
+    }
+}
+
+/// What a rule measured beyond its state and reason.
+enum Finding {
+    Nothing,
+    /// The line whose wave decided (runs without 2-D modes).
+    LineWave(LineWave),
+    Oscillation {
+        oscillation: Oscillation,
+        lag: f64,
+    },
+    Rotation(RotationReading),
+    Unsettled(OtherKind),
+}
+
+/// One rule's decision: the state, why (the numbers that decided it), and
+/// what it measured.
+struct Verdict {
+    state: State,
+    reason: String,
+    finding: Finding,
+}
+
+impl Verdict {
+    fn new(state: State, reason: String) -> Verdict {
+        Verdict {
+            state,
+            reason,
+            finding: Finding::Nothing,
+        }
+    }
+}
+
+type Rule = fn(&Evidence) -> Option<Verdict>;
+
+/// The ladder, in order: the first rule that decides names the state
+/// (docs/classifier.md describes each with its thresholds); a run no rule
+/// decides is "not settled" ([`not_settled`]).
+const RULES: [(&str, Rule); 8] = [
+    ("stable", stable),
+    ("travelling wave, read in 2-D", travelling_wave_2d),
+    ("travelling wave, read along a line", travelling_wave_on_a_line),
+    ("oscillating", oscillating),
+    ("rotating", rotating),
+    ("winding", winding),
+    ("domain mosaic", domain_mosaic),
+    ("stationary pattern", stationary_pattern),
+];
+
+/// The names of the rules in the order they are tried.
+pub fn rule_names() -> [&'static str; RULES.len()] {
+    RULES.map(|(name, _)| name)
+}
+
 pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
     let n = d.t.len();
     assert!(n >= 2, "a series of at least two rows expected");
-    let growth = fit_growth(d.t, d.w_rms, &GrowthSettings::default());
-    let (w0, w1) = (d.w_rms[0], d.w_rms[n - 1]);
     let start = (((1.0 - th.analysed_fraction) * n as f64).floor() as usize).min(n - 2);
-    let t = &d.t[start..];
+    let t0 = d.t[start];
     let psi_all = unwrap_nematic(d.psi_mean);
     let phi_all = unwrap_nematic(d.phi_w);
-    let (psi, phi) = (&psi_all[start..], &phi_all[start..]);
-    let psi_b = behaviour(t, psi, th.steady_angle);
-    let phi_b = behaviour(t, phi, th.steady_angle);
+    let psi_b = behaviour(&d.t[start..], &psi_all[start..], th.steady_angle);
+    let phi_b = behaviour(&d.t[start..], &phi_all[start..], th.steady_angle);
     let waves: Vec<LineWave> = d
         .lines
         .iter()
-        .filter_map(|(line, k)| wave(&k.since(t[0])).map(|wave| LineWave { line: *line, wave }))
+        .filter_map(|(line, k)| wave(&k.since(t0)).map(|wave| LineWave { line: *line, wave }))
         .collect();
     let a_window = &d.uniformity[start..];
-    let plane = d.modes.and_then(|m| plane_wave(&m.since(t[0])));
-    let mut out = Classification {
-        state: State::Other,
-        other: None,
-        reason: String::new(),
-        growth,
-        psi: psi_b,
-        phi: phi_b,
-        uniformity_final: d.uniformity[n - 1],
+    let ev = Evidence {
+        d,
+        th,
+        start,
+        psi_all,
+        phi_all,
+        psi_b,
+        phi_b,
+        plane: d.modes.and_then(|m| plane_wave(&m.since(t0))),
         uniformity_mean: a_window.iter().sum::<f64>() / a_window.len() as f64,
+        waves,
+        growth: fit_growth(d.t, d.w_rms, &GrowthSettings::default()),
+    };
+    let verdict = RULES
+        .iter()
+        .find_map(|(_, rule)| rule(&ev))
+        .unwrap_or_else(|| not_settled(&ev));
+    let mut out = Classification {
+        state: verdict.state,
+        other: None,
+        reason: verdict.reason,
+        growth: ev.growth,
+        psi: ev.psi_b,
+        phi: ev.phi_b,
+        uniformity_final: d.uniformity[n - 1],
+        uniformity_mean: ev.uniformity_mean,
         defects: d.defects,
-        waves: waves.clone(),
-        wave: waves
+        waves: ev.waves.clone(),
+        wave: ev
+            .waves
             .iter()
             .filter(|w| w.line.is_director())
             .max_by(|a, b| {
@@ -375,7 +521,7 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
                     .total_cmp(&b.wave.dominant.travelled_wavelengths)
             })
             .copied(),
-        plane_wave: plane,
+        plane_wave: ev.plane,
         winding: d.winding,
         oscillation: None,
         period: None,
@@ -384,44 +530,73 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         local: d.local,
         change_rate: d.change_rate,
     };
+    match verdict.finding {
+        Finding::Nothing => {}
+        Finding::LineWave(lw) => out.wave = Some(lw),
+        Finding::Oscillation { oscillation, lag } => {
+            out.oscillation = Some(oscillation);
+            out.period = Some(oscillation.period);
+            out.lag = Some(lag);
+        }
+        Finding::Rotation(r) => {
+            out.lag = r.lag;
+            out.rotation = Some(r);
+        }
+        Finding::Unsettled(kind) => out.other = Some(kind),
+    }
+    out
+}
 
-    // 1. Stable.
-    let w_window = d.w_rms[start];
-    if w1 <= w0 && w1 < (1.0 - th.still_decaying) * w_window {
-        out.state = State::Stable;
-        out.reason = format!(
+/// Rule 1: the perturbation dies away: rms `w` ends no higher than it started
+/// and still falls by more than `still_decaying` over the window.
+fn stable(ev: &Evidence) -> Option<Verdict> {
+    let (d, th) = (ev.d, ev.th);
+    let n = d.t.len();
+    let (w0, w1, w_window) = (d.w_rms[0], d.w_rms[n - 1], d.w_rms[ev.start]);
+    if !(w1 <= w0 && w1 < (1.0 - th.still_decaying) * w_window) {
+        return None;
+    }
+    Some(Verdict::new(
+        State::Stable,
+        format!(
             "rms w fell from {w0:.3e} to {w1:.3e}, {:.0} % over the last {:.0} %{}",
             100.0 * (1.0 - w1 / w_window),
             100.0 * th.analysed_fraction,
-            growth.map_or(String::new(), |g| format!(
+            ev.growth.map_or(String::new(), |g| format!(
                 "; fitted rate {:.3e} ± {:.1e}",
                 g.rate, g.stderr
             ))
-        );
-        return out;
-    }
+        ),
+    ))
+}
 
-    // 2. Travelling wave of the director: from its 2-D long waves when the
-    // run has them (the direction is the wavevector's), else from the lines.
-    if let Some(p) = plane.filter(|p| travels_2d(p, th)) {
-        out.state = State::TravellingWave;
-        out.reason = format!(
+/// Rule 2: a director wave read from its 2-D long waves (the direction is the
+/// wavevector's), when the run recorded them.
+fn travelling_wave_2d(ev: &Evidence) -> Option<Verdict> {
+    let p = ev.plane.filter(|p| travels_2d(p, ev.th))?;
+    Some(Verdict::new(
+        State::TravellingWave,
+        format!(
             "a director wave {}: moved {:.1} wavelengths, {:.0} % of the director's non-uniform power",
             p.describe(),
             p.dominant.travelled_wavelengths,
             100.0 * p.coherence
-        );
-        return out;
-    }
-    if let Some(lw) = waves
+        ),
+    ))
+}
+
+/// Rule 2': without 2-D modes (formats 1–3), a director wave read along a line,
+/// its direction that of the line.
+fn travelling_wave_on_a_line(ev: &Evidence) -> Option<Verdict> {
+    let lw = ev
+        .waves
         .iter()
-        .filter(|w| d.modes.is_none() && w.line.is_director() && travels(&w.wave, th))
-        .max_by(|a, b| a.wave.coherence.total_cmp(&b.wave.coherence))
-    {
-        let w = lw.wave;
-        out.state = State::TravellingWave;
-        out.wave = Some(*lw);
-        out.reason = format!(
+        .filter(|w| ev.d.modes.is_none() && w.line.is_director() && travels(&w.wave, ev.th))
+        .max_by(|a, b| a.wave.coherence.total_cmp(&b.wave.coherence))?;
+    let w = lw.wave;
+    Some(Verdict {
+        state: State::TravellingWave,
+        reason: format!(
             "{}: mode {:+} (wavelength {:.1}) moved {:.1} wavelengths at {:+.3e} per time, {:.0} % of the line's power (direction from this line only: the run has no 2-D modes)",
             lw.line.name(),
             w.dominant.mode,
@@ -429,19 +604,25 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
             w.dominant.travelled_wavelengths,
             w.speed(),
             100.0 * w.coherence
-        );
-        return out;
-    }
+        ),
+        finding: Finding::LineWave(*lw),
+    })
+}
 
-    // 3. Oscillation about a fixed mean, from saturation on.
-    let saturated_level = 0.5 * median(&d.w_rms[start..]);
+/// Rule 3: `ψ̄` or `φ̄` swings about a fixed mean, judged from saturation (rms
+/// `w` first at half its analysed-window median) on, so that long periods
+/// are measured.
+fn oscillating(ev: &Evidence) -> Option<Verdict> {
+    let (d, th) = (ev.d, ev.th);
+    let n = d.t.len();
+    let saturated_level = 0.5 * median(&d.w_rms[ev.start..]);
     let sat = d
         .w_rms
         .iter()
         .position(|&w| w >= saturated_level)
         .unwrap_or(0)
         .min(n - 2);
-    let (ts, psi_s, phi_s) = (&d.t[sat..], &psi_all[sat..], &phi_all[sat..]);
+    let (ts, psi_s, phi_s) = (&d.t[sat..], &ev.psi_all[sat..], &ev.phi_all[sat..]);
     let swing = |x: &[f64]| {
         oscillation_about_mean(
             ts,
@@ -452,47 +633,42 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
         )
         .filter(|o| o.amplitude >= th.min_oscillation_amplitude)
     };
-    if let Some(o) = swing(psi_s).or_else(|| swing(phi_s)) {
-        out.state = State::Oscillating;
-        out.oscillation = Some(o);
-        out.period = Some(o.period);
-        let lag = phase_lag(ts, psi_s, phi_s, o.period);
-        out.lag = Some(lag);
-        out.reason = format!(
+    let o = swing(psi_s).or_else(|| swing(phi_s))?;
+    let lag = phase_lag(ts, psi_s, phi_s, o.period);
+    Some(Verdict {
+        state: State::Oscillating,
+        reason: format!(
             "{} cycles of period {:.0} about {:+.1}°, amplitude {:.1}°; ⟨φ⟩ lags ⟨ψ⟩ by {lag:.0}",
             o.cycles,
             o.period,
             o.mean.to_degrees(),
             o.amplitude.to_degrees()
-        );
-        return out;
-    }
+        ),
+        finding: Finding::Oscillation { oscillation: o, lag },
+    })
+}
 
-    // 4. Steady rotation of the director.
-    if let Some(r) = rotation(t, psi, th.min_rotation, th.max_rotation_residual) {
-        let (phi_rate, _) = trend(t, phi);
-        let follows = (phi_rate - r.rate).abs() <= th.follow_tolerance * r.rate.abs();
-        let lag = follows
-            .then(|| cross_lag(t, psi, phi, 0.25 * r.half_turn_period, th.min_lag_correlation))
-            .flatten();
-        let offset = follows.then(|| {
-            let (s, c) = psi.iter().zip(phi).fold((0.0, 0.0), |(s, c), (a, b)| {
-                let d = 2.0 * (b - a);
-                (s + d.sin(), c + d.cos())
-            });
-            0.5 * f64::atan2(s, c)
+/// Rule 4: `ψ̄` turns steadily by at least `min_rotation`; `φ̄` is read beside
+/// it (its rate, and when it follows, its lag and mean offset).
+fn rotating(ev: &Evidence) -> Option<Verdict> {
+    let th = ev.th;
+    let (t, psi, phi) = (ev.t(), ev.psi(), ev.phi());
+    let r = rotation(t, psi, th.min_rotation, th.max_rotation_residual)?;
+    let (phi_rate, _) = trend(t, phi);
+    let follows = (phi_rate - r.rate).abs() <= th.follow_tolerance * r.rate.abs();
+    let lag = follows
+        .then(|| cross_lag(t, psi, phi, 0.25 * r.half_turn_period, th.min_lag_correlation))
+        .flatten();
+    let offset = follows.then(|| {
+        let (s, c) = psi.iter().zip(phi).fold((0.0, 0.0), |(s, c), (a, b)| {
+            let d = 2.0 * (b - a);
+            (s + d.sin(), c + d.cos())
         });
-        out.state = State::Rotating;
-        out.rotation = Some(RotationReading {
-            rate: r.rate,
-            half_turn_period: r.half_turn_period,
-            phi_rate,
-            lag: lag.map(|l| l.0),
-            lag_correlation: lag.map(|l| l.1),
-            offset,
-        });
-        out.lag = lag.map(|l| l.0);
-        out.reason = format!(
+        0.5 * f64::atan2(s, c)
+    });
+    Some(Verdict {
+        state: State::Rotating,
+        reason: format!(
             "⟨ψ⟩ turns {:+.1}° per 10⁴ (half-turn {:.0}); ⟨φ⟩ {:+.1}° per 10⁴{}; A = {:.2}",
             r.rate.to_degrees() * 1e4,
             r.half_turn_period,
@@ -503,106 +679,139 @@ pub fn classify(d: &RunData, th: &Thresholds) -> Classification {
                 (true, Some((l, c))) => format!(", following but {:.0} ahead (correlation {c:.2})", -l),
                 (true, None) => ", following, no lag measurable".to_string(),
             },
-            out.uniformity_mean
-        );
-        return out;
-    }
+            ev.uniformity_mean
+        ),
+        finding: Finding::Rotation(RotationReading {
+            rate: r.rate,
+            half_turn_period: r.half_turn_period,
+            phi_rate,
+            lag: lag.map(|l| l.0),
+            lag_correlation: lag.map(|l| l.1),
+            offset,
+        }),
+    })
+}
 
-    // 5. A director wound round the cylinder without defects (its mean
-    // vanishes, so A is small, but it is one smooth texture), or a mosaic
-    // of domains with disclinations between them.
-    if out.uniformity_mean < th.max_mosaic_uniformity && d.defects.total() == 0 && d.winding.is_wound() {
-        out.state = State::Winding;
-        out.reason = format!(
+/// Rule 5: a director wound round the cylinder without defects: its mean
+/// vanishes, so `A` is small, but it is one smooth texture, not a mosaic.
+fn winding(ev: &Evidence) -> Option<Verdict> {
+    let d = ev.d;
+    if !(ev.uniformity_mean < ev.th.max_mosaic_uniformity && d.defects.total() == 0 && d.winding.is_wound()) {
+        return None;
+    }
+    Some(Verdict::new(
+        State::Winding,
+        format!(
             "the director turns {} half-turns along the axis and {} around the circumference, no disclinations (A = {:.2}){}",
             d.winding.m,
             d.winding.n,
-            out.uniformity_mean,
-            plane.map_or(String::new(), |p| format!(
+            ev.uniformity_mean,
+            ev.plane.map_or(String::new(), |p| format!(
                 "; strongest long wave ({}, {}), {:.0} % of the non-uniform power, moved {:.1} wavelengths",
                 p.dominant.m,
                 p.dominant.n,
                 100.0 * p.coherence,
                 p.dominant.travelled_wavelengths
             ))
-        );
-        return out;
-    }
-    if out.uniformity_mean < th.max_mosaic_uniformity && d.defects.total() > 0 {
-        out.state = State::DomainMosaic;
-        out.reason = format!(
-            "A = |⟨Q⟩|/⟨|Q|⟩ = {:.2} (mean over the window), {} + {} ±½ disclinations at the end",
-            out.uniformity_mean, d.defects.plus_half, d.defects.minus_half
-        );
-        return out;
-    }
+        ),
+    ))
+}
 
-    // 6. Stationary pattern.
-    let angles_steady = matches!(psi_b, Behaviour::Steady { .. }) && matches!(phi_b, Behaviour::Steady { .. });
-    let still = d.change_rate.is_some_and(|r| r <= th.max_change_rate);
-    if angles_steady && still {
-        let rate = d.change_rate.unwrap_or_default();
-        match (d.pattern.kind, d.local) {
-            (PatternKind::Diamonds, Some(l)) if l.two_mode_fraction >= th.min_two_mode_fraction => {
-                out.state = State::StationaryDiamonds;
-                out.reason = format!(
-                    "steady (w changes {:.2} % per 1000); mirror pair ±φ, both in windows holding {:.0} % of it",
-                    100.0 * rate * 1e3,
-                    100.0 * l.two_mode_fraction
-                );
-            }
-            (PatternKind::Flat, _) => out.reason = "steady but flat".into(),
-            (kind, local) => {
-                out.state = State::StationaryStripes;
-                out.reason = format!(
-                    "steady (w changes {:.2} % per 1000); {}",
-                    100.0 * rate * 1e3,
-                    match (kind, local) {
-                        (PatternKind::Diamonds, Some(l)) => format!(
-                            "a global mirror pair, but windows holding both carry only {:.0} % of it",
-                            100.0 * l.two_mode_fraction
-                        ),
-                        _ => "one peak pair in the band-limited structure factor".into(),
-                    }
-                );
-            }
-        }
-        if out.state != State::Other {
-            return out;
-        }
+/// Rule 5': domains of different director separated by disclinations: low
+/// uniformity with ±½ defects in the final frame.
+fn domain_mosaic(ev: &Evidence) -> Option<Verdict> {
+    let d = ev.d;
+    if !(ev.uniformity_mean < ev.th.max_mosaic_uniformity && d.defects.total() > 0) {
+        return None;
     }
+    Some(Verdict::new(
+        State::DomainMosaic,
+        format!(
+            "A = |⟨Q⟩|/⟨|Q|⟩ = {:.2} (mean over the window), {} + {} ±½ disclinations at the end",
+            ev.uniformity_mean, d.defects.plus_half, d.defects.minus_half
+        ),
+    ))
+}
+
+/// Rule 6: orientations steady and the pattern still: diamonds when the final
+/// frame's mirror pair is held together in local windows, stripes
+/// otherwise; a flat field decides nothing.
+fn stationary_pattern(ev: &Evidence) -> Option<Verdict> {
+    let (d, th) = (ev.d, ev.th);
+    let angles_steady = matches!(ev.psi_b, Behaviour::Steady { .. }) && matches!(ev.phi_b, Behaviour::Steady { .. });
+    let still = d.change_rate.is_some_and(|r| r <= th.max_change_rate);
+    if !(angles_steady && still) {
+        return None;
+    }
+    let rate = d.change_rate.unwrap_or_default();
+    match (d.pattern.kind, d.local) {
+        (PatternKind::Diamonds, Some(l)) if l.two_mode_fraction >= th.min_two_mode_fraction => Some(Verdict::new(
+            State::StationaryDiamonds,
+            format!(
+                "steady (w changes {:.2} % per 1000); mirror pair ±φ, both in windows holding {:.0} % of it",
+                100.0 * rate * 1e3,
+                100.0 * l.two_mode_fraction
+            ),
+        )),
+        (PatternKind::Flat, _) => None,
+        (kind, local) => Some(Verdict::new(
+            State::StationaryStripes,
+            format!(
+                "steady (w changes {:.2} % per 1000); {}",
+                100.0 * rate * 1e3,
+                match (kind, local) {
+                    (PatternKind::Diamonds, Some(l)) => format!(
+                        "a global mirror pair, but windows holding both carry only {:.0} % of it",
+                        100.0 * l.two_mode_fraction
+                    ),
+                    _ => "one peak pair in the band-limited structure factor".into(),
+                }
+            ),
+        )),
+    }
+}
+
+/// Rule 7: no rule decided: drifting, still evolving or irregular, with the
+/// ranges that kept it from settling (and, for a smooth low-uniformity
+/// texture, its strongest long wave).
+fn not_settled(ev: &Evidence) -> Verdict {
+    let d = ev.d;
     let drifting = |b: &Behaviour| matches!(b, Behaviour::Drifting { .. });
-    out.other = Some(if drifting(&psi_b) || drifting(&phi_b) {
+    let angles_steady = matches!(ev.psi_b, Behaviour::Steady { .. }) && matches!(ev.phi_b, Behaviour::Steady { .. });
+    let kind = if drifting(&ev.psi_b) || drifting(&ev.phi_b) {
         OtherKind::Drifting
     } else if angles_steady {
         OtherKind::Evolving
     } else {
         OtherKind::Irregular
-    });
-    out.reason = format!(
-        "{}: ⟨ψ⟩ changes by {:.1}°, ⟨φ⟩ by {:.1}°, w by {} per 1000{}",
-        out.other.map_or("not steady", |k| k.name()),
-        range(psi).to_degrees(),
-        range(phi).to_degrees(),
-        d.change_rate
-            .map_or("an unknown amount".into(), |r| format!("{:.2} %", 100.0 * r * 1e3)),
-        smooth_texture(&out, plane, th)
-    );
-    out
+    };
+    Verdict {
+        state: State::Other,
+        reason: format!(
+            "{}: ⟨ψ⟩ changes by {:.1}°, ⟨φ⟩ by {:.1}°, w by {} per 1000{}",
+            kind.name(),
+            range(ev.psi()).to_degrees(),
+            range(ev.phi()).to_degrees(),
+            d.change_rate
+                .map_or("an unknown amount".into(), |r| format!("{:.2} %", 100.0 * r * 1e3)),
+            smooth_texture(ev)
+        ),
+        finding: Finding::Unsettled(kind),
+    }
 }
 
 /// For an unsettled run of low uniformity without disclinations, what its
 /// texture is: not a mosaic (no domains), not a winding (no net turn along
 /// any line), but a smooth modulation of the director, named by its
 /// strongest long wave.
-fn smooth_texture(out: &Classification, plane: Option<PlaneWave>, th: &Thresholds) -> String {
-    if out.uniformity_mean >= th.max_mosaic_uniformity || out.defects.total() > 0 {
+fn smooth_texture(ev: &Evidence) -> String {
+    if ev.uniformity_mean >= ev.th.max_mosaic_uniformity || ev.d.defects.total() > 0 {
         return String::new();
     }
-    match plane {
+    match ev.plane {
         Some(p) => format!(
             "; A = {:.2} without disclinations or a net winding: a smooth director modulation, strongest long wave ({}, ±{}) {}, {:.0} % of all the director's power",
-            out.uniformity_mean,
+            ev.uniformity_mean,
             p.dominant.m.abs(),
             p.dominant.n.abs(),
             p.motion(),
@@ -610,7 +819,7 @@ fn smooth_texture(out: &Classification, plane: Option<PlaneWave>, th: &Threshold
         ),
         None => format!(
             "; A = {:.2} without disclinations or a net winding: a smooth director modulation",
-            out.uniformity_mean
+            ev.uniformity_mean
         ),
     }
 }
