@@ -1,7 +1,7 @@
-//! The attack list of issue 11, repeated automatically on small runs, as a
+//! The attack list, repeated automatically on small runs, as a
 //! user in a hurry and an attacker would: SIGKILL at random moments (and
 //! during the final commit), SIGINT/SIGTERM, tampering with work
-//! directories and committed results in every way the issue lists,
+//! directories and committed results in every way docs/guarantees.md covers,
 //! overlapping sweeps started together, `gc` against an empty catalog,
 //! hostile profile names and a huge grid. Every attempt is a row of a table
 //! printed at the end (`make test` shows it); the test fails on any wrong
@@ -630,7 +630,7 @@ fn mkfifo(p: &Path) {
 /// A process id that cannot be alive (above Linux's largest pid).
 const DEAD_PID: u32 = 4_194_305;
 
-/// Round three: every class of the issue that found 37 more failures
+/// Round three: every class of a review that found 37 more failures
 /// beyond the list above, one attempt or more each. Each row says what was
 /// tried and what came back; the test fails on any wrong result served, a
 /// hang (every command runs under a time limit), a panic (exit 101), a

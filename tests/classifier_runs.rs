@@ -1,4 +1,4 @@
-//! The state classifier on stored runs of each kind (issue 10, item 3):
+//! The state classifier on stored runs of each kind:
 //! compact copies of real runs (`tests/fixtures/states/*.h5`, made with
 //! `cargo xtask fixture`; their sources in `tests/fixtures/states/README.md`)
 //! go through the same analysis as the pipeline's, and the state and its

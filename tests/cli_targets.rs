@@ -1,4 +1,4 @@
-//! The command line people expect (issue 13, item 6): several targets in
+//! The command line people expect: several targets in
 //! one call, `--keep-going` when one of them fails, `--redraw-only` that
 //! computes nothing.
 
@@ -108,7 +108,7 @@ fn hashes(s: &Scratch, args: &[&str]) -> Vec<String> {
     h
 }
 
-/// `--set` (issue 13, item 7) is hashed like a manifest key: setting the
+/// `--set` is hashed like a manifest key: setting the
 /// quick profile's `phi_count` back to the base value gives the paper
 /// profile's hashes exactly; it is validated like one; its results record
 /// it, and its figure is not the manifest's own.
@@ -159,8 +159,7 @@ fn set_overrides_are_validated_hashed_and_recorded() {
     }
 }
 
-/// Every `--json` output is an object with `schema_version` (issue 13,
-/// item 9); analysis enums are snake_case words, not Rust enum shapes, and
+/// Every `--json` output is an object with `schema_version`; analysis enums are snake_case words, not Rust enum shapes, and
 /// angles are in degrees under keys that say so.
 #[test]
 fn json_outputs_carry_a_schema_version_and_plain_values() {

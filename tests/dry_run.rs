@@ -1,4 +1,4 @@
-//! The dry run tells the truth (issue 11, item 10): on a fresh cache,
+//! The dry run tells the truth: on a fresh cache,
 //! `status <targets>` and `reproduce-figure -n <targets>` list exactly the
 //! runs that `reproduce-figure <targets>` then computes — the experiments a
 //! figure draws from included, a hash shared by two experiments once — for

@@ -1,4 +1,4 @@
-//! Issue 4, item 3: on a reduced problem where `fd2-euler` is affordable,
+//! On a reduced problem where `fd2-euler` is affordable,
 //! adaptive `fd2-rkc2` reaches the same states as the paper's scheme at the
 //! three named points of Fig. 2 (`ζ = −0.04`; `λ = 0.01, −0.01, −0.05`):
 //! same classifier label, same dominant mode, and the same orientations,
@@ -10,7 +10,7 @@
 //! (docs/findings.md, "Scheme equivalence"), `fd2-rkc2` at the tolerance the `paper` profile uses, with
 //! no `dt_max`: the growth bound (`σh ≤ 0.05`, solver `growth_bound`) is
 //! what keeps its growth phase accurate. Without any bound on the step
-//! (issue 14, item 2: steps no longer end at series rows) this test fails:
+//! (steps no longer end at series rows) this test fails:
 //! ψ at λ = 0.01 differs by 0.013° at t = 6000, the labels still agree
 //! (measured).
 
@@ -141,7 +141,7 @@ fn study(s: &workspace_tests::Scratch, manifest: &str, profile: &str) -> Vec<Val
     )
 }
 
-/// Issue 10, item 7: on the diamond state. A lattice seeded at its
+/// On the diamond state. A lattice seeded at its
 /// saturated amplitude (experiments/studies/equivalence-diamonds.toml:
 /// (3, ±6) on the quick domain, director 90°, the Fig. 2a point) evolved
 /// 10 000 time units by `fd2-euler` at `dt = 0.2` and by adaptive `fd2-rkc2`:
@@ -184,7 +184,7 @@ fn fast_scheme_reaches_the_paper_schemes_diamonds() {
     assert!((two(e) - two(f)).abs() <= 1e-6, "two-mode fraction{ctx}");
 }
 
-/// Issue 10, item 7: from disordered starts, in distribution over seeds.
+/// From disordered starts, in distribution over seeds.
 /// The same disordered state can end on different branches under the two
 /// schemes (docs/findings.md, "Scheme equivalence"), so they are compared as ensembles: four seeds of
 /// experiments/studies/equivalence-disordered.toml (λ = −0.05, where

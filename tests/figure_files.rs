@@ -1,4 +1,4 @@
-//! Issue 13, item 2: the PNG, SVG and PDF of a figure are one picture with
+//! The PNG, SVG and PDF of a figure are one picture with
 //! one provenance. The SVG is rasterised independently of our resvg path
 //! (librsvg's `rsvg-convert`) and the PDF by poppler (`pdftoppm`), and both
 //! are compared pixel by pixel with our PNG; the PNG must carry its
@@ -397,7 +397,7 @@ fn state_diagram() -> figures::state_diagram::StateDiagram {
     }
 }
 
-/// Issue 13, item 1: no legend box overlaps a plotted point of its chart —
+/// No legend box overlaps a plotted point of its chart —
 /// checked on the layout the drawings report, for every figure with a
 /// legend, in both styles.
 #[test]

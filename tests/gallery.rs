@@ -1,4 +1,4 @@
-//! The gallery in a real browser (issue 13, item 5): Debian's Chromium,
+//! The gallery in a real browser: Debian's Chromium,
 //! headless, loads `figures/index.html` from disk; the page's own check
 //! (recorded on its root element once every image and video has loaded or
 //! failed) must report every figure and movie decoded and no script error,

@@ -150,7 +150,7 @@ fn explicit_defaults_hash_like_omitted_ones() {
     assert_eq!(hashes_of(&explicit, "quick"), s);
 }
 
-/// A job carries its spec to another machine as JSON (issue 12, item 1):
+/// A job carries its spec to another machine as JSON:
 /// for every point of every manifest under every profile, the job read
 /// back is the job written, and its spec hashes to the job's hash (exact
 /// float round trip included; `Job::check` is what a Slurm task runs).

@@ -1,4 +1,4 @@
-//! Nothing wrong is ever served (issue 11): cached results are checked
+//! Nothing wrong is ever served: cached results are checked
 //! against their content digest on the way to use, and a damaged one is
 //! moved aside, reported and recomputed — never drawn from; `verify` checks
 //! the whole cache.
@@ -125,7 +125,7 @@ fn verify_checks_the_whole_cache() {
     assert!(s.cli(&["verify"]).ok().stdout.starts_with("intact"));
 }
 
-/// Issue 11, item 3: a manifest, and 3 s later a sweep one of whose points
+/// A manifest, and 3 s later a sweep one of whose points
 /// has the same hash. The second process waits for the first's lock, finds
 /// the shared result cached and does not compute or replace it.
 #[test]
@@ -133,7 +133,7 @@ fn a_hash_being_computed_elsewhere_is_waited_for_not_computed_twice() {
     let s = scratch![];
     // Long enough that the first is still computing when the second starts
     // (3 s after the first's work directory appears): at t_end = 8000 the
-    // faster kernel of issue 14 finished it in 2.4 s on one thread, and the
+    // vectorised kernel finished it in 2.4 s on one thread, and the
     // second then found the result cached instead of waiting for it.
     let single = SIM
         .replace("t_end = 400.0", "t_end = 40000.0")
@@ -196,7 +196,7 @@ fn a_hash_being_computed_elsewhere_is_waited_for_not_computed_twice() {
     );
 }
 
-/// Issue 11, item 4: `gc` refuses an empty catalog, keeps what studies
+/// `gc` refuses an empty catalog, keeps what studies
 /// reach, moves the unreachable to a trash that `--purge` empties, and
 /// clears the debris of killed processes.
 #[test]
@@ -268,7 +268,7 @@ fn gc_refuses_an_empty_catalog_keeps_studies_and_trashes_the_rest() {
     assert!(!s.path("cache/trash").exists());
 }
 
-/// Issue 11, items 5 and 6 from the command line: a hostile profile name,
+/// From the command line: a hostile profile name,
 /// a manifest that is a path to /dev/zero, deeply nested TOML and a grid
 /// beyond the machine's memory are refused with one short error, write
 /// nothing, and write nothing outside the given directories.
@@ -330,7 +330,7 @@ fn hostile_inputs_are_refused_with_short_errors_and_write_nothing() {
     assert!(!std::path::Path::new("/tmp/escaped").exists());
 }
 
-/// Issue 11, item 7: SIGINT and SIGTERM during a run end it with a
+/// SIGINT and SIGTERM during a run end it with a
 /// checkpoint, "interrupted at t = …; rerun to resume" and exit 130 / 143,
 /// leaving no temporary files; the rerun resumes.
 #[test]

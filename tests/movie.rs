@@ -1,4 +1,4 @@
-//! `cargo xtask movie` (issue 10, item 6): every saved frame becomes one
+//! `cargo xtask movie`: every saved frame becomes one
 //! frame of the animation, time-stamped, as an animated PNG here and as MP4
 //! when `ffmpeg` is present (`make test` installs it; without it that half
 //! says so and is skipped). A bad point label is a clear error.

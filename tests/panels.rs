@@ -108,7 +108,7 @@ fn assert_drawn(dir: &Path, id: &str, title: &str) {
         svg.contains("<svg") && svg.contains(title),
         "{id}: the SVG lacks its title {title:?}"
     );
-    // Negative numbers are typeset with a minus sign (issue 13), not a
+    // Negative numbers are typeset with a minus sign, not a
     // hyphen: no text node starts with `-` and a digit.
     let hyphen = svg
         .split('>')
@@ -280,7 +280,7 @@ fn map_markers_come_from_a_referenced_experiment_and_a_bad_reference_is_an_error
     );
 }
 
-/// The state diagram's axes are λ/E and ζ/E (issue 12, item 4): with
+/// The state diagram's axes are λ/E and ζ/E: with
 /// E = 2 the runs at λ = ±0.02, ζ = −0.08 are the cells at ±0.01, −0.04,
 /// where the named point (given in the axes' units) finds them. Plotting
 /// raw λ, ζ would leave the marker with "no run at".

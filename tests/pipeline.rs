@@ -338,7 +338,7 @@ fn a_new_executor_plugs_into_the_pipeline() {
     assert!(missing(&store, &rs, false).is_empty(), "all cached afterwards");
 }
 
-/// A plan is enough to compute its runs (issue 12, item 1): with the
+/// A plan is enough to compute its runs: with the
 /// manifest removed after planning, `run-hash --plan` still computes the
 /// planned spec under its hash, and records the manifest as planned; a
 /// plan whose spec was changed by hand is refused, not stored under a

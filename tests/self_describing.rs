@@ -1,4 +1,4 @@
-//! Issue 11, item 9: result files anyone can open. Every dataset of every
+//! Result files anyone can open. Every dataset of every
 //! kind says what it is (`long_name`) and in what (`units`); `/fields/*`,
 //! the series and the lines carry dimension scales; counts are integers
 //! and flags booleans. And files of format 2 (`tests/fixtures/format2/`,

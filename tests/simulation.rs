@@ -223,7 +223,7 @@ fn flip_byte(path: &Path, at: i64) {
     std::fs::write(path, b).unwrap();
 }
 
-/// Issue 11, item 1: a killed run whose work files were then damaged — a
+/// A killed run whose work files were then damaged — a
 /// byte of the series near its start, of the checkpoint, of a frame —
 /// resumes from the latest point the intact files vouch for, says what it
 /// discarded, and ends bit-identical to an uninterrupted run (a run could
@@ -447,7 +447,7 @@ fn checkpoint_frequency_is_not_part_of_the_hash_but_dt_is() {
     assert_ne!(hash(manifest(200.0, 0.1, "").replace("seed = 11", "seed = 12")), base);
 }
 
-/// Progress in a log (issue 13, item 8): with stderr a file, not a
+/// Progress in a log: with stderr a file, not a
 /// terminal, a run prints plain lines (no control characters) at the
 /// interval asked for, and an adaptive run counts its real steps — the
 /// last line says the number of steps stored in the run file, not a

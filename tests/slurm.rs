@@ -1,4 +1,4 @@
-//! Issue 6 against a real Slurm: Debian's slurm-wlm, slurmctld + slurmd on
+//! The Slurm executor against a real Slurm: Debian's slurm-wlm, slurmctld + slurmd on
 //! localhost with munge, started by `tests/slurm/start-local-slurm.sh`. A
 //! small sweep is submitted as a job array, waited for, and its figure drawn
 //! from the results; then a task that cannot compute its run (another

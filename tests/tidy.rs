@@ -1,5 +1,4 @@
-//! Tidiness checks in the manner of rust-analyzer's `tidy.rs` (issue 12,
-//! item 8): every source file says what it holds in a `//!` line, and the
+//! Tidiness checks in the manner of rust-analyzer's `tidy.rs`: every source file says what it holds in a `//!` line, and the
 //! docs/architecture.md's "Layout and architecture" lists exactly the crates and `xtask`
 //! modules that exist — no more, no fewer — and every manifest key the
 //! code accepts is in its manifest reference, and no library `pub fn`/const is
@@ -228,5 +227,35 @@ fn no_pub_fn_or_const_is_unused_outside_its_crate() {
         unused.is_empty(),
         "pub but used only inside their crate (make them pub(crate)):\n{}",
         unused.join("\n")
+    );
+}
+
+/// Comments say why, not which tracker issue asked for a thing: a reader of
+/// the repository cannot look an "issue 11, item 6" up.
+#[test]
+fn no_comment_cites_a_tracker_issue() {
+    let mut found = vec![];
+    for dir in ["crates", "xtask", "tests"] {
+        rust_files(&repo().join(dir), &mut found);
+    }
+    let mut cites = vec![];
+    for f in &found {
+        let text = std::fs::read_to_string(f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let l = line.trim_start();
+            let words: Vec<&str> = l.split_whitespace().collect();
+            let cites_issue = words.windows(2).any(|w| {
+                w[0].trim_start_matches('(').eq_ignore_ascii_case("issue")
+                    && w[1].starts_with(|c: char| c.is_ascii_digit())
+            });
+            if l.starts_with("//") && cites_issue {
+                cites.push(format!("{}:{}: {l}", f.display(), i + 1));
+            }
+        }
+    }
+    assert!(
+        cites.is_empty(),
+        "comments citing an issue number:\n{}",
+        cites.join("\n")
     );
 }

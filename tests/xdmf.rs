@@ -1,4 +1,4 @@
-//! Issue 11, item 8: a run's XDMF sidecars read by VTK's own
+//! A run's XDMF sidecars read by VTK's own
 //! `vtkXdmfReader` (ParaView's), every frame and field compared with the
 //! HDF5 file read by h5py, bit-exact (`tests/xdmf/check_with_vtk.py`); and
 //! the deformed-shell view of `cargo xtask paraview`. `make test` installs

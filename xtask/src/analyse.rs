@@ -312,7 +312,7 @@ impl FrameReading {
 }
 
 /// The pattern of every `every`-th saved frame (and the last): when rings,
-/// cells and diamonds appear (issue 10, item 1). A frame whose rms `w` is
+/// cells and diamonds appear. A frame whose rms `w` is
 /// below 1 % of the final one (the initial noise) reads as flat.
 pub fn timeline(res: &ResultReader, every: usize) -> Result<Vec<FrameReading>> {
     let run = Run::open(res)?;

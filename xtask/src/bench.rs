@@ -1,5 +1,5 @@
 //! `cargo xtask bench`: the solver's speed against this machine's memory
-//! bandwidth (issue 3, item 7), all in one run so the ratios are honest.
+//! bandwidth, all in one run so the ratios are honest.
 //!
 //! A step must at least read and write the five fields, 80 bytes per point,
 //! so `80·N / triad bandwidth` is a floor no implementation can beat; the
@@ -276,7 +276,7 @@ impl model::Sink for EulerOutOfPlace<'_> {
 /// `F(Y0)`, `Yⱼ₋₁`, `Yⱼ₋₂`) and writes one (200 B). Where the kernel alone
 /// takes about as long as the step's floor, the step is as fast as their
 /// overlap allows; a stage cannot beat `200/80` of the step's floor, whatever
-/// the kernel (issue 14, item 2).
+/// the kernel.
 fn kernel_alone(threads: usize, bw: f64, steps: usize) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -334,7 +334,7 @@ fn kernel_alone(threads: usize, bw: f64, steps: usize) {
 /// What one series row costs at 614², diagnostic by diagnostic (best of
 /// `reps`): an adaptive run records one every `series_every` whatever its
 /// steps, so at the `paper` profile's long steps the rows are a fifth of a
-/// run (issue 14).
+/// run.
 fn series_row_costs(reps: usize) {
     use model::diagnostics::{deformation_texture, dissipation_at, free_energy, kymograph_lines, summary, uniformity};
     let (rhs, f) = state(614, 614);

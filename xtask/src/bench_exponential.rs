@@ -1,6 +1,6 @@
 //! `cargo xtask bench --exponential RESULT.h5`: the measurement that decides
 //! whether an exponential integrator on the Fourier-diagonal linear part of
-//! fd2 can beat adaptive `fd2-rkc2` (issue 14, item 3; docs/solver.md, "Why there is
+//! fd2 can beat adaptive `fd2-rkc2` (docs/solver.md, "Why there is
 //! no exponential integrator").
 //!
 //! On the doubly periodic grid the linearisation of fd2 about the uniform
@@ -323,7 +323,7 @@ pub(crate) fn run(result: &Path, steps: &[f64], span: f64) -> Result<i32> {
         l: ModeBlocks::linearisation(&params, grid, q0, psi),
     };
     println!(
-        "exponential-split measurement (issue 14, item 3): {} × {} grid, ζ = {}, λ = {}, split about q0 = {q0:.4}, ψ = {:.1}°",
+        "exponential-split measurement: {} × {} grid, ζ = {}, λ = {}, split about q0 = {q0:.4}, ψ = {:.1}°",
         grid.nz,
         grid.ns,
         params.zeta,

@@ -35,8 +35,7 @@ pub enum Done {
     FoundCached,
 }
 
-/// Computes `job` into the store under its hash's lock (issue 11, item
-/// 3), waiting while another process holds it, and returns the result
+/// Computes `job` into the store under its hash's lock, waiting while another process holds it, and returns the result
 /// file; if the result appeared meanwhile it is not computed again (unless
 /// the job asks to recompute: `--force`).
 pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, Done)> {

@@ -1,4 +1,4 @@
-//! The dry run (issue 11, item 10): `status` and `reproduce-figure -n` list
+//! The dry run: `status` and `reproduce-figure -n` list
 //! exactly what `reproduce-figure` would compute for the same targets — the
 //! targets' points and those of the experiments their figures draw from,
 //! each hash once — because they call the same function the real run calls

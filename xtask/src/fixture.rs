@@ -1,5 +1,5 @@
-//! Compact copies of stored runs for the classifier's tests on real runs
-//! (issue 10, item 3): exactly what [`crate::analyse::analyse`] reads — the
+//! Compact copies of stored runs for the classifier's tests on real runs:
+//! exactly what [`crate::analyse::analyse`] reads — the
 //! series, the point lines along `z` and `s`, the last two frames of `w`,
 //! the last frame of `q1`, `q2` and the attributes the analysis needs —
 //! with the series rows thinned to every `every`-th (the last row always

@@ -1,4 +1,4 @@
-//! `cargo xtask gc` (issue 11, item 4): what no manifest under the
+//! `cargo xtask gc`: what no manifest under the
 //! experiments tree reaches (under any of its profiles; `studies/` and any
 //! other sub-directory included) is moved to `<cache>/trash/<time>/`, and
 //! `gc --purge` empties the trash. Refuses when the tree holds no manifest

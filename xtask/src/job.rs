@@ -2,7 +2,7 @@
 //! run spec it is the hash of, and the names its provenance records.
 //! Executors run jobs; a plan is a list of them on disk, so a cluster task
 //! computes from the plan alone and never resolves a manifest again (as DVC
-//! rebuilds a stage from its cache entry; issue 12, item 1).
+//! rebuilds a stage from its cache entry).
 
 use crate::context::Context;
 use crate::resolved::Resolved;

@@ -42,7 +42,7 @@ pub fn stability_map(
         )
     };
     let res = store.open_result(hash)?;
-    // Every parameter from the result itself (issue 12, item 4).
+    // Every parameter from the result itself.
     let stored = results::linear::StabilityMap::read(&res)?;
     let (sigma, zc, cf, applies) = (
         &stored.sigma_max,

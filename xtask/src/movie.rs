@@ -1,5 +1,5 @@
 //! `cargo xtask movie`: a run's saved frames as an animation of `w − ⟨w⟩`
-//! and the director side by side, time-stamped (issue 10, item 6) — the way
+//! and the director side by side, time-stamped — the way
 //! the paper shows its dynamic states in supplementary movies. MP4 (H.264)
 //! through `ffmpeg` when it is on the `PATH`, else an animated PNG written
 //! here with the `png` crate, which every browser plays. The colour ranges

@@ -127,7 +127,7 @@ fn simulation_observables(label: &str, res: &ResultReader) -> Result<Vec<Observa
     Ok(out)
 }
 
-/// The classifier's outputs (issue 5, item 6). Labels and mode numbers are
+/// The classifier's outputs. Labels and mode numbers are
 /// exact; derived numbers carry tolerances for another machine's last bits,
 /// amplified by the instability (the growth fit's window is discrete, so a
 /// borderline window could move by one sample: 1e-4 relative).
@@ -164,7 +164,7 @@ fn analysis_observables(label: &str, a: &crate::analyse::RunAnalysis) -> Vec<Obs
     if let Some(w) = c.wave {
         out.push(obs(format!("{label}.wave_speed"), w.wave.speed(), 1e-9, 1e-3));
     }
-    // Classifier v2 (issue 10): uniformity, disclinations, the two-mode
+    // Classifier v2: uniformity, disclinations, the two-mode
     // fraction of a mirror pair, the rotation rate.
     out.push(obs(format!("{label}.final.uniformity"), c.uniformity_final, 1e-6, 0.0));
     out.push(obs(format!("{label}.defects"), c.defects.total() as f64, 0.0, 0.0));

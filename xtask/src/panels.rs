@@ -1,4 +1,4 @@
-//! The nonlinear panels' drawings (issue 5): Fig. 1a–c mode renders,
+//! The nonlinear panels' drawings: Fig. 1a–c mode renders,
 //! Fig. 1d/1e simulation markers, Fig. 2a surface, 2b orientation series,
 //! 2c state diagram, 2d kymograph — each built from stored results and the
 //! classifier's reading of them, so a figure never claims a state the
@@ -60,8 +60,8 @@ pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str
     let res = store.open_result(hash)?;
     let eps = fig.exaggeration.unwrap_or(DEFAULT_EXAGGERATION);
     let length = 2.0 * PI;
-    // At least 16 samples per wavelength along each direction (issue 13
-    // asks for 8), and never fewer than the old 96 × 144.
+    // At least 16 samples per wavelength along each direction (twice what
+    // a smooth render needs), and never fewer than the old 96 × 144.
     let (nz, ns) = (
         ((16.0 * alpha_prime.abs()).ceil() as usize).max(192),
         (16 * n.unsigned_abs() as usize).max(288),

@@ -52,7 +52,7 @@ fn is_small(spec: &spec::RunSpec) -> bool {
 /// `(experiment, point)` of each hash of `rs` that [`ensure_all`] computes:
 /// every hash not cached (all with `force`), once, in the order of the
 /// experiments and their points. The dry run (`status`, `reproduce-figure
-/// -n`) lists exactly these (issue 11, item 10).
+/// -n`) lists exactly these.
 ///
 /// A result counts as cached only when it may be served: present and
 /// intact against its digest ([`crate::compute::served_from_cache`]); one that is not is

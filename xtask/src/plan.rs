@@ -1,5 +1,5 @@
 //! Plans: the runs an experiment (or `all`) still needs, written to a file
-//! that a cluster's tasks execute hash by hash (issue 6). Every run is a
+//! that a cluster's tasks execute hash by hash. Every run is a
 //! [`Job`] with its spec, so `run-hash` computes it from the plan alone: a
 //! manifest edited after planning does not change what a queued task
 //! computes, and a spec that no longer hashes to its job's hash (other

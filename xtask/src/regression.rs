@@ -13,7 +13,7 @@ pub struct Header {
     pub blessed_utc: String,
     pub git_commit: String,
     /// Uncommitted changes when blessed; `null` outside a checkout. Files
-    /// blessed before issue 11 say `"true"`/`"false"`/`"unknown"`.
+    /// blessed before `git_dirty` became a flag say `"true"`/`"false"`/`"unknown"`.
     #[serde(deserialize_with = "flag_or_legacy_string")]
     pub git_dirty: Option<bool>,
     pub crate_version: String,

@@ -1,4 +1,4 @@
-//! The gallery of a reproduction (issue 13, item 5): one static HTML page
+//! The gallery of a reproduction: one static HTML page
 //! beside a profile's figures, every panel with the paper's caption for it,
 //! its manifest, the classifier's verdict on its runs, its regression
 //! status, the commit, the run hashes with links to their `.h5` and `.xmf`

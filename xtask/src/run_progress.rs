@@ -1,4 +1,4 @@
-//! A simulation's progress (issue 13, item 8). On a terminal: a bar with the
+//! A simulation's progress. On a terminal: a bar with the
 //! real step count (of `n` for fixed steps; an adaptive run's count is not
 //! known ahead), the simulated time, steps/s and the time left, the bar
 //! itself measured in simulated time. Anywhere else — a Slurm log,

@@ -1,4 +1,4 @@
-//! SIGINT and SIGTERM (issue 11, item 7): the first sets a flag that a
+//! SIGINT and SIGTERM: the first sets a flag that a
 //! running simulation polls every step — it writes a checkpoint, returns,
 //! and every temporary file is dropped on the way out — and the command
 //! ends with "interrupted at t = …; rerun to resume", exit 130 (SIGINT) or

@@ -1,4 +1,4 @@
-//! The Slurm executor (issue 6): a plan of missing runs becomes one
+//! The Slurm executor: a plan of missing runs becomes one
 //! `sbatch --array` job whose tasks each execute `chunk` runs through
 //! `run-hash`. Slurm does the scheduling; nothing of ours runs in between.
 //!

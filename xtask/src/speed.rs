@@ -167,7 +167,7 @@ mod tests {
     }
 
     /// The paper-profile estimate of fig2c was ~4× low when scaled from the
-    /// quick grid (issue 11, item 10): a measurement on the same grid, and
+    /// quick grid: a measurement on the same grid, and
     /// better of the same experiment, wins over any other.
     #[test]
     fn the_closest_measurements_are_used() {

@@ -5,7 +5,7 @@
 
 use anyhow::Result;
 
-/// Version of every command's `--json` output (issue 13, item 9): bumped
+/// Version of every command's `--json` output: bumped
 /// when a key changes meaning or goes away. Enum values are snake_case
 /// words, angles are in degrees under keys ending `_deg`.
 ///

@@ -1,5 +1,4 @@
-//! XDMF sidecars that VTK's `vtkXdmfReader` (ParaView) reads (issue 11,
-//! item 8).
+//! XDMF sidecars that VTK's `vtkXdmfReader` (ParaView) reads.
 //!
 //! - `<hash>.xmf`, written with every simulation: the fields `u, v, w, q1,
 //!   q2` of every frame on the flat `(z, s)` plane (`2DCoRectMesh`), read

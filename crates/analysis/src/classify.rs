@@ -1,4 +1,4 @@
-//! The state classifier, version 2 (issue 10): stable, stationary stripes,
+//! The state classifier, version 2: stable, stationary stripes,
 //! stationary diamonds, oscillating, travelling wave, rotating, domain
 //! mosaic, or other — each with the numbers that decided it.
 //!

@@ -1,4 +1,4 @@
-//! Kymographs along `z` or `s` (issue 5, Fig. 2d; issue 10) and the waves
+//! Kymographs along `z` or `s` (Fig. 2d) and the waves
 //! read from them.
 //!
 //! A kymograph is `[nt, n]`: one line of `n` points over a periodic length

@@ -1,4 +1,4 @@
-//! Analysis of simulation runs (issue 5, item 1): pure functions of the
+//! Analysis of simulation runs: pure functions of the
 //! arrays a run file holds — fields `[nz, ns]` in row-major order with `z`
 //! along rows, series sampled at the series times, and lines along `z` — that
 //! turn a run into the quantities the paper's panels show. Each is tested on

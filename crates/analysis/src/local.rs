@@ -1,4 +1,4 @@
-//! Two mirror modes in the same place (issue 10): what makes a diamond
+//! Two mirror modes in the same place: what makes a diamond
 //! lattice, and what a mosaic of single-helix domains of opposite handedness
 //! lacks although its global structure factor shows the same `±φ` pair.
 //!
@@ -26,7 +26,7 @@ use std::f64::consts::PI;
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct LocalThresholds {
-    /// Window width in pattern wavelengths (3–4 in the issue).
+    /// Window width in pattern wavelengths (3–4: room for a few cells of both modes).
     pub window_wavelengths: f64,
     /// Weaker / stronger power for a window to hold both modes.
     pub min_power_ratio: f64,

@@ -129,7 +129,7 @@ mod display_tests {
     }
 }
 
-/// Director uniformity `A = |⟨Q⟩| / ⟨|Q|⟩` (issue 10): 1 for a uniform
+/// Director uniformity `A = |⟨Q⟩| / ⟨|Q|⟩`: 1 for a uniform
 /// director whatever its degree of order, small for a mosaic of domains; 0
 /// where `Q` vanishes everywhere.
 pub fn uniformity(q1: &[f64], q2: &[f64]) -> f64 {

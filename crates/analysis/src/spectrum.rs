@@ -94,7 +94,7 @@ pub struct Pattern {
     pub partner: Option<Peak>,
 }
 
-/// The wavelengths a deformation pattern can have (issue 10): long waves at
+/// The wavelengths a deformation pattern can have: long waves at
 /// the scale of the domain (the mean shape relaxing, director domains) are
 /// not a pattern, yet can hold most of the variance, so peaks are looked
 /// for inside a band.

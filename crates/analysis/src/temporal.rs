@@ -196,7 +196,7 @@ fn crossings(t: &[f64], x: &[f64], level: f64, band: f64) -> Vec<f64> {
     out
 }
 
-/// An oscillation about a fixed mean, long periods included (issue 10): at
+/// An oscillation about a fixed mean, long periods included: at
 /// least `min_half_cycles` alternating crossings of the mean (hysteresis
 /// ±¼ standard deviation) apart — the classifier asks for four, two whole
 /// periods, so a period up to half the window is measured — half-periods with a

@@ -1,4 +1,4 @@
-//! How angles leave the library in JSON (issue 13, item 9): the analysis
+//! How angles leave the library in JSON: the analysis
 //! computes in radians; its serialised form is in degrees, and every such
 //! key says so (`phi_deg`, `rate_deg_per_time`), so that nobody reading
 //! `--json` output has to guess the unit.

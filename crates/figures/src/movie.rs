@@ -1,4 +1,4 @@
-//! One frame of a run's movie (issue 10, item 6): the deformation `w − ⟨w⟩`
+//! One frame of a run's movie: the deformation `w − ⟨w⟩`
 //! and the director side by side (or stacked for a short cylinder), on the
 //! unrolled `(s, z)` plane at equal scale, with the time in the title and
 //! colour bars whose ranges stay fixed over the movie. Fields are drawn as

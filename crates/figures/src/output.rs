@@ -1,6 +1,6 @@
 //! One drawing, three files: plotters draws the SVG once; resvg rasterises
 //! that SVG to the PNG and svg2pdf converts it to the PDF, so the three are
-//! the same picture (issue 13, item 2). Each carries the provenance (PNG
+//! the same picture. Each carries the provenance (PNG
 //! `iTXt`, SVG `<metadata>` in RDF/Dublin Core with a namespace of ours,
 //! PDF document info), and each is written atomically (temporary name, then
 //! rename) so a crash never leaves a half-written figure under its name.

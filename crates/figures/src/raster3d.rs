@@ -1,4 +1,4 @@
-//! A small software rasteriser for the 3D renders (issue 13, item 3):
+//! A small software rasteriser for the 3D renders:
 //! triangles with a depth buffer and per-sample interpolation of a scalar
 //! (the colour value) and the normal, so the surface is shaded per pixel
 //! (Phong-interpolated normals, no facets) and every stripe of the paper

@@ -1,7 +1,7 @@
 //! The exact linearisation of the `fd2` semi-discretisation (the model
 //! crate's `rhs`) about the uniform ordered state, one `5×5` real matrix per
 //! discrete mode `(m, n)`, with in-plane dynamics at finite `η` and the
-//! nematic included (issue 3, item 5; docs/model.md §7.1).
+//! nematic included (docs/model.md §7.1).
 //!
 //! A mode `x(z, s) = Re[x̂ e^{i(k_z z + k_s s)}]`, `k_z = 2πm/Lz`, `k_s = n/R`,
 //! sees the scheme's symbols: `D_z → i a_z` with `a_z = sin(k_z dz)/dz`,

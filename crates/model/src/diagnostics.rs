@@ -45,7 +45,7 @@ fn row_sums<const K: usize>(r: std::ops::Range<usize>, term: impl Fn(usize) -> [
 /// gives, bit for bit (the test `the_fast_reductions_are_the_plain_ones`), at
 /// about half its cost (measured): a series row is recorded every `series_every` of an
 /// adaptive run however long its steps, which made the rows a fifth of a
-/// paper-profile run (issue 14).
+/// paper-profile run.
 pub fn free_energy(f: &Fields, c: &Coefficients) -> f64 {
     let g = f.grid;
     let ns = g.ns;
@@ -139,7 +139,7 @@ fn energy_densities(c: &Coefficients, dz: f64, ds: f64, [u, v, w, r1, r2]: &[Row
 /// Rows `i − 1`, `i`, `i + 1` (periodic) of a field. The diagnostics index
 /// rows and columns like this instead of wrapping every access with `%`:
 /// 60 integer divisions a point made a series row cost ~15 ms at 614²
-/// (issue 14); the arithmetic, and so every bit of the result, is the same.
+/// The arithmetic, and so every bit of the result, is the same.
 struct Rows3<'a> {
     m: &'a [f64],
     c: &'a [f64],
@@ -186,7 +186,7 @@ fn row_dissipation(m: &ModelParams, [su, sv, sw, s1, s2]: [f64; 5]) -> f64 {
 /// the rows are combined exactly as [`dissipation`] combines them (the same
 /// bits: test `the_fast_reductions_are_the_plain_ones`). `scratch` only lends
 /// the kernel its output rows. Saves a series row the rates' 15 MB write
-/// and re-read at 614² (issue 14).
+/// and re-read at 614².
 pub fn dissipation_at(rhs: &Rhs, state: &Fields, scratch: &mut Fields, m: &ModelParams) -> f64 {
     let g = state.grid;
     let sink = SquareSums {
@@ -316,8 +316,8 @@ pub enum LineAxis {
     S,
 }
 
-/// Lines recorded at every series row for kymographs (issue 5, Fig. 2d;
-/// issue 10: waves are looked for along both axes): `q1, q2, w` along `z`
+/// Lines recorded at every series row for kymographs (Fig. 2d;
+/// waves are looked for along both axes): `q1, q2, w` along `z`
 /// averaged over `s` and on the line `s = 0`, then `q1, q2, w` along `s`
 /// averaged over `z` and on the line `z = 0`, in this order.
 pub const LINES: [(&str, LineAxis); 12] = [
@@ -400,7 +400,7 @@ pub fn kymograph_lines(f: &Fields) -> Vec<f64> {
 /// Columns per parallel block of the kymograph's column sums.
 const COLUMN_BLOCK: usize = 128;
 
-/// Director uniformity `A = |⟨Q⟩| / ⟨|Q|⟩` (issue 10): 1 for a uniform
+/// Director uniformity `A = |⟨Q⟩| / ⟨|Q|⟩`: 1 for a uniform
 /// director whatever its order, near 0 for a mosaic of domains or a
 /// disordered nematic; 0 when `Q` vanishes everywhere. `s` is the state's
 /// [`summary`] (its means of `q1, q2`).
@@ -421,7 +421,8 @@ mod tests {
     use super::*;
     use crate::Field;
 
-    /// The reductions as they were written before issue 14 made them fast:
+    /// The reductions as they were first written, before they were
+    /// vectorised:
     /// one point at a time, one sum at a time. Kept only to check that the
     /// fast ones give the same bits.
     mod plain {

@@ -1,5 +1,5 @@
-//! Initial conditions (issue 3, docs/model.md §4 names): a uniform director at
-//! angle `ψ₀` with order `q₀`, or a disordered nematic (issue 10: `q1, q2`
+//! Initial conditions (docs/model.md §4 names): a uniform director at
+//! angle `ψ₀` with order `q₀`, or a disordered nematic (`q1, q2`
 //! independent and uniform in `[−a, a]` about zero, docs/model.md §4's "q0 = 0
 //! plus seeded noise"), Fourier modes `a·cos(2π m z/Lz + n s/R + φ)` on any
 //! field, and seeded noise.

@@ -364,7 +364,7 @@ fn displacement_point(
 /// east neighbours `jm`, `jp` given (the wrapped columns). A function, not a
 /// closure, so that it is inlined into the vectorised strip: as closures the
 /// two wrapped columns of each row were out-of-line calls, ~2.5 % of a
-/// paper-scale run (`perf`, issue 14).
+/// paper-scale run (`perf`).
 #[inline(always)]
 fn stress_at(
     c: &Coefficients,
@@ -441,7 +441,7 @@ type StripFn<S> = fn(&Rhs, usize, &Fields, &mut Scratch, &S, OutStrip) -> bool;
 /// One strip of [`Rhs::apply`], compiled also for AVX2 and AVX-512 and
 /// chosen at run time by the CPU (`multiversion`), the portable build
 /// otherwise: the AVX2 version takes 0.73 of the portable step time at 614²
-/// on the development VM (whose CPU reports AVX2 but no AVX-512; issue 14).
+/// on the development VM (whose CPU reports AVX2 but no AVX-512).
 /// Wider vectors do the same IEEE operations lane by
 /// lane and Rust never contracts `a·b + c` into a fused multiply-add, so
 /// every version gives bit-identical rates (the test

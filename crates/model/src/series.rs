@@ -1,4 +1,4 @@
-//! The series a run records at every `series_every` (issue 11, item 9): one
+//! The series a run records at every `series_every`: one
 //! named column per scalar, declared once with its meaning and units, so
 //! that the solver fills a row by name, the work directory stores it in a
 //! fixed order and the result file's `/series/<name>` carries the same

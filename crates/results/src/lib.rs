@@ -1,5 +1,5 @@
 //! The layout of every result file, one typed struct per kind, written and
-//! read here and nowhere else (issue 11, item 9): the pipeline, the
+//! read here and nowhere else: the pipeline, the
 //! figures, the fixtures and the ParaView view all go through these types,
 //! so a dataset's name, shape, type, `long_name` and `units` are said once.
 //!

@@ -21,7 +21,7 @@
 //! any frame is a checkpoint: when the checkpoint, a frame or a series row is
 //! found damaged, [`WorkDir::recover`] falls back to the latest position
 //! before the damage that every file up to it still vouches for, discards
-//! the rest and says so, and the run recomputes from there (issue 11).
+//! the rest and says so, and the run recomputes from there.
 
 use model::series::{Columns, COLUMNS};
 use model::{Field, Fields, Grid};

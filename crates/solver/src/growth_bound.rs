@@ -27,7 +27,7 @@ const CHUNK: usize = 4096;
 /// Chunks summed side by side by one task: each chunk's sums stay one chain
 /// of additions in index order (the same bits as summing it alone), but
 /// `LANES` independent chains let the CPU overlap what was one
-/// latency-bound chain (issue 14).
+/// latency-bound chain.
 const LANES: usize = 4;
 
 /// `σ = ⟨δy, δF⟩ / ⟨δy, δy⟩`, summed over the five fields, where `δ` removes

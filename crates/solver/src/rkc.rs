@@ -536,7 +536,7 @@ mod tests {
     use super::*;
     use crate::stepping::C;
 
-    /// The error norm as written before issue 14 vectorised it: one point at
+    /// The error norm as first written, before it was vectorised: one point at
     /// a time into one running sum.
     fn plain_weighted_error(y0: &Fields, y1: &Fields, f0: &Fields, f1: &Fields, dt: f64, tol: f64) -> f64 {
         let g = y0.grid;

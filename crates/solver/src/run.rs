@@ -1,4 +1,4 @@
-//! Driving a scheme from the initial state to `t_end` (issue 3, items 3–4).
+//! Driving a scheme from the initial state to `t_end`.
 //!
 //! Steps are counted, never accumulated: `t = step·dt`, so frame and series
 //! times are exact multiples of their intervals. Frames are saved at `t = 0`,
@@ -344,7 +344,7 @@ fn fixed_steps(
 /// its time ([`Scheme::interpolate`]), a row at a step's end is the state
 /// itself. A scheme without dense output ends steps at series times too.
 /// (Before `ADAPTIVE_NUMERICS_VERSION` 4 every scheme did, which capped the step at
-/// `series_every`: issue 14, item 2.) Besides the error estimate, `time.dt_max`
+/// `series_every`.) Besides the error estimate, `time.dt_max`
 /// and the growth bound ([`growth_bound`]) limit each step.
 fn adaptive_steps(
     scheme: &mut dyn crate::Scheme,

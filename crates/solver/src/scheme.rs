@@ -10,7 +10,7 @@ pub use crate::stepping::{Scheme, StepFailure, C};
 /// Forward Euler on the fd2 right-hand side: the paper's scheme.
 ///
 /// Steps in place ([`Rhs::apply_in_place`]: one state array streamed
-/// instead of two, issue 14, item 1), so a failed step would leave the
+/// instead of two), so a failed step would leave the
 /// state half updated; the scheme's contract (on failure `state` is the last
 /// good state, `next` the bad one) is kept by a copy of the state every
 /// [`BACKUP_EVERY`] steps: on failure the copy is stepped forward again, out

@@ -1,4 +1,4 @@
-//! The time loop allocates nothing (issue 3, item 7): a counting global
+//! The time loop allocates nothing: a counting global
 //! allocator (this test binary's own) sees zero allocations over 200 steps
 //! of fd2-euler, on one thread and on two.
 

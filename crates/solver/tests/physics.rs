@@ -1,4 +1,4 @@
-//! The solver checked against physics (issue 3, item 6; docs/model.md §7):
+//! The solver checked against physics (docs/model.md §7):
 //! growth rates against the exact discrete linearisation, the gradient-flow
 //! dissipation identity, symmetries, determinism and convergence. Every test
 //! loops over all registered schemes where the property holds for them.
@@ -581,7 +581,7 @@ mod rkc2 {
         }
     }
 
-    /// The dense output (issue 14, item 2) inside one accepted step of `h`
+    /// The dense output inside one accepted step of `h`
     /// from the smooth problem's start: its ends are the step's ends bit for
     /// bit, and its middle converges at third order (the cubic Hermite
     /// interpolant through a second-order step) against RKC2 at steps of
@@ -755,7 +755,7 @@ mod adaptive {
         );
     }
 
-    /// The series interval is output only (issue 14, item 2): rows inside a
+    /// The series interval is output only: rows inside a
     /// step are the dense output, so sampling every 0.5 or every 5 gives the
     /// same steps and the same fields bit for bit, and the rows the two
     /// runs share (every 5) agree to the interpolant's accuracy.

@@ -1,5 +1,5 @@
 //! Parameter overrides from the command line (`--set model.zeta=-0.03`), as
-//! Snakemake's `--config` and DVC's `-S` (issue 13, item 7): applied to
+//! Snakemake's `--config` and DVC's `-S`: applied to
 //! the manifest after its profile, as one more overlay, so that they are
 //! validated like manifest keys (an unknown key is an error that names it)
 //! and hashed like them (the resolved spec carries the new value). A point

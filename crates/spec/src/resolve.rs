@@ -60,7 +60,7 @@ fn parse_error(file: &Path, e: impl std::fmt::Display) -> ManifestError {
 /// required keys, the id, and that every profile's sweep parses.
 /// A manifest larger than this is refused before it is parsed: a manifest
 /// is a page of TOML, and a path to `/dev/zero` must not be read until
-/// memory runs out (issue 11, item 6).
+/// memory runs out.
 pub(crate) const MAX_MANIFEST_BYTES: u64 = 1 << 20;
 
 fn read_bounded(path: &Path) -> Result<String, ManifestError> {
@@ -168,7 +168,7 @@ impl LoadedManifest {
         };
         set.apply(file, &mut table)?;
         // The overlaid table becomes a typed manifest once; sweep points
-        // are set on typed values (issue 12, item 3).
+        // are set on typed values.
         let base: Manifest = toml::Value::Table(table).try_into().map_err(|e| match set.is_empty() {
             true => parse_error(file, e),
             false => parse_error(file, format!("with --set {}: {e}", set.texts().join(" "))),

@@ -7,7 +7,7 @@ use linear::{Activity, Shell};
 use serde::{Deserialize, Serialize};
 
 /// Deserialises from what it serialises to, so a job carries its spec to
-/// another machine in a plan (issue 12, item 1); the content hash of the
+/// another machine in a plan; the content hash of the
 /// read-back spec is checked against the job's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]

@@ -307,8 +307,8 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
         ));
     }
     let sweep = Sweep { mode, labels, axes };
-    // Every point is resolved and hashed up front: bound the count (issue
-    // 11, item 6), as a product of long axes can be astronomically large.
+    // Every point is resolved and hashed up front: bound the count, as a
+    // product of long axes can be astronomically large.
     let count = match sweep.mode {
         SweepMode::Zip => sweep.axes[0].values.len() as u128,
         SweepMode::Product => sweep.axes.iter().map(|a| a.values.len() as u128).product(),

@@ -67,7 +67,7 @@ pub(crate) fn key_path_at(text: &str, span: std::ops::Range<usize>, message: &st
 }
 
 /// Error text longer than this is cut (deeply nested TOML can make the
-/// parser's message hundreds of kilobytes: issue 11, item 6).
+/// parser's message hundreds of kilobytes).
 const MAX_MESSAGE: usize = 400;
 
 fn bounded(s: &str) -> String {

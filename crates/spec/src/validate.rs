@@ -128,7 +128,7 @@ pub(crate) fn check_id(file: &Path, id: &str) -> Result<(), ManifestError> {
 }
 
 /// A profile's name names a directory of figures (`figures/<profile>/`)
-/// and plan files: the same rule as ids (issue 11, item 5).
+/// and plan files: the same rule as ids.
 pub(crate) fn check_profile_name(file: &Path, name: &str) -> Result<(), ManifestError> {
     if !is_file_name(name) {
         return Err(ManifestError::invalid(
@@ -503,8 +503,7 @@ fn human_bytes(b: u64) -> String {
     format!("{v:.1} {}", units[k])
 }
 
-/// Refuses work whose memory cannot fit in this machine's (issue 11, item
-/// 6), before anything is allocated.
+/// Refuses work whose memory cannot fit in this machine's, before anything is allocated.
 fn check_memory(c: &Check, keys: &str, what: &str, bytes: u64) -> Result<(), ManifestError> {
     match machine_memory() {
         Some(have) if bytes > have => Err(c.err(

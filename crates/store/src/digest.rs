@@ -1,4 +1,4 @@
-//! The content digest of a result file (issue 11, item 2): SHA-256 over
+//! The content digest of a result file: SHA-256 over
 //! every dataset and every attribute, in a canonical order, read back
 //! through HDF5 — so a changed byte anywhere (a value, a shape, an
 //! attribute, a dataset deleted or added) changes it. Written as the root

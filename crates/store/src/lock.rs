@@ -1,4 +1,4 @@
-//! One lock file per content hash (issue 11, item 3): whoever computes a
+//! One lock file per content hash: whoever computes a
 //! hash holds `<root>/runs/.<hash>.lock` (`flock`, exclusive) from before
 //! it checks the cache until the result is committed, so two processes
 //! asked for the same hash never both compute it — the second waits, then

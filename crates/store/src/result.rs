@@ -16,8 +16,8 @@ use std::sync::{Arc, Mutex};
 /// inside do not change with it, and readers take every version.
 ///
 /// - 1: named datasets and attributes, counts and flags stored as `f64`.
-/// - 2: the content digest, Fletcher-32 on chunked datasets (issue 11).
-/// - 3: self-describing (issue 11, item 9): `long_name` and `units` on
+/// - 2: the content digest, Fletcher-32 on chunked datasets.
+/// - 3: self-describing: `long_name` and `units` on
 ///   every dataset, dimension scales, counts as integers, flags as HDF5
 ///   booleans; the `results` crate writes and reads each kind.
 /// - 4: the director's long waves (`/modes`).

@@ -1,4 +1,4 @@
-//! HDF5 dimension scales (issue 11, item 9): `/fields/w`'s dimensions are
+//! HDF5 dimension scales: `/fields/w`'s dimensions are
 //! *attached* to `/time`, `/grid/z` and `/grid/s`, so h5py
 //! (`ds.dims[1][0]`), xarray, Panoply or HDFView show each axis with its
 //! coordinates without knowing this project. The crate we use for HDF5

@@ -89,7 +89,7 @@ fn regression_check(ctx: &Context, id: Option<&str>, cached: bool, profile: &str
 
 /// Computes `r` and the experiments its figure draws from into the fresh
 /// cache at `cache`, and checks that the dry run listed beforehand exactly
-/// what was then computed (issue 11, item 10). Run for every experiment by
+/// what was then computed. Run for every experiment by
 /// `regression-check`, so CI tests the dry run on all of them at no extra
 /// cost.
 fn dry_run_matches(ctx: &Context, cache: &Path, store: &Store, r: &Resolved, profile: &str) -> Result<bool> {

@@ -124,8 +124,8 @@ fn damaged(e: &anyhow::Error) -> bool {
     })
 }
 
-/// Draws the figure; a result that fails verification on the way (issue
-/// 11, item 2) has been moved aside: say so, recompute it, and draw again.
+/// Draws the figure; a result that fails verification on the way has
+/// been moved aside: say so, recompute it, and draw again.
 fn draw_recomputing_damaged(
     ctx: &Context,
     store: &Store,

@@ -1,5 +1,4 @@
-//! `verify`: every cached result against its content digest (issue 11,
-//! item 2); damaged ones are moved to the quarantine.
+//! `verify`: every cached result against its content digest; damaged ones are moved to the quarantine.
 
 use crate::context::Context;
 use crate::flags::VerifyArgs;
@@ -11,8 +10,7 @@ pub fn run(ctx: &Context, a: VerifyArgs) -> Result<i32> {
     verify(ctx, a.adopt, a.json)
 }
 
-/// `cargo xtask verify`: every result against its digest (issue 11, item
-/// 2). Exit 1 if any is damaged, or is a format-1 result not adopted.
+/// `cargo xtask verify`: every result against its digest. Exit 1 if any is damaged, or is a format-1 result not adopted.
 fn verify(ctx: &Context, adopt: bool, json_out: bool) -> Result<i32> {
     if !ctx.cache.join("runs").is_dir() {
         ctx.say(format!("{}: no cache", ctx.cache.display()));

@@ -1,4 +1,4 @@
-//! A one-stage update written over its own input (issue 14, item 1): the
+//! A one-stage update written over its own input: the
 //! paper's Euler step `y ← y + dt·F(y)` with one state array instead of two.
 //! Out of place, a step streams the state in and a second array out, and
 //! each line of that array is first read for ownership before it is

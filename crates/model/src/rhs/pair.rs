@@ -1,5 +1,4 @@
-//! Two stages of a stage recurrence in one sweep over memory (issue 14,
-//! item 2). An RKC stage reads four states (`Y0`, `F(Y0)`, `Yⱼ₋₁`, `Yⱼ₋₂`)
+//! Two stages of a stage recurrence in one sweep over memory. An RKC stage reads four states (`Y0`, `F(Y0)`, `Yⱼ₋₁`, `Yⱼ₋₂`)
 //! and writes one, so alone it is bound by memory, not by the kernel
 //! (`cargo xtask bench` prints both). Fused, stage `j + 1` follows stage `j`
 //! down each strip two rows behind, while stage `j`'s rows are still in
