@@ -18,13 +18,25 @@
 //! q̇2  = Γ [A(1 − 2|q|²) q2 + L Δ_h q2 − hλ ε_zs]
 //! ```
 //!
+//! Each line, at one grid point, is one function (docs/model.md §2–§3
+//! names the same ones):
+//!
+//! | discrete equation | function |
+//! | --- | --- |
+//! | strains `ε`, stress resultants `N` (docs/model.md §2), flux `N·∇w`, `Δ_h w` | [`stress_resultants`] |
+//! | force balance: `η u̇`, `η v̇`, `γ ẇ` from `N`, the flux and `Δ_h w` | [`force_balance`] |
+//! | nematic relaxation: `q̇1`, `q̇2` | [`nematic_relaxation`] |
+//!
+//! with `…_at` gathering a point's neighbours at a wrapped column and
+//! [`stress_resultants_row`] a vectorised row of the first.
+//!
 //! This is exactly the gradient flow of the discrete free energy of
 //! [`crate::diagnostics::free_energy`] when `ζ̃ = 0` (the central difference is
 //! antisymmetric, `D⁺ᵀD⁺ = −Δ_h`), which the tests check to 1e-8.
 //!
 //! Implementation: one fused sweep in strips of rows. Pass A computes, for
 //! the strip and one halo row on each side, the stress resultants, the flux
-//! `N·∇w` and `Δ_h w` into strip-sized scratch that stays in cache, and the
+//! `N·∇w` and `Δ_h w` into scratch rows that stay in cache, and the
 //! nematic rates of the strip's rows; pass B differentiates them into the
 //! displacement rates. Main memory sees each field read once and each output
 //! written once. Strips run in parallel; every value is computed by the same
@@ -238,11 +250,21 @@ struct StressPoint {
     ezs: f64,
 }
 
-/// Strains, stress resultants, flux and `Δ_h w` at one point, from
+/// Strains `ε_zz = D_z u + ½(D_z w)²`, `ε_ss = D_s v − w/R + ½(D_s w)²`,
+/// `ε_zs = ½(D_s u + D_z v) + ½ D_z w D_s w`, the stress resultants `N`
+/// (docs/model.md §2), the flux `N·∇w` and `Δ_h w` at one point, from
 /// neighbour values `[north (i+1), south (i−1), east (j+1), west (j−1)]`
 /// (and the centre, for `w`).
 #[inline(always)]
-fn stress_point(c: &Coefficients, k: &Stencil, u: [f64; 4], v: [f64; 4], w: [f64; 5], q1: f64, q2: f64) -> StressPoint {
+fn stress_resultants(
+    c: &Coefficients,
+    k: &Stencil,
+    u: [f64; 4],
+    v: [f64; 4],
+    w: [f64; 5],
+    q1: f64,
+    q2: f64,
+) -> StressPoint {
     let uz = (u[0] - u[1]) * k.i2dz;
     let us = (u[2] - u[3]) * k.i2ds;
     let vz = (v[0] - v[1]) * k.i2dz;
@@ -277,58 +299,61 @@ fn stress_point(c: &Coefficients, k: &Stencil, u: [f64; 4], v: [f64; 4], w: [f64
 /// LLVM's limit).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // each slice its own argument: see above
-fn stress_row(
+fn stress_resultants_row(
     c: &Coefficients,
     k: &Stencil,
-    up: &[f64],
-    um: &[f64],
-    ue: &[f64],
-    uw: &[f64],
-    vp: &[f64],
-    vm: &[f64],
-    ve: &[f64],
-    vw: &[f64],
-    wp: &[f64],
-    wm: &[f64],
-    we: &[f64],
-    ww: &[f64],
-    wc: &[f64],
+    u_north: &[f64],
+    u_south: &[f64],
+    u_east: &[f64],
+    u_west: &[f64],
+    v_north: &[f64],
+    v_south: &[f64],
+    v_east: &[f64],
+    v_west: &[f64],
+    w_north: &[f64],
+    w_south: &[f64],
+    w_east: &[f64],
+    w_west: &[f64],
+    w_centre: &[f64],
     q1: &[f64],
     q2: &[f64],
-    a_zz: &mut [f64],
-    a_ss: &mut [f64],
-    a_zs: &mut [f64],
-    a_fz: &mut [f64],
-    a_fs: &mut [f64],
-    a_lw: &mut [f64],
-    a_ed: &mut [f64],
-    a_ez: &mut [f64],
+    n_zz: &mut [f64],
+    n_ss: &mut [f64],
+    n_zs: &mut [f64],
+    flux_z: &mut [f64],
+    flux_s: &mut [f64],
+    lap_w: &mut [f64],
+    e_dev: &mut [f64],
+    e_zs: &mut [f64],
 ) {
-    let n = a_zz.len();
-    let (up, um, ue, uw) = (&up[..n], &um[..n], &ue[..n], &uw[..n]);
-    let (vp, vm, ve, vw) = (&vp[..n], &vm[..n], &ve[..n], &vw[..n]);
-    let (wp, wm, we, ww, wc) = (&wp[..n], &wm[..n], &we[..n], &ww[..n], &wc[..n]);
+    let n = n_zz.len();
+    let (u_north, u_south, u_east, u_west) = (&u_north[..n], &u_south[..n], &u_east[..n], &u_west[..n]);
+    let (v_north, v_south, v_east, v_west) = (&v_north[..n], &v_south[..n], &v_east[..n], &v_west[..n]);
+    let (w_north, w_south, w_east, w_west, w_centre) =
+        (&w_north[..n], &w_south[..n], &w_east[..n], &w_west[..n], &w_centre[..n]);
     let (q1, q2) = (&q1[..n], &q2[..n]);
-    let (a_ss, a_zs, a_fz, a_fs) = (&mut a_ss[..n], &mut a_zs[..n], &mut a_fz[..n], &mut a_fs[..n]);
-    let (a_lw, a_ed, a_ez) = (&mut a_lw[..n], &mut a_ed[..n], &mut a_ez[..n]);
+    let (n_ss, n_zs, flux_z, flux_s) = (&mut n_ss[..n], &mut n_zs[..n], &mut flux_z[..n], &mut flux_s[..n]);
+    let (lap_w, e_dev, e_zs) = (&mut lap_w[..n], &mut e_dev[..n], &mut e_zs[..n]);
     for j in 0..n {
-        let r = stress_point(
+        let r = stress_resultants(
             c,
             k,
-            [up[j], um[j], ue[j], uw[j]],
-            [vp[j], vm[j], ve[j], vw[j]],
-            [wp[j], wm[j], we[j], ww[j], wc[j]],
+            [u_north[j], u_south[j], u_east[j], u_west[j]],
+            [v_north[j], v_south[j], v_east[j], v_west[j]],
+            [w_north[j], w_south[j], w_east[j], w_west[j], w_centre[j]],
             q1[j],
             q2[j],
         );
-        (a_zz[j], a_ss[j], a_zs[j], a_fz[j]) = (r.nzz, r.nss, r.nzs, r.fz);
-        (a_fs[j], a_lw[j], a_ed[j], a_ez[j]) = (r.fs, r.lapw, r.edev, r.ezs);
+        (n_zz[j], n_ss[j], n_zs[j], flux_z[j]) = (r.nzz, r.nss, r.nzs, r.fz);
+        (flux_s[j], lap_w[j], e_dev[j], e_zs[j]) = (r.fs, r.lapw, r.edev, r.ezs);
     }
 }
 
-/// Nematic rates at one point from `[north, south, east, west, centre]`.
+/// Nematic relaxation `q̇1 = Γ[A(1 − 2|q|²) q1 + L Δ_h q1 − hλ ½(ε_zz −
+/// ε_ss)]`, `q̇2 = Γ[A(1 − 2|q|²) q2 + L Δ_h q2 − hλ ε_zs]` at one point,
+/// from `[north, south, east, west, centre]` (docs/model.md §3).
 #[inline(always)]
-fn nematic_point(c: &Coefficients, k: &Stencil, q1: [f64; 5], q2: [f64; 5], edev: f64, ezs: f64) -> (f64, f64) {
+fn nematic_relaxation(c: &Coefficients, k: &Stencil, q1: [f64; 5], q2: [f64; 5], edev: f64, ezs: f64) -> (f64, f64) {
     let (a, b) = (q1[4], q2[4]);
     let lap1 = (q1[0] + q1[1] - 2.0 * a) * k.idz2 + (q1[2] + q1[3] - 2.0 * a) * k.ids2;
     let lap2 = (q2[0] + q2[1] - 2.0 * b) * k.idz2 + (q2[2] + q2[3] - 2.0 * b) * k.ids2;
@@ -339,41 +364,55 @@ fn nematic_point(c: &Coefficients, k: &Stencil, q1: [f64; 5], q2: [f64; 5], edev
     )
 }
 
-/// Displacement rates at one point from pass-A values.
+/// Force balance at one point (docs/model.md §3): `u̇, v̇` from `div N`,
+/// `ẇ` from bending `−D Δ_h Δ_h w`, the flux `div(N·∇w)`, the hoop term
+/// `N_ss/R` and `p`, from pass-A values at the neighbours each derivative
+/// needs: `n_zz`, `flux_z` at `[north, south]`; `n_ss` at `[east, west,
+/// centre]`; `flux_s` at `[east, west]`; `n_zs` at `[north, south, east,
+/// west]`; `lap_w` at all five.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // one stencil neighbourhood per input field
-fn displacement_point(
+fn force_balance(
     c: &Coefficients,
     k: &Stencil,
-    nzz_ns: [f64; 2],
-    nss_ewc: [f64; 3],
-    nzs_nsew: [f64; 4],
-    fz_ns: [f64; 2],
-    fs_ew: [f64; 2],
-    lw: [f64; 5],
+    n_zz: [f64; 2],
+    n_ss: [f64; 3],
+    n_zs: [f64; 4],
+    flux_z: [f64; 2],
+    flux_s: [f64; 2],
+    lap_w: [f64; 5],
 ) -> (f64, f64, f64) {
-    let ru = ((nzz_ns[0] - nzz_ns[1]) * k.i2dz + (nzs_nsew[2] - nzs_nsew[3]) * k.i2ds) * c.inv_eta;
-    let rv = ((nzs_nsew[0] - nzs_nsew[1]) * k.i2dz + (nss_ewc[0] - nss_ewc[1]) * k.i2ds) * c.inv_eta;
-    let bil = (lw[0] + lw[1] - 2.0 * lw[4]) * k.idz2 + (lw[2] + lw[3] - 2.0 * lw[4]) * k.ids2;
-    let div_flux = (fz_ns[0] - fz_ns[1]) * k.i2dz + (fs_ew[0] - fs_ew[1]) * k.i2ds;
-    let rw = (-c.d * bil + div_flux + nss_ewc[2] * c.inv_r + c.p) * c.inv_gamma;
+    let (north, south, east, west, centre) = (0, 1, 2, 3, 4);
+    // n_zz: [north, south]; n_ss: [east, west, centre]; flux_z: [north,
+    // south]; flux_s: [east, west] (only the neighbours each derivative needs).
+    let (n_ss_east, n_ss_west, n_ss_centre) = (n_ss[0], n_ss[1], n_ss[2]);
+    let (flux_s_east, flux_s_west) = (flux_s[0], flux_s[1]);
+    // η u̇ = D_z N_zz + D_s N_zs
+    let ru = ((n_zz[north] - n_zz[south]) * k.i2dz + (n_zs[east] - n_zs[west]) * k.i2ds) * c.inv_eta;
+    // η v̇ = D_z N_zs + D_s N_ss
+    let rv = ((n_zs[north] - n_zs[south]) * k.i2dz + (n_ss_east - n_ss_west) * k.i2ds) * c.inv_eta;
+    // γ ẇ = −D Δ_h(Δ_h w) + D_z(N·∇w)_z + D_s(N·∇w)_s + N_ss/R + p
+    let bilaplacian_w = (lap_w[north] + lap_w[south] - 2.0 * lap_w[centre]) * k.idz2
+        + (lap_w[east] + lap_w[west] - 2.0 * lap_w[centre]) * k.ids2;
+    let div_flux = (flux_z[north] - flux_z[south]) * k.i2dz + (flux_s_east - flux_s_west) * k.i2ds;
+    let rw = (-c.d * bilaplacian_w + div_flux + n_ss_centre * c.inv_r + c.p) * c.inv_gamma;
     (ru, rv, rw)
 }
 
-/// [`stress_point`] at column `j` of row-triples `[u, v, w]`, its west and
+/// [`stress_resultants`] at column `j` of row-triples `[u, v, w]`, its west and
 /// east neighbours `jm`, `jp` given (the wrapped columns). A function, not a
 /// closure, so that it is inlined into the vectorised strip: as closures the
 /// two wrapped columns of each row were out-of-line calls, ~2.5 % of a
 /// paper-scale run (`perf`).
 #[inline(always)]
-fn stress_at(
+fn stress_resultants_at(
     c: &Coefficients,
     k: &Stencil,
     [u, v, w]: [&Rows3; 3],
     [q1, q2]: [&[f64]; 2],
     [j, jm, jp]: [usize; 3],
 ) -> StressPoint {
-    stress_point(
+    stress_resultants(
         c,
         k,
         [u.p[j], u.m[j], u.c[jp], u.c[jm]],
@@ -384,16 +423,16 @@ fn stress_at(
     )
 }
 
-/// [`nematic_point`] at a wrapped column (see [`stress_at`]).
+/// [`nematic_relaxation`] at a wrapped column (see [`stress_resultants_at`]).
 #[inline(always)]
-fn nematic_at(
+fn nematic_relaxation_at(
     c: &Coefficients,
     k: &Stencil,
     [a, b]: [&Rows3; 2],
     [j, jm, jp]: [usize; 3],
     [edev, ezs]: [f64; 2],
 ) -> (f64, f64) {
-    nematic_point(
+    nematic_relaxation(
         c,
         k,
         [a.p[j], a.m[j], a.c[jp], a.c[jm], a.c[j]],
@@ -403,12 +442,12 @@ fn nematic_at(
     )
 }
 
-/// [`displacement_point`] at a wrapped column from the pass-A rows
-/// `[nzz, nss, nzs, fz, fs, Δ_h w]` (see [`stress_at`]).
+/// [`force_balance`] at a wrapped column from the pass-A rows
+/// `[nzz, nss, nzs, fz, fs, Δ_h w]` (see [`stress_resultants_at`]).
 #[inline(always)]
-fn displacement_at(c: &Coefficients, k: &Stencil, pa: [&Rows3; 6], [j, jm, jp]: [usize; 3]) -> (f64, f64, f64) {
+fn force_balance_at(c: &Coefficients, k: &Stencil, pa: [&Rows3; 6], [j, jm, jp]: [usize; 3]) -> (f64, f64, f64) {
     let [nzz, nss, nzs, fz, fs, lw] = pa;
-    displacement_point(
+    force_balance(
         c,
         k,
         [nzz.p[j], nzz.m[j]],
@@ -580,8 +619,8 @@ impl Rhs {
             (o_fs[j], o_lw[j], edev[j], ezs_row[j]) = (r.fs, r.lapw, r.edev, r.ezs);
         };
         let q = [q1c, q2c];
-        put(0, stress_at(&c, &k, [u, v, w], q, [0, ns - 1, 1]));
-        put(ns - 1, stress_at(&c, &k, [u, v, w], q, [ns - 1, ns - 2, 0]));
+        put(0, stress_resultants_at(&c, &k, [u, v, w], q, [0, ns - 1, 1]));
+        put(ns - 1, stress_resultants_at(&c, &k, [u, v, w], q, [ns - 1, ns - 2, 0]));
         let n = ns - 2;
         let (up, um, ue, uw) = (&u.p[1..=n], &u.m[1..=n], &u.c[2..], &u.c[..n]);
         let (vp, vm, ve, vw) = (&v.p[1..=n], &v.m[1..=n], &v.c[2..], &v.c[..n]);
@@ -590,21 +629,21 @@ impl Rhs {
         let (a_zz, a_ss, a_zs) = (&mut o_zz[1..=n], &mut o_ss[1..=n], &mut o_zs[1..=n]);
         let (a_fz, a_fs, a_lw) = (&mut o_fz[1..=n], &mut o_fs[1..=n], &mut o_lw[1..=n]);
         let (a_ed, a_ez) = (&mut edev[1..=n], &mut ezs_row[1..=n]);
-        stress_row(
+        stress_resultants_row(
             &c, &k, up, um, ue, uw, vp, vm, ve, vw, wp, wm, we, ww, wc, q1, q2, a_zz, a_ss, a_zs, a_fz, a_fs, a_lw,
             a_ed, a_ez,
         );
         if own {
             let [_, _, _, rq1, rq2] = &mut sc.r;
             let e = |j: usize| [edev[j], ezs_row[j]];
-            (rq1[0], rq2[0]) = nematic_at(&c, &k, [q1r, q2r], [0, ns - 1, 1], e(0));
-            (rq1[ns - 1], rq2[ns - 1]) = nematic_at(&c, &k, [q1r, q2r], [ns - 1, ns - 2, 0], e(ns - 1));
+            (rq1[0], rq2[0]) = nematic_relaxation_at(&c, &k, [q1r, q2r], [0, ns - 1, 1], e(0));
+            (rq1[ns - 1], rq2[ns - 1]) = nematic_relaxation_at(&c, &k, [q1r, q2r], [ns - 1, ns - 2, 0], e(ns - 1));
             let (ap, am, ae, aw, ac) = (&q1r.p[1..=n], &q1r.m[1..=n], &q1r.c[2..], &q1r.c[..n], &q1r.c[1..=n]);
             let (bp, bm, be, bw, bc) = (&q2r.p[1..=n], &q2r.m[1..=n], &q2r.c[2..], &q2r.c[..n], &q2r.c[1..=n]);
             let (ed, ez) = (&edev[1..=n], &ezs_row[1..=n]);
             let (o1, o2) = (&mut rq1[1..=n], &mut rq2[1..=n]);
             for j in 0..n {
-                (o1[j], o2[j]) = nematic_point(
+                (o1[j], o2[j]) = nematic_relaxation(
                     &c,
                     &k,
                     [ap[j], am[j], ae[j], aw[j], ac[j]],
@@ -635,8 +674,8 @@ impl Rhs {
         );
         let [ru, rv, rw, _, _] = &mut sc.r;
         let pa = [&nzz, &nss, &nzs, &fz, &fs, &lw];
-        (ru[0], rv[0], rw[0]) = displacement_at(&c, &k, pa, [0, ns - 1, 1]);
-        (ru[ns - 1], rv[ns - 1], rw[ns - 1]) = displacement_at(&c, &k, pa, [ns - 1, ns - 2, 0]);
+        (ru[0], rv[0], rw[0]) = force_balance_at(&c, &k, pa, [0, ns - 1, 1]);
+        (ru[ns - 1], rv[ns - 1], rw[ns - 1]) = force_balance_at(&c, &k, pa, [ns - 1, ns - 2, 0]);
         let n = ns - 2;
         let (zzp, zzm) = (&nzz.p[1..=n], &nzz.m[1..=n]);
         let (sse, ssw, ssc) = (&nss.c[2..], &nss.c[..n], &nss.c[1..=n]);
@@ -646,7 +685,7 @@ impl Rhs {
         let (lp, lm, le, lwst, lc) = (&lw.p[1..=n], &lw.m[1..=n], &lw.c[2..], &lw.c[..n], &lw.c[1..=n]);
         let (ou, ov, ow) = (&mut ru[1..=n], &mut rv[1..=n], &mut rw[1..=n]);
         for j in 0..n {
-            (ou[j], ov[j], ow[j]) = displacement_point(
+            (ou[j], ov[j], ow[j]) = force_balance(
                 &c,
                 &k,
                 [zzp[j], zzm[j]],
