@@ -2,8 +2,10 @@
 //! stationary diamonds, oscillating, travelling wave, rotating, domain
 //! mosaic, or other — each with the numbers that decided it.
 //!
-//! Decision order, each step with the thresholds of [`Thresholds`]
-//! (documented with their reasons in docs/classifier.md):
+//! Decision order, each step one rule function tried in the order of
+//! `RULES` (the first that decides names the state), with the thresholds of
+//! [`Thresholds`] (each field documents its unit and reason; docs/classifier.md
+//! has the same in prose):
 //! 1. **stable** if the perturbation dies away: rms `w` ends no higher than
 //!    it started and still falls by more than `still_decaying` over the
 //!    analysed window (the last `analysed_fraction` of the run).

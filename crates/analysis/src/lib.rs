@@ -1,6 +1,7 @@
 //! Analysis of simulation runs: pure functions of the
 //! arrays a run file holds — fields `[nz, ns]` in row-major order with `z`
-//! along rows, series sampled at the series times, and lines along `z` — that
+//! along rows, series sampled at the series times, kymograph lines along
+//! `z` and `s`, and the director's long waves at every series row — that
 //! turn a run into the quantities the paper's panels show. Each is tested on
 //! synthetic fields with a known answer (`tests/synthetic.rs`).
 //!

@@ -1,7 +1,7 @@
 //! The deformed cylinder with director glyphs (Fig. 1a–c mode renders and
 //! the Fig. 2a snapshot): the surface `r = R − ε w` (w positive inward,
 //! docs/model.md §1), rotated to an oblique view, projected orthographically and
-//! rasterised per pixel with a depth buffer ([`crate::raster3d`]), coloured
+//! rasterised per pixel with a depth buffer (`raster3d`), coloured
 //! by `w` and shaded in lightness only; director glyphs `cos ψ ẑ + sin ψ θ̂`
 //! are short segments on top, cut where the surface hides them.
 

@@ -252,7 +252,7 @@ pub struct SetText {
     pub text: String,
     /// The text's own size (its largest span).
     pub points: f64,
-    /// Its smallest span: a subscript ([`subscripts`]) is set smaller.
+    /// Its smallest span: a subscript (`subscripts`) is set smaller.
     pub smallest_points: f64,
     pub rect: [f32; 4],
 }

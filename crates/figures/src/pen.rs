@@ -10,7 +10,7 @@ use std::cell::RefCell;
 /// How a figure is dressed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Style {
-    /// For a journal: sized in inches at [`PAPER_DPI`], fonts 7–9 pt, no
+    /// For a journal: sized in inches at `PAPER_DPI`, fonts 7–9 pt, no
     /// notes under the drawing (parameters and hashes stay in the file's
     /// metadata), legends outside the data.
     Paper,

@@ -1,17 +1,21 @@
-//! The layout of every result file, one typed struct per kind, written and
-//! read here and nowhere else: the pipeline, the
-//! figures, the fixtures and the ParaView view all go through these types,
-//! so a dataset's name, shape, type, `long_name` and `units` are said once.
+//! The layout of every result file, one typed struct per kind: the
+//! pipeline, the figures and the fixtures write and read results through
+//! these types, so a dataset's name, shape, type, `long_name` and `units`
+//! are said once. (The ParaView view, a file derived from a result, is
+//! written by `xtask::xdmf`; tests read files with h5py and hdf5 directly
+//! to check what these types write.)
 //!
-//! Format 3 ([`store::FORMAT_VERSION`]) is self-describing: every dataset
-//! has `long_name` and `units`, `/fields/*` and the series and lines carry
-//! HDF5 dimension scales (`/time`, `/grid/z`, `/grid/s`, `/series/time`),
-//! counts are integers and flags HDF5 booleans. The readers take formats 1
-//! and 2 as well (counts stored as `f64`, `git_dirty` a string, the
-//! sentinels `tolerance = −1` and `resumed_from_step = −1`), so a cache
-//! computed before needs no recomputation; `tests/format2.rs` reads the
-//! files of `tests/fixtures/format2/`, written by the format-2 code, and
-//! compares them with the same runs written now.
+//! Results are self-describing: every dataset has `long_name` and `units`,
+//! each group holds its own coordinates as HDF5 dimension scales
+//! (`/fields/{time,z,s}`, `/series/time`, `/lines/{time,z,s}`,
+//! `/modes/{time,m,n}`; format 5, [`store::FORMAT_VERSION`]), counts are
+//! integers and flags HDF5 booleans. The readers take every earlier format
+//! too (formats 1–2: counts stored as `f64`, `git_dirty` a string, the
+//! sentinels `tolerance = −1` and `resumed_from_step = −1`; formats 1–4:
+//! the frames' times at the root), so a cache computed before needs no
+//! recomputation; `tests/self_describing.rs` reads the files of
+//! `tests/fixtures/format2/`, written by the format-2 code, and compares
+//! them with the same runs written now.
 //!
 //! Units are the model's own (docs/model.md §4; [`UNITS_CONVENTION`]).
 
