@@ -5,7 +5,9 @@
 //! unstable) as in the paper.
 
 use crate::pen::{ChartLayout, Raster, Rect};
-use crate::style::{draw_err as err, legend_height, legend_strip, titled, wrap, LegendEntry, Sizes, Swatch, FONT};
+use crate::style::{
+    draw_err as err, legend_height, legend_strip, titled, wrap, Chart, LegendEntry, Sizes, Swatch, FONT,
+};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -86,6 +88,209 @@ pub(crate) fn tick_label(x: f64) -> String {
     s.replace('-', "−")
 }
 
+/// Rings every `step` of `|ζ|`, spokes every 30° labelled just outside the
+/// rim, and the rim itself.
+fn draw_polar_grid<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    left: &DrawingArea<DB, Shift>,
+    r_max: f64,
+    lim: f64,
+    step: f64,
+    sz: &Sizes,
+) -> Result<(), String> {
+    let grid_style = WHITE.mix(0.45).stroke_width(1);
+    let mut r = step;
+    while r <= r_max * (1.0 + 1e-9) {
+        let ring: Vec<(f64, f64)> = (0..=360).map(|d| polar(r, (d as f64).to_radians())).collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(ring, grid_style)))
+            .map_err(err)?;
+        r += step;
+    }
+    for d in (0..360).step_by(30) {
+        let t = (d as f64).to_radians();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, 0.0), polar(r_max, t)],
+                grid_style,
+            )))
+            .map_err(err)?;
+        let anchor = Pos::new(HPos::Center, VPos::Center);
+        // The angular axis says what it is once, at the top where the
+        // label has room: the director angle ψ.
+        let label = if d == 90 {
+            format!("ψ = {d}°")
+        } else {
+            format!("{d}°")
+        };
+        let font = (FONT, sz.tick).into_font();
+        // The label's centre sits out from the rim by half its extent
+        // along the spoke plus a gap, so that a wide label ("150°") at
+        // the sides clears the circle as a short one does at the top.
+        let (tw, th) = left
+            .estimate_text_size(&label, &TextStyle::from(font.clone()))
+            .map_err(err)?;
+        let per_px = 2.0 * lim / f64::from(chart.plotting_area().dim_in_pixel().0.max(1));
+        let half_extent = 0.5 * (f64::from(tw) * t.cos().abs() + f64::from(th) * t.sin().abs());
+        let (x, y) = polar(r_max + per_px * (half_extent + f64::from(sz.tick) * 0.3), t);
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label,
+                (x, y),
+                font.color(&BLACK).pos(anchor),
+            )))
+            .map_err(err)?;
+    }
+    let outline: Vec<(f64, f64)> = (0..=720).map(|d| polar(r_max, (d as f64 * 0.5).to_radians())).collect();
+    chart
+        .draw_series(std::iter::once(PathElement::new(outline, BLACK.stroke_width(2))))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// Ring labels in white along ψ = −45°, which lies in the unstable region
+/// between the lobes of both maps (there the onset is zero for either
+/// sign): readable without a box hiding the map. The outermost ring's label
+/// lies outside the disc, on white, and names the axis.
+fn draw_ring_labels<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    r_max: f64,
+    step: f64,
+    sz: &Sizes,
+) -> Result<(), String> {
+    let mut r = step;
+    let label_dir = -std::f64::consts::FRAC_PI_4;
+    while r <= r_max * (1.0 + 1e-9) {
+        let outermost = r + step > r_max * (1.0 + 1e-9);
+        chart
+            .draw_series(std::iter::once(Text::new(
+                if outermost {
+                    format!("|ζ|/E = {}", tick_label(r))
+                } else {
+                    tick_label(r)
+                },
+                polar(r, label_dir),
+                (FONT, sz.tick)
+                    .into_font()
+                    .color(if outermost { &BLACK } else { &WHITE })
+                    .pos(Pos::new(HPos::Left, VPos::Top)),
+            )))
+            .map_err(err)?;
+        r += step;
+    }
+    Ok(())
+}
+
+impl PolarMap {
+    /// The annotated style's footer lines under the map, wrapped to its width.
+    fn draw_footer<DB: DrawingBackend>(
+        &self,
+        below: &DrawingArea<DB, Shift>,
+        lw: u32,
+        sz: &Sizes,
+    ) -> Result<(), String> {
+        let font = (FONT, sz.legend).into_font();
+        let lines: Vec<String> = self
+            .footer
+            .iter()
+            .flat_map(|l| wrap(below, l, &font.clone().into(), lw.saturating_sub(4 * sz.legend)))
+            .collect();
+        for (k, line) in lines.iter().enumerate() {
+            below
+                .draw(&Text::new(
+                    line.clone(),
+                    (sz.legend as i32 * 2, (k as u32 * (sz.legend + 8)) as i32),
+                    font.clone(),
+                ))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// The numerical onset (white), eq. (15) (dashed black) and the runs'
+    /// own onset when given (dotted).
+    fn draw_onsets<DB: DrawingBackend>(&self, chart: &mut Chart<'_, DB>, sz: &Sizes) -> Result<(), String> {
+        for seg in self.curve_segments(|k| Some(self.onset_numeric[k])) {
+            chart
+                .draw_series(LineSeries::new(seg, WHITE.stroke_width(sz.line + 1)))
+                .map_err(err)?;
+        }
+        for seg in self.curve_segments(|k| self.onset_closed_form[k]) {
+            chart
+                .draw_series(DashedLineSeries::new(seg, 10, 7, BLACK.stroke_width(sz.line)))
+                .map_err(err)?;
+        }
+        if let Some((b, _)) = &self.runs_boundary {
+            for seg in self.curve_segments(|k| b[k]) {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        seg,
+                        4,
+                        5,
+                        RUNS_BOUNDARY.stroke_width(sz.line + 1),
+                    ))
+                    .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The nonlinear runs (squares unstable, circles stable: small and
+    /// outlined thinly, so neighbours near the origin stay apart) and the
+    /// labelled points; their pixel positions, for the legend check.
+    fn draw_markers<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        r_max: f64,
+        sz: &Sizes,
+    ) -> Result<Vec<(i32, i32)>, String> {
+        let ms = (sz.tick as i32 * 2) / 7;
+        let outline = sz.line.clamp(1, 2);
+        let mut points = vec![];
+        for m in &self.simulations {
+            if m.zeta_abs > r_max {
+                continue;
+            }
+            let c = polar(m.zeta_abs, m.psi);
+            points.push(chart.backend_coord(&c));
+            if m.unstable {
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at(c)
+                            + Rectangle::new([(-ms, -ms), (ms, ms)], WHITE.filled())
+                            + Rectangle::new([(-ms, -ms), (ms, ms)], BLACK.stroke_width(outline)),
+                    ))
+                    .map_err(err)?;
+            } else {
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at(c)
+                            + Circle::new((0, 0), ms, WHITE.filled())
+                            + Circle::new((0, 0), ms, BLACK.stroke_width(outline)),
+                    ))
+                    .map_err(err)?;
+            }
+        }
+        for p in &self.points {
+            let c = polar(p.zeta_abs, p.psi);
+            points.push(chart.backend_coord(&c));
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(c)
+                        + Circle::new((0, 0), ms, RGBColor(0xff, 0xd7, 0x00).filled())
+                        + Circle::new((0, 0), ms, BLACK.stroke_width(2))
+                        + Text::new(
+                            p.label.clone(),
+                            (ms + 4, -(sz.label as i32)),
+                            (FONT, sz.label).into_font().color(&BLACK),
+                        ),
+                ))
+                .map_err(err)?;
+        }
+        Ok(points)
+    }
+}
+
 impl PolarMap {
     fn zeta_max(&self) -> f64 {
         let n = self.zeta_abs.len() as f64;
@@ -148,21 +353,7 @@ impl Drawing for PolarMap {
         let (left, below) = left.split_vertically(side);
         let left = left.margin(0, 0, (lw - side) / 2, (lw - side) / 2);
         if !pen.paper() {
-            let font = (FONT, sz.legend).into_font();
-            let lines: Vec<String> = self
-                .footer
-                .iter()
-                .flat_map(|l| wrap(&below, l, &font.clone().into(), lw.saturating_sub(4 * sz.legend)))
-                .collect();
-            for (k, line) in lines.iter().enumerate() {
-                below
-                    .draw(&Text::new(
-                        line.clone(),
-                        (sz.legend as i32 * 2, (k as u32 * (sz.legend + 8)) as i32),
-                        font.clone(),
-                    ))
-                    .map_err(err)?;
-            }
+            self.draw_footer(&below, lw, &sz)?;
         }
         let r_max = self.zeta_max();
         let lim = r_max * 1.16;
@@ -175,154 +366,11 @@ impl Drawing for PolarMap {
         // lookup per pixel, no seams between thin sectors near the origin
         // (vector sectors showed them once anti-aliased), and a small file.
         pen.raster(self.fill_raster(chart.plotting_area(), lim));
-        // Polar grid: rings with labels along ψ = 0, spokes every 30°.
-        let grid_style = WHITE.mix(0.45).stroke_width(1);
         let step = ring_step(r_max);
-        let mut r = step;
-        while r <= r_max * (1.0 + 1e-9) {
-            let ring: Vec<(f64, f64)> = (0..=360).map(|d| polar(r, (d as f64).to_radians())).collect();
-            chart
-                .draw_series(std::iter::once(PathElement::new(ring, grid_style)))
-                .map_err(err)?;
-            r += step;
-        }
-        for d in (0..360).step_by(30) {
-            let t = (d as f64).to_radians();
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(0.0, 0.0), polar(r_max, t)],
-                    grid_style,
-                )))
-                .map_err(err)?;
-            let anchor = Pos::new(HPos::Center, VPos::Center);
-            // The angular axis says what it is once, at the top where the
-            // label has room: the director angle ψ.
-            let label = if d == 90 {
-                format!("ψ = {d}°")
-            } else {
-                format!("{d}°")
-            };
-            let font = (FONT, sz.tick).into_font();
-            // The label's centre sits out from the rim by half its extent
-            // along the spoke plus a gap, so that a wide label ("150°") at
-            // the sides clears the circle as a short one does at the top.
-            let (tw, th) = left
-                .estimate_text_size(&label, &TextStyle::from(font.clone()))
-                .map_err(err)?;
-            let per_px = 2.0 * lim / f64::from(chart.plotting_area().dim_in_pixel().0.max(1));
-            let half_extent = 0.5 * (f64::from(tw) * t.cos().abs() + f64::from(th) * t.sin().abs());
-            let (x, y) = polar(r_max + per_px * (half_extent + f64::from(sz.tick) * 0.3), t);
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    label,
-                    (x, y),
-                    font.color(&BLACK).pos(anchor),
-                )))
-                .map_err(err)?;
-        }
-        let outline: Vec<(f64, f64)> = (0..=720).map(|d| polar(r_max, (d as f64 * 0.5).to_radians())).collect();
-        chart
-            .draw_series(std::iter::once(PathElement::new(outline, BLACK.stroke_width(2))))
-            .map_err(err)?;
-
-        // Onset curves.
-        let numeric = self.curve_segments(|k| Some(self.onset_numeric[k]));
-        for seg in numeric {
-            chart
-                .draw_series(LineSeries::new(seg, WHITE.stroke_width(sz.line + 1)))
-                .map_err(err)?;
-        }
-        let closed = self.curve_segments(|k| self.onset_closed_form[k]);
-        for seg in closed {
-            chart
-                .draw_series(DashedLineSeries::new(seg, 10, 7, BLACK.stroke_width(sz.line)))
-                .map_err(err)?;
-        }
-
-        if let Some((b, _)) = &self.runs_boundary {
-            for seg in self.curve_segments(|k| b[k]) {
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        seg,
-                        4,
-                        5,
-                        RUNS_BOUNDARY.stroke_width(sz.line + 1),
-                    ))
-                    .map_err(err)?;
-            }
-        }
-
-        // Ring labels in white along ψ = −45°, which lies in the unstable
-        // region between the lobes of both maps (there the onset is zero
-        // for either sign): readable without a box hiding the map.
-        let mut r = step;
-        let label_dir = -std::f64::consts::FRAC_PI_4;
-        while r <= r_max * (1.0 + 1e-9) {
-            // The outermost ring's label lies outside the disc, on white.
-            let outermost = r + step > r_max * (1.0 + 1e-9);
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    if outermost {
-                        format!("|ζ|/E = {}", tick_label(r))
-                    } else {
-                        tick_label(r)
-                    },
-                    polar(r, label_dir),
-                    (FONT, sz.tick)
-                        .into_font()
-                        .color(if outermost { &BLACK } else { &WHITE })
-                        .pos(Pos::new(HPos::Left, VPos::Top)),
-                )))
-                .map_err(err)?;
-            r += step;
-        }
-
-        // Nonlinear simulation markers: small and outlined thinly, so
-        // neighbours near the origin stay apart.
-        let ms = (sz.tick as i32 * 2) / 7;
-        let outline = sz.line.clamp(1, 2);
-        let mut points = vec![];
-        for m in &self.simulations {
-            if m.zeta_abs > r_max {
-                continue;
-            }
-            let c = polar(m.zeta_abs, m.psi);
-            points.push(chart.backend_coord(&c));
-            if m.unstable {
-                chart
-                    .draw_series(std::iter::once(
-                        EmptyElement::at(c)
-                            + Rectangle::new([(-ms, -ms), (ms, ms)], WHITE.filled())
-                            + Rectangle::new([(-ms, -ms), (ms, ms)], BLACK.stroke_width(outline)),
-                    ))
-                    .map_err(err)?;
-            } else {
-                chart
-                    .draw_series(std::iter::once(
-                        EmptyElement::at(c)
-                            + Circle::new((0, 0), ms, WHITE.filled())
-                            + Circle::new((0, 0), ms, BLACK.stroke_width(outline)),
-                    ))
-                    .map_err(err)?;
-            }
-        }
-        // Labelled points.
-        for p in &self.points {
-            let c = polar(p.zeta_abs, p.psi);
-            points.push(chart.backend_coord(&c));
-            chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at(c)
-                        + Circle::new((0, 0), ms, RGBColor(0xff, 0xd7, 0x00).filled())
-                        + Circle::new((0, 0), ms, BLACK.stroke_width(2))
-                        + Text::new(
-                            p.label.clone(),
-                            (ms + 4, -(sz.label as i32)),
-                            (FONT, sz.label).into_font().color(&BLACK),
-                        ),
-                ))
-                .map_err(err)?;
-        }
+        draw_polar_grid(&mut chart, &left, r_max, lim, step, &sz)?;
+        self.draw_onsets(&mut chart, &sz)?;
+        draw_ring_labels(&mut chart, r_max, step, &sz)?;
+        let points = self.draw_markers(&mut chart, r_max, &sz)?;
 
         if pen.paper() {
             let legend = legend_strip(&right, &entries, &sz)?;

@@ -8,7 +8,7 @@
 //! paper's named points are boxed.
 
 use crate::pen::{ChartLayout, Rect};
-use crate::style::{draw_err as err, framed, legend_height, legend_strip, LegendEntry, Swatch, FONT};
+use crate::style::{draw_err as err, framed, legend_height, legend_strip, Chart, LegendEntry, Sizes, Swatch, FONT};
 use crate::Drawing;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -155,6 +155,33 @@ impl Drawing for StateDiagram {
             })
             .map(|p| chart.backend_coord(&p))
             .collect();
+        self.draw_cells(&mut chart, &at, &sz)?;
+        if pen.paper() {
+            let rect = legend_strip(&legend, &entries, &sz)?;
+            pen.chart(ChartLayout {
+                legend: Some(rect),
+                points,
+            });
+            return Ok(());
+        }
+        pen.chart(ChartLayout {
+            legend: Some(Rect::of_area(&legend)),
+            points,
+        });
+        self.draw_side_legend(&legend, &present, &font, &sz)
+    }
+}
+
+impl StateDiagram {
+    /// Each cell's bands (one per state, width by its share of the runs),
+    /// their marks, the cell's outline and, for a named point, a heavy
+    /// frame and its name.
+    fn draw_cells<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        at: &dyn Fn(&StateCell) -> (f64, f64),
+        sz: &Sizes,
+    ) -> Result<(), String> {
         let cell_px = {
             let (a, b) = (
                 chart.backend_coord(&(0.0, 0.0)),
@@ -226,18 +253,18 @@ impl Drawing for StateDiagram {
                     .map_err(err)?;
             }
         }
-        if pen.paper() {
-            let rect = legend_strip(&legend, &entries, &sz)?;
-            pen.chart(ChartLayout {
-                legend: Some(rect),
-                points,
-            });
-            return Ok(());
-        }
-        pen.chart(ChartLayout {
-            legend: Some(Rect::of_area(&legend)),
-            points,
-        });
+        Ok(())
+    }
+
+    /// The annotated style's legend beside the diagram: the run count, then
+    /// a swatch and a label per state present.
+    fn draw_side_legend<DB: DrawingBackend>(
+        &self,
+        legend: &DrawingArea<DB, Shift>,
+        present: &[(usize, String)],
+        font: &FontDesc<'_>,
+        sz: &Sizes,
+    ) -> Result<(), String> {
         let y_step = (sz.tick as f64 * 1.7) as i32;
         let runs: usize = self.totals().iter().sum();
         legend
@@ -247,9 +274,9 @@ impl Drawing for StateDiagram {
                 font.clone(),
             ))
             .map_err(err)?;
-        for (row, (k, text)) in present.into_iter().enumerate() {
+        for (row, (k, text)) in present.iter().enumerate() {
             let y = sz.label as i32 * 2 + row as i32 * y_step;
-            let col = self.categories[k].rgb();
+            let col = self.categories[*k].rgb();
             for style in [col.filled(), BLACK.stroke_width(1)] {
                 legend
                     .draw(&Rectangle::new(
@@ -259,7 +286,7 @@ impl Drawing for StateDiagram {
                     .map_err(err)?;
             }
             legend
-                .draw(&Text::new(text, (18 + sz.tick as i32, y), font.clone()))
+                .draw(&Text::new(text.as_str(), (18 + sz.tick as i32, y), font.clone()))
                 .map_err(err)?;
         }
         Ok(())

@@ -272,7 +272,7 @@ pub(crate) fn framed<DB: plotters::prelude::DrawingBackend>(
     Ok((body, sz))
 }
 
-type Chart<'a, DB> = plotters::prelude::ChartContext<
+pub(crate) type Chart<'a, DB> = plotters::prelude::ChartContext<
     'a,
     DB,
     plotters::prelude::Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
