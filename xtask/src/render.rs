@@ -10,7 +10,7 @@ use store::Store;
 
 /// Bumped when drawing code changes what a figure looks like, so that clean
 /// checkouts redraw figures cached by an older version.
-pub const FIGURE_CODE_VERSION: u32 = 7;
+pub const FIGURE_CODE_VERSION: u32 = 8;
 
 /// Digest of everything a figure depends on. In a checkout with uncommitted
 /// changes the code itself may differ from any commit, so the key is unique

@@ -207,11 +207,13 @@ impl StateDiagram {
                     .map_err(err)?;
                 // The mark, in black or white by the band's luminance, in
                 // the tick font or smaller so that it fits a narrow band (a
-                // third of a cell for one run of three).
+                // third of a cell for one run of three), but never under
+                // 7 pt: a band too narrow for that is told by its colour
+                // and the legend's counts.
                 let band_px = cell_px as f64 * dx / (2.0 * HALF);
                 let chars = cat.mark.chars().count().max(1) as f64;
                 let size = (sz.tick as f64).min(band_px / (0.7 * chars + 0.4)).floor() as u32;
-                if size >= 7 {
+                if size >= sz.min_text {
                     let [r, g, b] = cat.colour;
                     let luma = 0.2126 * r as f64 + 0.7152 * g as f64 + 0.0722 * b as f64;
                     let ink = if luma < 110.0 { WHITE } else { BLACK };
@@ -332,6 +334,30 @@ mod tests {
         let d = diagram(&[[2, 0, 0], [0, 0, 1]]);
         let names: Vec<String> = d.legend().into_iter().map(|(_, t)| t).collect();
         assert_eq!(names, vec!["A a (2)".to_string(), "C c (1)".to_string()]);
+    }
+
+    /// A cell split among three states keeps every text at 7 pt or more in
+    /// both styles: a mark that would be set smaller in its narrow band is
+    /// left out (it was drawn down to 7 px, 1.4 pt at print size).
+    #[test]
+    fn marks_in_narrow_bands_are_never_under_seven_points() {
+        let mut d = diagram(&[[1, 1, 1], [3, 0, 0], [0, 2, 1]]);
+        // The annotated size the state diagrams are drawn at.
+        (d.width, d.height) = (1500, 1100);
+        for c in &mut d.categories {
+            c.mark = format!("{}w", c.mark);
+        }
+        for style in [crate::Style::Paper, crate::Style::Annotated] {
+            let r = crate::output::render(&d, &crate::FigureMeta::default(), style).unwrap();
+            let set = crate::output::set_text(&r.svg).unwrap();
+            assert!(
+                set.iter().any(|t| t.text == "Aw"),
+                "{style:?}: the whole cell's mark is drawn"
+            );
+            for t in set {
+                assert!(t.points >= 7.0 - 1e-6, "{style:?}: {:?} at {:.2} pt", t.text, t.points);
+            }
+        }
     }
 
     /// Uneven levels become evenly spaced categories, in order.

@@ -28,6 +28,9 @@ pub(crate) struct Sizes {
     pub tick: u32,
     pub legend: u32,
     pub line: u32,
+    /// The smallest font that prints at 7 pt in this style: text that
+    /// would be set smaller (a mark in a narrow band) is left out instead.
+    pub min_text: u32,
 }
 
 /// Pixels of one typographic point at the paper style's resolution.
@@ -59,6 +62,7 @@ impl Sizes {
             tick: font_pt(7.0),
             legend: font_pt(7.0),
             line: pt(0.75),
+            min_text: font_pt(7.0),
         }
     }
 
@@ -78,6 +82,7 @@ impl Sizes {
             tick: s(0.022),
             legend: s(0.021),
             line: (width / 500).max(2),
+            min_text: (7.0 * PLOTTERS_SVG_FONT_SCALE * crate::pen::ANNOTATED_DPI / 72.0).ceil() as u32,
         }
     }
 }
