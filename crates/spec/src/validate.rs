@@ -362,17 +362,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
             "missing: expected \"stability-map\", \"spectrum\" or \"mode\"",
         )
     })?;
-    let h_prime = match l.h_prime {
-        Some(h) => {
-            for (k, given) in [("h", m.model.h), ("R", m.model.R), ("nu", m.model.nu)] {
-                if given.is_some() {
-                    return Err(c.err("linear.h_prime", format!("conflicts with model.{k}: give h' directly or through model.h, model.R and model.nu, not both")));
-                }
-            }
-            c.positive("linear.h_prime", h)?
-        }
-        None => params.h_prime(),
-    };
+    let h_prime = linear_h_prime(c, m, l, &params)?;
     let geometry = l.geometry.unwrap_or(Geometry::Cylinder);
     let shell = Shell { h_prime, q0, geometry };
     let modes = match l.modes.unwrap_or_default() {
@@ -409,30 +399,7 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
         }
     }
     match task {
-        LinearTask::Mode => {
-            let alpha_prime = l
-                .alpha_prime
-                .ok_or_else(|| c.err("linear.alpha_prime", "missing: a mode needs α' = αR ≥ 0"))?;
-            c.finite("linear.alpha_prime", alpha_prime)?;
-            if alpha_prime < 0.0 {
-                return Err(c.err(
-                    "linear.alpha_prime",
-                    format!("expected α' ≥ 0 (n carries the sign), got {alpha_prime}"),
-                ));
-            }
-            let n =
-                l.n.ok_or_else(|| c.err("linear.n", "missing: a mode needs an integer n"))?;
-            if alpha_prime == 0.0 && n == 0 {
-                return Err(c.err("linear.n", "α' = n = 0 is the uniform state, not a mode"));
-            }
-            Ok(RunSpec::LinearMode {
-                shell,
-                zeta: params.zeta_over_e(),
-                psi_deg: director_deg,
-                alpha_prime,
-                n,
-            })
-        }
+        LinearTask::Mode => linear_mode(c, l, shell, params.zeta_over_e(), director_deg),
         LinearTask::StabilityMap => {
             let Some(activity) = l.activity else {
                 return Err(c.err(
@@ -472,6 +439,48 @@ fn linear_spec(c: &Check, m: &Manifest, l: &LinearSection) -> Result<RunSpec, Ma
             })
         }
     }
+}
+
+/// `h' = h/(R√(12(1 − ν²)))` given directly (`linear.h_prime`) or through
+/// `model.h`, `model.R`, `model.nu`, never both.
+fn linear_h_prime(c: &Check, m: &Manifest, l: &LinearSection, params: &ModelParams) -> Result<f64, ManifestError> {
+    match l.h_prime {
+        Some(h) => {
+            for (k, given) in [("h", m.model.h), ("R", m.model.R), ("nu", m.model.nu)] {
+                if given.is_some() {
+                    return Err(c.err("linear.h_prime", format!("conflicts with model.{k}: give h' directly or through model.h, model.R and model.nu, not both")));
+                }
+            }
+            c.positive("linear.h_prime", h)
+        }
+        None => Ok(params.h_prime()),
+    }
+}
+
+/// One Fourier mode `(α', n)` of Fig. 1a–c.
+fn linear_mode(c: &Check, l: &LinearSection, shell: Shell, zeta: f64, psi_deg: f64) -> Result<RunSpec, ManifestError> {
+    let alpha_prime = l
+        .alpha_prime
+        .ok_or_else(|| c.err("linear.alpha_prime", "missing: a mode needs α' = αR ≥ 0"))?;
+    c.finite("linear.alpha_prime", alpha_prime)?;
+    if alpha_prime < 0.0 {
+        return Err(c.err(
+            "linear.alpha_prime",
+            format!("expected α' ≥ 0 (n carries the sign), got {alpha_prime}"),
+        ));
+    }
+    let n =
+        l.n.ok_or_else(|| c.err("linear.n", "missing: a mode needs an integer n"))?;
+    if alpha_prime == 0.0 && n == 0 {
+        return Err(c.err("linear.n", "α' = n = 0 is the uniform state, not a mode"));
+    }
+    Ok(RunSpec::LinearMode {
+        shell,
+        zeta,
+        psi_deg,
+        alpha_prime,
+        n,
+    })
 }
 
 /// Working memory of a simulation per grid point: the state, the next
@@ -627,6 +636,13 @@ pub(crate) fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -
             "only a polar-stability-map draws simulation markers",
         ));
     }
+    check_markers(&c, f)?;
+    check_kind_draws(&c, f.kind, specs)
+}
+
+/// `figure.markers`: each with the coordinates its figure kind plots (ψ on
+/// a map, λ on a state diagram), and the paper's state only on a diagram.
+fn check_markers(c: &Check, f: &FigureSection) -> Result<(), ManifestError> {
     for (i, mk) in f.markers.iter().enumerate() {
         c.finite(&format!("figure.markers[{i}].zeta"), mk.zeta)?;
         let (needed, other) = match f.kind {
@@ -659,7 +675,13 @@ pub(crate) fn check_figure(file: &Path, f: &FigureSection, specs: &[&RunSpec]) -
             c.word(&format!("figure.markers[{i}].paper"), state, &names)?;
         }
     }
-    match f.kind {
+    Ok(())
+}
+
+/// The figure kind against what the manifest resolves to: how many points
+/// of which kind it draws.
+fn check_kind_draws(c: &Check, kind: FigureKind, specs: &[&RunSpec]) -> Result<(), ManifestError> {
+    match kind {
         FigureKind::PolarStabilityMap => {
             if specs.len() != 1 || !matches!(specs[0], RunSpec::LinearStabilityMap { .. }) {
                 return Err(c.err("figure.kind", format!("\"polar-stability-map\" draws one linear stability-map result; this manifest resolves to {} point(s) of kind {}", specs.len(), specs.first().map_or("none", |s| s.kind()))));
