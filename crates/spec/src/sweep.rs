@@ -265,38 +265,7 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
                     list.ok_or_else(|| ManifestError::invalid(file, "sweep.labels", "expected a list of strings"))?,
                 );
             }
-            _ => {
-                let param = SWEEPABLE.iter().find(|s| s.name == key).ok_or_else(|| {
-                    let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.name).collect();
-                    ManifestError::invalid(
-                        file,
-                        format!("sweep.{key}"),
-                        format!(
-                            "not a sweepable parameter; expected `mode`, `labels` or one of {}",
-                            names.join(", ")
-                        ),
-                    )
-                })?;
-                let values = numbers(file, key, value)?;
-                if param.kind == ValueKind::Int {
-                    if let Some(v) = values.iter().find(|v| v.fract() != 0.0) {
-                        return Err(ManifestError::invalid(
-                            file,
-                            format!("sweep.{key}"),
-                            format!("`{key}` is an integer, got {v}"),
-                        ));
-                    }
-                    // A seed is unsigned; other integers are checked by validation.
-                    if let Some(v) = values.iter().find(|v| param.name == "seed" && **v < 0.0) {
-                        return Err(ManifestError::invalid(
-                            file,
-                            format!("sweep.{key}"),
-                            format!("a seed is a non-negative integer, got {v}"),
-                        ));
-                    }
-                }
-                axes.push(Axis { param, values });
-            }
+            _ => axes.push(axis(file, key, value)?),
         }
     }
     if axes.is_empty() {
@@ -345,6 +314,43 @@ pub fn parse(file: &Path, table: &toml::Table) -> Result<Sweep, ManifestError> {
         }
     }
     Ok(sweep)
+}
+
+/// One `sweep.<parameter> = [values]` axis: a sweepable parameter (a close
+/// name suggested for a typo), its values numbers, integers where the
+/// parameter is one, and seeds non-negative.
+fn axis(file: &Path, key: &str, value: &toml::Value) -> Result<Axis, ManifestError> {
+    let param = SWEEPABLE.iter().find(|s| s.name == key).ok_or_else(|| {
+        let names: Vec<&str> = SWEEPABLE.iter().map(|s| s.name).collect();
+        ManifestError::invalid(
+            file,
+            format!("sweep.{key}"),
+            format!(
+                "not a sweepable parameter; expected `mode`, `labels` or one of {}{}",
+                names.join(", "),
+                crate::suggest::did_you_mean(key, &names)
+            ),
+        )
+    })?;
+    let values = numbers(file, key, value)?;
+    if param.kind == ValueKind::Int {
+        if let Some(v) = values.iter().find(|v| v.fract() != 0.0) {
+            return Err(ManifestError::invalid(
+                file,
+                format!("sweep.{key}"),
+                format!("`{key}` is an integer, got {v}"),
+            ));
+        }
+        // A seed is unsigned; other integers are checked by validation.
+        if let Some(v) = values.iter().find(|v| param.name == "seed" && **v < 0.0) {
+            return Err(ManifestError::invalid(
+                file,
+                format!("sweep.{key}"),
+                format!("a seed is a non-negative integer, got {v}"),
+            ));
+        }
+    }
+    Ok(Axis { param, values })
 }
 
 impl Sweep {
