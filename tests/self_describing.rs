@@ -224,19 +224,10 @@ fn a_format_2_cache_is_used_without_recomputing() {
 fn xarray_opens_every_group_of_a_simulation() {
     let s = scratch![];
     let path = run_now(&s, "simulation");
-    let venv = repo().join("target/test-python/bin/python3");
-    let python = if venv.exists() { venv } else { "python3".into() };
-    let out = std::process::Command::new(&python)
-        .arg(repo().join("tests/xarray/open_with_xarray.py"))
-        .arg(&path)
-        .output()
-        .unwrap_or_else(|e| panic!("{}: {e}", python.display()));
-    let said = String::from_utf8_lossy(&out.stdout);
-    if out.status.code() == Some(3) {
-        eprintln!("skipped: {said} (make test installs xarray, h5netcdf)");
+    let Some(said) = workspace_tests::run_test_python("xarray/open_with_xarray.py", &[&path], "xarray, h5netcdf")
+    else {
         return;
-    }
-    assert!(out.status.success(), "{said}{}", String::from_utf8_lossy(&out.stderr));
+    };
     assert!(
         said.contains("/fields:") && said.contains("/lines:") && said.ends_with("OK\n"),
         "{said}"

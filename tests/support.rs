@@ -116,3 +116,32 @@ pub fn tamper_w_rms(p: &Path) {
     v[3] *= 1.0001;
     d.write_raw(&v).unwrap();
 }
+
+/// Runs `tests/<script>` with the test Python and `args`; its stdout, or
+/// `None` when it exits 3 (a module it needs is missing: a skip, said on
+/// stderr with `installs`, what `make test` puts in the environment).
+/// Any other failure panics with the script's output.
+///
+/// `make test` puts the modules in `target/test-python` (PEP 668 forbids
+/// pip in Debian's Python); a plain `cargo test` falls back to the system's
+/// python3.
+pub fn run_test_python<S: AsRef<std::ffi::OsStr>>(script: &str, args: &[S], installs: &str) -> Option<String> {
+    let venv = repo().join("target/test-python/bin/python3");
+    let python = if venv.exists() { venv } else { "python3".into() };
+    let out = Command::new(&python)
+        .arg(repo().join("tests").join(script))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{}: {e}", python.display()));
+    let said = String::from_utf8_lossy(&out.stdout).into_owned();
+    if out.status.code() == Some(3) {
+        eprintln!("skipped: {said} (make test installs {installs})");
+        return None;
+    }
+    assert!(
+        out.status.success(),
+        "{script}: {said}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(said)
+}

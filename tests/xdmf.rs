@@ -5,7 +5,7 @@
 //! Python's `vtk`, `h5py` and `numpy` into `target/test-python`; without them this test prints why
 //! and skips.
 
-use workspace_tests::{repo, scratch};
+use workspace_tests::scratch;
 
 const SIM: &str = r#"
 [experiment]
@@ -41,24 +41,10 @@ fn vtk_reads_every_frame_and_field_of_the_sidecars() {
     let xmf = h5.with_extension("xmf");
     let view = std::path::PathBuf::from(s.cli(&["paraview", "tiny"]).ok().stdout.trim());
     assert!(view.to_string_lossy().ends_with(".view.xmf"), "{view:?}");
-    // `make test` puts VTK in its own environment (PEP 668 forbids pip in
-    // Debian's); a plain `cargo test` falls back to the system's python3.
-    let venv = repo().join("target/test-python/bin/python3");
-    let python = if venv.exists() { venv } else { "python3".into() };
-    let check = std::process::Command::new(&python)
-        .arg(repo().join("tests/xdmf/check_with_vtk.py"))
-        .args([&xmf, &h5, &view])
-        .output()
-        .unwrap_or_else(|e| panic!("{}: {e}", python.display()));
-    let said = String::from_utf8_lossy(&check.stdout);
-    if check.status.code() == Some(3) {
-        eprintln!("skipped: {said} (make test installs vtk, h5py, numpy)");
+    let Some(said) =
+        workspace_tests::run_test_python("xdmf/check_with_vtk.py", &[&xmf, &h5, &view], "vtk, h5py, numpy")
+    else {
         return;
-    }
-    assert!(
-        check.status.success(),
-        "{said}{}",
-        String::from_utf8_lossy(&check.stderr)
-    );
+    };
     assert!(said.contains("bit-exact") && said.contains("view:"), "{said}");
 }
