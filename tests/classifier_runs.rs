@@ -7,9 +7,9 @@
 //! The series of a fixture are thinned to ~100 rows, so the tolerances allow
 //! for the coarser sampling, and say so.
 
+use ::pipeline::analyse::{analyse, RunAnalysis};
 use analysis::classify::{LineKind, State};
 use store::ResultReader;
-use xtask::analyse::{analyse, RunAnalysis};
 
 fn fixture(name: &str) -> RunAnalysis {
     let path = workspace_tests::repo().join(format!("tests/fixtures/states/{name}.h5"));

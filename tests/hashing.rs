@@ -156,14 +156,14 @@ fn explicit_defaults_hash_like_omitted_ones() {
 /// float round trip included; `Job::check` is what a Slurm task runs).
 #[test]
 fn every_job_survives_the_plan_file_and_keeps_its_hash() {
-    let catalog = xtask::catalog::Catalog::load(&workspace_tests::repo().join("experiments")).unwrap();
+    let catalog = ::pipeline::catalog::Catalog::load(&workspace_tests::repo().join("experiments")).unwrap();
     let mut checked = 0;
     for m in &catalog.manifests {
         for profile in m.profiles() {
-            let r = xtask::resolved::resolve(m, &profile).unwrap();
-            for i in 0..r.hashes.len() {
-                let job = xtask::job::Job::of(&r, i);
-                let back: xtask::job::Job = serde_json::from_str(&serde_json::to_string(&job).unwrap()).unwrap();
+            let r = ::pipeline::resolved::resolve(m, &profile).unwrap();
+            for i in 0..r.points.len() {
+                let job = ::pipeline::job::Job::of(&r, i);
+                let back: ::pipeline::job::Job = serde_json::from_str(&serde_json::to_string(&job).unwrap()).unwrap();
                 assert_eq!(back, job, "{} under {profile}", job.label);
                 back.check().unwrap();
                 checked += 1;

@@ -294,11 +294,11 @@ fn run_takes_a_manifest_from_anywhere_and_reports_json() {
 /// same hash, as the built-in one, and a second call finds all cached.
 #[test]
 fn a_new_executor_plugs_into_the_pipeline() {
+    use ::pipeline::context::Context;
+    use ::pipeline::ensure::{ensure_with, missing, run_job, Computed, Executor, Status};
+    use ::pipeline::job::Job;
+    use ::pipeline::resolved::resolve;
     use std::collections::HashMap;
-    use xtask::context::Context;
-    use xtask::job::Job;
-    use xtask::pipeline::{ensure_with, missing, run_job, Computed, Executor, Status};
-    use xtask::resolved::resolve;
 
     struct Reversed;
     impl Executor for Reversed {
@@ -313,27 +313,22 @@ fn a_new_executor_plugs_into_the_pipeline() {
     let dir = tempfile::tempdir().unwrap();
     let root = workspace_tests::repo();
     let ctx = Context {
-        root: root.clone(),
-        experiments: root.join("experiments"),
         cache: dir.path().join("cache"),
         figures: dir.path().join("figures"),
-        regression: root.join("tests/regression"),
-        build: store::BuildInfo::collect(&root),
-        quiet: true,
-        overrides: spec::Overrides::default(),
+        ..Context::in_workspace(&root)
     };
     let store = store::Store::open(&ctx.cache).unwrap();
     let m = spec::load_manifest(&root.join("experiments").join(SPECTRA)).unwrap();
     let r = resolve(&m, "quick").unwrap();
     let rs = [&r];
     let todo = missing(&store, &rs, false);
-    assert_eq!(todo.len(), r.hashes.len(), "a fresh cache misses every point");
+    assert_eq!(todo.len(), r.points.len(), "a fresh cache misses every point");
     assert!(todo.len() >= 2, "the order must matter");
     let out = ensure_with(&ctx, &store, &rs, &Job::all_of(&rs, &todo, false), &Reversed).unwrap();
     assert!(out[0].iter().all(|o| o.status == Status::Computed));
-    for (o, h) in out[0].iter().zip(&r.hashes) {
-        assert_eq!(&o.hash, h);
-        assert!(store.usable(h).unwrap(), "{} verifies", o.label);
+    for (o, p) in out[0].iter().zip(&r.points) {
+        assert_eq!(o.hash, p.hash);
+        assert!(store.usable(&p.hash).unwrap(), "{} verifies", o.label);
     }
     assert!(missing(&store, &rs, false).is_empty(), "all cached afterwards");
 }

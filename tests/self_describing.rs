@@ -166,7 +166,7 @@ fn same_simulation(old: &Path, new: &Path) {
     // Format 2 said `resumed_from_step = −1` and `tolerance = −1`.
     assert_eq!(o.outcome().unwrap(), n.outcome().unwrap());
     assert_eq!(o.outcome().unwrap().resumed_from_step, None);
-    assert_eq!(o.attrs.tolerance, None);
+    assert_eq!(o.attrs.time.tolerance, None);
     // And `git_dirty` was a string.
     ro.attr_bool("git_dirty").unwrap();
 }

@@ -48,12 +48,19 @@ fn layout_block() -> String {
 #[test]
 fn the_readme_layout_lists_exactly_the_crates_and_xtask_modules() {
     let block = layout_block();
-    let listed = |prefix: &str, suffix: &str| -> Vec<String> {
+    // `src/<module>.rs` lines at `indent` spaces, in the block's lines
+    // from `from` up to the next line indented less than `indent`.
+    let listed = |from: &str, indent: usize| -> Vec<String> {
+        let pad = " ".repeat(indent);
         let mut v: Vec<String> = block
             .lines()
+            .skip_while(|l| !l.starts_with(from))
+            .skip(1)
+            .take_while(|l| l.starts_with(&pad))
+            .filter(|l| !l[indent..].starts_with(' '))
             .filter_map(|l| {
                 let w = l.split_whitespace().next()?;
-                w.strip_prefix(prefix)?.strip_suffix(suffix).map(str::to_string)
+                w.strip_prefix("src/")?.strip_suffix(".rs").map(str::to_string)
             })
             .collect();
         v.sort();
@@ -68,14 +75,21 @@ fn the_readme_layout_lists_exactly_the_crates_and_xtask_modules() {
         v.sort();
         v
     };
-    let modules = existing("xtask/src", &|p| {
-        let stem = p.file_stem()?.to_str()?.to_string();
-        (p.extension().is_some_and(|x| x == "rs") && stem != "lib" && stem != "main").then_some(stem)
-    });
+    let modules = |dir: &str| {
+        existing(dir, &|p| {
+            let stem = p.file_stem()?.to_str()?.to_string();
+            (p.extension().is_some_and(|x| x == "rs") && stem != "lib" && stem != "main").then_some(stem)
+        })
+    };
     assert_eq!(
-        listed("src/", ".rs"),
-        modules,
+        listed("xtask/", 2),
+        modules("xtask/src"),
         "xtask/src modules in docs/architecture.md vs on disk"
+    );
+    assert_eq!(
+        listed("  pipeline/", 4),
+        modules("crates/pipeline/src"),
+        "crates/pipeline/src modules in docs/architecture.md vs on disk"
     );
     let crates = existing("crates", &|p| {
         p.join("Cargo.toml")
@@ -258,4 +272,165 @@ fn no_comment_cites_a_tracker_issue() {
         "comments citing an issue number:\n{}",
         cites.join("\n")
     );
+}
+
+/// The lengths of the functions in `src` (Rust source): `(name, first line,
+/// lines)` for every `fn` with a body outside `#[cfg(test)]` modules. Braces
+/// are counted outside strings, raw strings, char literals and comments, so
+/// a `"{"` in a format string does not end a function early.
+fn function_lengths(src: &str) -> Vec<(String, usize, usize)> {
+    let b = src.as_bytes();
+    // Byte offsets of the braces that count, with their line numbers.
+    let mut braces: Vec<(usize, u8, usize)> = vec![];
+    let (mut i, mut line) = (0, 1);
+    while i < b.len() {
+        match b[i] {
+            b'\n' => line += 1,
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                while i + 1 < b.len() && !(b[i] == b'*' && b[i + 1] == b'/') {
+                    line += usize::from(b[i] == b'\n');
+                    i += 1;
+                }
+                i += 2;
+                continue;
+            }
+            b'r' if matches!(b.get(i + 1), Some(b'#') | Some(b'"'))
+                && (i == 0 || !b[i - 1].is_ascii_alphanumeric()) =>
+            {
+                let hashes = b[i + 1..].iter().take_while(|&&c| c == b'#').count();
+                if b.get(i + 1 + hashes) == Some(&b'"') {
+                    let close: Vec<u8> = std::iter::once(b'"').chain(std::iter::repeat_n(b'#', hashes)).collect();
+                    i += 2 + hashes;
+                    while i < b.len() && !b[i..].starts_with(&close) {
+                        line += usize::from(b[i] == b'\n');
+                        i += 1;
+                    }
+                    i += close.len();
+                    continue;
+                }
+            }
+            b'"' => {
+                i += 1;
+                while i < b.len() && b[i] != b'"' {
+                    line += usize::from(b[i] == b'\n');
+                    i += if b[i] == b'\\' { 2 } else { 1 };
+                }
+            }
+            // A char literal ('{', '\n', '\''), not a lifetime ('a).
+            b'\'' => {
+                if b.get(i + 1) == Some(&b'\\') {
+                    i += 2;
+                    while i < b.len() && b[i] != b'\'' {
+                        i += 1;
+                    }
+                } else if let Some(c) = src[i + 1..].chars().next() {
+                    if src[i + 1 + c.len_utf8()..].starts_with('\'') {
+                        i += 1 + c.len_utf8();
+                    }
+                }
+            }
+            c @ (b'{' | b'}') => braces.push((i, c, line)),
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut out = vec![];
+    let lines: Vec<&str> = src.lines().collect();
+    let mut k = 0;
+    for (n, l) in lines.iter().enumerate() {
+        let t = l.trim_start();
+        if t.starts_with("#[cfg(test)]") {
+            break;
+        }
+        let Some(at) = t.find("fn ").filter(|&a| {
+            let head = &t[..a];
+            head.is_empty()
+                || head
+                    .split_whitespace()
+                    .all(|w| ["pub", "pub(crate)", "pub(super)", "const", "unsafe", "async"].contains(&w))
+        }) else {
+            continue;
+        };
+        let name: String = t[at + 3..]
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        // The body opens at the first counted brace on or after this line.
+        while k < braces.len() && braces[k].2 < n + 1 {
+            k += 1;
+        }
+        let Some(&(_, b'{', _)) = braces.get(k) else { continue };
+        let mut depth = 0;
+        for &(_, c, end_line) in &braces[k..] {
+            depth += if c == b'{' { 1 } else { -1 };
+            if depth == 0 {
+                out.push((name.clone(), n + 1, end_line - n));
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// No function outside tests is longer than 100 lines: a longer one is
+/// several steps that want names of their own.
+#[test]
+fn no_function_outside_tests_is_over_100_lines() {
+    let mut files = vec![];
+    for d in ["crates", "xtask"] {
+        rust_files(&repo().join(d), &mut files);
+    }
+    let mut long = vec![];
+    for p in files
+        .iter()
+        .filter(|p| !p.components().any(|c| c.as_os_str() == "tests"))
+    {
+        for (name, first, n) in function_lengths(&std::fs::read_to_string(p).unwrap()) {
+            if n > 100 {
+                long.push(format!(
+                    "{}:{first}: {name} ({n} lines)",
+                    p.strip_prefix(repo()).unwrap().display()
+                ));
+            }
+        }
+    }
+    assert!(long.is_empty(), "functions over 100 lines:\n{}", long.join("\n"));
+}
+
+#[test]
+fn function_lengths_skip_braces_in_strings_and_chars() {
+    let src = "fn a() {\n    let s = \"{{\";\n    let c = '{';\n    let r = r#\"}\"#;\n    // }\n}\nfn b<'x>(v: &'x str) -> &'x str {\n    v\n}\n";
+    assert_eq!(
+        function_lengths(src),
+        vec![("a".to_string(), 1, 6), ("b".to_string(), 7, 3)]
+    );
+}
+
+/// A resolved experiment keeps its points in `Resolved::points`, each with
+/// its hash and label; `Resolved::experiment.points` is empty. Reading it
+/// (on one line or split over several, as rustfmt writes long chains)
+/// would silently see no points: only `resolved.rs`, which empties it, may.
+#[test]
+fn nothing_reads_the_emptied_points_of_a_resolved_experiment() {
+    let mut files = vec![];
+    for d in ["crates/pipeline", "xtask"] {
+        rust_files(&repo().join(d), &mut files);
+    }
+    let mut found = vec![];
+    for p in files.iter().filter(|p| !p.ends_with("resolved.rs")) {
+        let text = std::fs::read_to_string(p).unwrap();
+        let squeezed: String = text.split_whitespace().collect();
+        let mut at = 0;
+        while let Some(i) = squeezed[at..].find("experiment.points") {
+            found.push(format!("{}: …{}…", p.strip_prefix(repo()).unwrap().display(), &squeezed[(at + i).saturating_sub(30)..at + i + 17]));
+            at += i + 17;
+        }
+    }
+    assert!(found.is_empty(), "reads of experiment.points:\n{}", found.join("\n"));
 }

@@ -69,7 +69,10 @@ fn fig2a_like() -> (ModelParams, Initial) {
 fn state(nz: usize, ns: usize) -> (Rhs, Fields) {
     let grid = Grid::new(nz, ns, nz as f64, 100.0);
     let (params, init) = fig2a_like();
-    (Rhs::new(grid, Coefficients::new(&params, 0.0)), init.build(grid))
+    (
+        Rhs::new(grid, Coefficients::new(&params, 0.0), rayon::current_num_threads()),
+        init.build(grid),
+    )
 }
 
 /// Seconds per fd2-euler step, best of three timed runs of `steps` steps.

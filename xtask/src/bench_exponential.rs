@@ -297,12 +297,31 @@ fn best_of(n: usize, mut f: impl FnMut()) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// A saved simulation state and the split about its initial uniform state.
+struct Measured {
+    grid: Grid,
+    state: Fields,
+    t_state: f64,
+    q0: f64,
+    psi: f64,
+    split: Split,
+}
+
 /// The measurement from a saved state of a simulation result.
 pub(crate) fn run(result: &Path, steps: &[f64], span: f64) -> Result<i32> {
     let reader = store::ResultReader::open(result)?;
-    let sim = results::simulation::Run::open(&reader)?;
+    let m = load(result, &reader)?;
+    costs(&m, &reader)?;
+    split_check(&m);
+    accuracy(&m, steps, span)?;
+    Ok(0)
+}
+
+/// The last frame of `result`, and the split linearised about its first.
+fn load(result: &Path, reader: &store::ResultReader) -> Result<Measured> {
+    let sim = results::simulation::Run::open(reader)?;
     let grid = sim.grid();
-    let params = results::simulation::model_params(&reader)?;
+    let params = results::simulation::model_params(reader)?;
     let frame = |k: isize| -> Result<Fields> {
         let mut f = Fields::zeros(grid);
         for field in Field::ALL {
@@ -318,7 +337,7 @@ pub(crate) fn run(result: &Path, steps: &[f64], span: f64) -> Result<i32> {
     }
     let pressure = solver::run::resolve_pressure(&params, &initial);
     let split = Split {
-        rhs: Rhs::new(grid, Coefficients::new(&params, pressure)),
+        rhs: Rhs::new(grid, Coefficients::new(&params, pressure), rayon::current_num_threads()),
         fft: RealFft2::new(grid.nz, grid.ns),
         l: ModeBlocks::linearisation(&params, grid, q0, psi),
     };
@@ -330,12 +349,26 @@ pub(crate) fn run(result: &Path, steps: &[f64], span: f64) -> Result<i32> {
         params.lambda,
         psi.to_degrees()
     );
+    Ok(Measured {
+        grid,
+        state,
+        t_state,
+        q0,
+        psi,
+        split,
+    })
+}
+
+/// What one step's pieces cost: the rates, real 2-D transforms at three
+/// sizes, the floor of an ETD2RK step, and the result's own run.
+fn costs(m: &Measured, reader: &store::ResultReader) -> Result<()> {
+    let grid = m.grid;
     println!(
         "  cost of one piece ({} thread(s), best of 5):",
         rayon::current_num_threads()
     );
     let rate_s = best_of(5, || {
-        std::hint::black_box(split.rates(&state));
+        std::hint::black_box(m.split.rates(&m.state));
     });
     println!("    fd2 rates at {}×{}: {:.2} ms", grid.nz, grid.ns, rate_s * 1e3);
     let mut fft_s = f64::NAN;
@@ -373,14 +406,21 @@ pub(crate) fn run(result: &Path, steps: &[f64], span: f64) -> Result<i32> {
         );
         println!(
             "    this result's own run ({}): {n} steps in {wall:.0} s, {:.2} ms per unit of model time",
-            sim.reader().attr_str("scheme")?,
+            reader.attr_str("scheme")?,
             wall / t_end * 1e3
         );
     }
+    Ok(())
+}
+
+/// Whether L is the linearisation at the uniform state, and the spectral
+/// radii of L, ∂F and what the split leaves to the explicit part.
+fn split_check(m: &Measured) {
+    let (grid, split, state) = (m.grid, &m.split, &m.state);
     let uniform = {
         let mut f = Fields::zeros(grid);
-        f.q1.iter_mut().for_each(|x| *x = q0 * (2.0 * psi).cos());
-        f.q2.iter_mut().for_each(|x| *x = q0 * (2.0 * psi).sin());
+        f.q1.iter_mut().for_each(|x| *x = m.q0 * (2.0 * m.psi).cos());
+        f.q2.iter_mut().for_each(|x| *x = m.q0 * (2.0 * m.psi).sin());
         f
     };
     let v = noise(grid, 1);
@@ -390,15 +430,21 @@ pub(crate) fn run(result: &Path, steps: &[f64], span: f64) -> Result<i32> {
         rms(&lin(1.0, &jv, -1.0, &lv)) / rms(&jv)
     );
     let rho_l = spectral_radius(grid, 60, |v| split.linear(v));
-    let rho_f = spectral_radius(grid, 60, |v| split.jacobian(&state, v));
+    let rho_f = spectral_radius(grid, 60, |v| split.jacobian(state, v));
     let rho_n = spectral_radius(grid, 60, |v| {
-        lin(1.0, &split.jacobian(&state, v), -1.0, &split.linear(v))
+        lin(1.0, &split.jacobian(state, v), -1.0, &split.linear(v))
     });
     println!(
-        "  spectral radii (60 power iterations) at the last frame (t = {t_state}): L {rho_l:.3}, ∂F {rho_f:.3}, ∂N = ∂F − L {rho_n:.3}"
+        "  spectral radii (60 power iterations) at the last frame (t = {}): L {rho_l:.3}, ∂F {rho_f:.3}, ∂N = ∂F − L {rho_n:.3}",
+        m.t_state
     );
-    // The reference: fd2-rkc2 at fixed dt = 1 (its error ∝ dt²: 2500× below
-    // that of dt = 50), and what the paper profile's dt = 50 gives.
+}
+
+/// ETD2RK at each step `h` over `span` against fd2-rkc2 at dt = 1 (its
+/// error ∝ dt²: 2500× below that of dt = 50), beside what the paper
+/// profile's dt = 50 gives.
+fn accuracy(m: &Measured, steps: &[f64], span: f64) -> Result<()> {
+    let (grid, split, state) = (m.grid, &m.split, &m.state);
     let rkc = |dt: f64| -> Result<(Fields, f64)> {
         let mut scheme = solver::scheme::by_name("fd2-rkc2").context("fd2-rkc2 is registered")?;
         let (mut x, mut next) = (state.clone(), Fields::zeros(grid));
@@ -450,7 +496,7 @@ pub(crate) fn run(result: &Path, steps: &[f64], span: f64) -> Result<i32> {
         };
         println!("    ETD2RK h = {h:<5} {verdict}; {:.0} ms a step", per * 1e3);
     }
-    Ok(0)
+    Ok(())
 }
 
 #[cfg(test)]
@@ -472,6 +518,7 @@ mod tests {
             rhs: Rhs::new(
                 grid,
                 Coefficients::new(params, -params.zeta * params.h * q0 * (2.0 * psi).cos() / params.R),
+                rayon::current_num_threads(),
             ),
             fft: RealFft2::new(grid.nz, grid.ns),
             l: ModeBlocks::linearisation(params, grid, q0, psi),

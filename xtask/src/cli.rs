@@ -4,10 +4,11 @@
 //! SIGINT/SIGTERM.
 
 use crate::commands;
-use crate::context::{workspace_root, Context};
 use crate::flags::{Cli, Command};
 use anyhow::{bail, Result};
 use clap::Parser;
+use pipeline::Context;
+use std::path::{Path, PathBuf};
 
 /// Rust ignores SIGPIPE, so `xtask list | head` would panic on the closed
 /// pipe; a command-line tool should end quietly instead, as `cat` does.
@@ -68,20 +69,28 @@ where
     }
 }
 
+/// The workspace this binary was built from (`xtask/..`).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
 fn context(cli: &Cli) -> Context {
-    let root = workspace_root();
+    let defaults = Context::in_workspace(&workspace_root());
     Context {
-        experiments: cli.experiments.clone().unwrap_or_else(|| root.join("experiments")),
-        cache: cli.cache_dir.clone().unwrap_or_else(|| root.join("cache")),
-        figures: cli.figures_dir.clone().unwrap_or_else(|| root.join("figures")),
-        regression: cli
-            .regression_dir
-            .clone()
-            .unwrap_or_else(|| root.join("tests").join("regression")),
-        build: store::BuildInfo::collect(&root),
+        experiments: cli.experiments.clone().unwrap_or(defaults.experiments),
+        cache: cli.cache_dir.clone().unwrap_or(defaults.cache),
+        figures: cli.figures_dir.clone().unwrap_or(defaults.figures),
+        regression: cli.regression_dir.clone().unwrap_or(defaults.regression),
         quiet: cli.quiet,
-        overrides: spec::Overrides::default(),
-        root,
+        control: pipeline::Control {
+            interrupt: &crate::signals::RECEIVED,
+            threads: rayon::current_num_threads(),
+            display: std::sync::Arc::new(crate::progress::Terminal { quiet: cli.quiet }),
+        },
+        ..defaults
     }
 }
 

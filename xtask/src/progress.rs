@@ -1,7 +1,11 @@
-//! Progress bars for long work, shown only on a terminal: position, rate and
-//! time left, on stderr so that `--json` output stays clean.
+//! The terminal's progress display, the [`pipeline::Display`] that `xtask`
+//! passes to the pipeline: bars with position, rate and time left on stderr
+//! (so that `--json` output stays clean), shown only on a terminal; a
+//! simulation's progress is [`crate::run_progress::RunProgress`], which also
+//! writes plain lines into a log.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use pipeline::control::{Count, SimulationProgress};
 use std::io::IsTerminal;
 
 pub fn bar(len: u64, what: &str, quiet: bool) -> ProgressBar {
@@ -16,4 +20,30 @@ pub fn bar(len: u64, what: &str, quiet: bool) -> ProgressBar {
     );
     pb.set_message(what.to_string());
     pb
+}
+
+/// Bars on a terminal, nothing with `--quiet`.
+pub struct Terminal {
+    pub quiet: bool,
+}
+
+impl pipeline::Display for Terminal {
+    fn simulation(&self, label: &str) -> Box<dyn SimulationProgress> {
+        Box::new(crate::run_progress::RunProgress::new(label, self.quiet))
+    }
+
+    fn count(&self, len: u64, what: &str) -> Box<dyn Count> {
+        Box::new(Bar(bar(len, what, self.quiet)))
+    }
+}
+
+struct Bar(ProgressBar);
+
+impl Count for Bar {
+    fn inc(&self, n: u64) {
+        self.0.inc(n);
+    }
+    fn finish(&self) {
+        self.0.finish_and_clear();
+    }
 }

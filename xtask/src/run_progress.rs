@@ -65,8 +65,10 @@ impl RunProgress {
             state: Mutex::new(State::default()),
         }
     }
+}
 
-    pub fn finish(&self) {
+impl pipeline::control::SimulationProgress for RunProgress {
+    fn finish(&self) {
         self.pb.finish_and_clear();
     }
 }

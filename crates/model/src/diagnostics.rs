@@ -571,7 +571,7 @@ mod tests {
                     plain::dissipation(&f, &params),
                     &format!("dissipation, {at}"),
                 );
-                let rhs = Rhs::new(f.grid, coef);
+                let rhs = Rhs::new(f.grid, coef, rayon::current_num_threads());
                 let mut rates = Fields::zeros(f.grid);
                 rhs.rates(&f, &mut rates);
                 let fused = dissipation_at(&rhs, &f, &mut Fields::zeros(f.grid), &params);

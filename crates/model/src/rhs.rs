@@ -510,8 +510,11 @@ fn strip_rows(nz: usize, threads: usize) -> usize {
 const RING: usize = 3;
 
 impl Rhs {
-    pub fn new(grid: Grid, coef: Coefficients) -> Rhs {
-        Rhs::with_strip_rows(grid, coef, strip_rows(grid.nz, rayon::current_num_threads()))
+    /// The right-hand side on `grid`, its rows cut into strips for
+    /// `threads` worker threads ([`strip_rows`]); the rates do not depend on
+    /// the count, only the work's balance does.
+    pub fn new(grid: Grid, coef: Coefficients, threads: usize) -> Rhs {
+        Rhs::with_strip_rows(grid, coef, strip_rows(grid.nz, threads))
     }
 
     fn with_strip_rows(grid: Grid, coef: Coefficients, strip_rows: usize) -> Rhs {
@@ -770,7 +773,7 @@ mod tests {
             lambda: 0.01,
             ..ModelParams::default()
         };
-        let rhs = Rhs::new(grid, Coefficients::new(&params, 1e-3));
+        let rhs = Rhs::new(grid, Coefficients::new(&params, 1e-3), rayon::current_num_threads());
         let f = rough_state(grid, 0.3);
         let run = |strip: StripFn<RateSink>| {
             let mut out = Fields::zeros(grid);

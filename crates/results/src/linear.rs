@@ -4,6 +4,7 @@
 //! dimensionless `σ' = σγR²/(hE)`, activities `ζ/E`.
 
 use crate::{write_described, write_units_convention, Quantity, Result};
+use store::attrs::RootAttrs;
 use store::{ResultReader, ResultWriter, StoreError};
 
 fn q(name: &'static str, long_name: &'static str, units: &'static str) -> Quantity {
@@ -22,81 +23,49 @@ fn check_kind(r: &ResultReader, kind: &str) -> Result<()> {
     }
 }
 
-/// The shell of eq. (11): root attributes of every linear result.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ShellAttrs {
-    pub h_prime: f64,
-    pub q0: f64,
-    /// `"cylinder"` or `"flat-plate"`.
-    pub geometry: String,
-}
-
-impl ShellAttrs {
-    fn write(&self, w: &ResultWriter) -> Result<()> {
-        write_units_convention(w)?;
-        w.attr_f64("/", "h_prime", self.h_prime)?;
-        w.attr_f64("/", "q0", self.q0)?;
-        w.attr_str("/", "geometry", &self.geometry)
-    }
-
-    fn read(r: &ResultReader) -> Result<ShellAttrs> {
-        Ok(ShellAttrs {
-            h_prime: r.attr_f64("h_prime")?,
-            q0: r.attr_f64("q0")?,
-            geometry: r.attr_str("geometry")?,
-        })
+store::root_attrs! {
+    /// The shell of eq. (11): root attributes of every linear result.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct ShellAttrs {
+        pub h_prime: f64 = "h_prime",
+        pub q0: f64 = "q0",
+        /// `"cylinder"` or `"flat-plate"`.
+        pub geometry: String = "geometry",
     }
 }
 
-/// `kind = "linear-mode"`: eq. (11) for one mode `(α′, n)`; attributes only.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LinearMode {
-    pub sigma: f64,
-    /// `k′ = |(α′, n)|`.
-    pub k_prime: f64,
-    /// `φ = atan(n/α′)`, rad.
-    pub phi: f64,
-    /// Eq. (12): this mode's own onset.
-    pub zeta_c_of_mode: f64,
-    pub zeta: f64,
-    pub psi_deg: f64,
-    pub alpha_prime: f64,
-    pub n: i64,
-    pub shell: ShellAttrs,
+store::root_attrs! {
+    /// `kind = "linear-mode"`: eq. (11) for one mode `(α′, n)`; attributes only.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct LinearMode {
+        pub sigma: f64 = "sigma",
+        /// `k′ = |(α′, n)|`.
+        pub k_prime: f64 = "k_prime",
+        /// `φ = atan(n/α′)`, rad.
+        pub phi: f64 = "phi",
+        /// Eq. (12): this mode's own onset.
+        pub zeta_c_of_mode: f64 = "zeta_c_of_mode",
+        pub zeta: f64 = "zeta",
+        pub psi_deg: f64 = "psi_deg",
+        pub alpha_prime: f64 = "alpha_prime",
+        pub n: i64 = "n",
+    }
+    nested {
+        pub shell: ShellAttrs,
+    }
 }
 
 impl LinearMode {
     pub const KIND: &'static str = "linear-mode";
 
     pub fn write(&self, w: &ResultWriter) -> Result<()> {
-        for (k, v) in [
-            ("sigma", self.sigma),
-            ("k_prime", self.k_prime),
-            ("phi", self.phi),
-            ("zeta_c_of_mode", self.zeta_c_of_mode),
-            ("zeta", self.zeta),
-            ("psi_deg", self.psi_deg),
-            ("alpha_prime", self.alpha_prime),
-        ] {
-            w.attr_f64("/", k, v)?;
-        }
-        w.attr_i64("/", "n", self.n)?;
-        self.shell.write(w)
+        write_units_convention(w)?;
+        self.write_attrs(w)
     }
 
     pub fn read(r: &ResultReader) -> Result<LinearMode> {
         check_kind(r, Self::KIND)?;
-        Ok(LinearMode {
-            sigma: r.attr_f64("sigma")?,
-            k_prime: r.attr_f64("k_prime")?,
-            phi: r.attr_f64("phi")?,
-            zeta_c_of_mode: r.attr_f64("zeta_c_of_mode")?,
-            zeta: r.attr_f64("zeta")?,
-            psi_deg: r.attr_f64("psi_deg")?,
-            alpha_prime: r.attr_f64("alpha_prime")?,
-            n: r.attr_i64("n")?,
-            shell: ShellAttrs::read(r)?,
-        })
+        LinearMode::read_attrs(r)
     }
 }
 
@@ -125,13 +94,23 @@ pub struct StabilityMap {
     /// The fixed angles at which the onset is regression-checked.
     pub samples_psi: Vec<f64>,
     pub samples: Onset,
-    /// `"extensile"` or `"contractile"`.
-    pub activity: String,
-    /// `"continuous"` or `"domain"`.
-    pub modes: String,
-    /// Domain modes: `Lz/R`.
-    pub lz_over_r: Option<f64>,
-    pub shell: ShellAttrs,
+    pub attrs: MapAttrs,
+}
+
+store::root_attrs! {
+    /// A stability map's root attributes.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct MapAttrs {
+        /// `"extensile"` or `"contractile"`.
+        pub activity: String = "activity",
+        /// `"continuous"` or `"domain"`.
+        pub modes: String = "modes",
+        /// Domain modes: `Lz/R`; absent for continuous modes.
+        pub lz_over_r: Option<f64> = "lz_over_R",
+    }
+    nested {
+        pub shell: ShellAttrs,
+    }
 }
 
 fn onset_quantities(group: &'static str) -> [Quantity; 4] {
@@ -220,12 +199,8 @@ impl StabilityMap {
             write_described(w, &path, &[v.len()], v, qq)?;
             w.attach_scale(&path, 0, "onset_samples/psi")?;
         }
-        w.attr_str("/", "activity", &self.activity)?;
-        w.attr_str("/", "modes", &self.modes)?;
-        if let Some(l) = self.lz_over_r {
-            w.attr_f64("/", "lz_over_R", l)?;
-        }
-        self.shell.write(w)
+        write_units_convention(w)?;
+        self.attrs.write_attrs(w)
     }
 
     pub fn read(r: &ResultReader) -> Result<StabilityMap> {
@@ -257,14 +232,7 @@ impl StabilityMap {
             closed_form_applies: r.array_bool("onset/closed_form_applies")?,
             samples_psi: r.array_1d("onset_samples/psi")?,
             samples: onset("onset_samples")?,
-            activity: r.attr_str("activity")?,
-            modes: r.attr_str("modes")?,
-            lz_over_r: if r.has_attr("/", "lz_over_R") {
-                Some(r.attr_f64("lz_over_R")?)
-            } else {
-                None
-            },
-            shell: ShellAttrs::read(r)?,
+            attrs: MapAttrs::read_attrs(r)?,
             psi,
             zeta_abs,
             sigma_max,
@@ -285,14 +253,24 @@ pub struct Spectrum {
     /// At `k*² = cos²φ/√h′`.
     pub sigma_at_k_star: Vec<f64>,
     pub sigma_max_over_k: Vec<f64>,
-    pub zeta: f64,
-    pub psi_deg: f64,
-    /// The refined maximum of `σ(k*, φ)`.
-    pub peak_phi: f64,
-    pub peak_sigma: f64,
-    /// `2ψ` wrapped to `(−π/2, π/2]`.
-    pub phi_star_closed_form: f64,
-    pub shell: ShellAttrs,
+    pub attrs: SpectrumAttrs,
+}
+
+store::root_attrs! {
+    /// A spectrum's root attributes: where it was taken and its peak.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct SpectrumAttrs {
+        pub zeta: f64 = "zeta",
+        pub psi_deg: f64 = "psi_deg",
+        /// The refined maximum of `σ(k*, φ)`.
+        pub peak_phi: f64 = "peak_phi",
+        pub peak_sigma: f64 = "peak_sigma",
+        /// `2ψ` wrapped to `(−π/2, π/2]`.
+        pub phi_star_closed_form: f64 = "phi_star_closed_form",
+    }
+    nested {
+        pub shell: ShellAttrs,
+    }
 }
 
 impl Spectrum {
@@ -323,16 +301,8 @@ impl Spectrum {
             write_described(w, name, &[n], data, &q(name, long, "1"))?;
             w.attach_scale(name, 0, "phi")?;
         }
-        for (k, v) in [
-            ("zeta", self.zeta),
-            ("psi_deg", self.psi_deg),
-            ("peak_phi", self.peak_phi),
-            ("peak_sigma", self.peak_sigma),
-            ("phi_star_closed_form", self.phi_star_closed_form),
-        ] {
-            w.attr_f64("/", k, v)?;
-        }
-        self.shell.write(w)
+        write_units_convention(w)?;
+        self.attrs.write_attrs(w)
     }
 
     pub fn read(r: &ResultReader) -> Result<Spectrum> {
@@ -341,12 +311,7 @@ impl Spectrum {
             phi: r.array_1d("phi")?,
             sigma_at_k_star: r.array_1d("sigma_at_k_star")?,
             sigma_max_over_k: r.array_1d("sigma_max_over_k")?,
-            zeta: r.attr_f64("zeta")?,
-            psi_deg: r.attr_f64("psi_deg")?,
-            peak_phi: r.attr_f64("peak_phi")?,
-            peak_sigma: r.attr_f64("peak_sigma")?,
-            phi_star_closed_form: r.attr_f64("phi_star_closed_form")?,
-            shell: ShellAttrs::read(r)?,
+            attrs: SpectrumAttrs::read_attrs(r)?,
         })
     }
 }

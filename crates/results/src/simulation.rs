@@ -7,6 +7,7 @@
 use crate::{write_described, write_units_convention, Quantity, Result};
 use model::series::{Columns, COLUMNS};
 use model::{Field, Fields, Grid, ModelParams};
+use store::attrs::RootAttrs;
 use store::{ResultReader, ResultWriter, StoreError};
 
 pub const KIND: &str = "simulation";
@@ -14,41 +15,54 @@ pub const KIND: &str = "simulation";
 /// What a run was asked to do, as root attributes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunAttrs {
-    pub scheme: String,
-    pub dt: f64,
-    pub t_end: f64,
-    pub save_every: f64,
-    pub series_every: f64,
-    /// Adaptive runs' error tolerance; `None` for fixed steps.
-    pub tolerance: Option<f64>,
+    pub time: TimeAttrs,
     pub grid: Grid,
     pub model: ModelParams,
+}
+
+store::root_attrs! {
+    /// The time integration a run was asked for.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct TimeAttrs {
+        pub scheme: String = "scheme",
+        pub dt: f64 = "dt",
+        pub t_end: f64 = "t_end",
+        pub save_every: f64 = "save_every",
+        pub series_every: f64 = "series_every",
+        /// Adaptive runs' error tolerance; `None` (no attribute) for fixed steps.
+        pub tolerance: Option<f64> = "tolerance",
+    }
 }
 
 impl RunAttrs {
     pub fn of(sim: &solver::SimSpec) -> RunAttrs {
         RunAttrs {
-            scheme: sim.time.scheme.clone(),
-            dt: sim.time.dt,
-            t_end: sim.time.t_end,
-            save_every: sim.time.save_every,
-            series_every: sim.time.series_every,
-            tolerance: sim.time.tolerance,
+            time: TimeAttrs {
+                scheme: sim.time.scheme.clone(),
+                dt: sim.time.dt,
+                t_end: sim.time.t_end,
+                save_every: sim.time.save_every,
+                series_every: sim.time.series_every,
+                tolerance: sim.time.tolerance,
+            },
             grid: sim.grid,
             model: sim.model,
         }
     }
 }
 
-/// How a run went.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Outcome {
-    pub steps: u64,
-    pub rejected_steps: u64,
-    /// The pressure used (resolved, also for `"balanced"`).
-    pub pressure: f64,
-    /// The step a resumed run took up from; `None` if never interrupted.
-    pub resumed_from_step: Option<u64>,
+store::root_attrs! {
+    /// How a run went.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Outcome {
+        pub steps: u64 = "steps",
+        pub rejected_steps: u64 = "rejected_steps",
+        /// The pressure used (resolved, also for `"balanced"`).
+        pub pressure: f64 = "pressure",
+        /// The step a resumed run took up from; `None` (no attribute) if never
+        /// interrupted.
+        pub resumed_from_step: Option<u64> = "resumed_from_step",
+    }
 }
 
 impl Outcome {
@@ -57,16 +71,18 @@ impl Outcome {
     }
 }
 
-/// Why a run stopped (a blow-up), in `<hash>.failed.h5`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Failure {
-    pub error: String,
-    pub step: u64,
-    pub time: f64,
-    pub field: String,
-    pub i: u64,
-    pub j: u64,
-    pub value: f64,
+store::root_attrs! {
+    /// Why a run stopped (a blow-up), in `<hash>.failed.h5`.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Failure {
+        pub error: String = "error",
+        pub step: u64 = "failed_step",
+        pub time: f64 = "failed_time",
+        pub field: String = "failed_field",
+        pub i: u64 = "failed_i",
+        pub j: u64 = "failed_j",
+        pub value: f64 = "failed_value",
+    }
 }
 
 /// `/fields/<name>`'s meaning (docs/model.md §1).
@@ -206,24 +222,16 @@ impl<'a> Writer<'a> {
             w.set_scale(path, q.name)?;
         }
         write_units_convention(w)?;
-        w.attr_str("/", "scheme", &a.scheme)?;
-        for (k, v) in [
-            ("dt", a.dt),
-            ("t_end", a.t_end),
-            ("save_every", a.save_every),
-            ("series_every", a.series_every),
-            ("lz", g.lz),
-            ("dz", g.dz()),
-            ("ds", g.ds()),
-        ] {
+        a.time.write_attrs(w)?;
+        // The grid is read back from nz, ns, lz and model_R; dz, ds,
+        // `adaptive` and the model's scalars are for a person reading the
+        // file (the model is read from the hashed resolved_spec).
+        for (k, v) in [("lz", g.lz), ("dz", g.dz()), ("ds", g.ds())] {
             w.attr_f64("/", k, v)?;
         }
         w.attr_u64("/", "nz", g.nz as u64)?;
         w.attr_u64("/", "ns", g.ns as u64)?;
-        w.attr_bool("/", "adaptive", a.tolerance.is_some())?;
-        if let Some(tol) = a.tolerance {
-            w.attr_f64("/", "tolerance", tol)?;
-        }
+        w.attr_bool("/", "adaptive", a.time.tolerance.is_some())?;
         for (k, v) in ModelParams::SCALAR_NAMES.iter().zip(a.model.scalars()) {
             w.attr_f64("/", &format!("model_{k}"), v)?;
         }
@@ -389,25 +397,14 @@ impl<'a> Writer<'a> {
     }
 
     pub fn outcome(&self, o: &Outcome) -> Result<()> {
-        self.w.attr_u64("/", "steps", o.steps)?;
-        self.w.attr_u64("/", "rejected_steps", o.rejected_steps)?;
+        o.write_attrs(self.w)?;
+        // For a person reading the file; the reader derives both.
         self.w.attr_f64("/", "rejected_fraction", o.rejected_fraction())?;
-        self.w.attr_f64("/", "pressure", o.pressure)?;
-        self.w.attr_bool("/", "resumed", o.resumed_from_step.is_some())?;
-        if let Some(s) = o.resumed_from_step {
-            self.w.attr_u64("/", "resumed_from_step", s)?;
-        }
-        Ok(())
+        self.w.attr_bool("/", "resumed", o.resumed_from_step.is_some())
     }
 
     pub fn failure(&self, f: &Failure) -> Result<()> {
-        self.w.attr_str("/", "error", &f.error)?;
-        self.w.attr_str("/", "failed_field", &f.field)?;
-        self.w.attr_u64("/", "failed_step", f.step)?;
-        self.w.attr_f64("/", "failed_time", f.time)?;
-        self.w.attr_u64("/", "failed_i", f.i)?;
-        self.w.attr_u64("/", "failed_j", f.j)?;
-        self.w.attr_f64("/", "failed_value", f.value)
+        f.write_attrs(self.w)
     }
 
     /// Root attributes beyond the layout (a fixture's source, say).
@@ -488,19 +485,8 @@ impl<'a> Run<'a> {
             lz: r.attr_f64("lz")?,
             radius: r.attr_f64("model_R")?,
         };
-        // Formats 1–2 wrote `tolerance = −1` for fixed steps.
-        let tolerance = if r.has_attr("/", "tolerance") {
-            Some(r.attr_f64("tolerance")?).filter(|t| *t >= 0.0)
-        } else {
-            None
-        };
         let attrs = RunAttrs {
-            scheme: r.attr_str("scheme")?,
-            dt: r.attr_f64("dt")?,
-            t_end: r.attr_f64("t_end")?,
-            save_every: r.attr_f64("save_every")?,
-            series_every: r.attr_f64("series_every")?,
-            tolerance,
+            time: TimeAttrs::read_attrs(r)?,
             grid,
             model,
         };
@@ -602,23 +588,7 @@ impl<'a> Run<'a> {
     }
 
     pub fn outcome(&self) -> Result<Outcome> {
-        let r = self.r;
-        // Formats 1–2: `resumed_from_step = −1` when never interrupted.
-        let resumed_from_step = if !r.has_attr("/", "resumed_from_step") {
-            None
-        } else if r.format_version()? < 3 {
-            Some(r.attr_f64("resumed_from_step")?)
-                .filter(|s| *s >= 0.0)
-                .map(|s| s as u64)
-        } else {
-            Some(r.attr_u64("resumed_from_step")?)
-        };
-        Ok(Outcome {
-            steps: r.attr_u64("steps")?,
-            rejected_steps: r.attr_u64("rejected_steps")?,
-            pressure: r.attr_f64("pressure")?,
-            resumed_from_step,
-        })
+        Outcome::read_attrs(self.r)
     }
 
     /// The failure of a `.failed.h5` record; `None` for a finished run.
@@ -627,14 +597,6 @@ impl<'a> Run<'a> {
         if !r.has_attr("/", "error") {
             return Ok(None);
         }
-        Ok(Some(Failure {
-            error: r.attr_str("error")?,
-            field: r.attr_str("failed_field")?,
-            step: r.attr_u64("failed_step")?,
-            time: r.attr_f64("failed_time")?,
-            i: r.attr_u64("failed_i")?,
-            j: r.attr_u64("failed_j")?,
-            value: r.attr_f64("failed_value")?,
-        }))
+        Failure::read_attrs(r).map(Some)
     }
 }

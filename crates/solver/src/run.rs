@@ -53,6 +53,9 @@ pub struct Control {
     /// Polled every step: non-zero asks the run to checkpoint and stop
     /// with [`RunError::Interrupted`] (a signal's handler sets it).
     pub interrupt: Option<&'static std::sync::atomic::AtomicUsize>,
+    /// The threads the right-hand side's strips are sized for (0: those of
+    /// the rayon pool the run is called in). Results do not depend on it.
+    pub threads: usize,
 }
 
 /// Called as the run advances. Steps are real, accepted steps: a fixed-step
@@ -452,7 +455,11 @@ pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Pro
     let mut scheme = (entry.make)();
     let initial = spec.initial.build(grid);
     let pressure = resolve_pressure(&spec.model, &initial);
-    let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure));
+    let threads = match control.threads {
+        0 => rayon::current_num_threads(),
+        n => n,
+    };
+    let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure), threads);
     scheme.prepare(&rhs, &initial, t.dt);
     let (state, mut at, resumed_from) = start(work, control, progress, initial, t.dt)?;
     let mut out = Outputs {

@@ -213,7 +213,7 @@ mod tests {
             lambda: 0.01,
             ..ModelParams::default()
         };
-        let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
+        let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0), rayon::current_num_threads());
         let mut start = Fields::zeros(grid);
         for (n, fl) in Field::ALL.iter().enumerate() {
             for (k, x) in start.get_mut(*fl).iter_mut().enumerate() {

@@ -57,7 +57,7 @@ fn stepping_allocates_nothing() {
                 }),
             };
             let mut f = init.build(grid);
-            let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
+            let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0), rayon::current_num_threads());
             let mut next = Fields::zeros(grid);
             let mut scheme = Fd2Euler::default();
             for _ in 0..10 {

@@ -31,7 +31,11 @@ impl Setup {
     fn rhs(&self, f: &Fields) -> Rhs {
         let mut p = self.params;
         p.pressure = Pressure::Value(resolve_pressure(&self.params, f));
-        Rhs::new(self.grid, Coefficients::new(&p, resolve_pressure(&self.params, f)))
+        Rhs::new(
+            self.grid,
+            Coefficients::new(&p, resolve_pressure(&self.params, f)),
+            rayon::current_num_threads(),
+        )
     }
 }
 
@@ -266,7 +270,7 @@ fn gradient_flow_obeys_the_dissipation_identity() {
     let params = gradient_flow_params();
     let f = smooth_random_state(grid).build(grid);
     let coef = Coefficients::new(&params, 0.0);
-    let rhs = Rhs::new(grid, coef);
+    let rhs = Rhs::new(grid, coef, rayon::current_num_threads());
     let mut r = Fields::zeros(grid);
     assert!(rhs.rates(&f, &mut r));
     let diss = dissipation(&r, &params);
@@ -288,7 +292,7 @@ fn gradient_flow_obeys_the_dissipation_identity() {
     // the dynamics only (ζ̃ ≠ 0 then) and the same check fails.
     let mut wrong = params;
     wrong.zeta = 0.05;
-    let rhs_w = Rhs::new(grid, Coefficients::new(&wrong, 0.0));
+    let rhs_w = Rhs::new(grid, Coefficients::new(&wrong, 0.0), rayon::current_num_threads());
     let mut rw = Fields::zeros(grid);
     rhs_w.rates(&f, &mut rw);
     let dw =
@@ -309,7 +313,7 @@ fn gradient_flow_free_energy_never_increases() {
         let name = e.name;
         let mut f = smooth_random_state(grid).build(grid);
         let coef = Coefficients::new(&params, 0.0);
-        let rhs = Rhs::new(grid, coef);
+        let rhs = Rhs::new(grid, coef, rayon::current_num_threads());
         let mut scheme = prepared(e, &rhs, &f, 0.02);
         let mut next = Fields::zeros(grid);
         let mut last = free_energy(&f, &coef);
@@ -363,7 +367,11 @@ fn mirrored(f: &Fields) -> Fields {
 /// `steps` steps of 0.05 of a registered scheme.
 fn evolve(e: &SchemeEntry, params: &ModelParams, f0: &Fields, steps: usize) -> Fields {
     let mut f = f0.clone();
-    let rhs = Rhs::new(f.grid, Coefficients::new(params, resolve_pressure(params, f0)));
+    let rhs = Rhs::new(
+        f.grid,
+        Coefficients::new(params, resolve_pressure(params, f0)),
+        rayon::current_num_threads(),
+    );
     let mut next = Fields::zeros(f.grid);
     let mut scheme = prepared(e, &rhs, f0, 0.05);
     advance(scheme.as_mut(), &rhs, &mut f, &mut next, 0.05, steps);
@@ -467,7 +475,7 @@ fn spatial_convergence_is_second_order() {
     let solve = |n: usize| {
         let grid = Grid::new(n, n, 2.0 * PI * 5.0, 5.0);
         let f0 = init.build(grid);
-        let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0));
+        let rhs = Rhs::new(grid, Coefficients::new(&params, 0.0), rayon::current_num_threads());
         let mut f = f0;
         let mut next = Fields::zeros(grid);
         advance(&mut Fd2Euler::default(), &rhs, &mut f, &mut next, 2.5e-3, 400);
@@ -500,7 +508,11 @@ fn every_registry_entry_is_what_its_scheme_does() {
     let grid = Grid::new(16, 16, 16.0, 4.0);
     let params = ModelParams::default();
     let mut f = smooth_random_state(grid).build(grid);
-    let rhs = Rhs::new(grid, Coefficients::new(&params, resolve_pressure(&params, &f)));
+    let rhs = Rhs::new(
+        grid,
+        Coefficients::new(&params, resolve_pressure(&params, &f)),
+        rayon::current_num_threads(),
+    );
     let mut next = Fields::zeros(grid);
     for (k, e) in solver::SCHEMES.iter().enumerate() {
         assert!(std::ptr::eq(entry(e.name).unwrap(), e), "{} found as itself", e.name);
@@ -687,6 +699,7 @@ mod adaptive {
                 checkpoint_every_steps: None,
                 run_key: "t".into(),
                 interrupt: None,
+                threads: 0,
             },
             &Silent,
         )
@@ -865,6 +878,7 @@ mod nonlinear_equivalence {
                 checkpoint_every_steps: None,
                 run_key: "t".into(),
                 interrupt: None,
+                threads: 0,
             },
             &Silent,
         )

@@ -3,6 +3,7 @@
 //! the provenance every result carries. It knows nothing of physics: it
 //! hashes any JSON value and stores named arrays and attributes.
 
+pub mod attrs;
 pub mod digest;
 pub mod error;
 pub mod hash;

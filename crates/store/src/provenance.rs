@@ -5,16 +5,18 @@ use std::path::Path;
 use std::process::Command;
 use std::time::SystemTime;
 
-/// Facts about the build and checkout, collected once per process.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BuildInfo {
-    pub crate_version: String,
-    pub rustc_version: String,
-    /// `git rev-parse HEAD` of the workspace, or `"unknown"` outside a checkout.
-    pub git_commit: String,
-    /// Uncommitted changes in the checkout; `None` outside one.
-    pub git_dirty: Option<bool>,
-    pub host: String,
+crate::root_attrs! {
+    /// Facts about the build and checkout, collected once per process.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct BuildInfo {
+        pub crate_version: String = "crate_version",
+        pub rustc_version: String = "rustc_version",
+        /// `git rev-parse HEAD` of the workspace, or `"unknown"` outside a checkout.
+        pub git_commit: String = "git_commit",
+        /// Uncommitted changes in the checkout; `None` (no attribute) outside one.
+        pub git_dirty: Option<bool> = "git_dirty",
+        pub host: String = "host",
+    }
 }
 
 fn git(dir: &Path, args: &[&str]) -> Option<String> {
@@ -51,26 +53,31 @@ impl BuildInfo {
     }
 }
 
-/// Everything written as attributes on a result's root group.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Provenance {
-    pub hash: String,
-    pub kind: String,
-    pub numerics_version: u32,
-    /// Canonical JSON of the resolved spec (the hashed value).
-    pub resolved_spec: String,
-    pub experiment_id: String,
-    pub profile: String,
-    pub manifest_path: String,
-    pub manifest_text: String,
-    /// Command-line overrides applied after the profile (`key=value`, one a
-    /// line; empty when none).
-    pub overrides: String,
-    pub threads: usize,
-    pub wall_time_s: f64,
-    /// RFC 3339, UTC.
-    pub created_utc: String,
-    pub build: BuildInfo,
+crate::root_attrs! {
+    /// Everything written as attributes on a result's root group, read back
+    /// by [`Provenance::read`] from the same table.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Provenance {
+        pub hash: String = "hash",
+        pub kind: String = "kind",
+        pub numerics_version: u32 = "numerics_version",
+        /// Canonical JSON of the resolved spec (the hashed value).
+        pub resolved_spec: String = "resolved_spec",
+        pub experiment_id: String = "experiment_id",
+        pub profile: String = "profile",
+        pub manifest_path: String = "manifest_path",
+        pub manifest_text: String = "manifest_text",
+        /// Command-line overrides applied after the profile (`key=value`, one a
+        /// line; empty when none, and in files written before overrides existed).
+        pub overrides: String = "overrides" or String::new(),
+        pub threads: usize = "threads",
+        pub wall_time_s: f64 = "wall_time_s",
+        /// RFC 3339, UTC.
+        pub created_utc: String = "created_utc",
+    }
+    nested {
+        pub build: BuildInfo,
+    }
 }
 
 /// Current time as RFC 3339 UTC, second precision.
@@ -79,23 +86,13 @@ pub fn now_utc() -> String {
 }
 
 impl Provenance {
-    /// `(name, value)` pairs of the string attributes (`git_dirty`, a
-    /// flag, is written apart).
-    pub(crate) fn string_attrs(&self) -> Vec<(&'static str, String)> {
-        vec![
-            ("hash", self.hash.clone()),
-            ("kind", self.kind.clone()),
-            ("resolved_spec", self.resolved_spec.clone()),
-            ("experiment_id", self.experiment_id.clone()),
-            ("profile", self.profile.clone()),
-            ("manifest_path", self.manifest_path.clone()),
-            ("manifest_text", self.manifest_text.clone()),
-            ("overrides", self.overrides.clone()),
-            ("created_utc", self.created_utc.clone()),
-            ("crate_version", self.build.crate_version.clone()),
-            ("rustc_version", self.build.rustc_version.clone()),
-            ("git_commit", self.build.git_commit.clone()),
-            ("host", self.build.host.clone()),
-        ]
+    /// The provenance a result file carries.
+    pub fn read(r: &crate::ResultReader) -> Result<Provenance, crate::StoreError> {
+        crate::attrs::RootAttrs::read_attrs(r)
+    }
+
+    /// Writes it on the root group of `w`.
+    pub(crate) fn write(&self, w: &crate::ResultWriter) -> Result<(), crate::StoreError> {
+        crate::attrs::RootAttrs::write_attrs(self, w)
     }
 }

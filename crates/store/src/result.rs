@@ -597,17 +597,8 @@ impl PendingResult {
     pub fn commit(mut self, prov: &Provenance) -> Result<PathBuf, StoreError> {
         {
             let w = self.writer();
-            for (name, value) in prov.string_attrs() {
-                w.attr_str("/", name, &value)?;
-            }
-            w.attr_f64("/", "wall_time_s", prov.wall_time_s)?;
-            w.attr_u64("/", "threads", prov.threads as u64)?;
-            w.attr_u64("/", "numerics_version", u64::from(prov.numerics_version))?;
+            prov.write(&w)?;
             w.attr_u64("/", "format_version", FORMAT_VERSION)?;
-            // Absent when unknown (not a git checkout).
-            if let Some(dirty) = prov.build.git_dirty {
-                w.attr_bool("/", "git_dirty", dirty)?;
-            }
         }
         {
             let file = self.file.as_ref().expect("open until commit");
@@ -750,7 +741,7 @@ impl ResultWriter<'_> {
     }
 
     /// A signed integer (a mode number).
-    pub fn attr_i64(&self, object: &str, name: &str, value: i64) -> Result<(), StoreError> {
+    pub(crate) fn attr_i64(&self, object: &str, name: &str, value: i64) -> Result<(), StoreError> {
         self.attr(object, name, value)
     }
 
@@ -929,7 +920,7 @@ impl ResultReader {
 
     /// A signed integer of the root group: an integer attribute, or
     /// (formats 1 and 2) an integral `f64`.
-    pub fn attr_i64(&self, name: &str) -> Result<i64, StoreError> {
+    pub(crate) fn attr_i64(&self, name: &str) -> Result<i64, StoreError> {
         use hdf5::types::TypeDescriptor as T;
         let a = self.location("/")?.attr(name).map_err(h5(&self.path))?;
         let td = a.dtype().and_then(|d| d.to_descriptor()).map_err(h5(&self.path))?;

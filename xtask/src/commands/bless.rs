@@ -1,11 +1,11 @@
 //! `bless`: rewrite an experiment's regression data from its results.
 
-use crate::context::Context;
 use crate::flags::BlessArgs;
-use crate::pipeline::ensure;
-use crate::regression::{self, Header, RegressionFile};
-use crate::selection::resolve_targets;
 use anyhow::Result;
+use pipeline::context::Context;
+use pipeline::ensure::ensure;
+use pipeline::regression::{self, Header, RegressionFile};
+use pipeline::selection::resolve_targets;
 use store::Store;
 
 pub fn run(ctx: &Context, a: BlessArgs) -> Result<i32> {
@@ -17,7 +17,7 @@ fn bless(ctx: &Context, which: &str, profile: &str) -> Result<i32> {
     let store = Store::open(&ctx.cache)?;
     for r in &resolved {
         ensure(ctx, &store, r, false)?;
-        let obs = crate::observables::observables(r, &store)?;
+        let obs = pipeline::observables::observables(r, &store)?;
         let path = ctx.regression_file(&r.experiment.id);
         let previous = RegressionFile::read(&path).ok();
         let b = &ctx.build;
@@ -28,7 +28,7 @@ fn bless(ctx: &Context, which: &str, profile: &str) -> Result<i32> {
             crate_version: b.crate_version.clone(),
             rustc_version: b.rustc_version.clone(),
             host: b.host.clone(),
-            result_hashes: r.hashes.clone(),
+            result_hashes: r.hashes(),
         };
         regression::bless(&r.experiment.id, profile, header, &obs, previous.as_ref()).write(&path)?;
         println!("{}: {} quantities → {}", r.experiment.id, obs.len(), path.display());

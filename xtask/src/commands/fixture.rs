@@ -1,9 +1,10 @@
 //! `fixture`: a compact copy of a run for the classifier's tests (see
-//! [`crate::fixture`]).
+//! [`pipeline::fixture`]).
 
-use crate::context::{workspace_root, Context};
+use crate::cli::workspace_root;
 use crate::flags::FixtureArgs;
 use anyhow::Result;
+use pipeline::context::Context;
 
 pub fn run(ctx: &Context, a: FixtureArgs) -> Result<i32> {
     store::refuse_inside(&ctx.cache, &a.out)?;
@@ -19,7 +20,7 @@ pub fn run(ctx: &Context, a: FixtureArgs) -> Result<i32> {
             anyhow::bail!("{}: {why}; not copied into a fixture", a.result.display())
         }
     }
-    crate::fixture::export(&a.result, &a.out, a.every as usize, &workspace_root())?;
+    pipeline::fixture::export(&a.result, &a.out, a.every as usize, &workspace_root())?;
     ctx.say(format!("{} → {}", a.result.display(), a.out.display()));
     Ok(0)
 }

@@ -1,9 +1,9 @@
-//! `gc`: move what no manifest reaches to the trash (see [`crate::gc`]).
+//! `gc`: move what no manifest reaches to the trash (see [`pipeline::gc`]).
 
-use crate::context::Context;
 use crate::flags::GcArgs;
 use anyhow::Result;
+use pipeline::context::Context;
 
 pub fn run(ctx: &Context, a: GcArgs) -> Result<i32> {
-    crate::gc::run(ctx, a.dry_run, a.purge)
+    pipeline::gc::run(ctx, a.dry_run, a.purge)
 }

@@ -1,10 +1,10 @@
 //! `list`: the experiments with their cache status (nothing is written).
 
-use crate::catalog::Catalog;
-use crate::context::Context;
 use crate::flags::ListArgs;
-use crate::resolved::resolve_set;
 use anyhow::Result;
+use pipeline::catalog::Catalog;
+use pipeline::context::Context;
+use pipeline::resolved::resolve_set;
 use serde_json::json;
 
 pub fn run(ctx: &Context, a: ListArgs) -> Result<i32> {
@@ -12,7 +12,7 @@ pub fn run(ctx: &Context, a: ListArgs) -> Result<i32> {
 }
 
 fn peek_cached(ctx: &Context, hash: &str) -> bool {
-    crate::dry_run::peek(ctx, hash) == store::EntryState::Cached
+    pipeline::dry_run::peek(ctx, hash) == store::EntryState::Cached
 }
 
 fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
@@ -20,20 +20,20 @@ fn list(ctx: &Context, profile: &str, json: bool) -> Result<i32> {
     let mut rows = vec![];
     for m in &catalog.manifests {
         let r = resolve_set(m, profile, &ctx.overrides)?;
-        let cached = r.hashes.iter().filter(|h| peek_cached(ctx, h)).count();
-        let state = if cached == r.hashes.len() {
+        let cached = r.points.iter().filter(|p| peek_cached(ctx, &p.hash)).count();
+        let state = if cached == r.points.len() {
             "cached".to_string()
         } else if cached == 0 {
             "missing".to_string()
         } else {
-            format!("partial {cached}/{}", r.hashes.len())
+            format!("partial {cached}/{}", r.points.len())
         };
         rows.push(json!({
             "id": r.experiment.id,
             "paper_figure": r.experiment.paper_figure,
             "title": r.experiment.title,
             "manifest": m.path.display().to_string(),
-            "points": r.hashes.len(),
+            "points": r.points.len(),
             "cached": cached,
             "status": state,
             "profiles": m.profiles(),

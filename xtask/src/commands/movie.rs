@@ -1,9 +1,9 @@
-//! `movie`: an animation of a run's saved frames (see [`crate::movie`]).
+//! `movie`: an animation of a run's saved frames (see [`pipeline::movie`]).
 
-use crate::commands::one_simulation_point;
-use crate::context::Context;
 use crate::flags::MovieArgs;
 use anyhow::Result;
+use pipeline::context::Context;
+use pipeline::point::one_simulation_point;
 use std::path::PathBuf;
 use store::Store;
 
@@ -26,12 +26,12 @@ fn movie(
     if let Some(o) = &out {
         store::refuse_inside(&ctx.cache, o)?;
     }
-    let (r, i, labels, sim) = one_simulation_point(ctx, &store, "movie", experiment, point, profile)?;
-    let sim = &sim;
+    let found = one_simulation_point(ctx, &store, "movie", experiment, point, profile)?;
+    let r = &found.resolved;
     let format = if apng {
-        crate::movie::Format::Apng
+        pipeline::movie::Format::Apng
     } else {
-        crate::movie::available_format()
+        pipeline::movie::available_format()
     };
     let stem = match point {
         Some(p) => format!(
@@ -47,19 +47,19 @@ fn movie(
         p.push(format!(".{}", format.extension()));
         PathBuf::from(p)
     });
-    let res = store.open_result(&r.hashes[i])?;
-    let a = crate::analyse::analyse(&res)?;
-    let text = crate::movie::MovieText {
+    let res = store.open_result(found.hash())?;
+    let a = pipeline::analyse::analyse(&res)?;
+    let text = pipeline::movie::MovieText {
         title: {
             let title = r.experiment.title.clone().unwrap_or_else(|| r.experiment.id.clone());
-            if labels[i] == r.experiment.id {
+            if found.label() == r.experiment.id {
                 title
             } else {
-                format!("{title} ({})", labels[i])
+                format!("{title} ({})", found.label())
             }
         },
         notes: vec![
-            crate::panels::run_line(sim, &r.experiment.profile),
+            pipeline::panels::run_line(&found.sim, &r.experiment.profile),
             format!(
                 "classified at the end: {} ({})",
                 analysis::states::Category::of(&a.classification).info().name,
@@ -71,13 +71,17 @@ fn movie(
             ctx.build.crate_version,
             ctx.build.git_commit,
             r.experiment.id,
-            labels[i],
+            found.label(),
             r.experiment.profile,
-            r.hashes[i]
+            found.hash()
         ),
     };
-    let n = crate::movie::write(&res, &text, &out, format, fps, ctx.quiet)?;
+    let n = pipeline::movie::write(&res, &text, &out, format, fps, &ctx.control)?;
     println!("{}", out.display());
-    ctx.say(format!("{}: {n} frames at {fps} fps → {}", labels[i], out.display()));
+    ctx.say(format!(
+        "{}: {n} frames at {fps} fps → {}",
+        found.label(),
+        out.display()
+    ));
     Ok(0)
 }

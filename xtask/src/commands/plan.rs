@@ -1,9 +1,9 @@
 //! `plan`: the runs still missing, written where a cluster's tasks read them.
 
-use crate::context::Context;
 use crate::flags::PlanArgs;
-use crate::selection::Selection;
 use anyhow::Result;
+use pipeline::context::Context;
+use pipeline::selection::Selection;
 use store::Store;
 
 pub fn run(ctx: &Context, a: PlanArgs) -> Result<i32> {
@@ -14,8 +14,8 @@ fn plan_cmd(ctx: &Context, which: &str, profile: &str, json: bool) -> Result<i32
     let sel = Selection::resolve(ctx, &[which], profile)?;
     let store = Store::open(&ctx.cache)?;
     let batch = sel.batch();
-    let p = crate::plan::plan(&store, which, &ctx.overrides.label(profile), &batch);
-    let path = crate::plan::write(ctx, &p)?;
+    let p = pipeline::plan::plan(&store, which, &ctx.overrides.label(profile), &batch);
+    let path = pipeline::plan::write(ctx, &p)?;
     if json {
         crate::commands::print_json(None, &p)?;
     } else {

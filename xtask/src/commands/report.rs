@@ -1,11 +1,11 @@
-//! `report`: the gallery page of a profile's figures ([`crate::report`]).
+//! `report`: the gallery page of a profile's figures ([`pipeline::report`]).
 
-use crate::context::Context;
 use crate::flags::ReportArgs;
 use anyhow::Result;
+use pipeline::context::Context;
 
 pub fn run(ctx: &Context, a: ReportArgs) -> Result<i32> {
-    let (path, missing) = crate::report::write(ctx, &a.profile)?;
+    let (path, missing) = pipeline::report::write(ctx, &a.profile)?;
     println!("{}", path.display());
     if missing > 0 {
         eprintln!(

@@ -1,12 +1,11 @@
 //! `run`: every point of a manifest anywhere on disk, computed or found in
 //! the cache, optionally classified.
 
-use crate::commands::summary;
-use crate::context::Context;
 use crate::flags::RunArgs;
-use crate::pipeline::ensure;
-use crate::resolved::resolve_set;
 use anyhow::Result;
+use pipeline::context::Context;
+use pipeline::ensure::ensure;
+use pipeline::resolved::resolve_set;
 use std::path::Path;
 use store::Store;
 
@@ -31,14 +30,14 @@ fn run_manifest(
         .iter()
         .map(|o| {
             (analyse && o.kind == "simulation")
-                .then(|| crate::analyse::analyse(&store.open_result(&o.hash)?))
+                .then(|| pipeline::analyse::analyse(&store.open_result(&o.hash)?))
                 .transpose()
         })
         .collect::<Result<Vec<_>>>()?;
     let timelines = outcomes
         .iter()
         .map(|o| match timeline {
-            Some(k) if o.kind == "simulation" => crate::analyse::timeline(&store.open_result(&o.hash)?, k).map(Some),
+            Some(k) if o.kind == "simulation" => pipeline::analyse::timeline(&store.open_result(&o.hash)?, k).map(Some),
             _ => Ok(None),
         })
         .collect::<Result<Vec<_>>>()?;
@@ -63,16 +62,16 @@ fn run_manifest(
         for ((o, a), tl) in outcomes.iter().zip(&analyses).zip(&timelines) {
             println!("{}", o.path.display());
             if let Some(a) = a {
-                println!("  {}", crate::analyse::one_line(a));
+                println!("  {}", pipeline::analyse::one_line(a));
             }
             for r in tl.iter().flatten() {
-                println!("    {}", crate::analyse::frame_line(r));
+                println!("    {}", pipeline::analyse::frame_line(r));
             }
-            if let Some(t) = tl.as_deref().and_then(crate::analyse::diamonds_since) {
+            if let Some(t) = tl.as_deref().and_then(pipeline::analyse::diamonds_since) {
                 println!("    diamonds in every frame read since t = {t}");
             }
         }
-        let (computed, cached) = summary(&outcomes);
+        let (computed, cached) = pipeline::reproduce::counts(&outcomes);
         ctx.say(format!("{}: {computed} computed, {cached} cached", r.experiment.id));
     }
     Ok(0)

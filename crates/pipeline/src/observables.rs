@@ -29,9 +29,9 @@ fn obs(name: String, value: f64, atol: f64, rtol: f64) -> Observable {
 
 pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
     let mut out = vec![];
-    for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
-        let res = store.open_result(hash)?;
-        let label = r.label(i);
+    for point in &r.points {
+        let res = store.open_result(&point.hash)?;
+        let label = point.label.clone();
         out.extend(match &point.spec {
             RunSpec::LinearStabilityMap { .. } => map_observables(&res)?,
             RunSpec::Simulation { .. } => simulation_observables(&label, &res)?,
@@ -46,11 +46,16 @@ pub fn observables(r: &Resolved, store: &Store) -> Result<Vec<Observable>> {
             RunSpec::LinearSpectrum { .. } => {
                 let sp = Spectrum::read(&res)?;
                 vec![
-                    obs(format!("{label}.sigma_peak"), sp.peak_sigma, 1e-10, 1e-8),
-                    obs(format!("{label}.phi_peak_deg"), sp.peak_phi.to_degrees(), 1e-4, 0.0),
+                    obs(format!("{label}.sigma_peak"), sp.attrs.peak_sigma, 1e-10, 1e-8),
+                    obs(
+                        format!("{label}.phi_peak_deg"),
+                        sp.attrs.peak_phi.to_degrees(),
+                        1e-4,
+                        0.0,
+                    ),
                     obs(
                         format!("{label}.phi_star_deg"),
-                        sp.phi_star_closed_form.to_degrees(),
+                        sp.attrs.phi_star_closed_form.to_degrees(),
                         1e-9,
                         0.0,
                     ),

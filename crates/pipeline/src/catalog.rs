@@ -36,7 +36,7 @@ impl Catalog {
     }
 
     /// `"all"`, or one experiment id.
-    pub fn select(&self, which: &str) -> Result<Vec<&LoadedManifest>> {
+    pub(crate) fn select(&self, which: &str) -> Result<Vec<&LoadedManifest>> {
         self.select_many(std::slice::from_ref(&which))
     }
 
@@ -44,7 +44,7 @@ impl Catalog {
     /// (`'fig2*'`, `fig1?`): the experiments in catalog order, each once. A
     /// target that names nothing is an error (a typo must not pass as
     /// "nothing to do").
-    pub fn select_many<S: AsRef<str>>(&self, targets: &[S]) -> Result<Vec<&LoadedManifest>> {
+    pub(crate) fn select_many<S: AsRef<str>>(&self, targets: &[S]) -> Result<Vec<&LoadedManifest>> {
         if targets.is_empty() {
             bail!("no target given: name an experiment id, a glob such as 'fig2*', or `all`");
         }

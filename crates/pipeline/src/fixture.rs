@@ -92,21 +92,11 @@ pub fn export(source: &Path, out: &Path, every: usize, workspace: &Path) -> Resu
 
 /// The provenance of a file derived from the result `res` (a fixture, a
 /// view): the source's, with this build and the time of writing.
-pub fn provenance_of(res: &ResultReader, workspace: &Path) -> Result<Provenance> {
+pub(crate) fn provenance_of(res: &ResultReader, workspace: &Path) -> Result<Provenance> {
     Ok(Provenance {
-        hash: res.attr_str("hash")?,
-        kind: res.attr_str("kind")?,
-        numerics_version: u32::try_from(res.attr_u64("numerics_version")?)?,
-        resolved_spec: res.attr_str("resolved_spec")?,
-        experiment_id: res.attr_str("experiment_id")?,
-        profile: res.attr_str("profile")?,
-        manifest_path: res.attr_str("manifest_path")?,
-        manifest_text: res.attr_str("manifest_text")?,
-        overrides: res.attr_str("overrides").unwrap_or_default(),
-        threads: res.attr_u64("threads")? as usize,
-        wall_time_s: res.attr_f64("wall_time_s")?,
         created_utc: store::provenance::now_utc(),
         build: BuildInfo::collect(workspace),
+        ..Provenance::read(res)?
     })
 }
 

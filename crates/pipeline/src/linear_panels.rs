@@ -21,7 +21,7 @@ fn q0_text(q0: f64) -> String {
 }
 
 fn short_hashes(r: &Resolved) -> Vec<&str> {
-    r.hashes.iter().map(|h| &h[..10]).collect()
+    r.points.iter().map(|p| &p.hash[..10]).collect()
 }
 
 /// Fig. 1d/1e: the `stability-map` result of `r`, with the simulations of
@@ -35,7 +35,7 @@ pub fn stability_map(
 ) -> Result<PolarMap> {
     let title = title.to_string();
     let short = short_hashes(r);
-    let (RunSpec::LinearStabilityMap { .. }, Some(hash)) = (&r.experiment.points[0].spec, r.hashes.first()) else {
+    let Some((RunSpec::LinearStabilityMap { .. }, hash)) = r.points.first().map(|p| (&p.spec, &p.hash)) else {
         bail!(
             "{}: a polar-stability-map figure needs one stability-map result",
             r.experiment.id
@@ -50,12 +50,12 @@ pub fn stability_map(
         &stored.onset.closed_form,
         &stored.closed_form_applies,
     );
-    let activity = match stored.activity.as_str() {
+    let activity = match stored.attrs.activity.as_str() {
         "extensile" => linear::Activity::Extensile,
         _ => linear::Activity::Contractile,
     };
     let sign = activity.sign();
-    let q0 = q0_text(stored.shell.q0);
+    let q0 = q0_text(stored.attrs.shell.q0);
     let markers = deps
         .first()
         .map(|d| crate::panels::markers(store, d, activity, &stored.psi))
@@ -75,7 +75,7 @@ pub fn stability_map(
         unstable: sigma.iter().map(|&s| s > 0.0).collect(),
         onset_numeric: zc.iter().map(|z| (sign * z).max(0.0)).collect(),
         onset_closed_form: cf.iter().zip(applies).map(|(&c, &a)| a.then_some(sign * c)).collect(),
-        closed_form_label: if stored.shell.q0 == 0.5 {
+        closed_form_label: if stored.attrs.shell.q0 == 0.5 {
             "eq. (15): ζ_{c} = 4√h′ cos 2ψ".into()
         } else {
             format!("eq. (15): ζ_{{c}} = 2√h′ cos 2ψ / q₀, q₀ = {q0}")
@@ -100,9 +100,13 @@ pub fn stability_map(
 /// The map's parameters as its side panel states them, read from the result.
 fn map_notes(stored: &results::linear::StabilityMap, sign: f64) -> Vec<String> {
     vec![
-        format!("h′ = {}, q₀ = {}", sci(stored.shell.h_prime), q0_text(stored.shell.q0)),
-        format!("{} (ζ {} 0)", stored.activity, if sign > 0.0 { ">" } else { "<" }),
-        match stored.lz_over_r {
+        format!(
+            "h′ = {}, q₀ = {}",
+            sci(stored.attrs.shell.h_prime),
+            q0_text(stored.attrs.shell.q0)
+        ),
+        format!("{} (ζ {} 0)", stored.attrs.activity, if sign > 0.0 { ">" } else { "<" }),
+        match stored.attrs.lz_over_r {
             None => "modes: continuum (k, φ)".into(),
             Some(l) => format!("modes: α = 2πm/Lz, Lz/R = {l}"),
         },
@@ -111,12 +115,13 @@ fn map_notes(stored: &results::linear::StabilityMap, sign: f64) -> Vec<String> {
 }
 
 /// Fig. 1f: `σ(k*, φ)` of every `spectrum` point of `r`.
-pub fn growth_spectra(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<Spectra> {
+pub(crate) fn growth_spectra(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<Spectra> {
     let title = title.to_string();
     let short = short_hashes(r);
     let mut curves = vec![];
     let mut params = String::new();
-    for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
+    for point in &r.points {
+        let hash = &point.hash;
         let RunSpec::LinearSpectrum {
             shell, zeta, psi_deg, ..
         } = &point.spec
@@ -129,14 +134,14 @@ pub fn growth_spectra(store: &Store, r: &Resolved, fig: &FigureSection, title: &
         curves.push(SpectrumCurve {
             label: format!(
                 "{}: ζ = {zeta:+.4} ({:.2} ζ_{{c}}), ψ = {psi_deg}°",
-                r.label(i),
+                point.label,
                 zeta / zc
             ),
             phi_deg: sp.phi.iter().map(|p| p.to_degrees()).collect(),
             sigma: sp.sigma_at_k_star,
-            phi_star_deg: sp.phi_star_closed_form.to_degrees(),
-            peak_phi_deg: sp.peak_phi.to_degrees(),
-            peak_sigma: sp.peak_sigma,
+            phi_star_deg: sp.attrs.phi_star_closed_form.to_degrees(),
+            peak_phi_deg: sp.attrs.peak_phi.to_degrees(),
+            peak_sigma: sp.attrs.peak_sigma,
         });
     }
     let spectra = Spectra {

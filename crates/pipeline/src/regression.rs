@@ -161,33 +161,6 @@ pub fn check(expected: &RegressionFile, actual: &[Observable]) -> Vec<Row> {
     rows
 }
 
-pub fn print_table(id: &str, rows: &[Row]) {
-    let w = rows.iter().map(|r| r.name.len()).max().unwrap_or(8).max(8);
-    println!("{id}:");
-    println!(
-        "  {:w$}  {:>15}  {:>15}  {:>9}  {:>9}  {:>9}  result",
-        "quantity", "expected", "actual", "abs err", "rel err", "tol"
-    );
-    for r in rows {
-        let actual = r.actual.map_or("missing".to_string(), |a| format!("{a:.9e}"));
-        let expected = if r.expected.is_nan() {
-            "missing".to_string()
-        } else {
-            format!("{:.9e}", r.expected)
-        };
-        println!(
-            "  {:w$}  {:>15}  {:>15}  {:>9.2e}  {:>9.2e}  {:>9.2e}  {}",
-            r.name,
-            expected,
-            actual,
-            r.abs_err,
-            r.rel_err,
-            r.tolerance,
-            if r.pass { "pass" } else { "FAIL" }
-        );
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,21 +10,21 @@ use store::Store;
 
 /// Bumped when drawing code changes what a figure looks like, so that clean
 /// checkouts redraw figures cached by an older version.
-pub const FIGURE_CODE_VERSION: u32 = 8;
+pub(crate) const FIGURE_CODE_VERSION: u32 = 8;
 
 /// Digest of everything a figure depends on. In a checkout with uncommitted
 /// changes the code itself may differ from any commit, so the key is unique
 /// per call and figures are always redrawn.
 pub fn figure_key(ctx: &Context, r: &Resolved, deps: &[Resolved]) -> String {
-    let labels: Vec<String> = (0..r.hashes.len()).map(|i| r.label(i)).collect();
+    let labels: Vec<&str> = r.points.iter().map(|p| p.label.as_str()).collect();
     let code = if ctx.build.git_dirty == Some(false) {
         ctx.build.git_commit.clone()
     } else {
         format!("uncommitted {:?}", std::time::SystemTime::now())
     };
     store::content_hash(&serde_json::json!({
-        "results": r.hashes,
-        "dependencies": deps.iter().map(|d| &d.hashes).collect::<Vec<_>>(),
+        "results": r.hashes(),
+        "dependencies": deps.iter().map(Resolved::hashes).collect::<Vec<_>>(),
         "labels": labels,
         "figure": r.experiment.figure,
         "title": r.experiment.title,
@@ -36,6 +36,7 @@ pub fn figure_key(ctx: &Context, r: &Resolved, deps: &[Resolved]) -> String {
 }
 
 /// What [`draw`] did.
+#[derive(Debug)]
 pub enum Drawn {
     NoFigure,
     UpToDate(PathBuf, PathBuf),
@@ -115,7 +116,7 @@ pub fn draw_with<D: figures::Drawing>(
         experiment_id: r.experiment.id.clone(),
         title: title.clone(),
         profile: r.experiment.profile.clone(),
-        hashes: r.hashes.clone(),
+        hashes: r.hashes(),
         software: format!(
             "active-shell xtask {} ({})",
             ctx.build.crate_version, ctx.build.rustc_version
@@ -133,8 +134,8 @@ pub fn draw_with<D: figures::Drawing>(
         fig,
         title: &title,
     };
-    crate::signals::check()?;
+    ctx.control.check()?;
     let drawing = panel(&input)?;
-    let (png, svg) = figures::output::save_unless(&drawing, &stem, &meta, &|| crate::signals::received().is_some())?;
+    let (png, svg) = figures::output::save_unless(&drawing, &stem, &meta, &|| ctx.control.interrupted().is_some())?;
     Ok(Drawn::Drawn(png, svg))
 }

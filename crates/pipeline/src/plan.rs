@@ -16,7 +16,7 @@ use store::Store;
 
 /// Version 2: runs are [`Job`]s that carry their spec and manifest text,
 /// so a task computes from the plan alone (version 1 named the manifest).
-pub const PLAN_FORMAT: &str = "active-shell-plan/2";
+pub(crate) const PLAN_FORMAT: &str = "active-shell-plan/2";
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Plan {
@@ -51,16 +51,16 @@ impl Plan {
 }
 
 /// The missing runs of `rs` (each hash once, in order: what
-/// [`crate::pipeline::ensure_all`] would compute), as a plan.
+/// [`crate::ensure::ensure_all`] would compute), as a plan.
 pub fn plan(store: &Store, selection: &str, profile: &str, rs: &[&Resolved]) -> Plan {
-    let runs = crate::pipeline::missing(store, rs, false)
+    let runs = crate::ensure::missing(store, rs, false)
         .into_iter()
         .map(|(e, i)| Job::of(rs[e], i))
         .collect();
     Plan::new(selection, profile, runs)
 }
 
-pub fn plans_dir(ctx: &Context) -> PathBuf {
+pub(crate) fn plans_dir(ctx: &Context) -> PathBuf {
     ctx.cache.join("plans")
 }
 
@@ -75,7 +75,7 @@ pub fn write(ctx: &Context, p: &Plan) -> Result<PathBuf> {
 
 /// A plan lists runs and their specs, a few KiB each: a path to
 /// `/dev/zero` or a runaway file must not be read until memory runs out.
-pub const MAX_PLAN_BYTES: u64 = 64 << 20;
+pub(crate) const MAX_PLAN_BYTES: u64 = 64 << 20;
 
 pub fn read(path: &Path) -> Result<Plan> {
     let text = durable::read_text_capped(path, MAX_PLAN_BYTES)

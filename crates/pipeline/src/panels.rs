@@ -27,9 +27,9 @@ use store::Store;
 const DEFAULT_EXAGGERATION: f64 = 0.12;
 
 fn one_simulation(r: &Resolved) -> Result<(&solver::SimSpec, &str)> {
-    match (&r.experiment.points[..], r.hashes.first()) {
-        ([p], Some(h)) => match &p.spec {
-            RunSpec::Simulation { sim, .. } => Ok((sim, h)),
+    match &r.points[..] {
+        [p] => match &p.spec {
+            RunSpec::Simulation { sim, .. } => Ok((sim, &p.hash)),
             _ => bail!("{}: this figure draws one simulation", r.experiment.id),
         },
         _ => bail!("{}: this figure draws one simulation", r.experiment.id),
@@ -43,8 +43,8 @@ fn stride(n: usize, max: usize) -> usize {
 
 /// Fig. 1a–c: the mode `cos(α' z/R + n θ)` on a cylinder `2π R` long, the
 /// director uniform at `ψ`.
-pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<CylinderRender> {
-    let (
+pub(crate) fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<CylinderRender> {
+    let Some((
         RunSpec::LinearMode {
             shell,
             zeta,
@@ -52,8 +52,8 @@ pub fn mode_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str
             alpha_prime,
             n,
         },
-        Some(hash),
-    ) = (&r.experiment.points[0].spec, r.hashes.first())
+        hash,
+    )) = r.points.first().map(|p| (&p.spec, &p.hash))
     else {
         bail!("{}: a mode render draws one linear mode", r.experiment.id)
     };
@@ -145,7 +145,7 @@ fn signed(x: f64) -> String {
 
 /// Fig. 2a: the final frame on the cylinder, `w − ⟨w⟩` exaggerated, with
 /// the pattern's peaks and when the diamonds formed.
-pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<CylinderRender> {
+pub(crate) fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<CylinderRender> {
     let (sim, hash) = one_simulation(r)?;
     let res = store.open_result(hash)?;
     let a = analyse(&res)?;
@@ -224,7 +224,7 @@ pub fn surface_render(store: &Store, r: &Resolved, fig: &FigureSection, title: &
     })
 }
 
-pub fn pressure_text(sim: &solver::SimSpec) -> String {
+pub(crate) fn pressure_text(sim: &solver::SimSpec) -> String {
     match sim.model.pressure {
         model::Pressure::Balanced => "balanced".into(),
         model::Pressure::Value(p) => signed(p),
@@ -237,7 +237,7 @@ pub fn pressure_text(sim: &solver::SimSpec) -> String {
 /// than wrapped into one fixed window, because the paper's oscillation
 /// swings `ψ̄` about 0° and `φ̄` about 90°: any shared window cuts one of
 /// them, and a cut draws a stray point at the opposite edge.
-pub fn orientation_series(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<TimeSeries> {
+pub(crate) fn orientation_series(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) -> Result<TimeSeries> {
     let (sim, hash) = one_simulation(r)?;
     let res = store.open_result(hash)?;
     let s = series(&res)?;
@@ -367,12 +367,10 @@ fn wave_text(c: &analysis::classify::Classification, line: LineKind) -> String {
 
 /// Every point of a sweep (or the one point) as a simulation with its hash.
 fn simulations(r: &Resolved) -> Result<Vec<(&solver::SimSpec, &str)>> {
-    r.experiment
-        .points
+    r.points
         .iter()
-        .zip(&r.hashes)
-        .map(|(p, h)| match &p.spec {
-            RunSpec::Simulation { sim, .. } => Ok((&**sim, h.as_str())),
+        .map(|p| match &p.spec {
+            RunSpec::Simulation { sim, .. } => Ok((&**sim, p.hash.as_str())),
             _ => bail!("{}: this figure draws simulations", r.experiment.id),
         })
         .collect()
@@ -423,7 +421,7 @@ pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) 
         let who = if several {
             format!(
                 "{} (ζ = {}, λ = {})",
-                r.label(i),
+                r.points[i].label.clone(),
                 signed(sim.model.zeta),
                 signed(sim.model.lambda)
             )
@@ -439,7 +437,7 @@ pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) 
                 _ => String::new(),
             };
             (
-                format!("{}, ζ = {}", r.label(i), signed(sim.model.zeta)),
+                format!("{}, ζ = {}", r.points[i].label.clone(), signed(sim.model.zeta)),
                 format!("{}{speed}", cat.info().name),
             )
         } else {
@@ -466,7 +464,7 @@ pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) 
         let ends: Vec<String> = runs
             .iter()
             .enumerate()
-            .map(|(i, (sim, _))| format!("{} to t = {}", r.label(i), sim.time.t_end))
+            .map(|(i, (sim, _))| format!("{} to t = {}", r.points[i].label.clone(), sim.time.t_end))
             .collect();
         format!(
             "{}; {}",
@@ -497,7 +495,7 @@ pub fn kymograph(store: &Store, r: &Resolved, fig: &FigureSection, title: &str) 
 /// The dimensionless time of the paper's figures (its t̃ = tAΓ), written
 /// as the product: a combining tilde does not render reliably in the figure
 /// fonts.
-pub const TIME_LABEL: &str = "tAΓ";
+pub(crate) const TIME_LABEL: &str = "tAΓ";
 
 /// The diagrams' categories, from the one table of states
 /// ([`analysis::states::CATEGORIES`]): name, mark and colour.
@@ -520,7 +518,8 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
     let mut cells: Vec<StateCell> = vec![];
     let mut sim0 = None;
     let mut ends: Vec<f64> = vec![];
-    for (p, h) in r.experiment.points.iter().zip(&r.hashes) {
+    for p in &r.points {
+        let h = &p.hash;
         let RunSpec::Simulation { sim, .. } = &p.spec else {
             bail!("{}: a state diagram draws simulations", r.experiment.id)
         };
@@ -555,7 +554,7 @@ pub fn state_diagram(store: &Store, r: &Resolved, fig: &FigureSection, title: &s
         .filter_map(|m| m.lambda.map(|l| name_and_compare(&mut cells, m, l)))
         .collect();
     let sim0 = sim0.ok_or_else(|| anyhow::anyhow!("{}: no runs", r.experiment.id))?;
-    let seeds = r.experiment.points.len() / cells.len().max(1);
+    let seeds = r.points.len() / cells.len().max(1);
     let mut notes = vec![
         format!(
             "{} cells × {seeds} {} (seeds); {}",
@@ -659,7 +658,8 @@ pub fn markers(store: &Store, d: &Resolved, activity: Activity, psi_cells: &[f64
     let (mut agree, mut total) = (0, 0);
     let mut shell = None;
     let mut disagreements = vec![];
-    for (p, h) in d.experiment.points.iter().zip(&d.hashes) {
+    for p in &d.points {
+        let h = &p.hash;
         let RunSpec::Simulation { sim, .. } = &p.spec else {
             bail!("{}: simulation markers come from simulations", d.experiment.id)
         };

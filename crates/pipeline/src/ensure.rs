@@ -34,12 +34,12 @@ pub struct Outcome {
 /// ~0.1 ms). Larger runs go one after another with parallel kernels. Either
 /// way the numbers are the same: kernels are bit-identical on any number of
 /// threads.
-pub const SIDE_BY_SIDE_MAX_POINTS: usize = 1 << 17;
+pub(crate) const SIDE_BY_SIDE_MAX_POINTS: usize = 1 << 17;
 
-fn side_by_side<'a>(specs: impl ExactSizeIterator<Item = &'a spec::RunSpec>) -> bool {
+fn side_by_side<'a>(specs: impl ExactSizeIterator<Item = &'a spec::RunSpec>, threads: usize) -> bool {
     let n = specs.len();
     let mut specs = specs;
-    n > 1 && rayon::current_num_threads() > 1 && specs.all(is_small)
+    n > 1 && threads > 1 && specs.all(is_small)
 }
 
 fn is_small(spec: &spec::RunSpec) -> bool {
@@ -64,11 +64,11 @@ pub fn missing(store: &Store, rs: &[&Resolved], force: bool) -> Vec<(usize, usiz
 
 /// [`missing`] with the cache looked up by `is_cached` (the dry run peeks
 /// without creating a store).
-pub fn missing_by(rs: &[&Resolved], force: bool, is_cached: impl Fn(&str) -> bool) -> Vec<(usize, usize)> {
+pub(crate) fn missing_by(rs: &[&Resolved], force: bool, is_cached: impl Fn(&str) -> bool) -> Vec<(usize, usize)> {
     let mut missing: Vec<(usize, usize)> = vec![];
     for (e, r) in rs.iter().enumerate() {
-        for (i, h) in r.hashes.iter().enumerate() {
-            if (force || !is_cached(h)) && !missing.iter().any(|&(f, j)| rs[f].hashes[j] == *h) {
+        for (i, p) in r.points.iter().enumerate() {
+            if (force || !is_cached(&p.hash)) && !missing.iter().any(|&(f, j)| rs[f].points[j].hash == p.hash) {
                 missing.push((e, i));
             }
         }
@@ -76,9 +76,10 @@ pub fn missing_by(rs: &[&Resolved], force: bool, is_cached: impl Fn(&str) -> boo
     missing
 }
 
-/// Whether [`ensure_all`] runs these missing points side by side.
-pub fn batch_side_by_side(rs: &[&Resolved], missing: &[(usize, usize)]) -> bool {
-    side_by_side(missing.iter().map(|&(e, i)| &rs[e].experiment.points[i].spec))
+/// Whether [`ensure_all`] runs these missing points side by side on
+/// `threads` threads.
+pub(crate) fn batch_side_by_side(rs: &[&Resolved], missing: &[(usize, usize)], threads: usize) -> bool {
+    side_by_side(missing.iter().map(|&(e, i)| &rs[e].points[i].spec), threads)
 }
 
 /// Makes every point of `r` present in `store`, computing the missing ones
@@ -99,7 +100,7 @@ pub type Computed = Result<(PathBuf, f64, bool)>;
 /// the first failure stops the batch (what was computed stays cached).
 pub fn ensure_all(ctx: &Context, store: &Store, rs: &[&Resolved], force: bool) -> Result<Vec<Vec<Outcome>>> {
     let missing = missing(store, rs, force);
-    let executor: &dyn Executor = if batch_side_by_side(rs, &missing) {
+    let executor: &dyn Executor = if batch_side_by_side(rs, &missing, ctx.control.threads) {
         &SideBySide
     } else {
         &OneAtATime
@@ -155,7 +156,7 @@ impl Executor for OneAtATime {
     fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> HashMap<String, Computed> {
         let mut done = HashMap::new();
         for job in jobs {
-            let res = run_job(ctx, store, job);
+            let res = ctx.control.install(|| run_job(ctx, store, job)).and_then(|r| r);
             let failed = res.is_err();
             done.insert(job.hash.clone(), res);
             if failed {
@@ -173,10 +174,9 @@ pub struct SideBySide;
 
 impl Executor for SideBySide {
     fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> HashMap<String, Computed> {
-        let quiet_ctx = Context {
-            quiet: true,
-            ..ctx.clone()
-        };
+        // Each job on a one-thread kernel, and recorded as such.
+        let mut quiet_ctx = ctx.hidden();
+        quiet_ctx.control.threads = 1;
         let mut experiments: Vec<&str> = jobs.iter().map(|j| j.experiment.as_str()).collect();
         experiments.sort_unstable();
         experiments.dedup();
@@ -184,11 +184,11 @@ impl Executor for SideBySide {
             [one] => one.to_string(),
             _ => format!("{} experiments", experiments.len()),
         };
-        let bar = crate::progress::bar(jobs.len() as u64, &format!("{what}: runs"), ctx.quiet);
+        let bar = ctx.control.display.count(jobs.len() as u64, &format!("{what}: runs"));
         let next = std::sync::atomic::AtomicUsize::new(0);
         let results = std::sync::Mutex::new(HashMap::new());
         std::thread::scope(|scope| {
-            for _ in 0..rayon::current_num_threads().min(jobs.len()) {
+            for _ in 0..ctx.control.threads.min(jobs.len()) {
                 scope.spawn(|| {
                     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build();
                     loop {
@@ -207,7 +207,7 @@ impl Executor for SideBySide {
                 });
             }
         });
-        bar.finish_and_clear();
+        bar.finish();
         results.into_inner().expect("threads joined")
     }
 }
@@ -217,8 +217,9 @@ impl Executor for SideBySide {
 fn outcomes(store: &Store, rs: &[&Resolved], jobs: &[Job], done: &HashMap<String, Computed>) -> Vec<Vec<Outcome>> {
     let mut all = Vec::with_capacity(rs.len());
     for r in rs {
-        let mut out = Vec::with_capacity(r.hashes.len());
-        for (i, (point, hash)) in r.experiment.points.iter().zip(&r.hashes).enumerate() {
+        let mut out = Vec::with_capacity(r.points.len());
+        for (i, point) in r.points.iter().enumerate() {
+            let hash = &point.hash;
             let job = jobs.iter().find(|j| j.hash == *hash);
             let (path, status, wall) = match (job, done.get(hash)) {
                 (None, _) => (store.path_of(hash), Status::Cached, 0.0),
@@ -234,7 +235,7 @@ fn outcomes(store: &Store, rs: &[&Resolved], jobs: &[Job], done: &HashMap<String
                 (Some(_), _) => continue,
             };
             out.push(Outcome {
-                label: r.label(i),
+                label: point.label.clone(),
                 kind: point.spec.kind().into(),
                 hash: hash.clone(),
                 path,

@@ -2,14 +2,13 @@
 //! exactly what `reproduce-figure` would compute for the same targets — the
 //! targets' points and those of the experiments their figures draw from,
 //! each hash once — because they call the same function the real run calls
-//! to decide ([`crate::pipeline::missing_by`]). Nothing is written: the
+//! to decide ([`crate::ensure::missing_by`]). Nothing is written: the
 //! cache is only peeked at.
 
 use crate::context::Context;
 use crate::resolved::Resolved;
 use crate::selection::Selection;
 use crate::speed::{Basis, Query};
-use anyhow::Result;
 use serde::Serialize;
 use serde_json::json;
 use store::{EntryState, Store};
@@ -68,18 +67,18 @@ pub fn dry_run(ctx: &Context, sel: &Selection, targets: &[String], profile: &str
     let batch = sel.batch();
     let state_of = |h: &str| peek(ctx, h);
     let point = |r: &Resolved, i: usize| {
-        let state = state_of(&r.hashes[i]);
+        let state = state_of(&r.points[i].hash);
         Point {
             experiment: r.experiment.id.clone(),
-            label: r.label(i),
-            kind: r.experiment.points[i].spec.kind().into(),
-            hash: r.hashes[i].clone(),
+            label: r.points[i].label.clone(),
+            kind: r.points[i].spec.kind().into(),
+            hash: r.points[i].hash.clone(),
             cached: state == EntryState::Cached,
             state: state.name(),
             path: ctx
                 .cache
                 .join("runs")
-                .join(format!("{}.h5", r.hashes[i]))
+                .join(format!("{}.h5", r.points[i].hash))
                 .display()
                 .to_string(),
         }
@@ -96,7 +95,7 @@ pub fn dry_run(ctx: &Context, sel: &Selection, targets: &[String], profile: &str
             first
         })
         .map(|(r, by)| {
-            let points: Vec<Point> = (0..r.hashes.len()).map(|i| point(r, i)).collect();
+            let points: Vec<Point> = (0..r.points.len()).map(|i| point(r, i)).collect();
             let cached = points.iter().filter(|p| p.cached).count();
             ExperimentRows {
                 id: r.experiment.id.clone(),
@@ -107,13 +106,15 @@ pub fn dry_run(ctx: &Context, sel: &Selection, targets: &[String], profile: &str
             }
         })
         .collect();
-    let missing = crate::pipeline::missing_by(&batch, force, |h| state_of(h) == EntryState::Cached);
+    let missing = crate::ensure::missing_by(&batch, force, |h| state_of(h) == EntryState::Cached);
     let to_compute: Vec<Point> = missing.iter().map(|&(e, i)| point(batch[e], i)).collect();
-    let mut distinct: Vec<&str> = batch.iter().flat_map(|r| r.hashes.iter().map(String::as_str)).collect();
+    let mut distinct: Vec<&str> = batch
+        .iter()
+        .flat_map(|r| r.points.iter().map(|p| p.hash.as_str()))
+        .collect();
     distinct.sort_unstable();
     distinct.dedup();
-    let cached =
-        distinct.len() - crate::pipeline::missing_by(&batch, false, |h| state_of(h) == EntryState::Cached).len();
+    let cached = distinct.len() - crate::ensure::missing_by(&batch, false, |h| state_of(h) == EntryState::Cached).len();
     DryRun {
         profile: profile.into(),
         targets: targets.to_vec(),
@@ -125,7 +126,7 @@ pub fn dry_run(ctx: &Context, sel: &Selection, targets: &[String], profile: &str
 }
 
 /// Seconds the missing simulations would take at the solver speed measured
-/// in this cache (`speed.jsonl`), run as [`crate::pipeline::ensure_all`]
+/// in this cache (`speed.jsonl`), run as [`crate::ensure::ensure_all`]
 /// runs them (side by side on one thread each, or one after another on all
 /// cores); linear results cost about a second and are not counted. `Err`
 /// says in full why there is no number (nothing missing, nothing but linear
@@ -133,7 +134,7 @@ pub fn dry_run(ctx: &Context, sel: &Selection, targets: &[String], profile: &str
 fn estimate(ctx: &Context, batch: &[&Resolved], missing: &[(usize, usize)]) -> std::result::Result<Estimate, String> {
     let simulations = missing
         .iter()
-        .filter(|&&(e, i)| matches!(batch[e].experiment.points[i].spec, spec::RunSpec::Simulation { .. }))
+        .filter(|&&(e, i)| matches!(batch[e].points[i].spec, spec::RunSpec::Simulation { .. }))
         .count();
     if missing.is_empty() {
         return Err("none: nothing to compute".into());
@@ -145,15 +146,15 @@ fn estimate(ctx: &Context, batch: &[&Resolved], missing: &[(usize, usize)]) -> s
         ));
     }
     let samples = crate::speed::samples(&ctx.cache);
-    let together = crate::pipeline::batch_side_by_side(batch, missing);
-    let cores = rayon::current_num_threads();
+    let together = crate::ensure::batch_side_by_side(batch, missing, ctx.control.threads);
+    let cores = ctx.control.threads;
     let mut total = Estimate {
         seconds: 0.0,
         basis: Basis::SameExperiment,
     };
     for &(e, i) in missing {
         let r = batch[e];
-        if let spec::RunSpec::Simulation { sim, .. } = &r.experiment.points[i].spec {
+        if let spec::RunSpec::Simulation { sim, .. } = &r.points[i].spec {
             let adaptive = sim.time.tolerance.is_some();
             let q = Query {
                 scheme: &sim.time.scheme,
@@ -249,75 +250,4 @@ impl DryRun {
             "points": points,
         })
     }
-
-    pub fn print(&self, slurm: Option<&crate::slurm::Progress>) {
-        for e in &self.experiments {
-            let role = match &e.needed_by {
-                None => String::new(),
-                Some(t) => format!(", drawn by {t}"),
-            };
-            println!(
-                "{} (profile {}{role}): {} cached, {} to compute",
-                e.id, self.profile, e.cached, e.to_compute
-            );
-            for p in &e.points {
-                println!("  {:<10} {:<22} {}  {}", p.label, p.kind, p.hash, p.state);
-            }
-        }
-        let sims = self.to_compute.iter().filter(|p| p.kind == "simulation").count();
-        println!(
-            "to compute: {} run(s) ({sims} simulation(s), {} other), each once",
-            self.to_compute.len(),
-            self.to_compute.len() - sims
-        );
-        match &self.estimate {
-            Ok(e) => println!(
-                "  estimated cost of what is missing: {} (from {} in this cache)",
-                duration(e.seconds),
-                e.basis.describe()
-            ),
-            Err(why) => println!("  estimated cost of what is missing: {why}"),
-        }
-        if let Some(p) = slurm {
-            println!(
-                "  slurm job {}: {} done, {} running, {} pending, {} failed{}",
-                p.job_id,
-                p.done,
-                p.running,
-                p.pending,
-                p.failed,
-                if p.squeue_available {
-                    ""
-                } else {
-                    " (squeue unavailable: queued tasks count as failed)"
-                }
-            );
-            for l in &p.failed_logs {
-                println!("    failed task log: {}", l.display());
-            }
-        }
-    }
-}
-
-/// `status <targets>` and `reproduce-figure -n <targets>`.
-pub fn run(ctx: &Context, targets: &[String], profile: &str, force: bool, json_out: bool) -> Result<i32> {
-    let sel = Selection::resolve(ctx, targets, profile)?;
-    let d = dry_run(ctx, &sel, targets, profile, force);
-    // A Slurm submission is named after its one target.
-    let slurm = match targets {
-        [one] => {
-            let name = crate::plan::name(one, &ctx.overrides.label(profile));
-            crate::slurm::last_submission(ctx, &name).and_then(|sub| {
-                let store = Store::open(&ctx.cache).ok()?;
-                Some(crate::slurm::progress(ctx, &store, &name, &sub))
-            })
-        }
-        _ => None,
-    };
-    if json_out {
-        crate::terminal::print_json(None, d.to_json(slurm.as_ref()))?;
-    } else {
-        d.print(slurm.as_ref());
-    }
-    Ok(0)
 }

@@ -8,10 +8,9 @@
 use anyhow::{bail, Context as _, Result};
 use figures::colormap::{cyclic_half_turn, diverging};
 use figures::movie::{render_rgb, FieldPanel, MovieFrame};
-use indicatif::{ProgressBar, ProgressStyle};
 use model::Field;
 use results::simulation::Run;
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use store::ResultReader;
@@ -164,22 +163,16 @@ impl<'a> Source<'a> {
     }
 }
 
-fn bar(n: usize, quiet: bool) -> ProgressBar {
-    if quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let pb = ProgressBar::new(n as u64);
-    pb.set_style(
-        ProgressStyle::with_template("movie [{bar:28}] frame {pos}/{len} {per_sec} eta {eta}")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
-    pb
-}
-
 /// Writes the movie of the run file `res` to `out` (atomically: a
 /// temporary name, then rename); returns the number of frames.
-pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, fps: u32, quiet: bool) -> Result<usize> {
+pub fn write(
+    res: &ResultReader,
+    text: &MovieText,
+    out: &Path,
+    format: Format,
+    fps: u32,
+    control: &crate::Control,
+) -> Result<usize> {
     let src = Source::open(res, text)?;
     let n = src.times.len();
     if n == 0 {
@@ -187,9 +180,9 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
     }
     let partial = durable::Partial::beside(out)?;
     let tmp = partial.path().to_path_buf();
-    let pb = bar(n, quiet);
+    let pb = control.display.count(n as u64, "movie frames");
     let draw = |k: usize| {
-        crate::signals::check()?;
+        control.check()?;
         render_rgb(&src.frame(k)?).map_err(|e| anyhow::anyhow!("drawing frame {k} of the movie: {e}"))
     };
     match format {
@@ -261,8 +254,8 @@ pub fn write(res: &ResultReader, text: &MovieText, out: &Path, format: Format, f
             writer.finish()?;
         }
     }
-    pb.finish_and_clear();
-    crate::signals::check()?;
+    pb.finish();
+    control.check()?;
     partial.commit()?;
     Ok(n)
 }

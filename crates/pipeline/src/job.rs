@@ -38,10 +38,10 @@ pub struct Job {
 impl Job {
     /// Point `i` of `r`.
     pub fn of(r: &Resolved, i: usize) -> Job {
-        let point = &r.experiment.points[i];
+        let point = &r.points[i];
         Job {
-            hash: r.hashes[i].clone(),
-            label: r.label(i),
+            hash: r.points[i].hash.clone(),
+            label: r.points[i].label.clone(),
             experiment: r.experiment.id.clone(),
             profile: r.experiment.profile.clone(),
             point: i,
@@ -99,7 +99,7 @@ impl Job {
             manifest_path: self.manifest_path.display().to_string(),
             manifest_text: self.manifest_text.clone(),
             overrides: self.overrides.join("\n"),
-            threads: rayon::current_num_threads(),
+            threads: ctx.control.threads,
             wall_time_s: wall,
             created_utc: store::provenance::now_utc(),
             build: ctx.build.clone(),

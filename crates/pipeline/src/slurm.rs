@@ -17,10 +17,12 @@
 //! tasks (or a task and a local run) never compute one hash at once: the
 //! second fails, says why, and a resubmission picks up what is still missing.
 
+use crate::catalog::Catalog;
 use crate::context::Context;
+use crate::ensure::{Computed, Executor};
 use crate::job::Job;
-use crate::pipeline::{Computed, Executor};
 use crate::plan::Plan;
+use crate::resolved::resolve_set;
 use anyhow::{bail, Context as _, Result};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -74,10 +76,63 @@ pub fn run_hash(ctx: &Context, store: &Store, run: &Job) -> Result<RunOutcome> {
     Ok(RunOutcome::Computed)
 }
 
+/// The jobs `run-hash` computes: task `task`'s share of the plan at `plan`
+/// (`chunk` runs per task), the named `hashes` of that plan, or, without a
+/// plan, each hash found among the points of every experiment under
+/// `profile`. An error names a hash that is in neither.
+pub fn jobs_to_run(
+    ctx: &Context,
+    hashes: &[String],
+    plan: Option<&Path>,
+    task: Option<usize>,
+    chunk: usize,
+    profile: &str,
+) -> Result<Vec<Job>> {
+    Ok(match (plan, task) {
+        (Some(p), Some(t)) => {
+            let plan = crate::plan::read(p)?;
+            task_runs(&plan, t, chunk)?.to_vec()
+        }
+        (Some(p), None) => {
+            let plan = crate::plan::read(p)?;
+            hashes
+                .iter()
+                .map(|h| {
+                    plan.runs
+                        .iter()
+                        .find(|r| &r.hash == h)
+                        .cloned()
+                        .ok_or_else(|| anyhow::anyhow!("{}: no run with hash {h}", p.display()))
+                })
+                .collect::<Result<_>>()?
+        }
+        (None, _) => hashes
+            .iter()
+            .map(|h| find_job(ctx, h, profile))
+            .collect::<Result<_>>()?,
+    })
+}
+
+/// Finds `hash` among the points of every experiment under `profile`
+/// (cached or not: `run-hash` then reports it cached).
+fn find_job(ctx: &Context, hash: &str, profile: &str) -> Result<Job> {
+    let catalog = Catalog::load(&ctx.experiments)?;
+    for m in &catalog.manifests {
+        let r = resolve_set(m, profile, &ctx.overrides)?;
+        if let Some(i) = r.points.iter().position(|p| p.hash == *hash) {
+            return Ok(Job::of(&r, i));
+        }
+    }
+    bail!(
+        "no point of any experiment in {} hashes to {hash} under profile {profile:?}",
+        ctx.experiments.display()
+    )
+}
+
 /// The runs of array task `index` with `chunk` runs per task. An index
 /// past the plan's last task is an error (in checked arithmetic: a product
 /// that overflows must not wrap round to task 0 and compute its runs).
-pub fn task_runs(plan: &Plan, index: usize, chunk: usize) -> Result<&[Job]> {
+pub(crate) fn task_runs(plan: &Plan, index: usize, chunk: usize) -> Result<&[Job]> {
     let n = plan.runs.len();
     if chunk == 0 {
         bail!("--chunk: expected a positive number of runs per task, got 0");
@@ -217,7 +272,7 @@ impl Executor for Slurm {
             Ok((_, None)) => return done,
             Err(e) => {
                 // Nothing was submitted: every job failed the same way.
-                let why = crate::terminal::describe(&e);
+                let why = crate::errors::describe(&e);
                 for j in jobs {
                     done.insert(j.hash.clone(), Err(anyhow::anyhow!("{}: {why}", j.label)));
                 }
@@ -251,7 +306,7 @@ pub fn last_submission(ctx: &Context, name: &str) -> Option<Submission> {
 
 /// States of the job's array tasks still known to Slurm, by task index
 /// (`squeue`; finished tasks are absent). `None` if squeue cannot be run.
-pub fn queued_tasks(job_id: &str) -> Option<std::collections::HashMap<usize, String>> {
+pub(crate) fn queued_tasks(job_id: &str) -> Option<std::collections::HashMap<usize, String>> {
     let out = Command::new("squeue")
         .args(["-h", "-r", "-j", job_id, "-o", "%K %T"])
         .output()

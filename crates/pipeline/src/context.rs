@@ -1,6 +1,7 @@
 //! Where things live: the workspace, manifests, cache, figures and
 //! regression data, each overridable from the command line or environment.
 
+use crate::control::Control;
 use std::path::{Path, PathBuf};
 use store::BuildInfo;
 
@@ -16,17 +17,29 @@ pub struct Context {
     pub quiet: bool,
     /// `--set key=value`: applied to every manifest after its profile.
     pub overrides: spec::Overrides,
-}
-
-/// The workspace this binary was built from (`xtask/..`).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives in the workspace")
-        .to_path_buf()
+    /// Interruption, threads and the progress display.
+    pub control: Control,
 }
 
 impl Context {
+    /// The workspace at `root` in its standard layout (`experiments/`,
+    /// `cache/`, `figures/`, `tests/regression/`), quiet, never interrupted
+    /// and on the current rayon pool: what a script or a test starts from,
+    /// changing the fields it needs.
+    pub fn in_workspace(root: &Path) -> Context {
+        Context {
+            root: root.to_path_buf(),
+            experiments: root.join("experiments"),
+            cache: root.join("cache"),
+            figures: root.join("figures"),
+            regression: root.join("tests").join("regression"),
+            build: BuildInfo::collect(root),
+            quiet: true,
+            overrides: spec::Overrides::default(),
+            control: Control::quiet(),
+        }
+    }
+
     pub fn figure_stem(&self, id: &str, profile: &str) -> PathBuf {
         if profile == spec::DEFAULT_PROFILE {
             self.figures.join(id)
@@ -39,12 +52,21 @@ impl Context {
     /// each: in the system's temporary directory (a fresh check never
     /// touches the user's cache), under a name of ours so that `gc` finds
     /// one a kill left.
-    pub fn regression_scratch(&self) -> PathBuf {
+    pub(crate) fn regression_scratch(&self) -> PathBuf {
         std::env::temp_dir().join("active-shell-regression-check")
     }
 
     pub fn regression_file(&self, id: &str) -> PathBuf {
         self.regression.join(format!("{id}.json"))
+    }
+
+    /// This context with no progress shown and no status lines.
+    pub fn hidden(&self) -> Context {
+        Context {
+            quiet: true,
+            control: self.control.hidden(),
+            ..self.clone()
+        }
     }
 
     /// Prints a status line on stderr unless `--quiet`.

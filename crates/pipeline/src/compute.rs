@@ -3,11 +3,10 @@
 
 use crate::context::Context;
 use crate::job::Job;
-use crate::progress;
 use anyhow::Result;
 use linear::stability_map::{closed_form_applies, onset_sample_angles, stability_map, Modes};
 use linear::{Activity, Geometry};
-use results::linear::{LinearMode, Onset, ShellAttrs, Spectrum, StabilityMap};
+use results::linear::{LinearMode, MapAttrs, Onset, ShellAttrs, Spectrum, SpectrumAttrs, StabilityMap};
 use spec::RunSpec;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -38,7 +37,7 @@ pub enum Done {
 /// Computes `job` into the store under its hash's lock, waiting while another process holds it, and returns the result
 /// file; if the result appeared meanwhile it is not computed again (unless
 /// the job asks to recompute: `--force`).
-pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, Done)> {
+pub(crate) fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, Done)> {
     let hash = &job.hash;
     let lock = match store.lock(hash, false) {
         Ok(l) => l,
@@ -60,13 +59,18 @@ pub fn compute_job(ctx: &Context, store: &Store, job: &Job) -> Result<(PathBuf, 
 
 /// [`compute_job`] for a caller that holds the hash's lock: `_held` is
 /// the proof (the run's work directory has no lock of its own).
-pub fn compute_locked(ctx: &Context, store: &Store, _held: &store::lock::HashLock, job: &Job) -> Result<PathBuf> {
+pub(crate) fn compute_locked(
+    ctx: &Context,
+    store: &Store,
+    _held: &store::lock::HashLock,
+    job: &Job,
+) -> Result<PathBuf> {
     let t0 = Instant::now();
     match &job.spec {
         RunSpec::Simulation { sim } => crate::simulate::simulate(ctx, store, job, sim),
         spec => {
             let pending = store.begin(&job.hash)?;
-            compute_linear(spec, &pending.writer(), &job.label, ctx.quiet)?;
+            compute_linear(spec, &pending.writer(), &job.label, ctx.control.display.as_ref())?;
             Ok(pending.commit(&job.provenance(ctx, t0.elapsed().as_secs_f64()))?)
         }
     }
@@ -82,7 +86,12 @@ fn shell_attrs(shell: &linear::Shell) -> ShellAttrs {
 
 /// Computes a linear-theory `spec` and writes it in the layout of
 /// [`results::linear`].
-pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool) -> Result<(), StoreError> {
+pub(crate) fn compute_linear(
+    spec: &RunSpec,
+    w: &ResultWriter,
+    label: &str,
+    display: &dyn crate::Display,
+) -> Result<(), StoreError> {
     match spec {
         RunSpec::Simulation { .. } => unreachable!("simulations go through simulate()"),
         RunSpec::LinearMode {
@@ -113,7 +122,7 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
             activity,
             modes,
             grid,
-        } => map_result(shell, *activity, modes, grid, label, quiet).write(w),
+        } => map_result(shell, *activity, modes, grid, label, display).write(w),
         RunSpec::LinearSpectrum {
             shell,
             zeta,
@@ -125,12 +134,14 @@ pub fn compute_linear(spec: &RunSpec, w: &ResultWriter, label: &str, quiet: bool
                 phi: s.phi,
                 sigma_at_k_star: s.sigma_at_k_star,
                 sigma_max_over_k: s.sigma_max_over_k,
-                zeta: *zeta,
-                psi_deg: *psi_deg,
-                peak_phi: s.peak_phi,
-                peak_sigma: s.peak_sigma,
-                phi_star_closed_form: s.phi_star_closed_form,
-                shell: shell_attrs(shell),
+                attrs: SpectrumAttrs {
+                    zeta: *zeta,
+                    psi_deg: *psi_deg,
+                    peak_phi: s.peak_phi,
+                    peak_sigma: s.peak_sigma,
+                    phi_star_closed_form: s.phi_star_closed_form,
+                    shell: shell_attrs(shell),
+                },
             }
             .write(w)
         }
@@ -145,11 +156,11 @@ fn map_result(
     modes: &Modes,
     grid: &linear::stability_map::MapGrid,
     label: &str,
-    quiet: bool,
+    display: &dyn crate::Display,
 ) -> StabilityMap {
-    let pb = progress::bar(grid.psi_count as u64, &format!("{label} map rows"), quiet);
-    let map = stability_map(shell, activity, modes, grid, &|| pb.inc(1));
-    pb.finish_and_clear();
+    let rows = display.count(grid.psi_count as u64, &format!("{label} map rows"));
+    let map = stability_map(shell, activity, modes, grid, &|| rows.inc(1));
+    rows.finish();
     let col = |v: &[linear::onset::Onset], f: fn(&linear::onset::Onset) -> f64| v.iter().map(f).collect::<Vec<f64>>();
     let angles = onset_sample_angles(activity);
     let samples: Vec<_> = angles.iter().map(|&p| modes.onset(shell, p, activity)).collect();
@@ -168,17 +179,19 @@ fn map_result(
             closed_form: angles.iter().map(|&p| shell.onset_closed_form(p)).collect(),
         },
         samples_psi: angles,
-        activity: activity_name(activity).into(),
-        modes: match modes {
-            Modes::Continuous => "continuous",
-            Modes::Domain(_) => "domain",
-        }
-        .into(),
-        lz_over_r: match modes {
-            Modes::Domain(d) => Some(d.lz_over_r),
-            Modes::Continuous => None,
+        attrs: MapAttrs {
+            activity: activity_name(activity).into(),
+            modes: match modes {
+                Modes::Continuous => "continuous",
+                Modes::Domain(_) => "domain",
+            }
+            .into(),
+            lz_over_r: match modes {
+                Modes::Domain(d) => Some(d.lz_over_r),
+                Modes::Continuous => None,
+            },
+            shell: shell_attrs(shell),
         },
-        shell: shell_attrs(shell),
         psi: map.psi,
         zeta_abs: map.zeta_abs,
         sigma_max: map.sigma_max,
@@ -188,7 +201,7 @@ fn map_result(
 
 /// [`served_from_cache`] for the holder of the hash's lock: a process that
 /// waited for it finds the result done (or damaged: then said, and not served).
-pub fn served_locked(store: &Store, hash: &str, held: &store::lock::HashLock) -> bool {
+pub(crate) fn served_locked(store: &Store, hash: &str, held: &store::lock::HashLock) -> bool {
     match store.usable_locked(hash, held) {
         Ok(usable) => usable,
         Err(e) => {
@@ -201,7 +214,7 @@ pub fn served_locked(store: &Store, hash: &str, held: &store::lock::HashLock) ->
 /// Whether the result of `hash` may be served: present and intact (its
 /// digest checked once per process, [`Store::usable`]). A damaged one is
 /// moved to the quarantine, said on stderr, and is not served.
-pub fn served_from_cache(store: &Store, hash: &str) -> bool {
+pub(crate) fn served_from_cache(store: &Store, hash: &str) -> bool {
     match store.usable(hash) {
         Ok(usable) => usable,
         Err(e) => {

@@ -41,18 +41,19 @@ fn write_run(w: &ResultWriter, sim: &SimSpec, work: &WorkDir, fin: &Finished) ->
 
 /// Runs the simulation `sim` of `job` in its work directory (resuming a
 /// checkpoint) and stores the run file, or the failure of a blow-up.
-pub fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Result<PathBuf> {
+pub(crate) fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Result<PathBuf> {
     let hash = &job.hash;
     let t0 = Instant::now();
     let work_path = store.work_dir(hash);
     let work = WorkDir::open(&work_path)?;
-    let bar = crate::run_progress::RunProgress::new(&job.label, ctx.quiet);
+    let bar = ctx.control.display.simulation(&job.label);
     let control = Control {
         checkpoint_every_steps: job.checkpoint_every_steps,
         run_key: hash.clone(),
-        interrupt: Some(&crate::signals::RECEIVED),
+        interrupt: Some(ctx.control.interrupt),
+        threads: ctx.control.threads,
     };
-    let outcome = solver::run(sim, &work, &control, &bar);
+    let outcome = solver::run(sim, &work, &control, bar.as_ref());
     bar.finish();
     match outcome {
         Ok(fin) => {
@@ -68,7 +69,7 @@ pub fn simulate(ctx: &Context, store: &Store, job: &Job, sim: &SimSpec) -> Resul
                         points: sim.grid.len(),
                         t_end: sim.time.t_end,
                         wall_s: t0.elapsed().as_secs_f64(),
-                        threads: rayon::current_num_threads(),
+                        threads: ctx.control.threads,
                         experiment: Some(job.experiment.clone()),
                     },
                 );

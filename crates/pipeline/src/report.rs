@@ -39,7 +39,7 @@ struct RunRow {
 }
 
 /// Where the gallery of `profile` goes: beside that profile's figures.
-pub fn index_path(ctx: &Context, profile: &str) -> PathBuf {
+pub(crate) fn index_path(ctx: &Context, profile: &str) -> PathBuf {
     ctx.figure_stem("index", profile).with_extension("html")
 }
 
@@ -60,7 +60,7 @@ pub fn write(ctx: &Context, profile: &str) -> Result<(PathBuf, usize)> {
     }
     let missing = panels.iter().filter(|p| !p.png.is_file()).count();
     let html = page(ctx, profile, &dir, &panels);
-    crate::signals::check()?;
+    ctx.control.check()?;
     durable::write(&index, html.as_bytes())?;
     Ok((index, missing))
 }
@@ -69,11 +69,12 @@ fn panel(ctx: &Context, store: &Store, r: &Resolved) -> Result<Panel> {
     let e = &r.experiment;
     let stem = ctx.figure_stem(&e.id, &e.profile);
     let mut runs = vec![];
-    for (i, h) in r.hashes.iter().enumerate() {
+    for p in &r.points {
+        let h = &p.hash;
         let cached = store.is_cached(h);
         let res = cached.then(|| store.open_result(h)).transpose()?;
         let wall_s = res.as_ref().and_then(|x| x.attr_f64("wall_time_s").ok());
-        let verdict = match (&res, &e.points[i].spec) {
+        let verdict = match (&res, &p.spec) {
             (Some(res), spec::RunSpec::Simulation { .. }) => {
                 Some(crate::analyse::analyse(res).map_or_else(|e| format!("not analysed: {e:#}"), |a| verdict(&a)))
             }
@@ -83,7 +84,7 @@ fn panel(ctx: &Context, store: &Store, r: &Resolved) -> Result<Panel> {
         let xmf = store.xdmf_path(h);
         let xmf_ok = res.is_some() && crate::xdmf::ensure_fields_xdmf(store, h).is_ok();
         runs.push(RunRow {
-            label: r.label(i),
+            label: p.label.clone(),
             hash: h.clone(),
             h5: cached.then(|| store.path_of(h)),
             xmf: (xmf_ok && xmf.is_file()).then_some(xmf),
@@ -142,7 +143,7 @@ fn regression_status(ctx: &Context, store: &Store, r: &Resolved) -> String {
     if expected.profile != r.experiment.profile {
         return format!("regression data is for profile {}", expected.profile);
     }
-    if r.hashes.iter().any(|h| !store.is_cached(h)) {
+    if r.points.iter().any(|p| !store.is_cached(&p.hash)) {
         return "results not all computed".into();
     }
     match crate::observables::observables(r, store) {

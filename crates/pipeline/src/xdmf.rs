@@ -26,7 +26,7 @@ use std::path::PathBuf;
 use store::Store;
 
 /// XDMF of `/fields/*`, one uniform grid per saved frame.
-pub fn fields_xdmf(h5_name: &str, g: model::Grid, times: &[f64]) -> String {
+pub(crate) fn fields_xdmf(h5_name: &str, g: model::Grid, times: &[f64]) -> String {
     let (nz, ns, n) = (g.nz, g.ns, times.len());
     let mut x = String::from(
         "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n <Domain>\n  <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
@@ -56,7 +56,7 @@ pub fn fields_xdmf(h5_name: &str, g: model::Grid, times: &[f64]) -> String {
 }
 
 /// Writes `<hash>.xmf` for a simulation just committed (by this process).
-pub fn write_fields_xdmf(store: &Store, hash: &str) -> Result<PathBuf> {
+pub(crate) fn write_fields_xdmf(store: &Store, hash: &str) -> Result<PathBuf> {
     let r = store.open_unverified(hash)?;
     let path = store.xdmf_path(hash);
     // A rename replaces a planted link itself; nothing is written through it.

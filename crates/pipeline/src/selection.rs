@@ -76,7 +76,6 @@ pub fn dependencies(ctx: &Context, r: &Resolved, profile: &str) -> Result<Vec<Re
     // Checked here, before anything runs: the markers are drawn from
     // simulations, and finding out after computing the map wasted it.
     if let Some(p) = dep
-        .experiment
         .points
         .iter()
         .find(|p| !matches!(p.spec, spec::RunSpec::Simulation { .. }))

@@ -57,7 +57,7 @@ fn reachable(dir: &Path) -> Result<(usize, BTreeSet<String>)> {
         let m = spec::load_manifest(p)
             .map_err(|e| anyhow::anyhow!("{e}\ngc: refusing, since what this manifest reaches cannot be known"))?;
         for profile in m.profiles() {
-            hashes.extend(resolve(&m, &profile)?.hashes);
+            hashes.extend(resolve(&m, &profile)?.hashes());
         }
     }
     Ok((paths.len(), hashes))

@@ -43,7 +43,7 @@ impl RunAnalysis {
     /// A run counts as unstable when its fitted growth rate of rms `w` is
     /// positive (or, with no linear window, when rms `w` grew): the Fig.
     /// 1d/1e marker, and a regression observable.
-    pub fn is_unstable(&self) -> bool {
+    pub(crate) fn is_unstable(&self) -> bool {
         match self.classification.growth {
             Some(g) => g.rate > 0.0,
             None => self.w_rms_final > self.w_rms_initial,
@@ -66,7 +66,7 @@ pub fn model_params(res: &ResultReader) -> Result<ModelParams> {
     Ok(results::simulation::model_params(res)?)
 }
 
-pub fn plane_of(g: model::Grid) -> Plane {
+pub(crate) fn plane_of(g: model::Grid) -> Plane {
     Plane {
         nz: g.nz,
         ns: g.ns,
@@ -117,7 +117,7 @@ pub fn kymograph(res: &ResultReader, s: &Series, name: &str, along_z: bool) -> R
 }
 
 /// The director angle along the `q1_<at>`, `q2_<at>` lines (for display).
-pub fn orientation_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<Kymograph> {
+pub(crate) fn orientation_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<Kymograph> {
     let (length, n) = line_shape(s, along_z);
     let q1 = line_values(res, &format!("q1_{at}"))?;
     let q2 = line_values(res, &format!("q2_{at}"))?;
@@ -125,7 +125,7 @@ pub fn orientation_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool
 }
 
 /// `e^{2iψ}` along the `q1_<at>`, `q2_<at>` lines.
-pub fn director_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<ComplexKymograph> {
+pub(crate) fn director_lines(res: &ResultReader, s: &Series, at: &str, along_z: bool) -> Result<ComplexKymograph> {
     let (length, n) = line_shape(s, along_z);
     let q1 = line_values(res, &format!("q1_{at}"))?;
     let q2 = line_values(res, &format!("q2_{at}"))?;

@@ -1,0 +1,352 @@
+//! Root attributes from one table per struct: [`root_attrs!`] declares a
+//! struct with, for each field, the attribute it is stored as, and generates
+//! both the writer and the reader from that one list, so an attribute's name
+//! and type are said once. What earlier formats stored differently is read
+//! here and nowhere else ([`Attr`]'s implementations): counts written as
+//! `f64` and flags as strings (formats 1–2, through the reader's
+//! `attr_u64`/`attr_bool`), and the `−1` that formats 1–2 wrote for "none"
+//! (an absent optional value since format 3).
+
+use crate::{ResultReader, ResultWriter, StoreError};
+
+/// A value stored as one root attribute.
+pub trait Attr: Sized {
+    fn write(w: &ResultWriter, name: &str, value: &Self) -> Result<(), StoreError>;
+    fn read(r: &ResultReader, name: &str) -> Result<Self, StoreError>;
+}
+
+impl Attr for f64 {
+    fn write(w: &ResultWriter, name: &str, value: &f64) -> Result<(), StoreError> {
+        w.attr_f64("/", name, *value)
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<f64, StoreError> {
+        r.attr_f64(name)
+    }
+}
+
+impl Attr for u64 {
+    fn write(w: &ResultWriter, name: &str, value: &u64) -> Result<(), StoreError> {
+        w.attr_u64("/", name, *value)
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<u64, StoreError> {
+        r.attr_u64(name)
+    }
+}
+
+impl Attr for u32 {
+    fn write(w: &ResultWriter, name: &str, value: &u32) -> Result<(), StoreError> {
+        w.attr_u64("/", name, u64::from(*value))
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<u32, StoreError> {
+        let v = r.attr_u64(name)?;
+        u32::try_from(v).map_err(|_| out_of_range(r, name, v))
+    }
+}
+
+impl Attr for usize {
+    fn write(w: &ResultWriter, name: &str, value: &usize) -> Result<(), StoreError> {
+        w.attr_u64("/", name, *value as u64)
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<usize, StoreError> {
+        let v = r.attr_u64(name)?;
+        usize::try_from(v).map_err(|_| out_of_range(r, name, v))
+    }
+}
+
+impl Attr for i64 {
+    fn write(w: &ResultWriter, name: &str, value: &i64) -> Result<(), StoreError> {
+        w.attr_i64("/", name, *value)
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<i64, StoreError> {
+        r.attr_i64(name)
+    }
+}
+
+impl Attr for bool {
+    fn write(w: &ResultWriter, name: &str, value: &bool) -> Result<(), StoreError> {
+        w.attr_bool("/", name, *value)
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<bool, StoreError> {
+        r.attr_bool(name)
+    }
+}
+
+impl Attr for String {
+    fn write(w: &ResultWriter, name: &str, value: &String) -> Result<(), StoreError> {
+        w.attr_str("/", name, value)
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<String, StoreError> {
+        r.attr_str(name)
+    }
+}
+
+/// An optional value: absent when `None`. Formats 1–2 wrote `−1` for
+/// "none" in the two optional numbers they had (`tolerance`,
+/// `resumed_from_step`); any negative number in a file of those formats
+/// reads as `None`.
+impl<T: Attr + Sentinel> Attr for Option<T> {
+    fn write(w: &ResultWriter, name: &str, value: &Option<T>) -> Result<(), StoreError> {
+        match value {
+            Some(v) => T::write(w, name, v),
+            None => Ok(()),
+        }
+    }
+    fn read(r: &ResultReader, name: &str) -> Result<Option<T>, StoreError> {
+        if !r.has_attr("/", name) {
+            return Ok(None);
+        }
+        if r.format_version()? < 3 && T::HAS_SENTINEL {
+            let v = r.attr_f64(name)?;
+            return Ok(if v < 0.0 { None } else { Some(T::from_legacy(v)) });
+        }
+        T::read(r, name).map(Some)
+    }
+}
+
+/// What formats 1–2 wrote for an optional number: a negative `f64` for
+/// "none", the value as an `f64` otherwise.
+pub trait Sentinel: Sized {
+    const HAS_SENTINEL: bool;
+    fn from_legacy(v: f64) -> Self;
+}
+
+impl Sentinel for f64 {
+    const HAS_SENTINEL: bool = true;
+    fn from_legacy(v: f64) -> f64 {
+        v
+    }
+}
+
+impl Sentinel for u64 {
+    const HAS_SENTINEL: bool = true;
+    fn from_legacy(v: f64) -> u64 {
+        v as u64
+    }
+}
+
+impl Sentinel for bool {
+    const HAS_SENTINEL: bool = false;
+    fn from_legacy(v: f64) -> bool {
+        v != 0.0
+    }
+}
+
+impl Sentinel for String {
+    const HAS_SENTINEL: bool = false;
+    fn from_legacy(v: f64) -> String {
+        v.to_string()
+    }
+}
+
+fn out_of_range(r: &ResultReader, name: &str, v: u64) -> StoreError {
+    StoreError::Format {
+        path: r.path().to_path_buf(),
+        message: format!("attribute {name}: {v} is out of range"),
+    }
+}
+
+/// A struct of root attributes, one attribute per field: written and read
+/// by the code [`root_attrs!`] generates from its table.
+pub trait RootAttrs: Sized {
+    /// The attributes' names, in the table's order (nested structs' included).
+    fn names() -> Vec<&'static str>;
+    fn write_attrs(&self, w: &ResultWriter) -> Result<(), StoreError>;
+    fn read_attrs(r: &ResultReader) -> Result<Self, StoreError>;
+}
+
+/// Declares a struct of root attributes and implements [`RootAttrs`] for it
+/// from the same table: each field as `name: Type = "attribute"`, an
+/// optional `or default` (a value read when the attribute is absent, for an
+/// attribute older files lack), and after the fields, in `nested { … }`,
+/// fields whose types are themselves [`RootAttrs`] (their attributes on the
+/// same root).
+///
+/// ```ignore
+/// store::root_attrs! {
+///     /// The shell of eq. (11).
+///     #[derive(Clone, Debug, PartialEq)]
+///     pub struct ShellAttrs {
+///         pub h_prime: f64 = "h_prime",
+///         pub geometry: String = "geometry",
+///     }
+/// }
+/// ```
+#[macro_export]
+macro_rules! root_attrs {
+    (
+        $(#[$meta:meta])*
+        $vis:vis struct $name:ident {
+            $( $(#[$fmeta:meta])* $fvis:vis $field:ident : $ty:ty = $attr:literal $(or $default:expr)? ),* $(,)?
+        }
+        $( nested { $( $(#[$nmeta:meta])* $nvis:vis $nfield:ident : $nty:ty ),* $(,)? } )?
+    ) => {
+        $(#[$meta])*
+        $vis struct $name {
+            $( $(#[$fmeta])* $fvis $field: $ty, )*
+            $($( $(#[$nmeta])* $nvis $nfield: $nty, )*)?
+        }
+
+        impl $crate::attrs::RootAttrs for $name {
+            fn names() -> Vec<&'static str> {
+                #[allow(unused_mut)]
+                let mut names = vec![$($attr),*];
+                $($( names.extend(<$nty as $crate::attrs::RootAttrs>::names()); )*)?
+                names
+            }
+
+            fn write_attrs(&self, w: &$crate::ResultWriter) -> ::core::result::Result<(), $crate::StoreError> {
+                $( <$ty as $crate::attrs::Attr>::write(w, $attr, &self.$field)?; )*
+                $($( $crate::attrs::RootAttrs::write_attrs(&self.$nfield, w)?; )*)?
+                ::core::result::Result::Ok(())
+            }
+
+            fn read_attrs(r: &$crate::ResultReader) -> ::core::result::Result<Self, $crate::StoreError> {
+                ::core::result::Result::Ok($name {
+                    $( $field: $crate::root_attrs!(@read r, $ty, $attr $(, $default)?), )*
+                    $($( $nfield: <$nty as $crate::attrs::RootAttrs>::read_attrs(r)?, )*)?
+                })
+            }
+        }
+    };
+    (@read $r:ident, $ty:ty, $attr:literal) => {
+        <$ty as $crate::attrs::Attr>::read($r, $attr)?
+    };
+    (@read $r:ident, $ty:ty, $attr:literal, $default:expr) => {
+        if $r.has_attr("/", $attr) {
+            <$ty as $crate::attrs::Attr>::read($r, $attr)?
+        } else {
+            $default
+        }
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RootAttrs;
+    use crate::{Provenance, Store};
+
+    crate::root_attrs! {
+        /// Every attribute type, an optional one present and one absent, a
+        /// default for an absent attribute, and a nested table.
+        #[derive(Clone, Debug, PartialEq)]
+        struct Everything {
+            x: f64 = "x",
+            count: u64 = "count",
+            small: u32 = "small",
+            n: usize = "n",
+            signed: i64 = "signed",
+            flag: bool = "flag",
+            text: String = "text",
+            present: Option<f64> = "present",
+            absent: Option<u64> = "absent",
+            late: String = "added_later" or "before it existed".to_string(),
+        }
+        nested {
+            inner: Inner,
+        }
+    }
+
+    crate::root_attrs! {
+        #[derive(Clone, Debug, PartialEq)]
+        struct Inner {
+            y: f64 = "inner_y",
+        }
+    }
+
+    fn everything() -> Everything {
+        Everything {
+            x: -1.5,
+            count: 1 << 40,
+            small: 7,
+            n: 12,
+            signed: -3,
+            flag: true,
+            text: "ψ = 45°".into(),
+            present: Some(2.5),
+            absent: None,
+            late: "written".into(),
+            inner: Inner { y: 0.25 },
+        }
+    }
+
+    /// Writes `value` (and the provenance) into a committed result; returns
+    /// the store and the hash.
+    fn committed(dir: &std::path::Path, write: impl FnOnce(&crate::ResultWriter)) -> (Store, String, Provenance) {
+        let store = Store::open(dir).unwrap();
+        let hash = crate::content_hash(&serde_json::json!({"attrs": 1}));
+        let pending = store.begin(&hash).unwrap();
+        write(&pending.writer());
+        let prov = Provenance {
+            hash: hash.clone(),
+            kind: "test".into(),
+            numerics_version: 3,
+            resolved_spec: "{}".into(),
+            experiment_id: "t".into(),
+            profile: "quick".into(),
+            manifest_path: "m.toml".into(),
+            manifest_text: "[experiment]\nid = \"t\"\n".into(),
+            overrides: "model.zeta=-0.03".into(),
+            threads: 2,
+            wall_time_s: 0.5,
+            created_utc: crate::provenance::now_utc(),
+            build: crate::BuildInfo::collect(std::path::Path::new(".")),
+        };
+        pending.commit(&prov).unwrap();
+        (store, hash, prov)
+    }
+
+    #[test]
+    fn a_table_writes_what_it_reads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let v = everything();
+        let (store, hash, prov) = committed(dir.path(), |w| v.write_attrs(w).unwrap());
+        let r = store.open_result(&hash).unwrap();
+        assert_eq!(Everything::read_attrs(&r).unwrap(), v);
+        assert!(!r.has_attr("/", "absent"), "None is no attribute");
+        assert_eq!(
+            r.attr_f64("inner_y").unwrap(),
+            0.25,
+            "nested attributes on the same root"
+        );
+        assert_eq!(Everything::names().len(), 11);
+        // The provenance through its own table, beside where it is written.
+        assert_eq!(Provenance::read(&r).unwrap(), prov);
+    }
+
+    #[test]
+    fn an_absent_attribute_reads_as_its_default_and_a_missing_one_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let v = everything();
+        let (store, hash, _) = committed(dir.path(), |w| {
+            v.write_attrs(w).unwrap();
+        });
+        let r = store.open_result(&hash).unwrap();
+        assert_eq!(Everything::read_attrs(&r).unwrap().late, "written");
+        let dir2 = tempfile::tempdir().unwrap();
+        let (store2, hash2, _) = committed(dir2.path(), |w| {
+            // Everything but `added_later` and `inner_y`.
+            for name in Everything::names()
+                .iter()
+                .filter(|n| **n != "added_later" && **n != "inner_y")
+            {
+                match *name {
+                    "text" => w.attr_str("/", name, "t").unwrap(),
+                    "flag" => w.attr_bool("/", name, false).unwrap(),
+                    "signed" => w.attr_i64("/", name, -1).unwrap(),
+                    "absent" => {}
+                    "x" | "present" => w.attr_f64("/", name, 1.0).unwrap(),
+                    _ => w.attr_u64("/", name, 1).unwrap(),
+                }
+            }
+            w.attr_f64("/", "inner_y", 3.0).unwrap();
+        });
+        let r2 = store2.open_result(&hash2).unwrap();
+        let back = Everything::read_attrs(&r2).unwrap();
+        assert_eq!(back.late, "before it existed");
+        assert_eq!(Inner::read_attrs(&r2).unwrap().y, 3.0);
+        let dir3 = tempfile::tempdir().unwrap();
+        let (store3, hash3, _) = committed(dir3.path(), |w| w.attr_f64("/", "x", 1.0).unwrap());
+        let e = Everything::read_attrs(&store3.open_result(&hash3).unwrap()).unwrap_err();
+        assert!(e.to_string().contains("count"), "names the missing attribute: {e}");
+    }
+}
