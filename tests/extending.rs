@@ -243,7 +243,10 @@ fn a_caller_steers_the_pipeline_through_its_control() {
     STOP.store(2, Ordering::SeqCst);
     let err = ::pipeline::ensure::ensure(&ctx, &store, &r, false).unwrap_err();
     assert!(
-        err.chain().any(|c| matches!(c.downcast_ref::<solver::RunError>(), Some(solver::RunError::Interrupted { .. }))),
+        err.chain().any(|c| matches!(
+            c.downcast_ref::<solver::RunError>(),
+            Some(solver::RunError::Interrupted { .. })
+        )),
         "{err:#}"
     );
     assert!(!store.is_cached(&r.points[0].hash));
@@ -266,7 +269,10 @@ fn a_caller_steers_the_pipeline_through_its_control() {
     ::pipeline::ensure::ensure_all(&other, &store2, &[&r], false).unwrap();
     let w = |s: &store::Store| {
         let res = s.open_result(&r.points[0].hash).unwrap();
-        results::simulation::Run::open(&res).unwrap().frame(model::Field::W, -1).unwrap()
+        results::simulation::Run::open(&res)
+            .unwrap()
+            .frame(model::Field::W, -1)
+            .unwrap()
     };
     assert_eq!(w(&store), w(&store2));
     let res2 = store2.open_result(&r.points[0].hash).unwrap();

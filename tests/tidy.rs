@@ -428,7 +428,11 @@ fn nothing_reads_the_emptied_points_of_a_resolved_experiment() {
         let squeezed: String = text.split_whitespace().collect();
         let mut at = 0;
         while let Some(i) = squeezed[at..].find("experiment.points") {
-            found.push(format!("{}: …{}…", p.strip_prefix(repo()).unwrap().display(), &squeezed[(at + i).saturating_sub(30)..at + i + 17]));
+            found.push(format!(
+                "{}: …{}…",
+                p.strip_prefix(repo()).unwrap().display(),
+                &squeezed[(at + i).saturating_sub(30)..at + i + 17]
+            ));
             at += i + 17;
         }
     }

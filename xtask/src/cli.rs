@@ -8,7 +8,6 @@ use crate::flags::{Cli, Command};
 use anyhow::{bail, Result};
 use clap::Parser;
 use pipeline::Context;
-use std::path::{Path, PathBuf};
 
 /// Rust ignores SIGPIPE, so `xtask list | head` would panic on the closed
 /// pipe; a command-line tool should end quietly instead, as `cat` does.
@@ -69,16 +68,8 @@ where
     }
 }
 
-/// The workspace this binary was built from (`xtask/..`).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives in the workspace")
-        .to_path_buf()
-}
-
 fn context(cli: &Cli) -> Context {
-    let defaults = Context::in_workspace(&workspace_root());
+    let defaults = Context::in_workspace(&commands::workspace_root());
     Context {
         experiments: cli.experiments.clone().unwrap_or(defaults.experiments),
         cache: cli.cache_dir.clone().unwrap_or(defaults.cache),

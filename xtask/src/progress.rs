@@ -35,6 +35,11 @@ impl pipeline::Display for Terminal {
     fn count(&self, len: u64, what: &str) -> Box<dyn Count> {
         Box::new(Bar(bar(len, what, self.quiet)))
     }
+
+    /// On stdout, `--quiet` or not: what a command did (a job submitted).
+    fn note(&self, line: &str) {
+        println!("{line}");
+    }
 }
 
 struct Bar(ProgressBar);

@@ -99,6 +99,9 @@ pub trait Display: Send + Sync {
     fn count(&self, _len: u64, _what: &str) -> Box<dyn Count> {
         Box::new(Quiet)
     }
+    /// A line for the person running the work that is not an error: what
+    /// was submitted to a cluster and where its logs go.
+    fn note(&self, _line: &str) {}
 }
 
 /// A simulation's progress: the solver's callbacks, and the end.

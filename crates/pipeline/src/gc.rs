@@ -1,4 +1,4 @@
-//! `cargo xtask gc`: what no manifest under the
+//! Garbage collection of the cache: what no manifest under the
 //! experiments tree reaches (under any of its profiles; `studies/` and any
 //! other sub-directory included) is moved to `<cache>/trash/<time>/`, and
 //! `gc --purge` empties the trash. Refuses when the tree holds no manifest
@@ -211,11 +211,48 @@ fn remove(p: &Path) -> Result<()> {
     .with_context(|| format!("removing {}", p.display()))
 }
 
-pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
+/// What `gc` found and did, handed to the caller as it happens.
+#[derive(Debug)]
+pub enum Event {
+    /// No cache at this path: nothing to do.
+    NoCache(PathBuf),
+    /// A hash no manifest reaches, its files' size, its state and what it is.
+    Unreachable {
+        hash: String,
+        bytes: u64,
+        state: &'static str,
+        what: String,
+    },
+    /// A file a killed process left.
+    Debris { path: PathBuf, bytes: u64 },
+    /// The totals; `moved_to` is where the unreachable went (`None`: a dry
+    /// run, or nothing unreachable).
+    Summary {
+        manifests: usize,
+        reachable: usize,
+        kept: usize,
+        unreachable: usize,
+        unreachable_bytes: u64,
+        debris: usize,
+        debris_bytes: u64,
+        dry_run: bool,
+        moved_to: Option<PathBuf>,
+    },
+    /// A hash planned for the trash that a run took since: kept.
+    KeptRunning(String),
+    /// `purge`: the trash emptied of this many bytes.
+    Purged(u64),
+    /// The trash holds this many bytes (without `purge`).
+    TrashHolds(u64),
+}
+
+/// Moves what no manifest reaches to the trash and removes debris (with
+/// `dry_run`, only says what it would do); `purge` then empties the trash.
+pub fn collect(ctx: &Context, dry_run: bool, purge: bool, on: &mut dyn FnMut(Event)) -> Result<()> {
     let (n_manifests, reachable) = reachable(&ctx.experiments)?;
     if !ctx.cache.join("runs").is_dir() {
-        println!("gc: no cache at {}", ctx.cache.display());
-        return Ok(0);
+        on(Event::NoCache(ctx.cache.clone()));
+        return Ok(());
     }
     let store = Store::open(&ctx.cache)?;
     let mut p = plan(&store, &reachable)?;
@@ -235,52 +272,62 @@ pub fn run(ctx: &Context, dry_run: bool, purge: bool) -> Result<i32> {
                 )
             })
             .unwrap_or_else(|| "no result file".into());
-        let bytes: u64 = files.iter().map(|f| size_of(f)).sum();
-        println!(
-            "unreachable {h} {bytes:>12} bytes  {} ({what})",
-            store.state_of(h).name()
-        );
+        on(Event::Unreachable {
+            hash: h.clone(),
+            bytes: files.iter().map(|f| size_of(f)).sum(),
+            state: store.state_of(h).name(),
+            what,
+        });
     }
     for d in &p.debris {
-        println!("debris      {} {:>12} bytes", d.display(), size_of(d));
+        on(Event::Debris {
+            path: d.clone(),
+            bytes: size_of(d),
+        });
     }
-    let summary = format!(
-        "{n_manifests} manifests reach {} hashes; {} cached results kept; {} unreachable ({unreachable_bytes} bytes); {} debris files ({debris_bytes} bytes)",
-        reachable.len(),
-        p.kept,
-        p.unreachable.len(),
-        p.debris.len()
-    );
+    let summary = |moved_to| Event::Summary {
+        manifests: n_manifests,
+        reachable: reachable.len(),
+        kept: p.kept,
+        unreachable: p.unreachable.len(),
+        unreachable_bytes,
+        debris: p.debris.len(),
+        debris_bytes,
+        dry_run,
+        moved_to,
+    };
     if dry_run {
-        println!("gc: {summary}; dry run: nothing moved or removed");
-        return Ok(0);
+        on(summary(None));
+        return Ok(());
     }
     for d in &p.debris {
         remove(d)?;
     }
-    if p.unreachable.is_empty() {
-        println!("gc: {summary}");
+    let moved_to = if p.unreachable.is_empty() {
+        None
     } else {
-        let trash = move_to_trash(&store, &trash_root, &p.unreachable)?;
-        println!("gc: {summary}; unreachable moved to {}", trash.display());
-    }
+        Some(move_to_trash(&store, &trash_root, &p.unreachable, on)?)
+    };
+    on(summary(moved_to));
     if purge && trash_root.is_dir() {
         let bytes = size_of(&trash_root);
         remove(&trash_root)?;
-        println!("gc --purge: trash emptied ({bytes} bytes)");
+        on(Event::Purged(bytes));
     } else if trash_root.is_dir() {
-        println!(
-            "gc: the trash holds {} bytes; `gc --purge` empties it",
-            size_of(&trash_root)
-        );
+        on(Event::TrashHolds(size_of(&trash_root)));
     }
-    Ok(0)
+    Ok(())
 }
 
 /// Moves the files of unreachable hashes into a new directory of the
 /// trash, each hash under its lock: a run that started (or resumed) since
 /// the plan keeps its files.
-fn move_to_trash(store: &Store, trash_root: &Path, unreachable: &[(String, Vec<PathBuf>)]) -> Result<PathBuf> {
+fn move_to_trash(
+    store: &Store,
+    trash_root: &Path,
+    unreachable: &[(String, Vec<PathBuf>)],
+    on: &mut dyn FnMut(Event),
+) -> Result<PathBuf> {
     let stamp = store::provenance::now_utc().replace(':', "");
     let trash = (0..)
         .map(|k| trash_root.join(format!("{stamp}.{k}")))
@@ -291,7 +338,7 @@ fn move_to_trash(store: &Store, trash_root: &Path, unreachable: &[(String, Vec<P
         let _held = match store.lock(h, false) {
             Ok(l) => l,
             Err(store::StoreError::Busy { .. }) => {
-                println!("kept        {h}: a run took it since");
+                on(Event::KeptRunning(h.clone()));
                 continue;
             }
             Err(e) => return Err(e.into()),

@@ -245,14 +245,14 @@ impl Slurm {
         let plan = Plan::new(&self.selection, &self.profile, jobs.to_vec());
         let path = crate::plan::write(ctx, &plan)?;
         let (sub, ok) = submit(ctx, &plan, &path, self.chunk, &self.sbatch_args, self.wait)?;
-        println!(
+        ctx.control.display.note(&format!(
             "{}: submitted job {} ({} task(s) for {} run(s)); logs in {}",
             plan.name(),
             sub.job_id,
             jobs.len().div_ceil(self.chunk),
             jobs.len(),
             dir(ctx, &plan.name()).join("logs").display()
-        );
+        ));
         Ok((sub, ok))
     }
 

@@ -1,7 +1,7 @@
 //! `fixture`: a compact copy of a run for the classifier's tests (see
 //! [`pipeline::fixture`]).
 
-use crate::cli::workspace_root;
+use super::workspace_root;
 use crate::flags::FixtureArgs;
 use anyhow::Result;
 use pipeline::context::Context;

@@ -19,3 +19,11 @@ pub mod status;
 pub mod verify;
 
 pub(crate) use crate::terminal::print_json;
+
+/// The workspace this binary was built from (`xtask/..`).
+pub(crate) fn workspace_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
