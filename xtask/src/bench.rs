@@ -65,8 +65,9 @@ fn fig2a_like() -> (ModelParams, Initial) {
     (params, init)
 }
 
-/// The Fig. 2a-like state on an `nz × ns` grid (`Lz = nz`, `R = 100`).
-fn state(nz: usize, ns: usize) -> (Rhs, Fields) {
+/// The Fig. 2a-like state on an `nz × ns` grid (`Lz = nz`, `R = 100`),
+/// its strips sized for the pool it is built in.
+pub(crate) fn state(nz: usize, ns: usize) -> (Rhs, Fields) {
     let grid = Grid::new(nz, ns, nz as f64, 100.0);
     let (params, init) = fig2a_like();
     (

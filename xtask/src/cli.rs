@@ -79,7 +79,10 @@ fn context(cli: &Cli) -> Context {
         control: pipeline::Control {
             interrupt: &crate::signals::RECEIVED,
             threads: rayon::current_num_threads(),
-            display: std::sync::Arc::new(crate::progress::Terminal { quiet: cli.quiet }),
+            display: std::sync::Arc::new(crate::progress::Terminal {
+                quiet: cli.quiet,
+                bars: indicatif::MultiProgress::new(),
+            }),
         },
         ..defaults
     }

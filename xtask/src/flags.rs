@@ -224,6 +224,10 @@ pub struct BenchArgs {
     /// beat fd2-rkc2, from the last frame of this simulation result (docs/solver.md, "Why there is no exponential integrator")
     #[arg(long, value_name = "RESULT.h5")]
     pub exponential: Option<std::path::PathBuf>,
+    /// Instead: a sweep's throughput, one thread per run side by side against all threads one run after
+    /// another, grid by grid (what the executor's choice stands on)
+    #[arg(long, conflicts_with = "exponential")]
+    pub side_by_side: bool,
     /// With --exponential: the ETD2RK steps to try
     #[arg(long, value_delimiter = ',', default_values_t = [2.0, 5.0, 7.0, 10.0, 50.0], requires = "exponential")]
     pub steps: Vec<f64>,

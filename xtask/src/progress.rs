@@ -22,18 +22,21 @@ pub fn bar(len: u64, what: &str, quiet: bool) -> ProgressBar {
     pb
 }
 
-/// Bars on a terminal, nothing with `--quiet`.
+/// Bars on a terminal, nothing with `--quiet`: every bar (a batch's count,
+/// each run's steps) on a line of its own, so that runs side by side each
+/// show their steps, rate and time left under the batch's count.
 pub struct Terminal {
     pub quiet: bool,
+    pub bars: indicatif::MultiProgress,
 }
 
 impl pipeline::Display for Terminal {
     fn simulation(&self, label: &str) -> Box<dyn SimulationProgress> {
-        Box::new(crate::run_progress::RunProgress::new(label, self.quiet))
+        Box::new(crate::run_progress::RunProgress::new(label, self.quiet, &self.bars))
     }
 
     fn count(&self, len: u64, what: &str) -> Box<dyn Count> {
-        Box::new(Bar(bar(len, what, self.quiet)))
+        Box::new(Bar(self.bars.add(bar(len, what, self.quiet))))
     }
 
     /// On stdout, `--quiet` or not: what a command did (a job submitted).

@@ -38,12 +38,14 @@ struct State {
 }
 
 impl RunProgress {
-    pub fn new(label: &str, quiet: bool) -> RunProgress {
+    /// A run's progress; on a terminal, its bar is one of `bars` (so that
+    /// runs side by side each keep a line of their own).
+    pub fn new(label: &str, quiet: bool, bars: &indicatif::MultiProgress) -> RunProgress {
         let terminal = std::io::stderr().is_terminal();
         let pb = if quiet || !terminal {
             ProgressBar::hidden()
         } else {
-            let pb = ProgressBar::new(BAR_UNITS as u64);
+            let pb = bars.add(ProgressBar::new(BAR_UNITS as u64));
             pb.set_style(
                 ProgressStyle::with_template("{prefix} [{bar:28}] {msg} eta {eta}")
                     .expect("static template")

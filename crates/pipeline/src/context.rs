@@ -60,15 +60,6 @@ impl Context {
         self.regression.join(format!("{id}.json"))
     }
 
-    /// This context with no progress shown and no status lines.
-    pub fn hidden(&self) -> Context {
-        Context {
-            quiet: true,
-            control: self.control.hidden(),
-            ..self.clone()
-        }
-    }
-
     /// Prints a status line on stderr unless `--quiet`.
     pub fn say(&self, msg: impl AsRef<str>) {
         if !self.quiet {

@@ -45,15 +45,6 @@ impl Control {
         }
     }
 
-    /// The same control with nothing shown: a run side by side with others
-    /// must not draw a bar of its own over theirs.
-    pub fn hidden(&self) -> Control {
-        Control {
-            display: Arc::new(Quiet),
-            ..self.clone()
-        }
-    }
-
     /// The signal that asked work to stop, if one has.
     pub fn interrupted(&self) -> Option<usize> {
         match self.interrupt.load(Ordering::SeqCst) {

@@ -29,12 +29,15 @@ pub struct Outcome {
 }
 
 /// Simulations on grids of at most this many points run side by side, one
-/// per core on a one-thread kernel, when a sweep has several missing:
-/// their kernels are too small to keep two cores busy (a 77 × 307 step is
-/// ~0.1 ms). Larger runs go one after another with parallel kernels. Either
-/// way the numbers are the same: kernels are bit-identical on any number of
-/// threads.
-pub(crate) const SIDE_BY_SIDE_MAX_POINTS: usize = 1 << 17;
+/// per thread on a one-thread kernel, when a batch has several missing;
+/// larger ones go one after another with parallel kernels. Either way the
+/// numbers are the same: kernels are bit-identical on any number of threads.
+/// `cargo xtask bench --side-by-side` measured side by side at least as fast
+/// on every grid from 77 × 307 to the paper's 614² (2026-12-22, 2 cores:
+/// fd2-euler kernels 1.59× at 154², 1.10× at 307², 1.03× at 434², 1.18× at
+/// 614²; whole sweeps through these executors 1.30× at 154², 1.17× at 307²),
+/// so the bound is just above the largest grid measured.
+pub const SIDE_BY_SIDE_MAX_POINTS: usize = 1 << 19;
 
 fn side_by_side<'a>(specs: impl ExactSizeIterator<Item = &'a spec::RunSpec>, threads: usize) -> bool {
     let n = specs.len();
@@ -174,8 +177,13 @@ pub struct SideBySide;
 
 impl Executor for SideBySide {
     fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> HashMap<String, Computed> {
-        // Each job on a one-thread kernel, and recorded as such.
-        let mut quiet_ctx = ctx.hidden();
+        // Each job on a one-thread kernel, and recorded as such; its
+        // progress shown by the caller's display (a bar of its own), its
+        // status lines not (they would interleave).
+        let mut quiet_ctx = Context {
+            quiet: true,
+            ..ctx.clone()
+        };
         quiet_ctx.control.threads = 1;
         let mut experiments: Vec<&str> = jobs.iter().map(|j| j.experiment.as_str()).collect();
         experiments.sort_unstable();
