@@ -36,7 +36,10 @@ impl pipeline::Display for Terminal {
     }
 
     fn count(&self, len: u64, what: &str) -> Box<dyn Count> {
-        Box::new(Bar(self.bars.add(bar(len, what, self.quiet))))
+        // A hidden bar stays out of the group: `add` would give it the
+        // group's (visible) target.
+        let pb = bar(len, what, self.quiet);
+        Box::new(Bar(if pb.is_hidden() { pb } else { self.bars.add(pb) }))
     }
 
     /// On stdout, `--quiet` or not: what a command did (a job submitted).

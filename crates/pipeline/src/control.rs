@@ -1,8 +1,10 @@
 //! How the caller steers long work: when to stop, how many threads, and
-//! where progress goes. The pipeline owns no terminal and installs no signal
-//! handler; `xtask` passes its own (the SIGINT/SIGTERM flag, an indicatif
-//! display), a test or a notebook passes [`Control::quiet`] or its own
-//! [`Display`]. The solver is steered the same way (`solver::Control`,
+//! where progress goes. The pipeline draws no progress bar and installs no
+//! signal handler; `xtask` passes its own (the SIGINT/SIGTERM flag, an
+//! indicatif display), a test or a notebook passes [`Control::quiet`] or its
+//! own [`Display`]. What the library still writes to stderr itself: status
+//! lines (`Context::say`, silenced by `quiet`) and the warning when a damaged
+//! result is set aside. The solver is steered the same way (`solver::Control`,
 //! `solver::Progress`).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -67,6 +69,10 @@ impl Control {
     /// Runs `f` on [`Control::threads`] threads: in the current rayon pool
     /// when it has that many, else in a pool of that size built for it.
     pub fn install<T: Send>(&self, f: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+        anyhow::ensure!(
+            self.threads > 0,
+            "Control::threads: expected a positive number of threads, got 0"
+        );
         if rayon::current_num_threads() == self.threads {
             return Ok(f());
         }

@@ -170,16 +170,17 @@ impl Executor for OneAtATime {
     }
 }
 
-/// Small jobs side by side, one per core, each on a one-thread kernel
-/// (bit-identical to [`OneAtATime`]: the kernels do not depend on the
-/// thread count); one progress bar for the batch.
+/// Jobs side by side, one per [`crate::Control::threads`], each on a
+/// one-thread kernel (bit-identical to [`OneAtATime`]: the kernels do not
+/// depend on the thread count); a count of the batch's runs, and each run's
+/// own progress, on the caller's display.
 pub struct SideBySide;
 
 impl Executor for SideBySide {
     fn execute(&self, ctx: &Context, store: &Store, jobs: &[Job]) -> HashMap<String, Computed> {
         // Each job on a one-thread kernel, and recorded as such; its
-        // progress shown by the caller's display (a bar of its own), its
-        // status lines not (they would interleave).
+        // progress shown by the caller's display (a bar of its own on a
+        // terminal, its own lines in a log), its `ctx.say` status lines not.
         let mut quiet_ctx = Context {
             quiet: true,
             ..ctx.clone()

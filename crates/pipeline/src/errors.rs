@@ -1,6 +1,6 @@
-//! An error chain as one line for a person, shared by every command's
-//! message and by the records the pipeline writes (a Slurm task's failure,
-//! the gallery's notes).
+//! An error chain as one line for a person: every command's error message,
+//! and what the pipeline records of a failure that is not its own (a Slurm
+//! submission that failed, for each of its jobs).
 
 /// An error chain as one line for a person: each cause once (an error
 /// whose text already holds its source's is not followed by it again —

@@ -1,4 +1,4 @@
-//! `cargo xtask movie`: a run's saved frames as an animation of `w − ⟨w⟩`
+//! A run's saved frames as an animation of `w − ⟨w⟩`
 //! and the director side by side, time-stamped — the way
 //! the paper shows its dynamic states in supplementary movies. MP4 (H.264)
 //! through `ffmpeg` when it is on the `PATH`, else an animated PNG written

@@ -3,9 +3,9 @@
 //! these types, so a dataset's name, shape, type, `long_name` and `units`
 //! are said once. Root attributes come from one table per struct
 //! (`store::root_attrs!`): its writer and reader are generated from the same
-//! list of names and types, and what earlier formats stored differently is
-//! read in `store::attrs` alone; `round_trip` below writes and reads back
-//! every layout. (The ParaView view, a file derived from a result, is
+//! list of names and types, and the "none" values of earlier formats are
+//! read in `store::attrs`; `round_trip` below writes and reads back every
+//! layout. (The ParaView view, a file derived from a result, is
 //! written by `pipeline::xdmf`; tests read files with h5py and hdf5 directly
 //! to check what these types write.)
 //!
@@ -15,8 +15,8 @@
 //! `/modes/{time,m,n}`; format 5, [`store::FORMAT_VERSION`]), counts are
 //! integers and flags HDF5 booleans. The readers take every earlier format
 //! too (formats 1–2: counts stored as `f64`, `git_dirty` a string, the
-//! sentinels `tolerance = −1` and `resumed_from_step = −1`, all in
-//! `store::attrs`; formats 1–4: the frames' times at the root, in
+//! sentinels `tolerance = −1` and `resumed_from_step = −1`, read by
+//! `store`'s reader and `store::attrs`; formats 1–4: the frames' times at the root, in
 //! `simulation::Run::open`), so a cache computed before needs no
 //! recomputation; `tests/self_describing.rs` reads the files of
 //! `tests/fixtures/format2/`, written by the format-2 code, and compares

@@ -1,11 +1,11 @@
 //! Root attributes from one table per struct: [`root_attrs!`] declares a
 //! struct with, for each field, the attribute it is stored as, and generates
 //! both the writer and the reader from that one list, so an attribute's name
-//! and type are said once. What earlier formats stored differently is read
-//! here and nowhere else ([`Attr`]'s implementations): counts written as
-//! `f64` and flags as strings (formats 1–2, through the reader's
-//! `attr_u64`/`attr_bool`), and the `−1` that formats 1–2 wrote for "none"
-//! (an absent optional value since format 3).
+//! and type are said once. What formats 1–2 wrote for "none" (`−1`, the
+//! string `"unknown"`; an absent attribute since format 3) is read here
+//! ([`Sentinel`]); their other spellings, counts as `f64` and flags as
+//! strings, are read by `ResultReader::attr_u64` and `attr_bool`, which
+//! every table's reader goes through.
 
 use crate::{ResultReader, ResultWriter, StoreError};
 
@@ -80,10 +80,10 @@ impl Attr for String {
     }
 }
 
-/// An optional value: absent when `None`. Formats 1–2 wrote `−1` for
-/// "none" in the two optional numbers they had (`tolerance`,
-/// `resumed_from_step`); any negative number in a file of those formats
-/// reads as `None`.
+/// An optional value: absent when `None`. Formats 1–2 wrote a value for
+/// "none" instead ([`Sentinel::read_legacy`]): `−1` for the optional numbers
+/// (`tolerance`, `resumed_from_step`) and the string `"unknown"` for the
+/// optional flag `git_dirty`.
 impl<T: Attr + Sentinel> Attr for Option<T> {
     fn write(w: &ResultWriter, name: &str, value: &Option<T>) -> Result<(), StoreError> {
         match value {
@@ -95,46 +95,47 @@ impl<T: Attr + Sentinel> Attr for Option<T> {
         if !r.has_attr("/", name) {
             return Ok(None);
         }
-        if r.format_version()? < 3 && T::HAS_SENTINEL {
-            let v = r.attr_f64(name)?;
-            return Ok(if v < 0.0 { None } else { Some(T::from_legacy(v)) });
+        if r.format_version()? < 3 {
+            return T::read_legacy(r, name);
         }
         T::read(r, name).map(Some)
     }
 }
 
-/// What formats 1–2 wrote for an optional number: a negative `f64` for
-/// "none", the value as an `f64` otherwise.
+/// How formats 1–2 wrote an optional value that is present.
 pub trait Sentinel: Sized {
-    const HAS_SENTINEL: bool;
-    fn from_legacy(v: f64) -> Self;
+    fn read_legacy(r: &ResultReader, name: &str) -> Result<Option<Self>, StoreError>;
 }
 
 impl Sentinel for f64 {
-    const HAS_SENTINEL: bool = true;
-    fn from_legacy(v: f64) -> f64 {
-        v
+    /// Negative: none (`tolerance = −1` for fixed steps).
+    fn read_legacy(r: &ResultReader, name: &str) -> Result<Option<f64>, StoreError> {
+        let v = r.attr_f64(name)?;
+        Ok((v >= 0.0).then_some(v))
     }
 }
 
 impl Sentinel for u64 {
-    const HAS_SENTINEL: bool = true;
-    fn from_legacy(v: f64) -> u64 {
-        v as u64
+    /// Negative: none (`resumed_from_step = −1` when never interrupted).
+    fn read_legacy(r: &ResultReader, name: &str) -> Result<Option<u64>, StoreError> {
+        let v = r.attr_f64(name)?;
+        Ok((v >= 0.0).then_some(v as u64))
     }
 }
 
 impl Sentinel for bool {
-    const HAS_SENTINEL: bool = false;
-    fn from_legacy(v: f64) -> bool {
-        v != 0.0
+    /// `"unknown"`: none (`git_dirty` outside a checkout).
+    fn read_legacy(r: &ResultReader, name: &str) -> Result<Option<bool>, StoreError> {
+        if r.attr_str(name).is_ok_and(|s| s == "unknown") {
+            return Ok(None);
+        }
+        r.attr_bool(name).map(Some)
     }
 }
 
 impl Sentinel for String {
-    const HAS_SENTINEL: bool = false;
-    fn from_legacy(v: f64) -> String {
-        v.to_string()
+    fn read_legacy(r: &ResultReader, name: &str) -> Result<Option<String>, StoreError> {
+        r.attr_str(name).map(Some)
     }
 }
 
@@ -311,6 +312,53 @@ mod tests {
         assert_eq!(Everything::names().len(), 11);
         // The provenance through its own table, beside where it is written.
         assert_eq!(Provenance::read(&r).unwrap(), prov);
+    }
+
+    crate::root_attrs! {
+        #[derive(Clone, Debug, PartialEq)]
+        struct Optionals {
+            tolerance: Option<f64> = "tolerance",
+            resumed: Option<u64> = "resumed_from_step",
+            dirty: Option<bool> = "git_dirty",
+        }
+    }
+
+    /// A format-2 file's ways of saying "none" (`−1`, `"unknown"`) and its
+    /// present values (an `f64` count, a string flag) read as today's.
+    #[test]
+    fn format_2_sentinels_read_as_absent_values() {
+        let dir = tempfile::tempdir().unwrap();
+        let legacy = |tolerance: f64, resumed: f64, dirty: &str| {
+            let path = dir.path().join(format!("{tolerance}-{dirty}.h5"));
+            {
+                let f = hdf5::File::create(&path).unwrap();
+                let put = |name: &str, v: f64| f.new_attr::<f64>().create(name).unwrap().write_scalar(&v).unwrap();
+                put("format_version", 2.0);
+                put("tolerance", tolerance);
+                put("resumed_from_step", resumed);
+                let s: hdf5::types::VarLenUnicode = dirty.parse().unwrap();
+                f.new_attr::<hdf5::types::VarLenUnicode>()
+                    .create("git_dirty")
+                    .unwrap()
+                    .write_scalar(&s)
+                    .unwrap();
+            }
+            Optionals::read_attrs(&crate::ResultReader::open(&path).unwrap()).unwrap()
+        };
+        let none = Optionals {
+            tolerance: None,
+            resumed: None,
+            dirty: None,
+        };
+        assert_eq!(legacy(-1.0, -1.0, "unknown"), none);
+        assert_eq!(
+            legacy(1e-5, 120.0, "true"),
+            Optionals {
+                tolerance: Some(1e-5),
+                resumed: Some(120),
+                dirty: Some(true)
+            }
+        );
     }
 
     #[test]
