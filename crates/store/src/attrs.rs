@@ -15,60 +15,25 @@ pub trait Attr: Sized {
     fn read(r: &ResultReader, name: &str) -> Result<Self, StoreError>;
 }
 
-impl Attr for f64 {
-    fn write(w: &ResultWriter, name: &str, value: &f64) -> Result<(), StoreError> {
-        w.attr_f64("/", name, *value)
-    }
-    fn read(r: &ResultReader, name: &str) -> Result<f64, StoreError> {
-        r.attr_f64(name)
-    }
+/// The types the reader and writer store as they are: one method pair each.
+macro_rules! direct_attr {
+    ($($ty:ty: $write:ident, $read:ident;)*) => {$(
+        impl Attr for $ty {
+            fn write(w: &ResultWriter, name: &str, value: &$ty) -> Result<(), StoreError> {
+                w.$write("/", name, *value)
+            }
+            fn read(r: &ResultReader, name: &str) -> Result<$ty, StoreError> {
+                r.$read(name)
+            }
+        }
+    )*};
 }
 
-impl Attr for u64 {
-    fn write(w: &ResultWriter, name: &str, value: &u64) -> Result<(), StoreError> {
-        w.attr_u64("/", name, *value)
-    }
-    fn read(r: &ResultReader, name: &str) -> Result<u64, StoreError> {
-        r.attr_u64(name)
-    }
-}
-
-impl Attr for u32 {
-    fn write(w: &ResultWriter, name: &str, value: &u32) -> Result<(), StoreError> {
-        w.attr_u64("/", name, u64::from(*value))
-    }
-    fn read(r: &ResultReader, name: &str) -> Result<u32, StoreError> {
-        let v = r.attr_u64(name)?;
-        u32::try_from(v).map_err(|_| out_of_range(r, name, v))
-    }
-}
-
-impl Attr for usize {
-    fn write(w: &ResultWriter, name: &str, value: &usize) -> Result<(), StoreError> {
-        w.attr_u64("/", name, *value as u64)
-    }
-    fn read(r: &ResultReader, name: &str) -> Result<usize, StoreError> {
-        let v = r.attr_u64(name)?;
-        usize::try_from(v).map_err(|_| out_of_range(r, name, v))
-    }
-}
-
-impl Attr for i64 {
-    fn write(w: &ResultWriter, name: &str, value: &i64) -> Result<(), StoreError> {
-        w.attr_i64("/", name, *value)
-    }
-    fn read(r: &ResultReader, name: &str) -> Result<i64, StoreError> {
-        r.attr_i64(name)
-    }
-}
-
-impl Attr for bool {
-    fn write(w: &ResultWriter, name: &str, value: &bool) -> Result<(), StoreError> {
-        w.attr_bool("/", name, *value)
-    }
-    fn read(r: &ResultReader, name: &str) -> Result<bool, StoreError> {
-        r.attr_bool(name)
-    }
+direct_attr! {
+    f64: attr_f64, attr_f64;
+    u64: attr_u64, attr_u64;
+    i64: attr_i64, attr_i64;
+    bool: attr_bool, attr_bool;
 }
 
 impl Attr for String {
@@ -79,6 +44,23 @@ impl Attr for String {
         r.attr_str(name)
     }
 }
+
+/// Narrower counts, stored as `u64` and checked on the way back.
+macro_rules! narrow_count_attr {
+    ($($ty:ty),*) => {$(
+        impl Attr for $ty {
+            fn write(w: &ResultWriter, name: &str, value: &$ty) -> Result<(), StoreError> {
+                w.attr_u64("/", name, *value as u64)
+            }
+            fn read(r: &ResultReader, name: &str) -> Result<$ty, StoreError> {
+                let v = r.attr_u64(name)?;
+                <$ty>::try_from(v).map_err(|_| out_of_range(r, name, v))
+            }
+        }
+    )*};
+}
+
+narrow_count_attr!(u32, usize);
 
 /// An optional value: absent when `None`. Formats 1–2 wrote a value for
 /// "none" instead ([`Sentinel::read_legacy`]): `−1` for the optional numbers
@@ -130,12 +112,6 @@ impl Sentinel for bool {
             return Ok(None);
         }
         r.attr_bool(name).map(Some)
-    }
-}
-
-impl Sentinel for String {
-    fn read_legacy(r: &ResultReader, name: &str) -> Result<Option<String>, StoreError> {
-        r.attr_str(name).map(Some)
     }
 }
 

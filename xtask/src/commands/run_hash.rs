@@ -3,30 +3,18 @@
 use crate::flags::RunHashArgs;
 use anyhow::{bail, Result};
 use pipeline::context::Context;
-use std::path::Path;
 use store::Store;
 
 pub fn run(ctx: &Context, a: RunHashArgs) -> Result<i32> {
-    run_hash_cmd(
+    let store = Store::open(&ctx.cache)?;
+    let runs = pipeline::slurm::jobs_to_run(
         ctx,
         &a.hashes,
         a.plan.as_deref(),
         a.task_index,
         a.chunk as usize,
         &a.profile,
-    )
-}
-
-fn run_hash_cmd(
-    ctx: &Context,
-    hashes: &[String],
-    plan: Option<&Path>,
-    task: Option<usize>,
-    chunk: usize,
-    profile: &str,
-) -> Result<i32> {
-    let store = Store::open(&ctx.cache)?;
-    let runs = pipeline::slurm::jobs_to_run(ctx, hashes, plan, task, chunk, profile)?;
+    )?;
     if runs.is_empty() {
         bail!("run-hash: nothing to run (give hashes, or --plan with --task-index)");
     }
