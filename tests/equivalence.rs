@@ -245,3 +245,139 @@ fn fast_scheme_reaches_the_paper_schemes_states_from_disordered_starts_in_distri
         ctx(&e, &f)
     );
 }
+
+/// The single-precision scheme against the f64 one it rounds, on the same
+/// three reduced problems (docs/solver.md, "Single precision"). Each pair
+/// runs the same manifest and profile, `fd2-rkc2-f32` set by `--set`, so the
+/// two differ in the state's precision only.
+mod single_precision {
+    use super::*;
+
+    const F32: &str = "time.scheme=fd2-rkc2-f32";
+
+    fn study_f32(s: &workspace_tests::Scratch, manifest: &str, profile: &str) -> Vec<Value> {
+        let path = workspace_tests::repo().join("experiments/studies").join(manifest);
+        analyses(
+            &s.cli(&[
+                "run",
+                path.to_str().unwrap(),
+                "--json",
+                "--analyse",
+                "--profile",
+                profile,
+                "--set",
+                F32,
+            ])
+            .ok()
+            .stdout,
+        )
+    }
+
+    /// The three named points: the same labels and modes, and the
+    /// orientations, amplitude and growth rate. Measured (2026-12-22): final
+    /// orientations within 1.6e-3° (λ = −0.05; 2.7e-4° at the others), rms
+    /// w within 1.7e-4 relative, growth rates within 8e-5 relative; the
+    /// bounds are those fd2-rkc2 is held to against fd2-euler.
+    #[test]
+    fn f32_reaches_the_f64_states_at_the_named_points() {
+        let s = scratch![];
+        let m = s.manifest("equivalence.toml");
+        std::fs::write(&m, MANIFEST).unwrap();
+        let run = |extra: &[&str]| {
+            let mut args = vec!["run", m.to_str().unwrap(), "--json", "--analyse", "--profile", "fast"];
+            args.extend_from_slice(extra);
+            analyses(&s.cli(&args).ok().stdout)
+        };
+        let (wide, narrow) = (run(&[]), run(&["--set", F32]));
+        assert_eq!(narrow.len(), 3);
+        for (e, f) in wide.iter().zip(&narrow) {
+            let ctx = format!("\nfd2-rkc2: {e}\nfd2-rkc2-f32: {f}");
+            assert_eq!(e["classification"]["state"], f["classification"]["state"], "{ctx}");
+            for k in ["m", "n"] {
+                assert_eq!(e["pattern"]["primary"][k], f["pattern"]["primary"][k], "{ctx}");
+            }
+            assert_eq!(e["pattern"]["kind"], f["pattern"]["kind"], "{ctx}");
+            for k in ["psi_final_deg", "phi_final_deg"] {
+                let d = (num(e, &[k]) - num(f, &[k])).abs();
+                assert!(d <= 0.006, "{k} differs by {d}°{ctx}");
+            }
+            let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
+            assert!((we - wf).abs() <= 6e-4 * we, "rms w {we} vs {wf}{ctx}");
+            let g = |v: &Value| {
+                (
+                    num(v, &["classification", "growth", "rate"]),
+                    num(v, &["classification", "growth", "stderr"]),
+                )
+            };
+            let ((re, se), (rf, sf)) = (g(e), g(f));
+            assert!(
+                (re - rf).abs() <= 0.02 * re.abs() + 3.0 * (se + sf),
+                "growth {re} ± {se} vs {rf} ± {sf}{ctx}"
+            );
+        }
+    }
+
+    /// The diamond lattice seeded at its saturated amplitude: stationary
+    /// diamonds with the same mirror modes in both precisions. Measured: rms
+    /// w within 2.0e-6 relative, ψ̄ within 4.5e-6°, φ̄ within 1e-7°; bounds
+    /// about 5× that.
+    #[test]
+    fn f32_keeps_the_f64_diamonds() {
+        let s = scratch![];
+        let (e, f) = (
+            study(&s, "equivalence-diamonds.toml", "quick"),
+            study_f32(&s, "equivalence-diamonds.toml", "quick"),
+        );
+        let (e, f) = (&e[0], &f[0]);
+        let ctx = format!("\nfd2-rkc2: {e}\nfd2-rkc2-f32: {f}");
+        for v in [e, f] {
+            assert_eq!(v["classification"]["state"], "stationary_diamonds", "{ctx}");
+        }
+        for peak in ["primary", "partner"] {
+            for k in ["m", "n"] {
+                assert_eq!(e["pattern"][peak][k], f["pattern"][peak][k], "{peak}.{k}{ctx}");
+            }
+        }
+        let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
+        assert!((we - wf).abs() <= 1e-5 * we, "rms w {we} vs {wf}{ctx}");
+        for k in ["psi_final_deg", "phi_final_deg"] {
+            let d = (num(e, &[k]) - num(f, &[k])).abs();
+            assert!(d <= 2.5e-5, "{k} differs by {d}°{ctx}");
+        }
+    }
+
+    /// Disordered starts, in distribution: four seeds in each precision,
+    /// held to the bounds the f64 schemes are held to against each other
+    /// (measured: the same four labels, mean uniformity within 2e-6).
+    #[test]
+    fn f32_reaches_the_f64_states_from_disordered_starts_in_distribution() {
+        let s = scratch![];
+        let (e, f) = (
+            study(&s, "equivalence-disordered.toml", "ci"),
+            study_f32(&s, "equivalence-disordered.toml", "ci"),
+        );
+        assert_eq!((e.len(), f.len()), (4, 4));
+        let label = |v: &[Value]| {
+            v.iter()
+                .map(|a| a["classification"]["state"].as_str().unwrap().to_string())
+                .collect::<Vec<_>>()
+        };
+        let (le, lf) = (label(&e), label(&f));
+        let states: std::collections::BTreeSet<&String> = le.iter().chain(&lf).collect();
+        for st in &states {
+            let (a, b) = (
+                le.iter().filter(|x| x == st).count() as i64,
+                lf.iter().filter(|x| x == st).count() as i64,
+            );
+            assert!((a - b).abs() <= 1, "{st}: {a} against {b}\n{le:?}\n{lf:?}");
+        }
+        let mean_a = |v: &[Value]| {
+            v.iter()
+                .map(|a| num(a, &["classification", "uniformity_mean"]))
+                .sum::<f64>()
+                / 4.0
+        };
+        let (ae, af) = (mean_a(&e), mean_a(&f));
+        assert!((ae - af).abs() <= 0.1, "mean uniformity {ae} against {af}");
+    }
+}

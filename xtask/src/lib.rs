@@ -5,6 +5,7 @@
 
 pub mod bench;
 mod bench_exponential;
+mod bench_precision;
 mod bench_side_by_side;
 pub mod cli;
 pub mod commands;

@@ -1,7 +1,8 @@
 //! The five fields `u, v, w, q1, q2` (docs/model.md §1), each a row-major
-//! `[nz][ns]` array of f64.
+//! `[nz][ns]` array of f64, or of f32 for the single-precision schemes
+//! ([`crate::Real`]).
 
-use crate::Grid;
+use crate::{Grid, Real};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Field {
@@ -31,18 +32,18 @@ impl Field {
 }
 
 #[derive(Clone, Debug, PartialEq)]
-pub struct Fields {
+pub struct Fields<T: Real = f64> {
     pub grid: Grid,
-    pub u: Vec<f64>,
-    pub v: Vec<f64>,
-    pub w: Vec<f64>,
-    pub q1: Vec<f64>,
-    pub q2: Vec<f64>,
+    pub u: Vec<T>,
+    pub v: Vec<T>,
+    pub w: Vec<T>,
+    pub q1: Vec<T>,
+    pub q2: Vec<T>,
 }
 
-impl Fields {
-    pub fn zeros(grid: Grid) -> Fields {
-        let z = vec![0.0; grid.len()];
+impl<T: Real> Fields<T> {
+    pub fn zeros(grid: Grid) -> Fields<T> {
+        let z = vec![T::ZERO; grid.len()];
         Fields {
             grid,
             u: z.clone(),
@@ -53,7 +54,7 @@ impl Fields {
         }
     }
 
-    pub fn get(&self, f: Field) -> &[f64] {
+    pub fn get(&self, f: Field) -> &[T] {
         match f {
             Field::U => &self.u,
             Field::V => &self.v,
@@ -63,7 +64,7 @@ impl Fields {
         }
     }
 
-    pub fn get_mut(&mut self, f: Field) -> &mut Vec<f64> {
+    pub fn get_mut(&mut self, f: Field) -> &mut Vec<T> {
         match f {
             Field::U => &mut self.u,
             Field::V => &mut self.v,
@@ -76,9 +77,10 @@ impl Fields {
     /// First non-finite value or value beyond `limit`, as `(field, i, j, value)`.
     pub fn find_bad(&self, limit: f64) -> Option<(Field, usize, usize, f64)> {
         for f in Field::ALL {
-            if let Some((k, &x)) = self
+            if let Some((k, x)) = self
                 .get(f)
                 .iter()
+                .map(|x| x.wide())
                 .enumerate()
                 .find(|(_, x)| !x.is_finite() || x.abs() > limit)
             {
@@ -86,5 +88,32 @@ impl Fields {
             }
         }
         None
+    }
+
+    /// The same state in precision `U`: exact from f32 to f64, rounded to
+    /// nearest from f64 to f32 (a single-precision run starts from its
+    /// rounded initial state, and resumes from its checkpoint exactly).
+    pub fn cast<U: Real>(&self) -> Fields<U> {
+        let mut out = Fields::zeros(self.grid);
+        self.cast_into(&mut out);
+        out
+    }
+
+    /// [`Fields::cast`] into existing arrays (the time loop allocates nothing).
+    pub fn cast_into<U: Real>(&self, out: &mut Fields<U>) {
+        assert_eq!(self.grid, out.grid);
+        for f in Field::ALL {
+            for (o, x) in out.get_mut(f).iter_mut().zip(self.get(f)) {
+                *o = U::of(x.wide());
+            }
+        }
+    }
+
+    /// Every value's bits, field after field, for bit-for-bit comparisons.
+    pub fn bits(&self) -> Vec<u64> {
+        Field::ALL
+            .iter()
+            .flat_map(|&f| self.get(f).iter().map(|x| x.bits()))
+            .collect()
     }
 }

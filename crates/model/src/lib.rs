@@ -10,10 +10,12 @@ pub mod grid;
 pub mod initial;
 pub mod modes;
 pub mod params;
+pub mod real;
 pub mod rhs;
 pub mod series;
 
 pub use fields::{Field, Fields};
 pub use grid::Grid;
 pub use params::{ModelParams, Pressure};
+pub use real::Real;
 pub use rhs::{Coefficients, PairSink, Rhs, Sink, UpdateSink};

@@ -46,7 +46,7 @@
 //! same rate per point as 614²), so what pays is vectorising every loop
 //! and using the CPU's widest vectors: see [`strip_for_this_cpu`].
 
-use crate::{Fields, Grid, ModelParams};
+use crate::{Fields, Grid, ModelParams, Real};
 use rayon::prelude::*;
 use std::sync::Mutex;
 
@@ -58,29 +58,29 @@ pub use pair::PairSink;
 
 /// The constants of the equations, precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Coefficients {
+pub struct Coefficients<T: Real = f64> {
     /// Stretching stiffness `C = Eh/(1−ν²)`.
-    pub c: f64,
+    pub c: T,
     /// Shear stiffness `Eh/(1+ν)`.
-    pub g: f64,
-    pub nu: f64,
+    pub g: T,
+    pub nu: T,
     /// Flexural rigidity `D`.
-    pub d: f64,
+    pub d: T,
     /// `ζ h`, with `ζ` the effective activity.
-    pub zeta_h: f64,
+    pub zeta_h: T,
     /// `λ h`.
-    pub lambda_h: f64,
-    pub inv_r: f64,
+    pub lambda_h: T,
+    pub inv_r: T,
     /// Radial pressure `p` (already resolved if "balanced").
-    pub p: f64,
-    pub inv_eta: f64,
-    pub inv_gamma: f64,
-    pub big_gamma: f64,
-    pub a: f64,
-    pub l: f64,
+    pub p: T,
+    pub inv_eta: T,
+    pub inv_gamma: T,
+    pub big_gamma: T,
+    pub a: T,
+    pub l: T,
 }
 
-impl Coefficients {
+impl Coefficients<f64> {
     pub fn new(m: &ModelParams, pressure: f64) -> Coefficients {
         Coefficients {
             c: m.E * m.h / (1.0 - m.nu * m.nu),
@@ -98,6 +98,25 @@ impl Coefficients {
             l: m.L,
         }
     }
+
+    /// The constants rounded to `T`, for the kernel in that precision.
+    pub fn cast<T: Real>(&self) -> Coefficients<T> {
+        Coefficients {
+            c: T::of(self.c),
+            g: T::of(self.g),
+            nu: T::of(self.nu),
+            d: T::of(self.d),
+            zeta_h: T::of(self.zeta_h),
+            lambda_h: T::of(self.lambda_h),
+            inv_r: T::of(self.inv_r),
+            p: T::of(self.p),
+            inv_eta: T::of(self.inv_eta),
+            inv_gamma: T::of(self.inv_gamma),
+            big_gamma: T::of(self.big_gamma),
+            a: T::of(self.a),
+            l: T::of(self.l),
+        }
+    }
 }
 
 /// Receives the rates row by row, with the same row of the output array
@@ -107,28 +126,28 @@ impl Coefficients {
 /// slices of one [`Fields`], so a sink needs neither locks nor `unsafe`.
 /// Each returns `false` if what it wrote is not acceptable (non-finite,
 /// out of range).
-pub trait Sink: Sync {
+pub trait Sink<T: Real = f64>: Sync {
     /// Row `i`: the rates of `q1, q2` and the rows of `out.q1, out.q2`.
-    fn q_row(&self, i: usize, rate: [&[f64]; 2], out: [&mut [f64]; 2]) -> bool;
+    fn q_row(&self, i: usize, rate: [&[T]; 2], out: [&mut [T]; 2]) -> bool;
     /// Row `i`: the rates of `u, v, w` and the rows of `out.u, out.v, out.w`.
-    fn uvw_row(&self, i: usize, rate: [&[f64]; 3], out: [&mut [f64]; 3]) -> bool;
+    fn uvw_row(&self, i: usize, rate: [&[T]; 3], out: [&mut [T]; 3]) -> bool;
 }
 
 /// Writes the rates themselves.
 pub(crate) struct RateSink;
 
-impl Sink for RateSink {
+impl<T: Real> Sink<T> for RateSink {
     #[inline(always)]
-    fn q_row(&self, _: usize, rate: [&[f64]; 2], out: [&mut [f64]; 2]) -> bool {
+    fn q_row(&self, _: usize, rate: [&[T]; 2], out: [&mut [T]; 2]) -> bool {
         copy_finite(&rate, out)
     }
     #[inline(always)]
-    fn uvw_row(&self, _: usize, rate: [&[f64]; 3], out: [&mut [f64]; 3]) -> bool {
+    fn uvw_row(&self, _: usize, rate: [&[T]; 3], out: [&mut [T]; 3]) -> bool {
         copy_finite(&rate, out)
     }
 }
 
-fn copy_finite<const N: usize>(rate: &[&[f64]; N], out: [&mut [f64]; N]) -> bool {
+fn copy_finite<T: Real, const N: usize>(rate: &[&[T]; N], out: [&mut [T]; N]) -> bool {
     let mut ok = true;
     for (o, r) in out.into_iter().zip(rate) {
         o.copy_from_slice(r);
@@ -139,15 +158,15 @@ fn copy_finite<const N: usize>(rate: &[&[f64]; N], out: [&mut [f64]; N]) -> bool
 
 /// One strip's rows of the five output arrays (`u, v, w, q1, q2`), rows
 /// `r0..` of the whole; handed to one thread at a time.
-struct OutStrip<'a> {
+struct OutStrip<'a, T> {
     r0: usize,
     ns: usize,
-    rows: [&'a mut [f64]; 5],
+    rows: [&'a mut [T]; 5],
 }
 
-impl OutStrip<'_> {
+impl<T> OutStrip<'_, T> {
     /// Global row `i` of fields `K..K + N`.
-    fn row<const K: usize, const N: usize>(&mut self, i: usize) -> [&mut [f64]; N] {
+    fn row<const K: usize, const N: usize>(&mut self, i: usize) -> [&mut [T]; N] {
         let lo = (i - self.r0) * self.ns;
         let ns = self.ns;
         let mut it = self.rows[K..K + N].iter_mut().map(|r| &mut r[lo..lo + ns]);
@@ -157,21 +176,21 @@ impl OutStrip<'_> {
 
 /// Pass-A results for three rows (a ring: pass B of a row needs its
 /// neighbours' only), and row buffers.
-struct Scratch {
-    nzz: Vec<f64>,
-    nss: Vec<f64>,
-    nzs: Vec<f64>,
-    fz: Vec<f64>,
-    fs: Vec<f64>,
-    lapw: Vec<f64>,
+struct Scratch<T> {
+    nzz: Vec<T>,
+    nss: Vec<T>,
+    nzs: Vec<T>,
+    fz: Vec<T>,
+    fs: Vec<T>,
+    lapw: Vec<T>,
     /// Row buffers of `½(ε_zz − ε_ss)` and `ε_zs`.
-    strain: [Vec<f64>; 2],
-    r: [Vec<f64>; 5],
+    strain: [Vec<T>; 2],
+    r: [Vec<T>; 5],
 }
 
-impl Scratch {
-    fn new(ns: usize) -> Scratch {
-        let halo = vec![0.0; RING * ns];
+impl<T: Real> Scratch<T> {
+    fn new(ns: usize) -> Scratch<T> {
+        let halo = vec![T::ZERO; RING * ns];
         Scratch {
             nzz: halo.clone(),
             nss: halo.clone(),
@@ -179,36 +198,39 @@ impl Scratch {
             fz: halo.clone(),
             fs: halo.clone(),
             lapw: halo,
-            strain: std::array::from_fn(|_| vec![0.0; ns]),
-            r: std::array::from_fn(|_| vec![0.0; ns]),
+            strain: std::array::from_fn(|_| vec![T::ZERO; ns]),
+            r: std::array::from_fn(|_| vec![T::ZERO; ns]),
         }
     }
 }
 
 /// The `fd2` right-hand side with its scratch, allocated once.
-pub struct Rhs {
+pub struct Rhs<T: Real = f64> {
     pub grid: Grid,
+    /// The constants as given (f64), for diagnostics.
     pub coef: Coefficients,
+    /// The same rounded to `T`, as the kernel uses them.
+    kc: Coefficients<T>,
     strip_rows: usize,
-    scratch: Vec<Mutex<Scratch>>,
+    scratch: Vec<Mutex<Scratch<T>>>,
     /// Per strip, for [`Rhs::apply_pair`].
-    pair: Vec<Mutex<pair::PairScratch>>,
+    pair: Vec<Mutex<pair::PairScratch<T>>>,
     /// Per strip, for [`Rhs::apply_in_place`].
-    update: Vec<Mutex<in_place::UpdateScratch>>,
+    update: Vec<Mutex<in_place::UpdateScratch<T>>>,
 }
 
-fn row_of(x: &[f64], r: usize, ns: usize) -> &[f64] {
+fn row_of<T>(x: &[T], r: usize, ns: usize) -> &[T] {
     &x[r * ns..(r + 1) * ns]
 }
 
 /// Rows `i−1`, `i`, `i+1` of an array.
-struct Rows3<'a> {
-    m: &'a [f64],
-    c: &'a [f64],
-    p: &'a [f64],
+struct Rows3<'a, T> {
+    m: &'a [T],
+    c: &'a [T],
+    p: &'a [T],
 }
 
-fn rows3(x: &[f64], m: usize, c: usize, p: usize, ns: usize) -> Rows3<'_> {
+fn rows3<T>(x: &[T], m: usize, c: usize, p: usize, ns: usize) -> Rows3<'_, T> {
     Rows3 {
         m: row_of(x, m, ns),
         c: row_of(x, c, ns),
@@ -218,36 +240,36 @@ fn rows3(x: &[f64], m: usize, c: usize, p: usize, ns: usize) -> Rows3<'_> {
 
 /// Stencil weights of the grid.
 #[derive(Clone, Copy)]
-struct Stencil {
-    i2dz: f64,
-    i2ds: f64,
-    idz2: f64,
-    ids2: f64,
+struct Stencil<T> {
+    i2dz: T,
+    i2ds: T,
+    idz2: T,
+    ids2: T,
 }
 
-impl Stencil {
-    fn new(g: &Grid) -> Stencil {
+impl<T: Real> Stencil<T> {
+    fn new(g: &Grid) -> Stencil<T> {
         let (dz, ds) = (g.dz(), g.ds());
         Stencil {
-            i2dz: 0.5 / dz,
-            i2ds: 0.5 / ds,
-            idz2: 1.0 / (dz * dz),
-            ids2: 1.0 / (ds * ds),
+            i2dz: T::of(0.5 / dz),
+            i2ds: T::of(0.5 / ds),
+            idz2: T::of(1.0 / (dz * dz)),
+            ids2: T::of(1.0 / (ds * ds)),
         }
     }
 }
 
 /// Pass-A results at one point.
-struct StressPoint {
-    nzz: f64,
-    nss: f64,
-    nzs: f64,
-    fz: f64,
-    fs: f64,
-    lapw: f64,
+struct StressPoint<T> {
+    nzz: T,
+    nss: T,
+    nzs: T,
+    fz: T,
+    fs: T,
+    lapw: T,
     /// `½(ε_zz − ε_ss)` and `ε_zs`, for the nematic coupling.
-    edev: f64,
-    ezs: f64,
+    edev: T,
+    ezs: T,
 }
 
 /// Strains `ε_zz = D_z u + ½(D_z w)²`, `ε_ss = D_s v − w/R + ½(D_s w)²`,
@@ -256,15 +278,16 @@ struct StressPoint {
 /// neighbour values `[north (i+1), south (i−1), east (j+1), west (j−1)]`
 /// (and the centre, for `w`).
 #[inline(always)]
-fn stress_resultants(
-    c: &Coefficients,
-    k: &Stencil,
-    u: [f64; 4],
-    v: [f64; 4],
-    w: [f64; 5],
-    q1: f64,
-    q2: f64,
-) -> StressPoint {
+fn stress_resultants<T: Real>(
+    c: &Coefficients<T>,
+    k: &Stencil<T>,
+    u: [T; 4],
+    v: [T; 4],
+    w: [T; 5],
+    q1: T,
+    q2: T,
+) -> StressPoint<T> {
+    let (half, two) = (T::of(0.5), T::of(2.0));
     let uz = (u[0] - u[1]) * k.i2dz;
     let us = (u[2] - u[3]) * k.i2ds;
     let vz = (v[0] - v[1]) * k.i2dz;
@@ -272,9 +295,9 @@ fn stress_resultants(
     let wz = (w[0] - w[1]) * k.i2dz;
     let ws = (w[2] - w[3]) * k.i2ds;
     let w0 = w[4];
-    let ezz = uz + 0.5 * wz * wz;
-    let ess = vs - w0 * c.inv_r + 0.5 * ws * ws;
-    let ezs = 0.5 * (us + vz) + 0.5 * wz * ws;
+    let ezz = uz + half * wz * wz;
+    let ess = vs - w0 * c.inv_r + half * ws * ws;
+    let ezs = half * (us + vz) + half * wz * ws;
     let nzz = c.c * (ezz + c.nu * ess) - c.zeta_h * q1;
     let nss = c.c * (ess + c.nu * ezz) + c.zeta_h * q1;
     let nzs = c.g * ezs - c.zeta_h * q2;
@@ -284,8 +307,8 @@ fn stress_resultants(
         nzs,
         fz: nzz * wz + nzs * ws,
         fs: nzs * wz + nss * ws,
-        lapw: (w[0] + w[1] - 2.0 * w0) * k.idz2 + (w[2] + w[3] - 2.0 * w0) * k.ids2,
-        edev: 0.5 * (ezz - ess),
+        lapw: (w[0] + w[1] - two * w0) * k.idz2 + (w[2] + w[3] - two * w0) * k.ids2,
+        edev: half * (ezz - ess),
         ezs,
     }
 }
@@ -299,32 +322,32 @@ fn stress_resultants(
 /// LLVM's limit).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // each slice its own argument: see above
-fn stress_resultants_row(
-    c: &Coefficients,
-    k: &Stencil,
-    u_north: &[f64],
-    u_south: &[f64],
-    u_east: &[f64],
-    u_west: &[f64],
-    v_north: &[f64],
-    v_south: &[f64],
-    v_east: &[f64],
-    v_west: &[f64],
-    w_north: &[f64],
-    w_south: &[f64],
-    w_east: &[f64],
-    w_west: &[f64],
-    w_centre: &[f64],
-    q1: &[f64],
-    q2: &[f64],
-    n_zz: &mut [f64],
-    n_ss: &mut [f64],
-    n_zs: &mut [f64],
-    flux_z: &mut [f64],
-    flux_s: &mut [f64],
-    lap_w: &mut [f64],
-    e_dev: &mut [f64],
-    e_zs: &mut [f64],
+fn stress_resultants_row<T: Real>(
+    c: &Coefficients<T>,
+    k: &Stencil<T>,
+    u_north: &[T],
+    u_south: &[T],
+    u_east: &[T],
+    u_west: &[T],
+    v_north: &[T],
+    v_south: &[T],
+    v_east: &[T],
+    v_west: &[T],
+    w_north: &[T],
+    w_south: &[T],
+    w_east: &[T],
+    w_west: &[T],
+    w_centre: &[T],
+    q1: &[T],
+    q2: &[T],
+    n_zz: &mut [T],
+    n_ss: &mut [T],
+    n_zs: &mut [T],
+    flux_z: &mut [T],
+    flux_s: &mut [T],
+    lap_w: &mut [T],
+    e_dev: &mut [T],
+    e_zs: &mut [T],
 ) {
     let n = n_zz.len();
     let (u_north, u_south, u_east, u_west) = (&u_north[..n], &u_south[..n], &u_east[..n], &u_west[..n]);
@@ -353,11 +376,12 @@ fn stress_resultants_row(
 /// ε_ss)]`, `q̇2 = Γ[A(1 − 2|q|²) q2 + L Δ_h q2 − hλ ε_zs]` at one point,
 /// from `[north, south, east, west, centre]` (docs/model.md §3).
 #[inline(always)]
-fn nematic_relaxation(c: &Coefficients, k: &Stencil, q1: [f64; 5], q2: [f64; 5], edev: f64, ezs: f64) -> (f64, f64) {
+fn nematic_relaxation<T: Real>(c: &Coefficients<T>, k: &Stencil<T>, q1: [T; 5], q2: [T; 5], edev: T, ezs: T) -> (T, T) {
     let (a, b) = (q1[4], q2[4]);
-    let lap1 = (q1[0] + q1[1] - 2.0 * a) * k.idz2 + (q1[2] + q1[3] - 2.0 * a) * k.ids2;
-    let lap2 = (q2[0] + q2[1] - 2.0 * b) * k.idz2 + (q2[2] + q2[3] - 2.0 * b) * k.ids2;
-    let bulk = c.a * (1.0 - 2.0 * (a * a + b * b));
+    let two = T::of(2.0);
+    let lap1 = (q1[0] + q1[1] - two * a) * k.idz2 + (q1[2] + q1[3] - two * a) * k.ids2;
+    let lap2 = (q2[0] + q2[1] - two * b) * k.idz2 + (q2[2] + q2[3] - two * b) * k.ids2;
+    let bulk = c.a * (T::of(1.0) - two * (a * a + b * b));
     (
         c.big_gamma * (bulk * a + c.l * lap1 - c.lambda_h * edev),
         c.big_gamma * (bulk * b + c.l * lap2 - c.lambda_h * ezs),
@@ -372,16 +396,16 @@ fn nematic_relaxation(c: &Coefficients, k: &Stencil, q1: [f64; 5], q2: [f64; 5],
 /// west]`; `lap_w` at all five.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // one stencil neighbourhood per input field
-fn force_balance(
-    c: &Coefficients,
-    k: &Stencil,
-    n_zz: [f64; 2],
-    n_ss: [f64; 3],
-    n_zs: [f64; 4],
-    flux_z: [f64; 2],
-    flux_s: [f64; 2],
-    lap_w: [f64; 5],
-) -> (f64, f64, f64) {
+fn force_balance<T: Real>(
+    c: &Coefficients<T>,
+    k: &Stencil<T>,
+    n_zz: [T; 2],
+    n_ss: [T; 3],
+    n_zs: [T; 4],
+    flux_z: [T; 2],
+    flux_s: [T; 2],
+    lap_w: [T; 5],
+) -> (T, T, T) {
     let (north, south, east, west, centre) = (0, 1, 2, 3, 4);
     // n_zz: [north, south]; n_ss: [east, west, centre]; flux_z: [north,
     // south]; flux_s: [east, west] (only the neighbours each derivative needs).
@@ -392,8 +416,9 @@ fn force_balance(
     // η v̇ = D_z N_zs + D_s N_ss
     let rv = ((n_zs[north] - n_zs[south]) * k.i2dz + (n_ss_east - n_ss_west) * k.i2ds) * c.inv_eta;
     // γ ẇ = −D Δ_h(Δ_h w) + D_z(N·∇w)_z + D_s(N·∇w)_s + N_ss/R + p
-    let bilaplacian_w = (lap_w[north] + lap_w[south] - 2.0 * lap_w[centre]) * k.idz2
-        + (lap_w[east] + lap_w[west] - 2.0 * lap_w[centre]) * k.ids2;
+    let two = T::of(2.0);
+    let bilaplacian_w = (lap_w[north] + lap_w[south] - two * lap_w[centre]) * k.idz2
+        + (lap_w[east] + lap_w[west] - two * lap_w[centre]) * k.ids2;
     let div_flux = (flux_z[north] - flux_z[south]) * k.i2dz + (flux_s_east - flux_s_west) * k.i2ds;
     let rw = (-c.d * bilaplacian_w + div_flux + n_ss_centre * c.inv_r + c.p) * c.inv_gamma;
     (ru, rv, rw)
@@ -405,13 +430,13 @@ fn force_balance(
 /// two wrapped columns of each row were out-of-line calls, ~2.5 % of a
 /// paper-scale run (`perf`).
 #[inline(always)]
-fn stress_resultants_at(
-    c: &Coefficients,
-    k: &Stencil,
-    [u, v, w]: [&Rows3; 3],
-    [q1, q2]: [&[f64]; 2],
+fn stress_resultants_at<T: Real>(
+    c: &Coefficients<T>,
+    k: &Stencil<T>,
+    [u, v, w]: [&Rows3<T>; 3],
+    [q1, q2]: [&[T]; 2],
     [j, jm, jp]: [usize; 3],
-) -> StressPoint {
+) -> StressPoint<T> {
     stress_resultants(
         c,
         k,
@@ -425,13 +450,13 @@ fn stress_resultants_at(
 
 /// [`nematic_relaxation`] at a wrapped column (see [`stress_resultants_at`]).
 #[inline(always)]
-fn nematic_relaxation_at(
-    c: &Coefficients,
-    k: &Stencil,
-    [a, b]: [&Rows3; 2],
+fn nematic_relaxation_at<T: Real>(
+    c: &Coefficients<T>,
+    k: &Stencil<T>,
+    [a, b]: [&Rows3<T>; 2],
     [j, jm, jp]: [usize; 3],
-    [edev, ezs]: [f64; 2],
-) -> (f64, f64) {
+    [edev, ezs]: [T; 2],
+) -> (T, T) {
     nematic_relaxation(
         c,
         k,
@@ -445,7 +470,12 @@ fn nematic_relaxation_at(
 /// [`force_balance`] at a wrapped column from the pass-A rows
 /// `[nzz, nss, nzs, fz, fs, Δ_h w]` (see [`stress_resultants_at`]).
 #[inline(always)]
-fn force_balance_at(c: &Coefficients, k: &Stencil, pa: [&Rows3; 6], [j, jm, jp]: [usize; 3]) -> (f64, f64, f64) {
+fn force_balance_at<T: Real>(
+    c: &Coefficients<T>,
+    k: &Stencil<T>,
+    pa: [&Rows3<T>; 6],
+    [j, jm, jp]: [usize; 3],
+) -> (T, T, T) {
     let [nzz, nss, nzs, fz, fs, lw] = pa;
     force_balance(
         c,
@@ -461,7 +491,7 @@ fn force_balance_at(c: &Coefficients, k: &Stencil, pa: [&Rows3; 6], [j, jm, jp]:
 
 /// The five arrays of `x` in chunks of `n` values (a strip's rows), side
 /// by side, for the strips to run in parallel.
-fn strip_chunks(x: &mut Fields, n: usize) -> impl IndexedParallelIterator<Item = [&mut [f64]; 5]> {
+fn strip_chunks<T: Real>(x: &mut Fields<T>, n: usize) -> impl IndexedParallelIterator<Item = [&mut [T]; 5]> {
     let Fields { u, v, w, q1, q2, .. } = x;
     (
         u.par_chunks_mut(n),
@@ -475,7 +505,7 @@ fn strip_chunks(x: &mut Fields, n: usize) -> impl IndexedParallelIterator<Item =
 }
 
 /// A function computing one strip of [`Rhs::apply`].
-type StripFn<S> = fn(&Rhs, usize, &Fields, &mut Scratch, &S, OutStrip) -> bool;
+type StripFn<T, S> = fn(&Rhs<T>, usize, &Fields<T>, &mut Scratch<T>, &S, OutStrip<T>) -> bool;
 
 /// One strip of [`Rhs::apply`], compiled also for AVX2 and AVX-512 and
 /// chosen at run time by the CPU (`multiversion`), the portable build
@@ -486,7 +516,14 @@ type StripFn<S> = fn(&Rhs, usize, &Fields, &mut Scratch, &S, OutStrip) -> bool;
 /// every version gives bit-identical rates (the test
 /// `every_instruction_set_gives_the_same_bits` compares them).
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2", "x86_64+avx2"))]
-fn strip_for_this_cpu<S: Sink>(rhs: &Rhs, k: usize, f: &Fields, sc: &mut Scratch, sink: &S, out: OutStrip) -> bool {
+fn strip_for_this_cpu<T: Real, S: Sink<T>>(
+    rhs: &Rhs<T>,
+    k: usize,
+    f: &Fields<T>,
+    sc: &mut Scratch<T>,
+    sink: &S,
+    out: OutStrip<T>,
+) -> bool {
     rhs.strip(k, f, sc, sink, out)
 }
 
@@ -509,15 +546,21 @@ fn strip_rows(nz: usize, threads: usize) -> usize {
 /// Slots of the pass-A ring: a row and its two neighbours.
 const RING: usize = 3;
 
-impl Rhs {
+impl<T: Real> Rhs<T> {
     /// The right-hand side on `grid`, its rows cut into strips for
     /// `threads` worker threads ([`strip_rows`]); the rates do not depend on
     /// the count, only the work's balance does.
-    pub fn new(grid: Grid, coef: Coefficients, threads: usize) -> Rhs {
+    pub fn new(grid: Grid, coef: Coefficients, threads: usize) -> Rhs<T> {
         Rhs::with_strip_rows(grid, coef, strip_rows(grid.nz, threads))
     }
 
-    fn with_strip_rows(grid: Grid, coef: Coefficients, strip_rows: usize) -> Rhs {
+    /// The same right-hand side in precision `U`, cut into the same strips
+    /// (the f64 twin of an f32 kernel evaluates its diagnostics).
+    pub fn twin<U: Real>(&self) -> Rhs<U> {
+        Rhs::with_strip_rows(self.grid, self.coef, self.strip_rows)
+    }
+
+    fn with_strip_rows(grid: Grid, coef: Coefficients, strip_rows: usize) -> Rhs<T> {
         let strips = grid.nz.div_ceil(strip_rows);
         let ns = grid.ns;
         let scratch = (0..strips).map(|_| Mutex::new(Scratch::new(ns))).collect();
@@ -528,6 +571,7 @@ impl Rhs {
         Rhs {
             grid,
             coef,
+            kc: coef.cast(),
             strip_rows,
             scratch,
             pair,
@@ -538,13 +582,13 @@ impl Rhs {
     /// Evaluates the right-hand side at `f`, handing every row of rates
     /// with the same row of `out` to `sink`. Returns `false` if any sink
     /// call did. Allocates nothing.
-    pub fn apply<S: Sink>(&self, f: &Fields, out: &mut Fields, sink: &S) -> bool {
+    pub fn apply<S: Sink<T>>(&self, f: &Fields<T>, out: &mut Fields<T>, sink: &S) -> bool {
         self.apply_with(f, out, sink, strip_for_this_cpu)
     }
 
     /// [`Rhs::apply`] with the strip function given (the tests pass the
     /// portable one to compare it with what this CPU runs).
-    fn apply_with<S: Sink>(&self, f: &Fields, out: &mut Fields, sink: &S, strip: StripFn<S>) -> bool {
+    fn apply_with<S: Sink<T>>(&self, f: &Fields<T>, out: &mut Fields<T>, sink: &S, strip: StripFn<T, S>) -> bool {
         assert_eq!(f.grid, self.grid);
         assert_eq!(out.grid, self.grid);
         let ns = self.grid.ns;
@@ -564,7 +608,7 @@ impl Rhs {
     }
 
     #[inline(always)]
-    fn strip<S: Sink>(&self, k: usize, f: &Fields, sc: &mut Scratch, sink: &S, mut out: OutStrip) -> bool {
+    fn strip<S: Sink<T>>(&self, k: usize, f: &Fields<T>, sc: &mut Scratch<T>, sink: &S, mut out: OutStrip<T>) -> bool {
         let nz = self.grid.nz;
         let r0 = k * self.strip_rows;
         let r1 = (r0 + self.strip_rows).min(nz);
@@ -600,9 +644,9 @@ impl Rhs {
     /// `east = x[j+1]`) so the compiler drops bounds checks and vectorises;
     /// the two wrapped columns reuse the same point function.
     #[inline(always)]
-    fn pass_a_row(&self, [u, v, w, q1r, q2r]: &[Rows3; 5], a: usize, own: bool, sc: &mut Scratch) {
+    fn pass_a_row(&self, [u, v, w, q1r, q2r]: &[Rows3<T>; 5], a: usize, own: bool, sc: &mut Scratch<T>) {
         let g = &self.grid;
-        let c = self.coef;
+        let c = self.kc;
         let ns = g.ns;
         let k = Stencil::new(g);
         let lo = a * ns;
@@ -617,7 +661,7 @@ impl Rhs {
         let (q1c, q2c) = (q1r.c, q2r.c);
         let [edev, ezs_row] = &mut sc.strain;
         let [o_zz, o_ss, o_zs, o_fz, o_fs, o_lw] = out;
-        let mut put = |j: usize, r: StressPoint| {
+        let mut put = |j: usize, r: StressPoint<T>| {
             (o_zz[j], o_ss[j], o_zs[j], o_fz[j]) = (r.nzz, r.nss, r.nzs, r.fz);
             (o_fs[j], o_lw[j], edev[j], ezs_row[j]) = (r.fs, r.lapw, r.edev, r.ezs);
         };
@@ -661,9 +705,9 @@ impl Rhs {
     /// Displacement rates of the row whose pass-A results are in ring slot
     /// `c`, its neighbours below and above in `m` and `p`, into `sc.r[..3]`.
     #[inline(always)]
-    fn pass_b_row(&self, [m, c_slot, p]: [usize; 3], sc: &mut Scratch) {
+    fn pass_b_row(&self, [m, c_slot, p]: [usize; 3], sc: &mut Scratch<T>) {
         let g = &self.grid;
-        let c = self.coef;
+        let c = self.kc;
         let ns = g.ns;
         let k = Stencil::new(g);
         let rows = |x| rows3(x, m, c_slot, p, ns);
@@ -702,7 +746,7 @@ impl Rhs {
     }
 
     /// The rates at `f` into `rates` (for diagnostics and multi-stage schemes).
-    pub fn rates(&self, f: &Fields, rates: &mut Fields) -> bool {
+    pub fn rates(&self, f: &Fields<T>, rates: &mut Fields<T>) -> bool {
         self.apply(f, rates, &RateSink)
     }
 }
@@ -762,20 +806,29 @@ mod tests {
 
     /// The strip compiled for this CPU (AVX-512 or AVX2 where present)
     /// against the portable build of the same code, bit for bit, on a
-    /// state with every term of docs/model.md §3 active. On a CPU without AVX2
-    /// both sides are the portable build and the test cannot fail: it
-    /// says so.
+    /// state with every term of docs/model.md §3 active, in both
+    /// precisions. On a CPU without AVX2 both sides are the portable build
+    /// and the test cannot fail: it says so.
     #[test]
     fn every_instruction_set_gives_the_same_bits() {
+        same_bits_on_every_instruction_set::<f64>();
+        same_bits_on_every_instruction_set::<f32>();
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: both sides ran the portable kernel");
+        }
+    }
+
+    fn same_bits_on_every_instruction_set<T: Real>() {
         let grid = Grid::new(24, 61, 24.0, 5.0);
         let params = ModelParams {
             zeta: -0.04,
             lambda: 0.01,
             ..ModelParams::default()
         };
-        let rhs = Rhs::new(grid, Coefficients::new(&params, 1e-3), rayon::current_num_threads());
-        let f = rough_state(grid, 0.3);
-        let run = |strip: StripFn<RateSink>| {
+        let rhs = Rhs::<T>::new(grid, Coefficients::new(&params, 1e-3), rayon::current_num_threads());
+        let f: Fields<T> = rough_state(grid, 0.3).cast();
+        let run = |strip: StripFn<T, RateSink>| {
             let mut out = Fields::zeros(grid);
             assert!(rhs.apply_with(&f, &mut out, &RateSink, strip));
             out
@@ -787,14 +840,43 @@ mod tests {
         for field in Field::ALL {
             let (a, b) = (dispatched.get(field), portable.get(field));
             assert!(
-                a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()),
-                "{field:?}: the dispatched kernel differs from the portable one"
+                a.iter().zip(b).all(|(x, y)| x.bits() == y.bits()),
+                "{field:?} in {}: the dispatched kernel differs from the portable one",
+                T::NAME
             );
-            assert!(a.iter().any(|x| *x != 0.0));
+            assert!(a.iter().any(|x| *x != T::ZERO));
         }
-        #[cfg(target_arch = "x86_64")]
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            eprintln!("no AVX2 on this CPU: both sides ran the portable kernel");
+    }
+
+    /// The f32 kernel is the f64 one rounded: on a rough state (every term
+    /// active, every wavenumber), its rates agree with the f64 rates of the
+    /// same (rounded) state to a few hundred units of f32 roundoff of the
+    /// field's largest rate. The bound is not tight rounding analysis: the
+    /// biharmonic term subtracts values ~16/dz⁴ larger than their
+    /// difference, which on a rough state costs about two decimal digits.
+    #[test]
+    fn the_f32_kernel_is_the_f64_kernel_rounded() {
+        let grid = Grid::new(24, 61, 24.0, 5.0);
+        let params = ModelParams {
+            zeta: -0.04,
+            lambda: 0.01,
+            ..ModelParams::default()
+        };
+        let coef = Coefficients::new(&params, 1e-3);
+        let narrow: Fields<f32> = rough_state(grid, 0.3).cast();
+        let wide: Fields<f64> = narrow.cast();
+        let (mut r32, mut r64) = (Fields::<f32>::zeros(grid), Fields::<f64>::zeros(grid));
+        assert!(Rhs::<f32>::new(grid, coef, 1).rates(&narrow, &mut r32));
+        assert!(Rhs::<f64>::new(grid, coef, 1).rates(&wide, &mut r64));
+        for field in Field::ALL {
+            let (a, b) = (r32.get(field), r64.get(field));
+            let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x.wide() - y).abs()));
+            assert!(scale > 0.0);
+            assert!(
+                worst <= 300.0 * f32::UNIT_ROUNDOFF * scale,
+                "{field:?}: f32 rates off by {worst:e} of a largest rate {scale:e}"
+            );
         }
     }
 

@@ -9,7 +9,7 @@
 //! growing pattern small whatever its amplitude; once the pattern saturates
 //! `σ → 0` and only the error estimate limits the step.
 
-use model::{Field, Fields};
+use model::{Field, Fields, Real};
 use rayon::prelude::*;
 
 /// The largest `σh` a step may take while the pattern grows.
@@ -34,12 +34,14 @@ const LANES: usize = 4;
 /// each field's mean: `d/dt ln |δy|`, the rate at which the pattern (what is
 /// not uniform) grows. Negative while it decays; `0` for a uniform state.
 ///
+/// Every sum is in f64, also for an f32 state.
+///
 /// Evaluated every adaptive step. Every sum is formed chunk by chunk as
 /// [`CHUNK`] says, in index order within a chunk and then in chunk order;
 /// the means of `y` and `F` in one pass and the products in a second, with
 /// [`LANES`] chunks in lockstep: bit for bit the one-sum-at-a-time form
 /// (test `the_lockstep_sums_are_the_plain_ones`) at a fraction of its cost.
-pub(crate) fn pattern_growth_rate(state: &Fields, rate: &Fields) -> f64 {
+pub(crate) fn pattern_growth_rate<T: Real>(state: &Fields<T>, rate: &Fields<T>) -> f64 {
     let (mut dot, mut norm) = (0.0, 0.0);
     for f in Field::ALL {
         let (y, r) = (state.get(f), rate.get(f));
@@ -69,9 +71,9 @@ pub(crate) fn pattern_growth_rate(state: &Fields, rate: &Fields) -> f64 {
 /// A task takes [`LANES`] chunks and, when they are all full, advances the
 /// folds in lockstep, point `k` of each before point `k + 1` of any: every
 /// chunk's fold is the same sequence of operations as alone.
-fn chunk_folds(
-    y: &[f64],
-    r: &[f64],
+fn chunk_folds<T: Real>(
+    y: &[T],
+    r: &[T],
     init: [f64; 2],
     step: impl Fn([f64; 2], f64, f64) -> [f64; 2] + Sync,
 ) -> Vec<[f64; 2]> {
@@ -82,14 +84,14 @@ fn chunk_folds(
                 let mut acc = [init; LANES];
                 for k in 0..CHUNK {
                     for (l, a) in acc.iter_mut().enumerate() {
-                        *a = step(*a, y[l * CHUNK + k], r[l * CHUNK + k]);
+                        *a = step(*a, y[l * CHUNK + k].wide(), r[l * CHUNK + k].wide());
                     }
                 }
                 acc.to_vec()
             } else {
                 y.chunks(CHUNK)
                     .zip(r.chunks(CHUNK))
-                    .map(|(y, r)| y.iter().zip(r).fold(init, |a, (&y, &r)| step(a, y, r)))
+                    .map(|(y, r)| y.iter().zip(r).fold(init, |a, (&y, &r)| step(a, y.wide(), r.wide())))
                     .collect()
             }
         })

@@ -12,6 +12,7 @@ pub mod rkc;
 pub mod run;
 pub mod scheme;
 pub mod stepping;
+pub mod widened;
 
 pub use run::{run, Control, Progress, RunError, SimSpec, TimeSpec};
 pub use scheme::{Scheme, SCHEMES};
@@ -29,9 +30,17 @@ pub const NUMERICS_VERSION: u32 = 3;
 /// `fd2-euler` each at the paper's scale, stay valid.
 pub(crate) const ADAPTIVE_NUMERICS_VERSION: u32 = 5;
 
+/// The single-precision schemes' own line of versions, apart from the
+/// f64 ones so that a change to one precision's numbers never moves the
+/// other's hashes (1001: the first f32 kernel, fixed and adaptive alike).
+pub(crate) const SINGLE_NUMERICS_VERSION: u32 = 1001;
+
 /// The version of the code that turns `spec` into numbers, for its hash.
 pub fn numerics_version(spec: &SimSpec) -> u32 {
-    if spec.time.tolerance.is_some() {
+    let single = scheme::entry(&spec.time.scheme).is_some_and(|e| e.precision() == scheme::Precision::F32);
+    if single {
+        SINGLE_NUMERICS_VERSION
+    } else if spec.time.tolerance.is_some() {
         ADAPTIVE_NUMERICS_VERSION
     } else {
         NUMERICS_VERSION

@@ -20,7 +20,7 @@
 //! stage combination, with no full-size temporary.
 
 use crate::stepping::{beyond_limit, Scheme, StepFailure, BLOWUP_LIMIT, C};
-use model::{Field, Fields, PairSink, Rhs, Sink};
+use model::{Field, Fields, PairSink, Real, Rhs, Sink};
 
 /// Damping parameter of the stability polynomial.
 const EPSILON: f64 = 2.0 / 13.0;
@@ -118,17 +118,17 @@ impl Coefficients {
 /// stage streams five arrays instead of six) and a third stage buffer. For
 /// the second stage `Yⱼ₋₂ = Y0 = yₙ`, which must survive: `y2` holds it and
 /// its row is first copied into the output row.
-struct StageSink<'a> {
-    y0: &'a Fields,
-    y1: &'a Fields,
-    y2: Option<&'a Fields>,
-    f0: &'a Fields,
-    c: [f64; 5],
+struct StageSink<'a, T: Real> {
+    y0: &'a Fields<T>,
+    y1: &'a Fields<T>,
+    y2: Option<&'a Fields<T>>,
+    f0: &'a Fields<T>,
+    c: [T; 5],
 }
 
-impl StageSink<'_> {
+impl<T: Real> StageSink<'_, T> {
     #[inline(always)]
-    fn write(&self, f: Field, i: usize, rate: &[f64], out: &mut [f64]) -> bool {
+    fn write(&self, f: Field, i: usize, rate: &[T], out: &mut [T]) -> bool {
         let ns = self.y0.grid.ns;
         let r = i * ns..(i + 1) * ns;
         if let Some(y2) = self.y2 {
@@ -150,7 +150,7 @@ impl StageSink<'_> {
 /// one place the formula is written, for single stages and fused pairs
 /// alike, so both give the same bits.
 #[inline(always)]
-fn combine(c: [f64; 5], y0: &[f64], y1: &[f64], f0: &[f64], rate: &[f64], out: &mut [f64]) -> bool {
+fn combine<T: Real>(c: [T; 5], y0: &[T], y1: &[T], f0: &[T], rate: &[T], out: &mut [T]) -> bool {
     let n = out.len();
     let (a, b, d, rate) = (&y0[..n], &y1[..n], &f0[..n], &rate[..n]);
     let [c0, mu, nu, mth, gth] = c;
@@ -167,15 +167,15 @@ fn combine(c: [f64; 5], y0: &[f64], y1: &[f64], f0: &[f64], rate: &[f64], out: &
 /// `yₙ`) for [`Rhs::apply_pair`]: the same formula as [`StageSink`], with
 /// the stage's input row handed in (the pair's halo rows live in the
 /// kernel's buffers, not in a [`Fields`]).
-struct PairStages<'a> {
-    y0: &'a Fields,
-    f0: &'a Fields,
-    c: [[f64; 5]; 2],
+struct PairStages<'a, T: Real> {
+    y0: &'a Fields<T>,
+    f0: &'a Fields<T>,
+    c: [[T; 5]; 2],
 }
 
-impl PairSink for PairStages<'_> {
+impl<T: Real> PairSink<T> for PairStages<'_, T> {
     #[inline(always)]
-    fn row(&self, stage: usize, f: Field, i: usize, input: &[f64], rate: &[f64], out: &mut [f64]) -> bool {
+    fn row(&self, stage: usize, f: Field, i: usize, input: &[T], rate: &[T], out: &mut [T]) -> bool {
         let ns = self.y0.grid.ns;
         let r = i * ns..(i + 1) * ns;
         combine(
@@ -189,28 +189,29 @@ impl PairSink for PairStages<'_> {
     }
 }
 
-impl Sink for StageSink<'_> {
+impl<T: Real> Sink<T> for StageSink<'_, T> {
     #[inline(always)]
-    fn q_row(&self, i: usize, [r1, r2]: [&[f64]; 2], [o1, o2]: [&mut [f64]; 2]) -> bool {
+    fn q_row(&self, i: usize, [r1, r2]: [&[T]; 2], [o1, o2]: [&mut [T]; 2]) -> bool {
         self.write(Field::Q1, i, r1, o1) & self.write(Field::Q2, i, r2, o2)
     }
     #[inline(always)]
-    fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
+    fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[T]; 3], [ou, ov, ow]: [&mut [T]; 3]) -> bool {
         self.write(Field::U, i, ru, ou) & self.write(Field::V, i, rv, ov) & self.write(Field::W, i, rw, ow)
     }
 }
 
 /// `out = a + k·b` over all fields, rows in parallel (each value is its own
 /// arithmetic, so the thread count cannot change it).
-fn axpy(out: &mut Fields, a: &Fields, k: f64, b: &Fields) {
+fn axpy<T: Real>(out: &mut Fields<T>, a: &Fields<T>, k: f64, b: &Fields<T>) {
     use rayon::prelude::*;
+    let k = T::of(k);
     let ns = out.grid.ns;
     for f in Field::ALL {
         let (a, b) = (a.get(f), b.get(f));
         out.get_mut(f).par_chunks_mut(ns).enumerate().for_each(|(i, o)| {
             let r = i * ns..(i + 1) * ns;
             for ((o, x), y) in o.iter_mut().zip(&a[r.clone()]).zip(&b[r]) {
-                *o = x + k * y;
+                *o = *x + k * *y;
             }
         });
     }
@@ -253,20 +254,31 @@ pub(crate) fn spectral_radius(rhs: &Rhs, y: &Fields) -> f64 {
     rho
 }
 
+/// The spectral radius of [`spectral_radius`] for a state of either
+/// precision, always in f64: the f32 scheme takes the stage count of the
+/// f64 one from the same (rounded) state. (Difference quotients at the
+/// f64 step of `1e-7·|y|` would be below f32's resolution.)
+fn spectral_radius_of<T: Real>(rhs: &Rhs<T>, y: &Fields<T>) -> f64 {
+    match (T::rhs_f64(rhs), T::fields_f64(y)) {
+        (Some(rhs), Some(y)) => spectral_radius(rhs, y),
+        _ => spectral_radius(&rhs.twin(), &y.cast()),
+    }
+}
+
 /// Fixed-step RKC2; stages chosen from the spectral radius of the initial
-/// state (see [`Scheme::prepare`]) and `dt`.
-#[derive(Default)]
-pub struct Rkc2 {
+/// state (see [`Scheme::prepare`]) and `dt`. In the precision `T` of its
+/// state: `Rkc2<f32>` is `fd2-rkc2-f32`, whose error norm is formed in f64.
+pub struct Rkc2<T: Real = f64> {
     coef: Option<(f64, Coefficients)>,
     /// Spectral radius (with margin) from `prepare`, or from the first
     /// state stepped when the scheme is driven without it.
     rho: Option<f64>,
     /// `F(yₙ)` and two alternating stage buffers.
-    f0: Option<Fields>,
-    stage: Vec<Fields>,
+    f0: Option<Fields<T>>,
+    stage: Vec<Fields<T>>,
     /// `F` at the candidate of an adaptive attempt; becomes `F(yₙ)` of the
     /// next step when accepted (first same as last).
-    f1: Option<Fields>,
+    f1: Option<Fields<T>>,
     /// Whether `f0` holds `F(state)` already.
     f0_valid: bool,
     /// Coefficients by stage count, so adaptive steps allocate only when a
@@ -281,11 +293,27 @@ pub struct Rkc2 {
     single_stages: bool,
 }
 
-impl Rkc2 {
+impl<T: Real> Default for Rkc2<T> {
+    fn default() -> Self {
+        Rkc2 {
+            coef: None,
+            rho: None,
+            f0: None,
+            stage: Vec::new(),
+            f1: None,
+            f0_valid: false,
+            by_stages: Vec::new(),
+            accepted: None,
+            single_stages: false,
+        }
+    }
+}
+
+impl<T: Real> Rkc2<T> {
     /// The scheme with every stage its own sweep over memory instead of two
     /// stages fused (the default): the same values bit for bit, slower where
     /// memory binds; `cargo xtask bench` compares the two.
-    pub fn with_single_stages() -> Rkc2 {
+    pub fn with_single_stages() -> Rkc2<T> {
         Rkc2 {
             single_stages: true,
             ..Rkc2::default()
@@ -298,13 +326,13 @@ impl Rkc2 {
     }
 }
 
-impl Scheme for Rkc2 {
+impl<T: Real> Scheme<T> for Rkc2<T> {
     fn stages(&self) -> Option<usize> {
         self.coefficients().map(|c| c.s)
     }
 
-    fn prepare(&mut self, rhs: &Rhs, initial: &Fields, dt: f64) {
-        let rho = spectral_radius(rhs, initial) * RHO_SAFETY;
+    fn prepare(&mut self, rhs: &Rhs<T>, initial: &Fields<T>, dt: f64) {
+        let rho = spectral_radius_of(rhs, initial) * RHO_SAFETY;
         self.coef = Some((dt, Coefficients::for_stiffness(dt * rho)));
         self.rho = Some(rho);
         self.f0 = Some(Fields::zeros(initial.grid));
@@ -319,9 +347,9 @@ impl Scheme for Rkc2 {
 
     fn attempt(
         &mut self,
-        rhs: &Rhs,
-        state: &mut Fields,
-        next: &mut Fields,
+        rhs: &Rhs<T>,
+        state: &mut Fields<T>,
+        next: &mut Fields<T>,
         dt: f64,
         tol: f64,
     ) -> Option<Result<f64, StepFailure>> {
@@ -358,7 +386,7 @@ impl Scheme for Rkc2 {
         Some(Ok(err))
     }
 
-    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
+    fn step(&mut self, rhs: &Rhs<T>, state: &mut Fields<T>, next: &mut Fields<T>, dt: f64) -> Result<(), StepFailure> {
         if self.f0.as_ref().is_none_or(|f| f.grid != state.grid) {
             self.prepare(rhs, state, dt);
         }
@@ -377,7 +405,7 @@ impl Scheme for Rkc2 {
         true
     }
 
-    fn rate_after_step(&self) -> Option<&Fields> {
+    fn rate_after_step(&self) -> Option<&Fields<T>> {
         self.accepted.and(self.f0.as_ref())
     }
 
@@ -385,7 +413,7 @@ impl Scheme for Rkc2 {
     /// the dense output of Sommeijer, Shampine & Verwer's RKC code: third
     /// order locally, beyond the method's second, and free, since the error
     /// estimate already needs `F(yₙ₊₁)`.
-    fn interpolate(&self, state: &Fields, theta: f64, out: &mut Fields) {
+    fn interpolate(&self, state: &Fields<T>, theta: f64, out: &mut Fields<T>) {
         use rayon::prelude::*;
         let (k, h) = self.accepted.expect("interpolate follows an accepted attempt");
         let (y0, f0, f1) = (
@@ -404,7 +432,8 @@ impl Scheme for Rkc2 {
             h * (t3 - 2.0 * t2 + theta),
             3.0 * t2 - 2.0 * t3,
             h * (t3 - t2),
-        ];
+        ]
+        .map(T::of);
         let ns = state.grid.ns;
         for f in Field::ALL {
             let (a, b, p, q) = (y0.get(f), f0.get(f), state.get(f), f1.get(f));
@@ -419,15 +448,15 @@ impl Scheme for Rkc2 {
     }
 }
 
-impl Rkc2 {
+impl<T: Real> Rkc2<T> {
     /// Runs the stages of one step of `dt` from `state` with the current
     /// coefficients; returns the index of the stage buffer holding `yₙ₊₁`.
     /// Recomputes `F(yₙ)` unless told it is current.
     fn stages_into(
         &mut self,
-        rhs: &Rhs,
-        state: &Fields,
-        next: &mut Fields,
+        rhs: &Rhs<T>,
+        state: &Fields<T>,
+        next: &mut Fields<T>,
         dt: f64,
         fresh_f0: bool,
     ) -> Result<usize, StepFailure> {
@@ -442,7 +471,23 @@ impl Rkc2 {
         // yₙ, which must survive); from Y3 on each stage overwrites its
         // Yⱼ₋₂, so the two buffers alternate.
         axpy(&mut self.stage[0], state, c.mu_tilde_1 * dt, f0);
-        let coef = |&(mu, nu, mt, gt): &(f64, f64, f64, f64)| [1.0 - mu - nu, mu, nu, mt * dt, gt * dt];
+        // `c0 = 1 − μ − ν` from the rounded `μ, ν`, so that the stage keeps a
+        // uniform state uniform to `u·|c0|` rather than `u`: rounded
+        // independently, the three weights of `Y0, Yⱼ₋₁, Yⱼ₋₂` summed to
+        // `1 ± u` in f32, a per-stage amplification error that biased every
+        // measured f32 growth rate by ~`s·u/dt` (3e-5 of σ in the physics
+        // tests; 2e-6 once consistent). Exact in f64: the same values as
+        // `1 − μ − ν`.
+        let coef = |&(mu, nu, mt, gt): &(f64, f64, f64, f64)| {
+            let (mu, nu) = (T::of(mu), T::of(nu));
+            [
+                T::of(1.0 - mu.wide() - nu.wide()),
+                mu,
+                nu,
+                T::of(mt * dt),
+                T::of(gt * dt),
+            ]
+        };
         let mut j = 0;
         while j < c.stages.len() {
             // Stage j + 2 reads Yⱼ₊₁ from buffer j % 2 and writes buffer (j + 1) % 2.
@@ -495,7 +540,7 @@ impl Rkc2 {
 /// A row's terms are formed by a vectorised loop into a buffer and then
 /// added in order (fields, then columns), the sum a point-by-point loop
 /// forms, bit for bit (test `the_error_norm_is_the_plain_one`).
-fn weighted_error(y0: &Fields, y1: &Fields, f0: &Fields, f1: &Fields, dt: f64, tol: f64) -> f64 {
+fn weighted_error<T: Real>(y0: &Fields<T>, y1: &Fields<T>, f0: &Fields<T>, f1: &Fields<T>, dt: f64, tol: f64) -> f64 {
     use rayon::prelude::*;
     let g = y0.grid;
     let ns = g.ns;
@@ -521,12 +566,15 @@ fn weighted_error(y0: &Fields, y1: &Fields, f0: &Fields, f1: &Fields, dt: f64, t
 /// The squared weighted error estimates of one row of one field into `out`
 /// (not inlined: `out` stays a no-alias argument, so the loop vectorises).
 #[inline(never)]
-fn error_terms([a, b, c, d]: [&[f64]; 4], dt: f64, tol: f64, out: &mut [f64]) {
+fn error_terms<T: Real>([a, b, c, d]: [&[T]; 4], dt: f64, tol: f64, out: &mut [f64]) {
     let n = out.len();
     let (a, b, c, d) = (&a[..n], &b[..n], &c[..n], &d[..n]);
     for j in 0..n {
-        let est = (12.0 * (a[j] - b[j]) + 6.0 * dt * (c[j] + d[j])) / 15.0;
-        let w = tol * (1.0 + a[j].abs().max(b[j].abs()));
+        // In f64 whatever the state's type: `yₙ − yₙ₊₁` is formed from the
+        // widened values, exact, so an f32 state's estimate is not rounded twice.
+        let (a, b, c, d) = (a[j].wide(), b[j].wide(), c[j].wide(), d[j].wide());
+        let est = (12.0 * (a - b) + 6.0 * dt * (c + d)) / 15.0;
+        let w = tol * (1.0 + a.abs().max(b.abs()));
         out[j] = (est / w) * (est / w);
     }
 }

@@ -9,11 +9,11 @@
 
 use crate::checkpoint::{Position, SeriesRow, WorkDir, WorkError};
 use crate::growth_bound;
-use crate::scheme::entry;
+use crate::scheme::{entry, Make};
 use crate::stepping::BLOWUP_LIMIT;
 use model::diagnostics::{deformation_texture, dissipation_at, free_energy, kymograph_lines, summary, uniformity};
 use model::initial::Initial;
-use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Rhs};
+use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Real, Rhs};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -219,35 +219,88 @@ struct Due {
 /// row and the frame when due, a checkpoint with every frame and at the
 /// control's interval, progress, and the stop on request (after a
 /// checkpoint) — so both kinds of run write the same files the same way.
-struct Outputs<'a> {
+///
+/// Whatever the precision `T` of the state, what is written is f64: an f32
+/// state is widened (exactly) into `wide` first, its series row evaluated
+/// by the f64 twin of the right-hand side (`diagnostics`), and its
+/// checkpoint, holding f32 values widened, resumes it exactly.
+struct Outputs<'a, T: Real> {
     work: &'a WorkDir,
     control: &'a Control,
     progress: &'a dyn Progress,
-    rhs: &'a Rhs,
+    rhs: &'a Rhs<T>,
+    /// The f64 twin of `rhs` when `T` is not f64.
+    diagnostics: Option<Rhs<f64>>,
     model: &'a ModelParams,
     rates: Fields,
+    /// The state widened, when `T` is not f64.
+    wide: Option<Fields>,
 }
 
-impl Outputs<'_> {
-    fn series(&mut self, at: &mut Position, state: &Fields, dt: f64) -> Result<(), RunError> {
+impl<'a, T: Real> Outputs<'a, T> {
+    fn new(
+        work: &'a WorkDir,
+        control: &'a Control,
+        progress: &'a dyn Progress,
+        rhs: &'a Rhs<T>,
+        model: &'a ModelParams,
+    ) -> Self {
+        let narrow = T::rhs_f64(rhs).is_none();
+        Outputs {
+            work,
+            control,
+            progress,
+            rhs,
+            diagnostics: narrow.then(|| rhs.twin()),
+            model,
+            rates: Fields::zeros(rhs.grid),
+            wide: narrow.then(|| Fields::zeros(rhs.grid)),
+        }
+    }
+
+    /// `state` as f64: itself, or widened into `wide`.
+    fn widened<'s>(wide: &'s mut Option<Fields>, state: &'s Fields<T>) -> &'s Fields {
+        match T::fields_f64(state) {
+            Some(f) => f,
+            None => {
+                let w = wide.as_mut().expect("allocated for a narrow state");
+                state.cast_into(w);
+                w
+            }
+        }
+    }
+
+    fn series(&mut self, at: &mut Position, state: &Fields<T>, dt: f64) -> Result<(), RunError> {
         self.series_at(at, state, at.time, dt)
     }
 
     /// A series row of `state` at `time` (a dense-output row inside a step).
-    fn series_at(&mut self, at: &mut Position, state: &Fields, time: f64, dt: f64) -> Result<(), RunError> {
-        let row = series_row(self.rhs, self.model, state, &mut self.rates, time, dt);
+    fn series_at(&mut self, at: &mut Position, state: &Fields<T>, time: f64, dt: f64) -> Result<(), RunError> {
+        let rhs = match (&self.diagnostics, T::rhs_f64(self.rhs)) {
+            (_, Some(r)) | (Some(r), None) => r,
+            (None, None) => unreachable!("a narrow state has its f64 twin"),
+        };
+        let state = Self::widened(&mut self.wide, state);
+        let row = series_row(rhs, self.model, state, &mut self.rates, time, dt);
         self.work.append_series(&row)?;
         at.series_rows += 1;
         Ok(())
     }
 
-    fn frame(&mut self, at: &mut Position, state: &Fields) -> Result<(), RunError> {
+    fn frame(&mut self, at: &mut Position, state: &Fields<T>) -> Result<(), RunError> {
         at.frames += 1;
+        let state = Self::widened(&mut self.wide, state);
         self.work.write_frame(at.frames - 1, at, state)?;
         Ok(())
     }
 
-    fn after_step(&mut self, at: &mut Position, state: &Fields, dt: f64, due: Due) -> Result<(), RunError> {
+    fn checkpoint(&mut self, at: &Position, state: &Fields<T>) -> Result<(), RunError> {
+        let state = Self::widened(&mut self.wide, state);
+        self.work.save_checkpoint(&self.control.run_key, at, state)?;
+        Ok(())
+    }
+
+    fn after_step(&mut self, at: &mut Position, state: &Fields<T>, dt: f64, due: Due) -> Result<(), RunError> {
         if due.series {
             self.series(at, state, dt)?;
         }
@@ -255,13 +308,13 @@ impl Outputs<'_> {
             self.frame(at, state)?;
         }
         if due.frame || due.checkpoint {
-            self.work.save_checkpoint(&self.control.run_key, at, state)?;
+            self.checkpoint(at, state)?;
         }
         if due.report {
             self.progress.advanced(at.step, at.time);
         }
         if !due.last && interrupted(self.control) {
-            self.work.save_checkpoint(&self.control.run_key, at, state)?;
+            self.checkpoint(at, state)?;
             return Err(RunError::Interrupted { time: at.time });
         }
         Ok(())
@@ -270,13 +323,13 @@ impl Outputs<'_> {
 
 /// The state to start from: the last good checkpoint of the work directory
 /// (later files discarded, and said so), or `initial` in an emptied one.
-fn start(
+fn start<T: Real>(
     work: &WorkDir,
     control: &Control,
     progress: &dyn Progress,
-    initial: Fields,
+    initial: Fields<T>,
     dt: f64,
-) -> Result<(Fields, Position, Option<u64>), RunError> {
+) -> Result<(Fields<T>, Position, Option<u64>), RunError> {
     let grid = initial.grid;
     let (checkpoint, notes) = work.recover(grid, &control.run_key)?;
     for n in &notes {
@@ -285,7 +338,7 @@ fn start(
     let resumed = match checkpoint {
         Some(c) => {
             work.rewind(c.at.frames, c.at.series_rows, grid)?;
-            (c.state, c.at, Some(c.at.step))
+            (c.state.cast(), c.at, Some(c.at.step))
         }
         None => {
             work.reset()?;
@@ -305,11 +358,11 @@ fn start(
 }
 
 /// Fixed steps, counted: `t = step·dt` exactly.
-fn fixed_steps(
-    scheme: &mut dyn crate::Scheme,
-    out: &mut Outputs,
+fn fixed_steps<T: Real>(
+    scheme: &mut dyn crate::Scheme<T>,
+    out: &mut Outputs<T>,
     at: &mut Position,
-    mut state: Fields,
+    mut state: Fields<T>,
     t: &TimeSpec,
 ) -> Result<(), RunError> {
     let n_steps = steps_of(t.t_end, t.dt);
@@ -349,12 +402,12 @@ fn fixed_steps(
 /// (Before `ADAPTIVE_NUMERICS_VERSION` 4 every scheme did, which capped the step at
 /// `series_every`.) Besides the error estimate, `time.dt_max`
 /// and the growth bound ([`growth_bound`]) limit each step.
-fn adaptive_steps(
-    scheme: &mut dyn crate::Scheme,
+fn adaptive_steps<T: Real>(
+    scheme: &mut dyn crate::Scheme<T>,
     entry: &crate::scheme::SchemeEntry,
-    out: &mut Outputs,
+    out: &mut Outputs<T>,
     at: &mut Position,
-    mut state: Fields,
+    mut state: Fields<T>,
     t: &TimeSpec,
     tol: f64,
 ) -> Result<(), RunError> {
@@ -431,7 +484,7 @@ fn adaptive_steps(
 
 /// The blow-up of the step to `time`: where `next` first went bad, and the
 /// last good `state`.
-fn blow_up(step: u64, time: f64, dt: f64, next: &Fields, state: Fields) -> RunError {
+fn blow_up<T: Real>(step: u64, time: f64, dt: f64, next: &Fields<T>, state: Fields<T>) -> RunError {
     let (field, i, j, value) = next.find_bad(BLOWUP_LIMIT).unwrap_or((Field::W, 0, 0, f64::NAN));
     RunError::BlowUp {
         step,
@@ -441,35 +494,46 @@ fn blow_up(step: u64, time: f64, dt: f64, next: &Fields, state: Fields) -> RunEr
         i,
         j,
         value,
-        last_good: Box::new(state),
+        last_good: Box::new(state.cast()),
     }
 }
 
 pub fn run(spec: &SimSpec, work: &WorkDir, control: &Control, progress: &dyn Progress) -> Result<Finished, RunError> {
-    let grid = spec.grid;
     let t = &spec.time;
     let entry = entry(&t.scheme).ok_or_else(|| RunError::UnknownScheme(t.scheme.clone()))?;
     if t.tolerance.is_some() && !entry.adaptive {
         return Err(RunError::NoErrorEstimate(entry.name));
     }
-    let mut scheme = (entry.make)();
+    match entry.make {
+        Make::F64(make) => run_in(make(), entry, spec, work, control, progress),
+        Make::F32(make) => run_in(make(), entry, spec, work, control, progress),
+    }
+}
+
+/// [`run`] with the scheme's state in `T`: the initial state is built in
+/// f64 and rounded to `T` (its pressure resolved from the f64 state), and a
+/// checkpoint resumes exactly, since it holds the `T` values widened.
+fn run_in<T: Real>(
+    mut scheme: Box<dyn crate::Scheme<T>>,
+    entry: &crate::scheme::SchemeEntry,
+    spec: &SimSpec,
+    work: &WorkDir,
+    control: &Control,
+    progress: &dyn Progress,
+) -> Result<Finished, RunError> {
+    let grid = spec.grid;
+    let t = &spec.time;
     let initial = spec.initial.build(grid);
     let pressure = resolve_pressure(&spec.model, &initial);
     let threads = match control.threads {
         0 => rayon::current_num_threads(),
         n => n,
     };
-    let rhs = Rhs::new(grid, Coefficients::new(&spec.model, pressure), threads);
+    let rhs = Rhs::<T>::new(grid, Coefficients::new(&spec.model, pressure), threads);
+    let initial: Fields<T> = initial.cast();
     scheme.prepare(&rhs, &initial, t.dt);
     let (state, mut at, resumed_from) = start(work, control, progress, initial, t.dt)?;
-    let mut out = Outputs {
-        work,
-        control,
-        progress,
-        rhs: &rhs,
-        model: &spec.model,
-        rates: Fields::zeros(grid),
-    };
+    let mut out = Outputs::new(work, control, progress, &rhs, &spec.model);
     if at.step == 0 && at.frames == 0 {
         out.series(&mut at, &state, t.dt)?;
         out.frame(&mut at, &state)?;

@@ -2,7 +2,7 @@
 //! implements lives in [`crate::stepping`], so schemes in modules of their
 //! own (`rkc`) import it without importing the registry that names them.
 
-use model::{Field, Fields, Rhs, Sink, UpdateSink};
+use model::{Field, Fields, Real, Rhs, Sink, UpdateSink};
 
 use crate::stepping::beyond_limit;
 pub use crate::stepping::{Scheme, StepFailure, C};
@@ -16,11 +16,21 @@ pub use crate::stepping::{Scheme, StepFailure, C};
 /// [`BACKUP_EVERY`] steps: on failure the copy is stepped forward again, out
 /// of place, to the last good state (the same arithmetic, so the same bits)
 /// and the failing step repeated into `next`.
-#[derive(Default)]
-pub struct Fd2Euler {
+/// In the precision `T` of its state: `Fd2Euler<f32>` is `fd2-euler-f32`,
+/// the same arithmetic with f32 values.
+pub struct Fd2Euler<T: Real = f64> {
     /// The state some steps back, and the steps taken since.
-    backup: Option<Fields>,
+    backup: Option<Fields<T>>,
     since: Vec<f64>,
+}
+
+impl<T: Real> Default for Fd2Euler<T> {
+    fn default() -> Self {
+        Fd2Euler {
+            backup: None,
+            since: Vec::new(),
+        }
+    }
 }
 
 /// Steps between copies of the state (one 15 MB copy per 64 steps at 614²,
@@ -29,20 +39,20 @@ const BACKUP_EVERY: usize = 64;
 
 /// `to = from`, field by field into the existing arrays (`clone_from` of a
 /// derived `Clone` allocates anew, and the time loop allocates nothing).
-fn copy(from: &Fields, to: &mut Fields) {
+fn copy<T: Real>(from: &Fields<T>, to: &mut Fields<T>) {
     for f in Field::ALL {
         to.get_mut(f).copy_from_slice(from.get(f));
     }
 }
 
 /// The Euler update in place: the row holds `y` and receives `y + dt·F`.
-struct EulerUpdate {
-    dt: f64,
+struct EulerUpdate<T> {
+    dt: T,
 }
 
-impl UpdateSink for EulerUpdate {
+impl<T: Real> UpdateSink<T> for EulerUpdate<T> {
     #[inline(always)]
-    fn row(&self, _: Field, _: usize, rate: &[f64], row: &mut [f64]) -> bool {
+    fn row(&self, _: Field, _: usize, rate: &[T], row: &mut [T]) -> bool {
         let n = row.len();
         let rate = &rate[..n];
         let mut bad = 0u64;
@@ -56,14 +66,14 @@ impl UpdateSink for EulerUpdate {
     }
 }
 
-struct EulerSink<'a> {
-    old: &'a Fields,
-    dt: f64,
+struct EulerSink<'a, T: Real> {
+    old: &'a Fields<T>,
+    dt: T,
 }
 
-impl EulerSink<'_> {
+impl<T: Real> EulerSink<'_, T> {
     #[inline(always)]
-    fn write(&self, i: usize, old: &[f64], r: &[f64], out: &mut [f64]) -> bool {
+    fn write(&self, i: usize, old: &[T], r: &[T], out: &mut [T]) -> bool {
         let ns = self.old.grid.ns;
         let o = &old[i * ns..(i + 1) * ns];
         let mut bad = 0u64;
@@ -75,27 +85,27 @@ impl EulerSink<'_> {
     }
 }
 
-impl Sink for EulerSink<'_> {
+impl<T: Real> Sink<T> for EulerSink<'_, T> {
     #[inline(always)]
-    fn q_row(&self, i: usize, [r1, r2]: [&[f64]; 2], [o1, o2]: [&mut [f64]; 2]) -> bool {
+    fn q_row(&self, i: usize, [r1, r2]: [&[T]; 2], [o1, o2]: [&mut [T]; 2]) -> bool {
         self.write(i, &self.old.q1, r1, o1) & self.write(i, &self.old.q2, r2, o2)
     }
     #[inline(always)]
-    fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[f64]; 3], [ou, ov, ow]: [&mut [f64]; 3]) -> bool {
+    fn uvw_row(&self, i: usize, [ru, rv, rw]: [&[T]; 3], [ou, ov, ow]: [&mut [T]; 3]) -> bool {
         self.write(i, &self.old.u, ru, ou) & self.write(i, &self.old.v, rv, ov) & self.write(i, &self.old.w, rw, ow)
     }
 }
 
-impl Scheme for Fd2Euler {
+impl<T: Real> Scheme<T> for Fd2Euler<T> {
     fn amplification(&self, z: C) -> C {
         C::ONE + z
     }
 
-    fn prepare(&mut self, _rhs: &Rhs, _initial: &Fields, _dt: f64) {
+    fn prepare(&mut self, _rhs: &Rhs<T>, _initial: &Fields<T>, _dt: f64) {
         self.backup = None;
     }
 
-    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
+    fn step(&mut self, rhs: &Rhs<T>, state: &mut Fields<T>, next: &mut Fields<T>, dt: f64) -> Result<(), StepFailure> {
         match self.backup.as_mut() {
             Some(b) if b.grid == state.grid => {
                 if self.since.len() == BACKUP_EVERY {
@@ -108,18 +118,32 @@ impl Scheme for Fd2Euler {
                 self.since = Vec::with_capacity(BACKUP_EVERY);
             }
         }
-        if rhs.apply_in_place(state, &EulerUpdate { dt }) {
+        if rhs.apply_in_place(state, &EulerUpdate { dt: T::of(dt) }) {
             self.since.push(dt);
             return Ok(());
         }
         // Back to the last good state: the copy, stepped out of place.
         copy(self.backup.as_ref().expect("taken above"), state);
         for &h in &self.since {
-            let ok = rhs.apply(state, next, &EulerSink { old: state, dt: h });
+            let ok = rhs.apply(
+                state,
+                next,
+                &EulerSink {
+                    old: state,
+                    dt: T::of(h),
+                },
+            );
             assert!(ok, "a step that passed in place fails out of place");
             std::mem::swap(state, next);
         }
-        if rhs.apply(state, next, &EulerSink { old: state, dt }) {
+        if rhs.apply(
+            state,
+            next,
+            &EulerSink {
+                old: state,
+                dt: T::of(dt),
+            },
+        ) {
             // Cannot happen (the same arithmetic as in place); if it did,
             // this is the step's well-defined result.
             std::mem::swap(state, next);
@@ -128,6 +152,40 @@ impl Scheme for Fd2Euler {
         }
         Err(StepFailure)
     }
+}
+
+/// The float type a scheme's state and kernel use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Precision {
+    F64,
+    /// f32 state and point functions; sums, norms, the error estimate and
+    /// the diagnostics in f64 (docs/solver.md, "Single precision").
+    F32,
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F64 => f64::NAME,
+            Precision::F32 => f32::NAME,
+        }
+    }
+
+    /// The unit roundoff of the state's type, which sets the tolerances
+    /// the physics tests hold a scheme to.
+    pub fn unit_roundoff(self) -> f64 {
+        match self {
+            Precision::F64 => f64::UNIT_ROUNDOFF,
+            Precision::F32 => f32::UNIT_ROUNDOFF,
+        }
+    }
+}
+
+/// How to build a scheme: in the precision of its entry.
+#[derive(Clone, Copy)]
+pub enum Make {
+    F64(fn() -> Box<dyn Scheme>),
+    F32(fn() -> Box<dyn Scheme<f32>>),
 }
 
 /// One scheme as data: all that validation, the runner and the physics
@@ -146,7 +204,28 @@ pub struct SchemeEntry {
     /// A step inside the scheme's stability region at which the physics
     /// tests measure single-mode growth (docs/model.md §5, 64 × 256 grid).
     pub test_dt: f64,
-    pub make: fn() -> Box<dyn Scheme>,
+    pub make: Make,
+}
+
+impl SchemeEntry {
+    pub fn precision(&self) -> Precision {
+        match self.make {
+            Make::F64(_) => Precision::F64,
+            Make::F32(_) => Precision::F32,
+        }
+    }
+
+    /// The scheme behind the f64 interface: itself for an f64 scheme; an
+    /// f32 one inside [`crate::widened::Widened`], which steps the f32
+    /// scheme on f32 copies of the state (the same values as a run of it:
+    /// an f32 state widens to f64 and back exactly). For tests and tools
+    /// that hold f64 states; runs step f32 states directly.
+    pub fn instantiate(&self) -> Box<dyn Scheme> {
+        match self.make {
+            Make::F64(make) => make(),
+            Make::F32(make) => Box::new(crate::widened::Widened::new(make())),
+        }
+    }
 }
 
 /// Every scheme (a static: one address per entry).
@@ -156,14 +235,28 @@ pub static SCHEMES: &[SchemeEntry] = &[
         order: 1,
         adaptive: false,
         test_dt: 0.1,
-        make: || Box::new(Fd2Euler::default()),
+        make: Make::F64(|| Box::new(Fd2Euler::<f64>::default())),
     },
     SchemeEntry {
         name: "fd2-rkc2",
         order: 2,
         adaptive: true,
         test_dt: 1.0,
-        make: || Box::new(crate::rkc::Rkc2::default()),
+        make: Make::F64(|| Box::new(crate::rkc::Rkc2::<f64>::default())),
+    },
+    SchemeEntry {
+        name: "fd2-euler-f32",
+        order: 1,
+        adaptive: false,
+        test_dt: 0.1,
+        make: Make::F32(|| Box::new(Fd2Euler::<f32>::default())),
+    },
+    SchemeEntry {
+        name: "fd2-rkc2-f32",
+        order: 2,
+        adaptive: true,
+        test_dt: 1.0,
+        make: Make::F32(|| Box::new(crate::rkc::Rkc2::<f32>::default())),
     },
 ];
 
@@ -171,8 +264,9 @@ pub fn entry(name: &str) -> Option<&'static SchemeEntry> {
     SCHEMES.iter().find(|e| e.name == name)
 }
 
+/// The scheme of that name behind the f64 interface ([`SchemeEntry::instantiate`]).
 pub fn by_name(name: &str) -> Option<Box<dyn Scheme>> {
-    entry(name).map(|e| (e.make)())
+    entry(name).map(SchemeEntry::instantiate)
 }
 
 /// Names of the schemes that accept `time.tolerance`.

@@ -2,7 +2,7 @@
 //! blow-up bound every scheme checks. A scheme advances the state by one step
 //! of its own choosing and says how far it went.
 
-use model::{Fields, Rhs};
+use model::{Fields, Real, Rhs};
 
 pub use complex::C;
 
@@ -17,9 +17,10 @@ pub(crate) const BLOWUP_LIMIT: f64 = 1e8;
 /// over a row, which vectorises where a floating-point max or sum would be
 /// a serial chain. Every scheme's row update checks its values with it.
 #[inline(always)]
-pub(crate) fn beyond_limit(x: f64) -> u64 {
+pub(crate) fn beyond_limit<T: Real>(x: T) -> u64 {
+    // 1e8 is exact in f32 too (390625 · 2⁸).
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    let out = !(x.abs() <= BLOWUP_LIMIT);
+    let out = !(x.abs() <= T::of(BLOWUP_LIMIT));
     u64::from(out)
 }
 
@@ -27,24 +28,26 @@ pub(crate) fn beyond_limit(x: f64) -> u64 {
 #[derive(Debug)]
 pub struct StepFailure;
 
-pub trait Scheme: Send {
+/// A scheme in the precision `T` of its state (f64, or f32 for the
+/// single-precision entries); times, steps and tolerances are f64 always.
+pub trait Scheme<T: Real = f64>: Send {
     /// Called once before stepping with the run's *initial* state (also
     /// when a run resumes from a checkpoint), so that anything a scheme
     /// derives from the state, such as a stiffness estimate, is the same
     /// in an interrupted and an uninterrupted run.
-    fn prepare(&mut self, _rhs: &Rhs, _initial: &Fields, _dt: f64) {}
+    fn prepare(&mut self, _rhs: &Rhs<T>, _initial: &Fields<T>, _dt: f64) {}
     /// Advances `state` by `dt`, using `next` as workspace. On failure
     /// `state` still holds the last good state and `next` the bad one.
-    fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure>;
+    fn step(&mut self, rhs: &Rhs<T>, state: &mut Fields<T>, next: &mut Fields<T>, dt: f64) -> Result<(), StepFailure>;
     /// An adaptive attempt of step `dt` with error tolerance `tol`: the
     /// weighted RMS norm of the local error estimate (`≤ 1` means accepted,
     /// and then `state` has advanced; otherwise it is unchanged). `None` for
     /// schemes without an error estimate.
     fn attempt(
         &mut self,
-        _rhs: &Rhs,
-        _state: &mut Fields,
-        _next: &mut Fields,
+        _rhs: &Rhs<T>,
+        _state: &mut Fields<T>,
+        _next: &mut Fields<T>,
         _dt: f64,
         _tol: f64,
     ) -> Option<Result<f64, StepFailure>> {
@@ -62,7 +65,7 @@ pub trait Scheme: Send {
     /// After an accepted [`Scheme::attempt`]: `F` at the new state, where the
     /// scheme has it already (first same as last), for the runner's growth
     /// bound. A scheme without it is bounded by its error estimate alone.
-    fn rate_after_step(&self) -> Option<&Fields> {
+    fn rate_after_step(&self) -> Option<&Fields<T>> {
         None
     }
     /// Whether [`Scheme::interpolate`] gives the state inside an accepted
@@ -73,7 +76,7 @@ pub trait Scheme: Send {
     /// Dense output: writes into `out` the state at `t + θ·h` of the last
     /// accepted [`Scheme::attempt`] (from `t` to `t + h`, `state` its end,
     /// `0 ≤ θ ≤ 1`). Only called when [`Scheme::dense_output`] says so.
-    fn interpolate(&self, _state: &Fields, _theta: f64, _out: &mut Fields) {
+    fn interpolate(&self, _state: &Fields<T>, _theta: f64, _out: &mut Fields<T>) {
         unreachable!("a scheme without dense output was asked to interpolate")
     }
 }

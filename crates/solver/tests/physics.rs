@@ -8,7 +8,7 @@ use model::diagnostics::{dissipation, free_energy};
 use model::initial::{Initial, Mode};
 use model::{Coefficients, Fields, Grid, ModelParams, Pressure, Rhs};
 use solver::run::resolve_pressure;
-use solver::scheme::{by_name, entry, Fd2Euler, Scheme, SchemeEntry, C};
+use solver::scheme::{by_name, entry, Fd2Euler, Precision, Scheme, SchemeEntry, C};
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
 fn mode(field: &str, amplitude: f64, m: i64, n: i64, phase: f64) -> Mode {
@@ -61,7 +61,7 @@ fn amplitude(f: &Fields, m: i64, n: i64) -> f64 {
 /// scheme is checked by everything without writing a test.
 mod heun {
     use model::{Fields, Rhs};
-    use solver::scheme::{Scheme, SchemeEntry, StepFailure, C};
+    use solver::scheme::{Make, Scheme, SchemeEntry, StepFailure, C};
 
     #[derive(Default)]
     pub struct Heun {
@@ -104,7 +104,7 @@ mod heun {
         order: 2,
         adaptive: false,
         test_dt: 0.1,
-        make: || Box::new(Heun::default()),
+        make: Make::F64(|| Box::new(Heun::default())),
     };
 }
 
@@ -115,7 +115,7 @@ fn schemes() -> Vec<&'static SchemeEntry> {
 
 /// A registered scheme, prepared for `rhs` from `initial` as a run does.
 fn prepared(e: &SchemeEntry, rhs: &Rhs, initial: &Fields, dt: f64) -> Box<dyn Scheme> {
-    let mut scheme = (e.make)();
+    let mut scheme = e.instantiate();
     scheme.prepare(rhs, initial, dt);
     scheme
 }
@@ -123,6 +123,42 @@ fn prepared(e: &SchemeEntry, rhs: &Rhs, initial: &Fields, dt: f64) -> Box<dyn Sc
 fn advance(scheme: &mut dyn Scheme, rhs: &Rhs, f: &mut Fields, next: &mut Fields, dt: f64, steps: usize) {
     for _ in 0..steps {
         scheme.step(rhs, f, next, dt).expect("stable step");
+    }
+}
+
+/// The initial amplitude of the single mode. f64: 1e-8, deep in the
+/// linear regime. f32 resolves a perturbation only relative to the values
+/// it rides on (the base stress `ζh q`, `q ≈ 0.7`), so its mode starts at
+/// 1e-4, where the nonlinear correction to the rate is ~1e-8 relative.
+/// Measured for fd2-euler-f32 on the first case: relative error 4e-4 at
+/// 1e-5 (rounding), 1.9e-6 at 1e-4, 2.1e-5 at 1e-3 (nonlinearity).
+fn growth_amplitude(e: &SchemeEntry) -> f64 {
+    match e.precision() {
+        Precision::F64 => 1e-8,
+        Precision::F32 => 1e-4,
+    }
+}
+
+/// The relative error of a measured growth rate that the check allows:
+/// 1e-6 in f64 (the schemes reach ~1e-9); 1e-5 in f32.
+fn growth_tolerance(e: &SchemeEntry) -> f64 {
+    match e.precision() {
+        Precision::F64 => 1e-6,
+        Precision::F32 => 1e-5,
+    }
+}
+
+/// The absolute error of a rate below which an f32 scheme cannot go: every
+/// stage rounds every value once, a relative error of at most `u` a stage,
+/// so a mode's rate may be off by up to `s·u/dt` if the roundings line up.
+/// A slowly growing mode at a small step sits near this floor: measured,
+/// fd2-euler-f32 at dt = 0.1 on (ζ, ψ) = (0.04, 30°), mode (2, 30), σ =
+/// 6.6e-4: 1.1e-4 relative, 0.12 of the floor (1.3e-5 at dt = 0.4), while
+/// the other cases are within 2e-5 relative. Zero in f64.
+fn rounding_floor(e: &SchemeEntry, scheme: &dyn Scheme, dt: f64) -> f64 {
+    match e.precision() {
+        Precision::F64 => 0.0,
+        Precision::F32 => scheme.stages().unwrap_or(1) as f64 * e.precision().unit_roundoff() / dt,
     }
 }
 
@@ -162,7 +198,7 @@ fn single_mode_growth_is_each_schemes_amplification_of_the_discrete_eigenvalues(
                     director_deg: psi_deg,
                     q0: FRAC_1_SQRT_2,
                     disorder: None,
-                    modes: vec![mode("w", 1e-8, m, n, 0.3)],
+                    modes: vec![mode("w", growth_amplitude(e), m, n, 0.3)],
                     noise: None,
                 },
             };
@@ -202,9 +238,10 @@ fn single_mode_growth_is_each_schemes_amplification_of_the_discrete_eigenvalues(
             let case = format!("{}: ζ={zeta} ψ={psi_deg} ({m},{n}) dt={dt}", e.name);
             assert!(expected > 0.0, "{case} should grow");
             let rel = (measured - expected).abs() / expected.abs();
+            let floor = rounding_floor(e, scheme.as_ref(), dt);
             assert!(
-                rel <= 1e-6,
-                "{case}: measured {measured:.12e}, R(dt·λ) gives {expected:.12e} (rel {rel:.1e})"
+                rel <= growth_tolerance(e) || (measured - expected).abs() <= floor,
+                "{case}: measured {measured:.12e}, R(dt·λ) gives {expected:.12e} (rel {rel:.1e}, rounding floor {floor:.1e})"
             );
             // The scheme's rate tends to the eigenvalue at its order.
             let lambda = leading_eigenvalue(&op).re;
@@ -302,6 +339,36 @@ fn gradient_flow_obeys_the_dissipation_identity() {
     assert!(
         wrong_rel > 1e-4,
         "the identity should not hold off the gradient flow ({wrong_rel:e})"
+    );
+}
+
+/// The dissipation identity with the rates of the f32 kernel: at the
+/// state rounded to f32, `dF/dt` along the f32 rates (F and the derivative
+/// in f64) is minus their dissipation to 1e-6, about 17 units of f32
+/// roundoff: the f32 rates carry the kernel's rounding (measured here:
+/// 1.2e-8, against 1e-8 allowed and ~1e-11 reached in f64). A sign error in
+/// a coupling breaks the identity at O(1), as the f64 test shows.
+#[test]
+fn gradient_flow_obeys_the_dissipation_identity_in_f32() {
+    let grid = Grid::new(32, 48, 32.0, 8.0);
+    let params = gradient_flow_params();
+    let f: Fields = smooth_random_state(grid).build(grid).cast::<f32>().cast();
+    let coef = Coefficients::new(&params, 0.0);
+    let rhs = Rhs::<f32>::new(grid, coef, rayon::current_num_threads());
+    let mut r = Fields::<f32>::zeros(grid);
+    assert!(rhs.rates(&f.cast(), &mut r));
+    let r: Fields = r.cast();
+    let diss = dissipation(&r, &params);
+    let d =
+        |eps: f64| (free_energy(&along(&f, &r, eps), &coef) - free_energy(&along(&f, &r, -eps), &coef)) / (2.0 * eps);
+    let eps = 1e-3;
+    let dfdt = (4.0 * d(eps / 2.0) - d(eps)) / 3.0;
+    let rel = (dfdt + diss).abs() / diss;
+    assert!(diss > 0.0);
+    assert!(
+        rel <= 1e-6,
+        "f32: dF/dt = {dfdt:.12e}, −dissipation = {:.12e}, rel {rel:.2e}",
+        -diss
     );
 }
 
@@ -568,6 +635,17 @@ mod rkc2 {
             .fold(0.0, f64::max)
     }
 
+    /// The scheme a temporal error is measured against: itself, or for an
+    /// f32 scheme its f64 twin, since 3 200 f32 steps of the reference
+    /// accumulate rounding (4.6e-5 of the fields for fd2-rkc2-f32,
+    /// measured) far beyond the time error they are to resolve.
+    fn reference_of(e: &'static SchemeEntry) -> &'static SchemeEntry {
+        match e.precision() {
+            Precision::F64 => e,
+            Precision::F32 => entry(e.name.trim_end_matches("-f32")).expect("every f32 scheme has an f64 twin"),
+        }
+    }
+
     /// Every scheme converges in time at its registered order on a smooth
     /// nonlinear problem: errors against its own run at dt = 0.0025 over
     /// three halvings from 0.2.
@@ -576,13 +654,42 @@ mod rkc2 {
         // From dt = 0.4 the first RKC2 halving is not yet asymptotic (order
         // 1.4 measured there: the stage count, and so the error constant,
         // changes with dt); from 0.2 down it is.
+        let steps = [0.2, 0.1, 0.05, 0.025];
         for e in schemes() {
-            let reference = solve((e.make)().as_mut(), 0.0025);
-            let errors: Vec<f64> = [0.2, 0.1, 0.05, 0.025]
-                .iter()
-                .map(|&dt| max_diff(&solve((e.make)().as_mut(), dt), &reference))
-                .collect();
-            for k in 0..3 {
+            let reference = solve(reference_of(e).instantiate().as_mut(), 0.0025);
+            let errors_of = |e: &SchemeEntry| -> Vec<f64> {
+                steps
+                    .iter()
+                    .map(|&dt| max_diff(&solve(e.instantiate().as_mut(), dt), &reference))
+                    .collect()
+            };
+            let errors = errors_of(e);
+            // f64: all three halvings. f32: the rounding its steps accumulate
+            // (measured for fd2-rkc2-f32: 8e-7 at dt = 0.05, 2.4e-6 at 0.025)
+            // passes the time error after the first halving (1.4e-6 at
+            // 0.1), so the order is checked there only, and every error is
+            // held to the f64 twin's plus the worst-case rounding of its
+            // steps, `n·s·u·max|y|`.
+            let halvings = match e.precision() {
+                Precision::F64 => 3,
+                Precision::F32 => {
+                    let twin = errors_of(reference_of(e));
+                    let size = max_diff(&reference, &Fields::zeros(reference.grid));
+                    for ((&dt, &err), &exact) in steps.iter().zip(&errors).zip(&twin) {
+                        let mut scheme = e.instantiate();
+                        solve(scheme.as_mut(), dt);
+                        let stages = scheme.stages().unwrap_or(1) as f64;
+                        let rounding = (8.0 / dt) * stages * e.precision().unit_roundoff() * size;
+                        assert!(
+                            (err - exact).abs() <= rounding,
+                            "{}: dt = {dt}: error {err:.3e} against the f64 twin's {exact:.3e}, rounding bound {rounding:.1e}",
+                            e.name
+                        );
+                    }
+                    1
+                }
+            };
+            for k in 0..halvings {
                 let order = (errors[k] / errors[k + 1]).log2();
                 assert!(
                     (order - f64::from(e.order)).abs() < 0.3,
@@ -802,10 +909,10 @@ mod adaptive {
 
     #[test]
     fn fixed_step_schemes_refuse_a_tolerance_and_adaptive_runs_are_thread_independent() {
-        let bits = |threads: usize| {
+        let bits = |threads: usize, scheme: &str| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
-                let (f, fin, series) = final_state(&spec("fd2-rkc2", 0.01, Some(1e-5)));
+                let (f, fin, series) = final_state(&spec(scheme, 0.01, Some(1e-5)));
                 (
                     super::bits(&f),
                     fin.steps,
@@ -814,7 +921,9 @@ mod adaptive {
                 )
             })
         };
-        assert_eq!(bits(1), bits(2));
+        for scheme in ["fd2-rkc2", "fd2-rkc2-f32"] {
+            assert_eq!(bits(1, scheme), bits(2, scheme), "{scheme}");
+        }
         let dir = tempfile::tempdir().unwrap();
         let work = WorkDir::open(dir.path()).unwrap();
         let r = run(
@@ -903,8 +1012,16 @@ mod nonlinear_equivalence {
         // σh ≤ 0.1: 112, 5.5e-3, 4.9e-3; σh ≤ 0.2: 82, 1.9e-2, 1.7e-2; no
         // bound: 71, 5.9e-2, 5.3e-2 (this test fails); and the former
         // `dt_max = 50` of the paper profiles: 137, 2.2e-3, 1.9e-3.
+        // fd2-rkc2-f32 is held to the same tolerances: its rounding (~1e-7
+        // of the fields a step) is far below the time errors compared here.
         let (euler, es, _) = frames_and_series(&spec("fd2-euler", 0.2, None));
-        let (rkc, rs, steps) = frames_and_series(&spec("fd2-rkc2", 0.1, Some(1e-5)));
+        for scheme in ["fd2-rkc2", "fd2-rkc2-f32"] {
+            reproduces_euler(scheme, &euler, &es);
+        }
+    }
+
+    fn reproduces_euler(scheme: &str, euler: &[Fields], es: &[solver::checkpoint::SeriesRow]) {
+        let (rkc, rs, steps) = frames_and_series(&spec(scheme, 0.1, Some(1e-5)));
         assert!(steps < 400, "RKC2 should need few steps: {steps}");
         let w_rms_final = es.last().unwrap().scalars.w_rms;
         assert!(
@@ -916,14 +1033,14 @@ mod nonlinear_equivalence {
             assert_eq!(a.scalars.time, b.scalars.time);
             assert!(
                 (a.scalars.w_rms - b.scalars.w_rms).abs() <= 5e-3 * a.scalars.w_rms.abs() + 1e-9,
-                "t = {}: rms w {} vs {}",
+                "{scheme}: t = {}: rms w {} vs {}",
                 a.scalars.time,
                 a.scalars.w_rms,
                 b.scalars.w_rms
             );
             assert!(
                 (a.scalars.psi_mean - b.scalars.psi_mean).abs() <= 1e-4,
-                "t = {}: ψ̄ {} vs {}",
+                "{scheme}: t = {}: ψ̄ {} vs {}",
                 a.scalars.time,
                 a.scalars.psi_mean,
                 b.scalars.psi_mean
@@ -936,7 +1053,7 @@ mod nonlinear_equivalence {
             let diff = a.w.iter().zip(&b.w).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
             assert!(
                 diff <= 1e-2 * scale,
-                "frame {k}: max |Δw| = {diff:.3e}, max |w| = {scale:.3e}"
+                "{scheme}: frame {k}: max |Δw| = {diff:.3e}, max |w| = {scale:.3e}"
             );
         }
     }

@@ -14,7 +14,7 @@
 
 use super::halo::{copy_halo, View};
 use super::{strip_chunks, Rhs, Scratch, RING};
-use crate::{Field, Fields};
+use crate::{Field, Fields, Real};
 use rayon::prelude::*;
 
 /// Rows of the state copied on each side of a strip: the depth of the
@@ -24,25 +24,25 @@ const DEPTH: usize = 2;
 /// Updates one row of one field in place: `row` holds the old values (the
 /// state the rates are of) and receives the new. Returns `false` if what it
 /// wrote is not acceptable. Called exactly once for each row and field.
-pub trait UpdateSink: Sync {
-    fn row(&self, field: Field, i: usize, rate: &[f64], row: &mut [f64]) -> bool;
+pub trait UpdateSink<T: Real = f64>: Sync {
+    fn row(&self, field: Field, i: usize, rate: &[T], row: &mut [T]) -> bool;
 }
 
 /// A strip's scratch for [`Rhs::apply_in_place`].
-pub(super) struct UpdateScratch {
-    sc: Scratch,
+pub(super) struct UpdateScratch<T> {
+    sc: Scratch<T>,
     /// The neighbours' rows above (`0..DEPTH`) and below the strip.
-    halo: [Vec<f64>; 5],
+    halo: [Vec<T>; 5],
     /// The updated `q1, q2` of the row whose old values are still read.
-    q: [Vec<f64>; 2],
+    q: [Vec<T>; 2],
 }
 
-impl UpdateScratch {
-    pub(super) fn new(ns: usize) -> UpdateScratch {
+impl<T: Real> UpdateScratch<T> {
+    pub(super) fn new(ns: usize) -> UpdateScratch<T> {
         UpdateScratch {
             sc: Scratch::new(ns),
-            halo: std::array::from_fn(|_| vec![0.0; 2 * DEPTH * ns]),
-            q: std::array::from_fn(|_| vec![0.0; ns]),
+            halo: std::array::from_fn(|_| vec![T::ZERO; 2 * DEPTH * ns]),
+            q: std::array::from_fn(|_| vec![T::ZERO; ns]),
         }
     }
 }
@@ -50,24 +50,24 @@ impl UpdateScratch {
 /// An in-place strip, compiled also for AVX2 and AVX-512 and chosen at run
 /// time, as [`super::strip_for_this_cpu`] is.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2", "x86_64+avx2"))]
-fn update_strip_for_this_cpu<S: UpdateSink>(
-    rhs: &Rhs,
-    y: View,
-    sc: &mut Scratch,
-    q: &mut [Vec<f64>; 2],
+fn update_strip_for_this_cpu<T: Real, S: UpdateSink<T>>(
+    rhs: &Rhs<T>,
+    y: View<T>,
+    sc: &mut Scratch<T>,
+    q: &mut [Vec<T>; 2],
     sink: &S,
 ) -> bool {
     rhs.update_strip(y, sc, q, sink)
 }
 
-impl Rhs {
+impl<T: Real> Rhs<T> {
     /// Evaluates the rates at `y` and hands each row, with the same row of
     /// `y`, to `sink`, which overwrites it: the same values, bit for bit, as
     /// [`Rhs::apply`] into a second array with a sink computing the same
     /// update from the old row. Returns `false` if any sink call did; then
     /// `y` is part old and part new (a caller that must keep the old state
     /// has to keep it itself). Allocates nothing.
-    pub fn apply_in_place<S: UpdateSink>(&self, y: &mut Fields, sink: &S) -> bool {
+    pub fn apply_in_place<S: UpdateSink<T>>(&self, y: &mut Fields<T>, sink: &S) -> bool {
         assert_eq!(y.grid, self.grid);
         let (nz, ns) = (self.grid.nz, self.grid.ns);
         let rows = self.strip_rows;
@@ -102,7 +102,13 @@ impl Rhs {
     /// One strip of [`Rhs::apply_in_place`]: pass A over virtual rows
     /// `r0 − 1 ..= r1`, pass B and the updates of the own rows.
     #[inline(always)]
-    fn update_strip<S: UpdateSink>(&self, mut y: View, sc: &mut Scratch, q: &mut [Vec<f64>; 2], sink: &S) -> bool {
+    fn update_strip<S: UpdateSink<T>>(
+        &self,
+        mut y: View<T>,
+        sc: &mut Scratch<T>,
+        q: &mut [Vec<T>; 2],
+        sink: &S,
+    ) -> bool {
         let nz = self.grid.nz as isize;
         let (r0, r1) = (y.r0, y.r1);
         let mut ok = true;

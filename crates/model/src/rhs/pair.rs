@@ -21,7 +21,7 @@
 
 use super::halo::{copy_halo, View};
 use super::{strip_chunks, Rhs, Scratch, RING};
-use crate::{Field, Fields};
+use crate::{Field, Fields, Real};
 use rayon::prelude::*;
 
 /// Rows of `a` copied on each side of a strip: stage `j`'s halo outputs two
@@ -39,29 +39,29 @@ const B_DEPTH: usize = 2;
 /// row, field and stage, and also for the halo rows of the first stage,
 /// whose values are the same as those of the owning strip (same inputs,
 /// same arithmetic).
-pub trait PairSink: Sync {
-    fn row(&self, stage: usize, field: Field, i: usize, input: &[f64], rate: &[f64], out: &mut [f64]) -> bool;
+pub trait PairSink<T: Real = f64>: Sync {
+    fn row(&self, stage: usize, field: Field, i: usize, input: &[T], rate: &[T], out: &mut [T]) -> bool;
 }
 
 /// What a strip needs for a pair beyond the single-stage scratch: a second
 /// ring, and the neighbours' rows.
-pub(super) struct PairScratch {
-    first: Scratch,
-    second: Scratch,
+pub(super) struct PairScratch<T> {
+    first: Scratch<T>,
+    second: Scratch<T>,
     /// Rows of `a` above (`0..A_DEPTH`) and below the strip.
-    a_halo: [Vec<f64>; 5],
+    a_halo: [Vec<T>; 5],
     /// Rows of `b` above and below the strip; stage `j` turns them into
     /// its own output `Yⱼ` there.
-    b_halo: [Vec<f64>; 5],
+    b_halo: [Vec<T>; 5],
 }
 
-impl PairScratch {
-    pub(super) fn new(ns: usize) -> PairScratch {
+impl<T: Real> PairScratch<T> {
+    pub(super) fn new(ns: usize) -> PairScratch<T> {
         PairScratch {
             first: Scratch::new(ns),
             second: Scratch::new(ns),
-            a_halo: std::array::from_fn(|_| vec![0.0; 2 * A_DEPTH * ns]),
-            b_halo: std::array::from_fn(|_| vec![0.0; 2 * B_DEPTH * ns]),
+            a_halo: std::array::from_fn(|_| vec![T::ZERO; 2 * A_DEPTH * ns]),
+            b_halo: std::array::from_fn(|_| vec![T::ZERO; 2 * B_DEPTH * ns]),
         }
     }
 }
@@ -71,15 +71,15 @@ impl PairScratch {
 /// output row from `out`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // two views, a range of fields and the row's place
-fn emit<S: PairSink>(
+fn emit<T: Real, S: PairSink<T>>(
     sink: &S,
     stage: usize,
     fields: std::ops::Range<usize>,
     v: isize,
     nz: usize,
-    rates: &[Vec<f64>; 5],
-    input: &View,
-    out: &mut View,
+    rates: &[Vec<T>; 5],
+    input: &View<T>,
+    out: &mut View<T>,
 ) -> bool {
     let i = v.rem_euclid(nz as isize) as usize;
     let mut ok = true;
@@ -92,18 +92,18 @@ fn emit<S: PairSink>(
 /// A fused pair's strip, compiled also for AVX2 and AVX-512 and chosen at
 /// run time, as [`super::strip_for_this_cpu`] is.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2", "x86_64+avx2"))]
-fn pair_strip_for_this_cpu<S: PairSink>(
-    rhs: &Rhs,
-    a: View,
-    b: View,
-    first: &mut Scratch,
-    second: &mut Scratch,
+fn pair_strip_for_this_cpu<T: Real, S: PairSink<T>>(
+    rhs: &Rhs<T>,
+    a: View<T>,
+    b: View<T>,
+    first: &mut Scratch<T>,
+    second: &mut Scratch<T>,
     sink: &S,
 ) -> bool {
     rhs.pair_strip(a, b, first, second, sink)
 }
 
-impl Rhs {
+impl<T: Real> Rhs<T> {
     /// Two stages in one sweep: with `a = Yⱼ₋₁` and `b = Yⱼ₋₂`, stage `j`
     /// (the sink's stage 0) has the rates `F(a)` and writes `Yⱼ` over `b`;
     /// stage `j + 1` (stage 1) has `F(Yⱼ)` and writes `Yⱼ₊₁` over `a`. The
@@ -111,7 +111,7 @@ impl Rhs {
     /// `apply(b, a, stage 1)` with sinks writing the same formula. Returns
     /// `false` if any sink call did; then `a` and `b` hold what was written.
     /// Allocates nothing.
-    pub fn apply_pair<S: PairSink>(&self, a: &mut Fields, b: &mut Fields, sink: &S) -> bool {
+    pub fn apply_pair<S: PairSink<T>>(&self, a: &mut Fields<T>, b: &mut Fields<T>, sink: &S) -> bool {
         assert_eq!(a.grid, self.grid);
         assert_eq!(b.grid, self.grid);
         let (nz, ns) = (self.grid.nz, self.grid.ns);
@@ -162,7 +162,14 @@ impl Rhs {
     /// rows into `b`'s halo buffers); stage `j + 1` two rows behind, pass A
     /// over `r0 − 1 ..= r1`, outputs the strip's own rows.
     #[inline(always)]
-    fn pair_strip<S: PairSink>(&self, a: View, mut b: View, s1: &mut Scratch, s2: &mut Scratch, sink: &S) -> bool {
+    fn pair_strip<S: PairSink<T>>(
+        &self,
+        a: View<T>,
+        mut b: View<T>,
+        s1: &mut Scratch<T>,
+        s2: &mut Scratch<T>,
+        sink: &S,
+    ) -> bool {
         let nz = self.grid.nz;
         let (r0, r1) = (a.r0, a.r1);
         let mut a = a;
