@@ -277,7 +277,8 @@ mod single_precision {
     /// orientations, amplitude and growth rate. Measured (2026-12-22): final
     /// orientations within 1.6e-3° (λ = −0.05; 2.7e-4° at the others), rms
     /// w within 1.7e-4 relative, growth rates within 8e-5 relative; the
-    /// bounds are those fd2-rkc2 is held to against fd2-euler.
+    /// bounds on orientations and rms w are those fd2-rkc2 is held to
+    /// against fd2-euler (4× and 3.5× the measured), on growth 12×.
     #[test]
     fn f32_reaches_the_f64_states_at_the_named_points() {
         let s = scratch![];
@@ -303,24 +304,18 @@ mod single_precision {
             }
             let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
             assert!((we - wf).abs() <= 6e-4 * we, "rms w {we} vs {wf}{ctx}");
-            let g = |v: &Value| {
-                (
-                    num(v, &["classification", "growth", "rate"]),
-                    num(v, &["classification", "growth", "stderr"]),
-                )
-            };
-            let ((re, se), (rf, sf)) = (g(e), g(f));
-            assert!(
-                (re - rf).abs() <= 0.02 * re.abs() + 3.0 * (se + sf),
-                "growth {re} ± {se} vs {rf} ± {sf}{ctx}"
+            let (re, rf) = (
+                num(e, &["classification", "growth", "rate"]),
+                num(f, &["classification", "growth", "rate"]),
             );
+            assert!((re - rf).abs() <= 1e-3 * re.abs(), "growth {re} vs {rf}{ctx}");
         }
     }
 
     /// The diamond lattice seeded at its saturated amplitude: stationary
     /// diamonds with the same mirror modes in both precisions. Measured: rms
     /// w within 2.0e-6 relative, ψ̄ within 4.5e-6°, φ̄ within 1e-7°; bounds
-    /// about 5× that.
+    /// 5×, 5× and 10× that.
     #[test]
     fn f32_keeps_the_f64_diamonds() {
         let s = scratch![];
@@ -340,17 +335,19 @@ mod single_precision {
         }
         let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
         assert!((we - wf).abs() <= 1e-5 * we, "rms w {we} vs {wf}{ctx}");
-        for k in ["psi_final_deg", "phi_final_deg"] {
+        for (k, bound) in [("psi_final_deg", 2.5e-5), ("phi_final_deg", 1e-6)] {
             let d = (num(e, &[k]) - num(f, &[k])).abs();
-            assert!(d <= 2.5e-5, "{k} differs by {d}°{ctx}");
+            assert!(d <= bound, "{k} differs by {d}°{ctx}");
         }
     }
 
-    /// Disordered starts, in distribution: four seeds in each precision,
-    /// held to the bounds the f64 schemes are held to against each other
-    /// (measured: the same four labels, mean uniformity within 2e-6).
+    /// Disordered starts: four seeds in each precision. The f64 schemes
+    /// are compared as a distribution (their branches may differ); f32
+    /// against f64 does better, so more is asked: the same label seed by
+    /// seed, and the mean uniformity within 2e-5 (measured: the same four
+    /// labels, 1.6e-6).
     #[test]
-    fn f32_reaches_the_f64_states_from_disordered_starts_in_distribution() {
+    fn f32_reaches_the_f64_states_from_disordered_starts() {
         let s = scratch![];
         let (e, f) = (
             study(&s, "equivalence-disordered.toml", "ci"),
@@ -362,15 +359,7 @@ mod single_precision {
                 .map(|a| a["classification"]["state"].as_str().unwrap().to_string())
                 .collect::<Vec<_>>()
         };
-        let (le, lf) = (label(&e), label(&f));
-        let states: std::collections::BTreeSet<&String> = le.iter().chain(&lf).collect();
-        for st in &states {
-            let (a, b) = (
-                le.iter().filter(|x| x == st).count() as i64,
-                lf.iter().filter(|x| x == st).count() as i64,
-            );
-            assert!((a - b).abs() <= 1, "{st}: {a} against {b}\n{le:?}\n{lf:?}");
-        }
+        assert_eq!(label(&e), label(&f), "labels seed by seed");
         let mean_a = |v: &[Value]| {
             v.iter()
                 .map(|a| num(a, &["classification", "uniformity_mean"]))
@@ -378,6 +367,6 @@ mod single_precision {
                 / 4.0
         };
         let (ae, af) = (mean_a(&e), mean_a(&f));
-        assert!((ae - af).abs() <= 0.1, "mean uniformity {ae} against {af}");
+        assert!((ae - af).abs() <= 2e-5, "mean uniformity {ae} against {af}");
     }
 }

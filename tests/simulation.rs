@@ -156,6 +156,19 @@ fn an_adaptive_run_killed_twice_resumes_bit_identical() {
     ));
 }
 
+#[test]
+fn single_precision_runs_killed_twice_resume_bit_identical() {
+    // A checkpoint holds the f32 state widened to f64, which narrows back
+    // exactly: fixed steps and adaptive ones resume as if never stopped.
+    killed_twice(&manifest_with(2000.0, 0.1, "checkpoint_every = 5.0", "fd2-euler-f32"));
+    killed_twice(&manifest_with(
+        3000.0,
+        0.05,
+        "tolerance = 1e-5\ndt_max = 1.0\ncheckpoint_every = 5.0",
+        "fd2-rkc2-f32",
+    ));
+}
+
 /// Starts `run <m>` in the background and SIGKILLs it once `target` frames
 /// exist (progress, not wall time, so machine load cannot make the run
 /// finish first).

@@ -4,9 +4,10 @@ whole-array numpy/JAX operations and periodic `roll`s) at 614², in f64 and
 f32, numpy and (when installed) JAX on the CPU. Prints one line per
 (library, precision): `anchor <library> <precision> <ms per step>`.
 
-Not a solver: only its time is used. Its rates are checked once against a
-plain loop over one interior point (`check`), so the timed code computes
-the equations, not something cheaper.
+Not a solver: only its time is used. Its five rates are checked against a
+point-by-point transcription of the equations at two points of a grid with
+dz ≠ ds (`check`), so the timed code computes the equations, not something
+cheaper.
 """
 
 import sys
@@ -71,9 +72,11 @@ def state(n, dtype):
 
 
 def check():
-    """The vectorised rates against one point computed by hand, in f64."""
-    n = 16
-    rhs = make_rhs(np, np.float64, 1.0, 1.0)
+    """The vectorised rates against all five computed point by point from
+    the neighbours (an independent transcription of docs/model.md §3), at
+    two points, on a grid with dz ≠ ds; and the f32 step stays f32."""
+    n, dz, ds = 16, 1.3, 0.7
+    rhs = make_rhs(np, np.float64, dz, ds)
     rng = np.random.default_rng(3)
     f = [0.1 * rng.random((n, n)) for _ in range(5)]
     got = rhs(*f)
@@ -83,22 +86,62 @@ def check():
     def at(a, i, j):
         return a[i % n, j % n]
 
+    def dz_(a, i, j):
+        return (at(a, i + 1, j) - at(a, i - 1, j)) / (2 * dz)
+
+    def ds_(a, i, j):
+        return (at(a, i, j + 1) - at(a, i, j - 1)) / (2 * ds)
+
+    def lap_(a, i, j):
+        return (at(a, i + 1, j) + at(a, i - 1, j) - 2 * at(a, i, j)) / dz**2 + (
+            at(a, i, j + 1) + at(a, i, j - 1) - 2 * at(a, i, j)
+        ) / ds**2
+
+    def strain(i, j):
+        wz, ws = dz_(w, i, j), ds_(w, i, j)
+        ezz = dz_(u, i, j) + wz * wz / 2
+        ess = ds_(v, i, j) - at(w, i, j) * k["ir"] + ws * ws / 2
+        ezs = (ds_(u, i, j) + dz_(v, i, j)) / 2 + wz * ws / 2
+        return ezz, ess, ezs, wz, ws
+
     def stress(i, j):
-        wz = (at(w, i + 1, j) - at(w, i - 1, j)) / 2
-        ws = (at(w, i, j + 1) - at(w, i, j - 1)) / 2
-        ezz = (at(u, i + 1, j) - at(u, i - 1, j)) / 2 + wz * wz / 2
-        ess = (at(v, i, j + 1) - at(v, i, j - 1)) / 2 - at(w, i, j) * k["ir"] + ws * ws / 2
-        ezs = ((at(u, i, j + 1) - at(u, i, j - 1)) / 2 + (at(v, i + 1, j) - at(v, i - 1, j)) / 2) / 2 + wz * ws / 2
+        ezz, ess, ezs, wz, ws = strain(i, j)
         nzz = k["c"] * (ezz + k["nu"] * ess) - k["zh"] * at(q1, i, j)
         nss = k["c"] * (ess + k["nu"] * ezz) + k["zh"] * at(q1, i, j)
         nzs = k["g"] * ezs - k["zh"] * at(q2, i, j)
-        return nzz, nss, nzs
+        return nzz, nss, nzs, nzz * wz + nzs * ws, nzs * wz + nss * ws
 
-    i, j = 5, 7
-    nzz = lambda a, b: stress(a, b)[0]
-    nzs = lambda a, b: stress(a, b)[2]
-    ru = ((nzz(i + 1, j) - nzz(i - 1, j)) / 2 + (nzs(i, j + 1) - nzs(i, j - 1)) / 2) * k["ie"]
-    assert abs(ru - got[0][i, j]) < 1e-12 * max(1.0, abs(ru)), (ru, got[0][i, j])
+    def field(idx):
+        class F:
+            def __getitem__(self, ij):
+                return stress(*ij)[idx]
+        return F()
+
+    def d_of(idx, axis, i, j):
+        s_ = field(idx)
+        if axis == 0:
+            return (s_[i + 1, j] - s_[i - 1, j]) / (2 * dz)
+        return (s_[i, j + 1] - s_[i, j - 1]) / (2 * ds)
+
+    def lapw(i, j):
+        return lap_(w, i, j)
+
+    for i, j in ((5, 7), (0, n - 1)):
+        ru = (d_of(0, 0, i, j) + d_of(2, 1, i, j)) * k["ie"]
+        rv = (d_of(2, 0, i, j) + d_of(1, 1, i, j)) * k["ie"]
+        bil = (lapw(i + 1, j) + lapw(i - 1, j) - 2 * lapw(i, j)) / dz**2 + (
+            lapw(i, j + 1) + lapw(i, j - 1) - 2 * lapw(i, j)
+        ) / ds**2
+        rw = (-k["d"] * bil + d_of(3, 0, i, j) + d_of(4, 1, i, j) + stress(i, j)[1] * k["ir"] + k["p"]) * k["ig"]
+        ezz, ess, ezs, _, _ = strain(i, j)
+        a, b = at(q1, i, j), at(q2, i, j)
+        bulk = k["A"] * (1 - 2 * (a * a + b * b))
+        r1 = k["G"] * (bulk * a + k["L"] * lap_(q1, i, j) - k["lh"] * (ezz - ess) / 2)
+        r2 = k["G"] * (bulk * b + k["L"] * lap_(q2, i, j) - k["lh"] * ezs)
+        for name, want, have in zip(("u", "v", "w", "q1", "q2"), (ru, rv, rw, r1, r2), got):
+            assert abs(want - have[i, j]) <= 1e-12 * max(1.0, abs(want)), (name, i, j, want, have[i, j])
+    narrow = make_rhs(np, np.float32, dz, ds)(*[a.astype(np.float32) for a in f])
+    assert all(r.dtype == np.float32 for r in narrow), [r.dtype for r in narrow]
 
 
 def time_numpy(n, dtype, steps):

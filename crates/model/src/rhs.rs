@@ -850,10 +850,10 @@ mod tests {
 
     /// The f32 kernel is the f64 one rounded: on a rough state (every term
     /// active, every wavenumber), its rates agree with the f64 rates of the
-    /// same (rounded) state to a few hundred units of f32 roundoff of the
-    /// field's largest rate. The bound is not tight rounding analysis: the
-    /// biharmonic term subtracts values ~16/dz⁴ larger than their
-    /// difference, which on a rough state costs about two decimal digits.
+    /// same (rounded) state to within 16 units of f32 roundoff of each
+    /// field's largest rate (measured: 1.8–3.1 units, w the largest, where
+    /// bending's differences cancel). A wrong constant or a term dropped in
+    /// only one precision is off by far more.
     #[test]
     fn the_f32_kernel_is_the_f64_kernel_rounded() {
         let grid = Grid::new(24, 61, 24.0, 5.0);
@@ -874,7 +874,7 @@ mod tests {
             let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x.wide() - y).abs()));
             assert!(scale > 0.0);
             assert!(
-                worst <= 300.0 * f32::UNIT_ROUNDOFF * scale,
+                worst <= 16.0 * f32::UNIT_ROUNDOFF * scale,
                 "{field:?}: f32 rates off by {worst:e} of a largest rate {scale:e}"
             );
         }

@@ -30,19 +30,23 @@ pub const NUMERICS_VERSION: u32 = 3;
 /// `fd2-euler` each at the paper's scale, stay valid.
 pub(crate) const ADAPTIVE_NUMERICS_VERSION: u32 = 5;
 
-/// The single-precision schemes' own line of versions, apart from the
-/// f64 ones so that a change to one precision's numbers never moves the
-/// other's hashes (1001: the first f32 kernel, fixed and adaptive alike).
-pub(crate) const SINGLE_NUMERICS_VERSION: u32 = 1001;
+/// The single-precision schemes' versions: `SINGLE_NUMERICS_OFFSET` plus
+/// the f64 version of the same kind of run, so that a change to the shared
+/// code (runner, series, initial states) moves them with the f64 ones, and
+/// no f32 version equals an f64 one (1003: fixed-step f32, 1005: adaptive).
+pub(crate) const SINGLE_NUMERICS_OFFSET: u32 = 1000;
 
 /// The version of the code that turns `spec` into numbers, for its hash.
 pub fn numerics_version(spec: &SimSpec) -> u32 {
-    let single = scheme::entry(&spec.time.scheme).is_some_and(|e| e.precision() == scheme::Precision::F32);
-    if single {
-        SINGLE_NUMERICS_VERSION
-    } else if spec.time.tolerance.is_some() {
+    let base = if spec.time.tolerance.is_some() {
         ADAPTIVE_NUMERICS_VERSION
     } else {
         NUMERICS_VERSION
+    };
+    let single = scheme::entry(&spec.time.scheme).is_some_and(|e| e.precision() == scheme::Precision::F32);
+    if single {
+        SINGLE_NUMERICS_OFFSET + base
+    } else {
+        base
     }
 }

@@ -69,6 +69,7 @@ impl Widened {
 
 impl Scheme for Widened {
     fn prepare(&mut self, rhs: &Rhs, initial: &Fields, dt: f64) {
+        self.rate = None;
         let narrow: Fields<f32> = initial.cast();
         self.twin(rhs);
         let (_, _, r) = self.rhs.as_ref().expect("built");

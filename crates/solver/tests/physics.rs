@@ -385,11 +385,18 @@ fn gradient_flow_free_energy_never_increases() {
         let mut next = Fields::zeros(grid);
         let mut last = free_energy(&f, &coef);
         let first = last;
+        // f64: rounding of F itself. f32: a step's rounding of the state
+        // may move F by up to ~u relative either way (none rose by 1e-13
+        // when measured, but nothing in f32 arithmetic promises that).
+        let slack = match e.precision() {
+            Precision::F64 => 1e-13,
+            Precision::F32 => e.precision().unit_roundoff(),
+        };
         for step in 0..3000 {
             scheme.step(&rhs, &mut f, &mut next, 0.02).unwrap();
             let now = free_energy(&f, &coef);
             assert!(
-                now <= last + 1e-13 * last.abs(),
+                now <= last + slack * last.abs(),
                 "{name}: F rose at step {step}: {last} → {now}"
             );
             last = now;
@@ -655,38 +662,48 @@ mod rkc2 {
         // 1.4 measured there: the stage count, and so the error constant,
         // changes with dt); from 0.2 down it is.
         let steps = [0.2, 0.1, 0.05, 0.025];
+        let (_, t_end) = smooth_problem();
         for e in schemes() {
             let reference = solve(reference_of(e).instantiate().as_mut(), 0.0025);
-            let errors_of = |e: &SchemeEntry| -> Vec<f64> {
+            // The error at each step, and the scheme's stage count there.
+            let errors_of = |e: &SchemeEntry| -> Vec<(f64, f64)> {
                 steps
                     .iter()
-                    .map(|&dt| max_diff(&solve(e.instantiate().as_mut(), dt), &reference))
+                    .map(|&dt| {
+                        let mut scheme = e.instantiate();
+                        let err = max_diff(&solve(scheme.as_mut(), dt), &reference);
+                        (err, scheme.stages().unwrap_or(1) as f64)
+                    })
                     .collect()
             };
-            let errors = errors_of(e);
-            // f64: all three halvings. f32: the rounding its steps accumulate
-            // (measured for fd2-rkc2-f32: 8e-7 at dt = 0.05, 2.4e-6 at 0.025)
-            // passes the time error after the first halving (1.4e-6 at
-            // 0.1), so the order is checked there only, and every error is
-            // held to the f64 twin's plus the worst-case rounding of its
-            // steps, `n·s·u·max|y|`.
+            let measured = errors_of(e);
+            let errors: Vec<f64> = measured.iter().map(|m| m.0).collect();
+            // f64: all three halvings. f32: every error is held to the f64
+            // twin's plus the worst-case rounding of its steps, `n·s·u·max|y|`,
+            // and the order is checked where the time error dominates:
+            // fd2-euler-f32 over all three halvings (its error at dt = 0.025,
+            // 6.5e-5, is far above rounding), fd2-rkc2-f32 over the first
+            // only: the rounding its steps accumulate (measured 8e-7 at
+            // dt = 0.05, 2.4e-6 at 0.025) passes its time error after 0.1
+            // (1.4e-6).
             let halvings = match e.precision() {
                 Precision::F64 => 3,
                 Precision::F32 => {
                     let twin = errors_of(reference_of(e));
                     let size = max_diff(&reference, &Fields::zeros(reference.grid));
-                    for ((&dt, &err), &exact) in steps.iter().zip(&errors).zip(&twin) {
-                        let mut scheme = e.instantiate();
-                        solve(scheme.as_mut(), dt);
-                        let stages = scheme.stages().unwrap_or(1) as f64;
-                        let rounding = (8.0 / dt) * stages * e.precision().unit_roundoff() * size;
+                    for ((&dt, &(err, stages)), &(exact, _)) in steps.iter().zip(&measured).zip(&twin) {
+                        let rounding = (t_end / dt) * stages * e.precision().unit_roundoff() * size;
                         assert!(
                             (err - exact).abs() <= rounding,
                             "{}: dt = {dt}: error {err:.3e} against the f64 twin's {exact:.3e}, rounding bound {rounding:.1e}",
                             e.name
                         );
                     }
-                    1
+                    if e.order == 1 {
+                        3
+                    } else {
+                        1
+                    }
                 }
             };
             for k in 0..halvings {

@@ -296,6 +296,19 @@ fn check_run_sections(c: &Check, m: &Manifest) -> Result<(f64, Nematic), Manifes
         // rounding in the stage sums: the controller shrinks the step
         // without end instead of meeting it.
         c.within("time.tolerance", tol, 1e-12, 0.1, "a relative local error f64 can meet")?;
+        // An f32 state is known to u·|y| (u = 6e-8): its rounding alone puts
+        // ~u/tol into the error norm whatever the step, and RKC's stages
+        // amplify it, so below ~1e-6 every attempt would be rejected and the
+        // run never end (docs/solver.md, "Single precision").
+        if solver::scheme::entry(scheme).is_some_and(|e| e.precision() == solver::scheme::Precision::F32) {
+            c.within(
+                "time.tolerance",
+                tol,
+                1e-6,
+                0.1,
+                "a relative local error an f32 state can meet",
+            )?;
+        }
         if !solver::scheme::entry(scheme).is_some_and(|e| e.adaptive) {
             return Err(c.err(
                 "time.tolerance",
