@@ -44,7 +44,7 @@ pub fn triad_bandwidth(threads: usize) -> f64 {
 
 /// Fig. 2a-like physics and initial state: docs/model.md §4, ζ = −0.04,
 /// λ = 0.01, p = 0, director at 45°, noise 1e-3 on w.
-pub(crate) fn fig2a_like() -> (ModelParams, Initial) {
+fn fig2a_like() -> (ModelParams, Initial) {
     let params = ModelParams {
         zeta: -0.04,
         lambda: 0.01,
@@ -158,7 +158,7 @@ pub fn run(quick: bool) -> i32 {
             );
         }
     }
-    let euler_614 = crate::bench_precision::table(&bw, quick);
+    let euler_614 = crate::bench_precision::table(fig2a_like, &bw, quick);
     crate::bench_precision::anchors(euler_614, quick);
     let t_end = 25_000.0;
     println!(
@@ -209,7 +209,7 @@ pub fn run(quick: bool) -> i32 {
             "    fd2-rkc2   tolerance 1e-5 (adaptive), measured end to end: {steps} steps, {rejected} rejected → {:.1} min",
             secs / 60.0
         );
-        crate::bench_precision::full_length(100_000.0);
+        crate::bench_precision::full_length(fig2a_like, 100_000.0);
     }
     0
 }

@@ -3,12 +3,15 @@
 //! per stage at three grids on one and two threads against each
 //! precision's traffic floor, then a full-length run end to end in both.
 //!
+//! The physics is the caller's (`cargo xtask bench`'s Fig. 2a-like point),
+//! handed in as [`Physics`].
+//!
 //! The schemes are built as their generic types (`Fd2Euler<f32>`,
 //! `Rkc2<f32>`), not through the registry's f64 interface, which would
 //! widen the state at every step.
 
-use crate::bench::fig2a_like;
-use model::{Coefficients, Fields, Grid, Real, Rhs};
+use model::initial::Initial;
+use model::{Coefficients, Fields, Grid, ModelParams, Real, Rhs};
 use solver::rkc::Rkc2;
 use solver::scheme::{Fd2Euler, Scheme};
 use std::time::Instant;
@@ -19,18 +22,27 @@ use std::time::Instant;
 const EULER_VALUES: f64 = 2.0;
 const RKC_STAGE_VALUES: f64 = 3.0;
 
-/// The Fig. 2a-like state in precision `T` on an `nz × ns` grid.
-fn state<T: Real>(nz: usize, ns: usize) -> (Rhs<T>, Fields<T>) {
+/// The model and initial state every row is measured on.
+pub type Physics = fn() -> (ModelParams, Initial);
+
+/// The state of `physics` in precision `T` on an `nz × ns` grid.
+fn state<T: Real>(physics: Physics, nz: usize, ns: usize) -> (Rhs<T>, Fields<T>) {
     let grid = Grid::new(nz, ns, nz as f64, 100.0);
-    let (params, init) = fig2a_like();
+    let (params, init) = physics();
     let rhs = Rhs::<T>::new(grid, Coefficients::new(&params, 0.0), rayon::current_num_threads());
     (rhs, init.build(grid).cast())
 }
 
 /// Seconds per step, best of three segments of `steps` after a warm-up,
 /// and the stage count.
-fn per_step<T: Real>(mut scheme: Box<dyn Scheme<T>>, nz: usize, ns: usize, dt: f64, steps: usize) -> (f64, usize) {
-    let (rhs, mut f) = state::<T>(nz, ns);
+fn per_step<T: Real>(
+    physics: Physics,
+    mut scheme: Box<dyn Scheme<T>>,
+    (nz, ns): (usize, usize),
+    dt: f64,
+    steps: usize,
+) -> (f64, usize) {
+    let (rhs, mut f) = state::<T>(physics, nz, ns);
     let mut next = Fields::zeros(f.grid);
     scheme.prepare(&rhs, &f, dt);
     for _ in 0..steps / 10 + 1 {
@@ -50,6 +62,7 @@ fn per_step<T: Real>(mut scheme: Box<dyn Scheme<T>>, nz: usize, ns: usize, dt: f
 /// One row of the table: `scheme` in `T` on `threads`.
 #[allow(clippy::too_many_arguments)] // one table row: grid, pool, scheme and its floor
 fn row<T: Real>(
+    physics: Physics,
     name: &str,
     make: fn() -> Box<dyn Scheme<T>>,
     (nz, ns): (usize, usize),
@@ -63,7 +76,7 @@ fn row<T: Real>(
         .num_threads(threads)
         .build()
         .expect("pool");
-    let (s, stages) = pool.install(|| per_step::<T>(make(), nz, ns, dt, steps));
+    let (s, stages) = pool.install(|| per_step::<T>(physics, make(), (nz, ns), dt, steps));
     let per_stage = s / stages as f64;
     let floor = values_per_stage * 5.0 * T::BYTES as f64 * (nz * ns) as f64 / bandwidth;
     println!(
@@ -85,7 +98,7 @@ fn row<T: Real>(
 /// ratio of every pair measured side by side in the same pass.
 /// Returns fd2-euler's seconds per step at 614² on the most threads, f64
 /// and f32, for the external anchors.
-pub fn table(bandwidths: &[(usize, f64)], quick: bool) -> (f64, f64) {
+pub fn table(physics: Physics, bandwidths: &[(usize, f64)], quick: bool) -> (f64, f64) {
     println!("single precision against f64 (fd2-euler dt = 0.05; fixed-step fd2-rkc2 dt = 5; floors at the triad bandwidth):");
     println!(
         "  {:>9} {:>7} {:<14} {:>9} {:>7} {:>11} {:>10} {:>9}",
@@ -96,6 +109,7 @@ pub fn table(bandwidths: &[(usize, f64)], quick: bool) -> (f64, f64) {
         let steps = if quick { steps / 10 + 1 } else { steps };
         for &(threads, bw) in bandwidths {
             let e64 = row::<f64>(
+                physics,
                 "fd2-euler",
                 || Box::new(Fd2Euler::<f64>::default()),
                 (n, n),
@@ -106,6 +120,7 @@ pub fn table(bandwidths: &[(usize, f64)], quick: bool) -> (f64, f64) {
                 EULER_VALUES,
             );
             let e32 = row::<f32>(
+                physics,
                 "fd2-euler-f32",
                 || Box::new(Fd2Euler::<f32>::default()),
                 (n, n),
@@ -117,6 +132,7 @@ pub fn table(bandwidths: &[(usize, f64)], quick: bool) -> (f64, f64) {
             );
             let rsteps = (steps / 8).max(2);
             let r64 = row::<f64>(
+                physics,
                 "fd2-rkc2",
                 || Box::new(Rkc2::<f64>::default()),
                 (n, n),
@@ -127,6 +143,7 @@ pub fn table(bandwidths: &[(usize, f64)], quick: bool) -> (f64, f64) {
                 RKC_STAGE_VALUES,
             );
             let r32 = row::<f32>(
+                physics,
                 "fd2-rkc2-f32",
                 || Box::new(Rkc2::<f32>::default()),
                 (n, n),
@@ -201,10 +218,10 @@ pub fn anchors(ours: (f64, f64), quick: bool) {
 /// at 307², Fig. 2a's physics, adaptive at tolerance 1e-5 as the `full307`
 /// profile runs it) in both precisions, one after the other on all threads:
 /// frames, series and checkpoints included.
-pub fn full_length(t_end: f64) {
+pub fn full_length(physics: Physics, t_end: f64) {
     use solver::checkpoint::WorkDir;
     use solver::run::{run, Control, Silent, SimSpec, TimeSpec};
-    let (model, mut init) = fig2a_like();
+    let (model, mut init) = physics();
     init.director_deg = 90.0;
     let grid = Grid::new(307, 307, 614.0, 100.0);
     println!("full-length run end to end: 307x307, Lz = 614, Fig. 2a physics, T = {t_end}, tolerance 1e-5:");
