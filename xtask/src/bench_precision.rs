@@ -185,10 +185,9 @@ pub fn anchors(ours: (f64, f64), quick: bool) {
     let text = match out {
         Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).into_owned(),
         Ok(o) => {
-            println!(
-                "    skipped: the script failed: {}",
-                String::from_utf8_lossy(&o.stderr).trim()
-            );
+            let err = String::from_utf8_lossy(&o.stderr);
+            let last = err.lines().last().unwrap_or("no message");
+            println!("    skipped: the script failed ({last}); set ACTIVE_SHELL_BENCH_PYTHON to a python with numpy (and jax)");
             return;
         }
         Err(e) => {
