@@ -83,21 +83,13 @@ fn fast_scheme_reaches_the_paper_schemes_states_at_the_named_points() {
     assert_eq!(euler.len(), 3);
     for (e, f) in euler.iter().zip(&fast) {
         let ctx = format!("\nfd2-euler: {e}\nfd2-rkc2: {f}");
-        assert_eq!(e["classification"]["state"], f["classification"]["state"], "{ctx}");
-        // The dominant mode of the final structure factor: the same (m, n).
-        for k in ["m", "n"] {
-            assert_eq!(e["pattern"]["primary"][k], f["pattern"]["primary"][k], "{ctx}");
-        }
-        assert_eq!(e["pattern"]["kind"], f["pattern"]["kind"], "{ctx}");
+        assert_same_state_and_mode(e, f, &ctx);
         // Tolerances are about twice the measured agreement, which is
         // fd2-euler's own O(dt) error at dt = 0.2: the final orientations
         // differ by ≤ 0.0027°, rms w by ≤ 3.0e-4 relative. Checked to fail
         // when fd2-rkc2 is broken mildly: with its first-stage coefficient
         // μ̃₁ off by 2 % the differences become 0.0106° and 1.3e-3.
-        for k in ["psi_final_deg", "phi_final_deg"] {
-            let d = (num(e, &[k]) - num(f, &[k])).abs();
-            assert!(d <= 0.006, "{k} differs by {d}°{ctx}");
-        }
+        assert_orientations_within(e, f, &[("psi_final_deg", 0.006), ("phi_final_deg", 0.006)], &ctx);
         let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
         assert!((we - wf).abs() <= 6e-4 * we, "rms w {we} vs {wf}{ctx}");
         // Growth rate of the linear phase, to within the fits' own errors.
@@ -126,19 +118,52 @@ fn fast_scheme_reaches_the_paper_schemes_states_at_the_named_points() {
 /// Runs `manifest` (a study under `experiments/studies/`) under `profile`
 /// in the scratch cache and returns each point's analysis.
 fn study(s: &workspace_tests::Scratch, manifest: &str, profile: &str) -> Vec<Value> {
+    study_with(s, manifest, profile, &[])
+}
+
+/// [`study`] with further arguments (`--set …`).
+fn study_with(s: &workspace_tests::Scratch, manifest: &str, profile: &str, extra: &[&str]) -> Vec<Value> {
     let path = workspace_tests::repo().join("experiments/studies").join(manifest);
-    analyses(
-        &s.cli(&[
-            "run",
-            path.to_str().unwrap(),
-            "--json",
-            "--analyse",
-            "--profile",
-            profile,
-        ])
-        .ok()
-        .stdout,
-    )
+    let mut args = vec![
+        "run",
+        path.to_str().unwrap(),
+        "--json",
+        "--analyse",
+        "--profile",
+        profile,
+    ];
+    args.extend_from_slice(extra);
+    analyses(&s.cli(&args).ok().stdout)
+}
+
+/// The same label, pattern kind and dominant mode (m, n) of the final
+/// structure factor.
+fn assert_same_state_and_mode(e: &Value, f: &Value, ctx: &str) {
+    assert_eq!(e["classification"]["state"], f["classification"]["state"], "{ctx}");
+    for k in ["m", "n"] {
+        assert_eq!(e["pattern"]["primary"][k], f["pattern"]["primary"][k], "{ctx}");
+    }
+    assert_eq!(e["pattern"]["kind"], f["pattern"]["kind"], "{ctx}");
+}
+
+/// Both stationary diamonds, with the same two mirror modes.
+fn assert_same_diamonds(e: &Value, f: &Value, ctx: &str) {
+    for v in [e, f] {
+        assert_eq!(v["classification"]["state"], "stationary_diamonds", "{ctx}");
+    }
+    for peak in ["primary", "partner"] {
+        for k in ["m", "n"] {
+            assert_eq!(e["pattern"][peak][k], f["pattern"][peak][k], "{peak}.{k}{ctx}");
+        }
+    }
+}
+
+/// Each `(key, bound)`: the final orientation `key` (degrees) differs by at most `bound` degrees.
+fn assert_orientations_within(e: &Value, f: &Value, bounds: &[(&str, f64)], ctx: &str) {
+    for &(k, bound) in bounds {
+        let d = (num(e, &[k]) - num(f, &[k])).abs();
+        assert!(d <= bound, "{k} differs by {d}°{ctx}");
+    }
 }
 
 /// On the diamond state. A lattice seeded at its
@@ -163,21 +188,15 @@ fn fast_scheme_reaches_the_paper_schemes_diamonds() {
     );
     let (e, f) = (&e[0], &f[0]);
     let ctx = format!("\nfd2-euler: {e}\nfd2-rkc2: {f}");
-    for v in [e, f] {
-        assert_eq!(v["classification"]["state"], "stationary_diamonds", "{ctx}");
-    }
-    for peak in ["primary", "partner"] {
-        for k in ["m", "n"] {
-            assert_eq!(e["pattern"][peak][k], f["pattern"][peak][k], "{peak}.{k}{ctx}");
-        }
-    }
+    assert_same_diamonds(e, f, &ctx);
     let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
     assert!((we - wf).abs() <= 3.5e-6 * we, "rms w {we} vs {wf}{ctx}");
     // Bounds in radians, as measured; the JSON is in degrees.
-    for (k, bound) in [("psi_final_deg", 6e-10_f64), ("phi_final_deg", 5e-10)] {
-        let d = (num(e, &[k]) - num(f, &[k])).abs();
-        assert!(d <= bound.to_degrees(), "{k} differs by {d}°{ctx}");
-    }
+    let bounds = [
+        ("psi_final_deg", 6e-10_f64.to_degrees()),
+        ("phi_final_deg", 5e-10_f64.to_degrees()),
+    ];
+    assert_orientations_within(e, f, &bounds, &ctx);
     let weight = |v: &Value| num(v, &["pattern", "primary", "weight"]);
     assert!((weight(e) - weight(f)).abs() <= 1.5e-5, "peak weight{ctx}");
     let two = |v: &Value| num(v, &["classification", "local", "two_mode_fraction"]);
@@ -256,21 +275,7 @@ mod single_precision {
     const F32: &str = "time.scheme=fd2-rkc2-f32";
 
     fn study_f32(s: &workspace_tests::Scratch, manifest: &str, profile: &str) -> Vec<Value> {
-        let path = workspace_tests::repo().join("experiments/studies").join(manifest);
-        analyses(
-            &s.cli(&[
-                "run",
-                path.to_str().unwrap(),
-                "--json",
-                "--analyse",
-                "--profile",
-                profile,
-                "--set",
-                F32,
-            ])
-            .ok()
-            .stdout,
-        )
+        study_with(s, manifest, profile, &["--set", F32])
     }
 
     /// The three named points: the same labels and modes, and the
@@ -293,15 +298,8 @@ mod single_precision {
         assert_eq!(narrow.len(), 3);
         for (e, f) in wide.iter().zip(&narrow) {
             let ctx = format!("\nfd2-rkc2: {e}\nfd2-rkc2-f32: {f}");
-            assert_eq!(e["classification"]["state"], f["classification"]["state"], "{ctx}");
-            for k in ["m", "n"] {
-                assert_eq!(e["pattern"]["primary"][k], f["pattern"]["primary"][k], "{ctx}");
-            }
-            assert_eq!(e["pattern"]["kind"], f["pattern"]["kind"], "{ctx}");
-            for k in ["psi_final_deg", "phi_final_deg"] {
-                let d = (num(e, &[k]) - num(f, &[k])).abs();
-                assert!(d <= 0.006, "{k} differs by {d}°{ctx}");
-            }
+            assert_same_state_and_mode(e, f, &ctx);
+            assert_orientations_within(e, f, &[("psi_final_deg", 0.006), ("phi_final_deg", 0.006)], &ctx);
             let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
             assert!((we - wf).abs() <= 6e-4 * we, "rms w {we} vs {wf}{ctx}");
             let (re, rf) = (
@@ -325,20 +323,10 @@ mod single_precision {
         );
         let (e, f) = (&e[0], &f[0]);
         let ctx = format!("\nfd2-rkc2: {e}\nfd2-rkc2-f32: {f}");
-        for v in [e, f] {
-            assert_eq!(v["classification"]["state"], "stationary_diamonds", "{ctx}");
-        }
-        for peak in ["primary", "partner"] {
-            for k in ["m", "n"] {
-                assert_eq!(e["pattern"][peak][k], f["pattern"][peak][k], "{peak}.{k}{ctx}");
-            }
-        }
+        assert_same_diamonds(e, f, &ctx);
         let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
         assert!((we - wf).abs() <= 1e-5 * we, "rms w {we} vs {wf}{ctx}");
-        for (k, bound) in [("psi_final_deg", 2.5e-5), ("phi_final_deg", 1e-6)] {
-            let d = (num(e, &[k]) - num(f, &[k])).abs();
-            assert!(d <= bound, "{k} differs by {d}°{ctx}");
-        }
+        assert_orientations_within(e, f, &[("psi_final_deg", 2.5e-5), ("phi_final_deg", 1e-6)], &ctx);
     }
 
     /// Disordered starts: four seeds in each precision. The f64 schemes

@@ -59,38 +59,47 @@ fn per_step<T: Real>(
     (best, scheme.stages().unwrap_or(1))
 }
 
-/// One row of the table: `scheme` in `T` on `threads`.
-#[allow(clippy::too_many_arguments)] // one table row: grid, pool, scheme and its floor
-fn row<T: Real>(
+/// Where a row of the table is measured: the physics, the grid, the pool
+/// and the triad bandwidth the floor is set by.
+struct Cell {
     physics: Physics,
-    name: &str,
-    make: fn() -> Box<dyn Scheme<T>>,
-    (nz, ns): (usize, usize),
+    n: usize,
     threads: usize,
     bandwidth: f64,
-    dt: f64,
-    steps: usize,
-    values_per_stage: f64,
-) -> f64 {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("pool");
-    let (s, stages) = pool.install(|| per_step::<T>(physics, make(), (nz, ns), dt, steps));
-    let per_stage = s / stages as f64;
-    let floor = values_per_stage * 5.0 * T::BYTES as f64 * (nz * ns) as f64 / bandwidth;
-    println!(
-        "  {:>9} {:>7} {:<14} {:>9.3} {:>7} {:>11.3} {:>10.3} {:>8.0}%",
-        format!("{nz}x{ns}"),
-        threads,
-        name,
-        s * 1e3,
-        stages,
-        per_stage * 1e3,
-        floor * 1e3,
-        100.0 * floor / per_stage
-    );
-    s
+}
+
+impl Cell {
+    /// One row: `make`'s scheme in `T`, `steps` steps of `dt`; a step or
+    /// stage moves `values_per_stage` values of each field. Seconds per step.
+    fn row<T: Real>(
+        &self,
+        name: &str,
+        make: fn() -> Box<dyn Scheme<T>>,
+        dt: f64,
+        steps: usize,
+        values_per_stage: f64,
+    ) -> f64 {
+        let n = self.n;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(self.threads)
+            .build()
+            .expect("pool");
+        let (s, stages) = pool.install(|| per_step::<T>(self.physics, make(), (n, n), dt, steps));
+        let per_stage = s / stages as f64;
+        let floor = values_per_stage * 5.0 * T::BYTES as f64 * (n * n) as f64 / self.bandwidth;
+        println!(
+            "  {:>9} {:>7} {:<14} {:>9.3} {:>7} {:>11.3} {:>10.3} {:>8.0}%",
+            format!("{n}x{n}"),
+            self.threads,
+            name,
+            s * 1e3,
+            stages,
+            per_stage * 1e3,
+            floor * 1e3,
+            100.0 * floor / per_stage
+        );
+        s
+    }
 }
 
 /// The kernel table: both schemes in both precisions at 256², 614², 1228²
@@ -108,47 +117,37 @@ pub fn table(physics: Physics, bandwidths: &[(usize, f64)], quick: bool) -> (f64
     for &(n, steps) in &[(256usize, 400usize), (614, 60), (1228, 15)] {
         let steps = if quick { steps / 10 + 1 } else { steps };
         for &(threads, bw) in bandwidths {
-            let e64 = row::<f64>(
+            let cell = Cell {
                 physics,
+                n,
+                threads,
+                bandwidth: bw,
+            };
+            let e64 = cell.row::<f64>(
                 "fd2-euler",
                 || Box::new(Fd2Euler::<f64>::default()),
-                (n, n),
-                threads,
-                bw,
                 0.05,
                 steps,
                 EULER_VALUES,
             );
-            let e32 = row::<f32>(
-                physics,
+            let e32 = cell.row::<f32>(
                 "fd2-euler-f32",
                 || Box::new(Fd2Euler::<f32>::default()),
-                (n, n),
-                threads,
-                bw,
                 0.05,
                 steps,
                 EULER_VALUES,
             );
             let rsteps = (steps / 8).max(2);
-            let r64 = row::<f64>(
-                physics,
+            let r64 = cell.row::<f64>(
                 "fd2-rkc2",
                 || Box::new(Rkc2::<f64>::default()),
-                (n, n),
-                threads,
-                bw,
                 5.0,
                 rsteps,
                 RKC_STAGE_VALUES,
             );
-            let r32 = row::<f32>(
-                physics,
+            let r32 = cell.row::<f32>(
                 "fd2-rkc2-f32",
                 || Box::new(Rkc2::<f32>::default()),
-                (n, n),
-                threads,
-                bw,
                 5.0,
                 rsteps,
                 RKC_STAGE_VALUES,

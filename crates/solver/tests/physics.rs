@@ -301,6 +301,14 @@ fn along(f: &Fields, r: &Fields, eps: f64) -> Fields {
     g
 }
 
+/// `dF/dt` at `f` along the rates `r`: central differences in ε,
+/// Richardson-extrapolated (error O(ε⁴)); F is computed by independent code.
+fn dfdt_along(f: &Fields, r: &Fields, coef: &Coefficients) -> f64 {
+    let d = |eps: f64| (free_energy(&along(f, r, eps), coef) - free_energy(&along(f, r, -eps), coef)) / (2.0 * eps);
+    let eps = 1e-3;
+    (4.0 * d(eps / 2.0) - d(eps)) / 3.0
+}
+
 #[test]
 fn gradient_flow_obeys_the_dissipation_identity() {
     let grid = Grid::new(32, 48, 32.0, 8.0);
@@ -311,12 +319,7 @@ fn gradient_flow_obeys_the_dissipation_identity() {
     let mut r = Fields::zeros(grid);
     assert!(rhs.rates(&f, &mut r));
     let diss = dissipation(&r, &params);
-    // dF/dt along the flow: central differences in ε, Richardson-extrapolated
-    // (error O(ε⁴)); F is computed by independent code.
-    let d =
-        |eps: f64| (free_energy(&along(&f, &r, eps), &coef) - free_energy(&along(&f, &r, -eps), &coef)) / (2.0 * eps);
-    let eps = 1e-3;
-    let dfdt = (4.0 * d(eps / 2.0) - d(eps)) / 3.0;
+    let dfdt = dfdt_along(&f, &r, &coef);
     let rel = (dfdt + diss).abs() / diss;
     assert!(diss > 0.0);
     assert!(
@@ -332,10 +335,7 @@ fn gradient_flow_obeys_the_dissipation_identity() {
     let rhs_w = Rhs::new(grid, Coefficients::new(&wrong, 0.0), rayon::current_num_threads());
     let mut rw = Fields::zeros(grid);
     rhs_w.rates(&f, &mut rw);
-    let dw =
-        |eps: f64| (free_energy(&along(&f, &rw, eps), &coef) - free_energy(&along(&f, &rw, -eps), &coef)) / (2.0 * eps);
-    let wrong_rel =
-        ((4.0 * dw(eps / 2.0) - dw(eps)) / 3.0 + dissipation(&rw, &params)).abs() / dissipation(&rw, &params);
+    let wrong_rel = (dfdt_along(&f, &rw, &coef) + dissipation(&rw, &params)).abs() / dissipation(&rw, &params);
     assert!(
         wrong_rel > 1e-4,
         "the identity should not hold off the gradient flow ({wrong_rel:e})"
@@ -359,10 +359,7 @@ fn gradient_flow_obeys_the_dissipation_identity_in_f32() {
     assert!(rhs.rates(&f.cast(), &mut r));
     let r: Fields = r.cast();
     let diss = dissipation(&r, &params);
-    let d =
-        |eps: f64| (free_energy(&along(&f, &r, eps), &coef) - free_energy(&along(&f, &r, -eps), &coef)) / (2.0 * eps);
-    let eps = 1e-3;
-    let dfdt = (4.0 * d(eps / 2.0) - d(eps)) / 3.0;
+    let dfdt = dfdt_along(&f, &r, &coef);
     let rel = (dfdt + diss).abs() / diss;
     assert!(diss > 0.0);
     assert!(
