@@ -155,6 +155,11 @@ fn growth_tolerance(e: &SchemeEntry) -> f64 {
 /// fd2-euler-f32 at dt = 0.1 on (ζ, ψ) = (0.04, 30°), mode (2, 30), σ =
 /// 6.6e-4: 1.1e-4 relative, 0.12 of the floor (1.3e-5 at dt = 0.4), while
 /// the other cases are within 2e-5 relative. Zero in f64.
+///
+/// The test allows a fifth of the floor, not all of it: the worst case
+/// measured is 0.12 of it, while an error that rounds the same way every
+/// stage (RKC's stage weights summing to `1 ± u`, before they were made
+/// consistent) put every case at 0.25–0.35 of it, which must fail.
 fn rounding_floor(e: &SchemeEntry, scheme: &dyn Scheme, dt: f64) -> f64 {
     match e.precision() {
         Precision::F64 => 0.0,
@@ -240,7 +245,7 @@ fn single_mode_growth_is_each_schemes_amplification_of_the_discrete_eigenvalues(
             let rel = (measured - expected).abs() / expected.abs();
             let floor = rounding_floor(e, scheme.as_ref(), dt);
             assert!(
-                rel <= growth_tolerance(e) || (measured - expected).abs() <= floor,
+                rel <= growth_tolerance(e) || (measured - expected).abs() <= floor / 5.0,
                 "{case}: measured {measured:.12e}, R(dt·λ) gives {expected:.12e} (rel {rel:.1e}, rounding floor {floor:.1e})"
             );
             // The scheme's rate tends to the eigenvalue at its order.
