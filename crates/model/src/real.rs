@@ -33,6 +33,12 @@ pub trait Real:
     const BYTES: usize;
     /// The unit roundoff `2^−p` (half the machine epsilon).
     const UNIT_ROUNDOFF: f64;
+    /// Whether the kernel forms the stresses and the bulk term of the
+    /// nematic as deviations from a uniform reference state
+    /// ([`crate::rhs::Reference`]). In f32 the base stress `ζh q` and
+    /// `|q|² ≈ ½` would hold a small perturbation in their last bits
+    /// otherwise; f64 keeps the direct form, and its bits.
+    const PERTURBATIVE: bool;
     const ZERO: Self;
     /// The nearest value to `x` (exact for f64).
     fn of(x: f64) -> Self;
@@ -53,6 +59,7 @@ impl Real for f64 {
     const NAME: &'static str = "f64";
     const BYTES: usize = 8;
     const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
+    const PERTURBATIVE: bool = false;
     const ZERO: f64 = 0.0;
     #[inline(always)]
     fn of(x: f64) -> f64 {
@@ -86,6 +93,7 @@ impl Real for f32 {
     const NAME: &'static str = "f32";
     const BYTES: usize = 4;
     const UNIT_ROUNDOFF: f64 = f32::EPSILON as f64 / 2.0;
+    const PERTURBATIVE: bool = true;
     const ZERO: f32 = 0.0;
     #[inline(always)]
     fn of(x: f64) -> f32 {

@@ -53,8 +53,10 @@ use std::sync::Mutex;
 mod halo;
 mod in_place;
 mod pair;
+pub mod reference;
 pub use in_place::UpdateSink;
 pub use pair::PairSink;
+pub use reference::Reference;
 
 /// The constants of the equations, precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,6 +80,9 @@ pub struct Coefficients<T: Real = f64> {
     pub big_gamma: T,
     pub a: T,
     pub l: T,
+    /// The uniform state the f32 kernel measures `q` from ([`reference`]);
+    /// none (zero) in f64 and in the constants as given.
+    pub reference: Reference<T>,
 }
 
 impl Coefficients<f64> {
@@ -96,6 +101,7 @@ impl Coefficients<f64> {
             big_gamma: m.Gamma,
             a: m.A,
             l: m.L,
+            reference: Reference::none(pressure),
         }
     }
 
@@ -115,6 +121,7 @@ impl Coefficients<f64> {
             big_gamma: T::of(self.big_gamma),
             a: T::of(self.a),
             l: T::of(self.l),
+            reference: self.reference.cast(),
         }
     }
 }
@@ -259,7 +266,8 @@ impl<T: Real> Stencil<T> {
     }
 }
 
-/// Pass-A results at one point.
+/// Pass-A results at one point. With a reference ([`Real::PERTURBATIVE`]),
+/// `nzz`, `nss`, `nzs` are `N − N_ref`; the flux is `N·∇w` either way.
 struct StressPoint<T> {
     nzz: T,
     nss: T,
@@ -298,15 +306,27 @@ fn stress_resultants<T: Real>(
     let ezz = uz + half * wz * wz;
     let ess = vs - w0 * c.inv_r + half * ws * ws;
     let ezs = half * (us + vz) + half * wz * ws;
-    let nzz = c.c * (ezz + c.nu * ess) - c.zeta_h * q1;
-    let nss = c.c * (ess + c.nu * ezz) + c.zeta_h * q1;
-    let nzs = c.g * ezs - c.zeta_h * q2;
+    let (nzz, nss, nzs, fz, fs) = if T::PERTURBATIVE {
+        // N − N_ref, and N itself in the flux (see [`reference`]).
+        let r = &c.reference;
+        let (d1, d2) = (q1 - r.q[0], q2 - r.q[1]);
+        let nzz = c.c * (ezz + c.nu * ess) - c.zeta_h * d1;
+        let nss = c.c * (ess + c.nu * ezz) + c.zeta_h * d1;
+        let nzs = c.g * ezs - c.zeta_h * d2;
+        let (tzz, tss, tzs) = (r.n_zz + nzz, r.n_ss + nss, r.n_zs + nzs);
+        (nzz, nss, nzs, tzz * wz + tzs * ws, tzs * wz + tss * ws)
+    } else {
+        let nzz = c.c * (ezz + c.nu * ess) - c.zeta_h * q1;
+        let nss = c.c * (ess + c.nu * ezz) + c.zeta_h * q1;
+        let nzs = c.g * ezs - c.zeta_h * q2;
+        (nzz, nss, nzs, nzz * wz + nzs * ws, nzs * wz + nss * ws)
+    };
     StressPoint {
         nzz,
         nss,
         nzs,
-        fz: nzz * wz + nzs * ws,
-        fs: nzs * wz + nss * ws,
+        fz,
+        fs,
         lapw: (w[0] + w[1] - two * w0) * k.idz2 + (w[2] + w[3] - two * w0) * k.ids2,
         edev: half * (ezz - ess),
         ezs,
@@ -379,9 +399,25 @@ fn stress_resultants_row<T: Real>(
 fn nematic_relaxation<T: Real>(c: &Coefficients<T>, k: &Stencil<T>, q1: [T; 5], q2: [T; 5], edev: T, ezs: T) -> (T, T) {
     let (a, b) = (q1[4], q2[4]);
     let two = T::of(2.0);
-    let lap1 = (q1[0] + q1[1] - two * a) * k.idz2 + (q1[2] + q1[3] - two * a) * k.ids2;
-    let lap2 = (q2[0] + q2[1] - two * b) * k.idz2 + (q2[2] + q2[3] - two * b) * k.ids2;
-    let bulk = c.a * (T::of(1.0) - two * (a * a + b * b));
+    let (lap1, lap2) = if T::PERTURBATIVE {
+        // Neighbour minus centre first: exact (Sterbenz) where `q` is smooth,
+        // where `q_n + q_s` would round away a small perturbation's bits.
+        let lap = |q: [T; 5], c: T| ((q[0] - c) + (q[1] - c)) * k.idz2 + ((q[2] - c) + (q[3] - c)) * k.ids2;
+        (lap(q1, a), lap(q2, b))
+    } else {
+        (
+            (q1[0] + q1[1] - two * a) * k.idz2 + (q1[2] + q1[3] - two * a) * k.ids2,
+            (q2[0] + q2[1] - two * b) * k.idz2 + (q2[2] + q2[3] - two * b) * k.ids2,
+        )
+    };
+    let bulk = if T::PERTURBATIVE {
+        // 1 − 2|q|² = (1 − 2|q_ref|²) − 2 δq·(2 q_ref + δq) (see [`reference`]).
+        let r = &c.reference;
+        let (da, db) = (a - r.q[0], b - r.q[1]);
+        c.a * (r.bulk - two * (da * (r.two_q[0] + da) + db * (r.two_q[1] + db)))
+    } else {
+        c.a * (T::of(1.0) - two * (a * a + b * b))
+    };
     (
         c.big_gamma * (bulk * a + c.l * lap1 - c.lambda_h * edev),
         c.big_gamma * (bulk * b + c.l * lap2 - c.lambda_h * ezs),
@@ -420,7 +456,9 @@ fn force_balance<T: Real>(
     let bilaplacian_w = (lap_w[north] + lap_w[south] - two * lap_w[centre]) * k.idz2
         + (lap_w[east] + lap_w[west] - two * lap_w[centre]) * k.ids2;
     let div_flux = (flux_z[north] - flux_z[south]) * k.i2dz + (flux_s_east - flux_s_west) * k.i2ds;
-    let rw = (-c.d * bilaplacian_w + div_flux + n_ss_centre * c.inv_r + c.p) * c.inv_gamma;
+    // With a reference, `n_ss` is `N_ss − N_ss,ref` and `hoop` is `p + N_ss,ref/R`;
+    // without one `hoop` is `p` (see [`reference`]).
+    let rw = (-c.d * bilaplacian_w + div_flux + n_ss_centre * c.inv_r + c.reference.hoop) * c.inv_gamma;
     (ru, rv, rw)
 }
 
@@ -555,9 +593,27 @@ impl<T: Real> Rhs<T> {
     }
 
     /// The same right-hand side in precision `U`, cut into the same strips
-    /// (the f64 twin of an f32 kernel evaluates its diagnostics).
+    /// and about the same reference (the f64 twin of an f32 kernel
+    /// evaluates its diagnostics, in the direct form).
     pub fn twin<U: Real>(&self) -> Rhs<U> {
-        Rhs::with_strip_rows(self.grid, self.coef, self.strip_rows)
+        Rhs::with_strip_rows(self.grid, self.coef, self.strip_rows).about(self.reference())
+    }
+
+    /// The kernel about the uniform reference `q` ([`reference`]), for a
+    /// kernel that forms its stresses about one ([`Real::PERTURBATIVE`]);
+    /// the others stay in the direct form. The rates are the same up to
+    /// rounding, so a run's reference is a choice of its numerics: it comes
+    /// from the initial state ([`reference::mean_order`]).
+    pub fn about(mut self, q: [f64; 2]) -> Rhs<T> {
+        if T::PERTURBATIVE {
+            self.kc.reference = Reference::about(&self.coef, q);
+        }
+        self
+    }
+
+    /// The reference `q` of the kernel (zero in the direct form).
+    pub fn reference(&self) -> [f64; 2] {
+        self.kc.reference.q.map(Real::wide)
     }
 
     fn with_strip_rows(grid: Grid, coef: Coefficients, strip_rows: usize) -> Rhs<T> {
@@ -826,7 +882,9 @@ mod tests {
             lambda: 0.01,
             ..ModelParams::default()
         };
-        let rhs = Rhs::<T>::new(grid, Coefficients::new(&params, 1e-3), rayon::current_num_threads());
+        // About a reference, so that the f32 kernel's perturbative form runs.
+        let rhs =
+            Rhs::<T>::new(grid, Coefficients::new(&params, 1e-3), rayon::current_num_threads()).about([0.25, -0.5]);
         let f: Fields<T> = rough_state(grid, 0.3).cast();
         let run = |strip: StripFn<T, RateSink>| {
             let mut out = Fields::zeros(grid);
@@ -878,6 +936,52 @@ mod tests {
                 "{field:?}: f32 rates off by {worst:e} of a largest rate {scale:e}"
             );
         }
+    }
+
+    /// The reason for [`reference`]: near the ordered state the f32 kernel
+    /// about the state's mean order resolves a perturbation of 1e-5 to a
+    /// few units of roundoff of its own rates (measured: 2.4 units), where
+    /// the direct form (reference zero) loses it in the base stress `ζh q`
+    /// in `1 − 2|q|²` and in `q_n + q_s` (measured: 2.5e4 units). Errors are of each
+    /// field's largest f64 rate, at the same rounded state.
+    #[test]
+    fn the_f32_kernel_resolves_a_small_perturbation_of_the_ordered_state() {
+        let grid = Grid::new(24, 61, 24.0, 5.0);
+        let params = ModelParams {
+            zeta: -0.04,
+            lambda: 0.01,
+            ..ModelParams::default()
+        };
+        let coef = Coefficients::new(&params, 1e-3);
+        let mut ordered = rough_state(grid, 1e-5);
+        // On the ordered circle |q|² = ½, where the base rates vanish.
+        for (q, base) in [(&mut ordered.q1, 0.4), (&mut ordered.q2, -(0.5f64 - 0.16).sqrt())] {
+            q.iter_mut().for_each(|x| *x += base);
+        }
+        let narrow: Fields<f32> = ordered.cast();
+        let wide: Fields<f64> = narrow.cast();
+        let mut r64 = Fields::<f64>::zeros(grid);
+        assert!(Rhs::<f64>::new(grid, coef, 1).rates(&wide, &mut r64));
+        let worst_units = |q_ref: [f64; 2]| {
+            let mut r32 = Fields::<f32>::zeros(grid);
+            assert!(Rhs::<f32>::new(grid, coef, 1).about(q_ref).rates(&narrow, &mut r32));
+            Field::ALL
+                .iter()
+                .map(|&field| {
+                    let (a, b) = (r32.get(field), r64.get(field));
+                    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x.wide() - y).abs()));
+                    worst / (f32::UNIT_ROUNDOFF * scale)
+                })
+                .fold(0.0f64, f64::max)
+        };
+        let (about_mean, direct) = (worst_units(reference::mean_order(&wide)), worst_units([0.0, 0.0]));
+        eprintln!("f32 rates off by {about_mean:.1} units about the mean, {direct:.0} in the direct form");
+        assert!(about_mean <= 16.0, "about the mean order: {about_mean:.1} units");
+        assert!(
+            direct > 1e3,
+            "the direct form should lose the perturbation: {direct:.1} units"
+        );
     }
 
     #[test]

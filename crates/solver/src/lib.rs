@@ -33,8 +33,11 @@ pub(crate) const ADAPTIVE_NUMERICS_VERSION: u32 = 5;
 /// The single-precision schemes' versions: `SINGLE_NUMERICS_OFFSET` plus
 /// the f64 version of the same kind of run, so that a change to the shared
 /// code (runner, series, initial states) moves them with the f64 ones, and
-/// no f32 version equals an f64 one (1003: fixed-step f32, 1005: adaptive).
-pub(crate) const SINGLE_NUMERICS_OFFSET: u32 = 1000;
+/// no f32 version equals an f64 one. The thousands count the f32 kernel's
+/// own changes (1003/1005: the first; 2003: fixed-step f32, 2005: adaptive,
+/// since the stresses and the bulk term are formed about a reference,
+/// `model::rhs::reference`).
+pub(crate) const SINGLE_NUMERICS_OFFSET: u32 = 2000;
 
 /// The version of the code that turns `spec` into numbers, for its hash.
 pub fn numerics_version(spec: &SimSpec) -> u32 {

@@ -13,6 +13,7 @@ use crate::scheme::{entry, Make};
 use crate::stepping::BLOWUP_LIMIT;
 use model::diagnostics::{deformation_texture, dissipation_at, free_energy, kymograph_lines, summary, uniformity};
 use model::initial::Initial;
+use model::rhs::reference::mean_order;
 use model::{Coefficients, Field, Fields, Grid, ModelParams, Pressure, Real, Rhs};
 use serde::{Deserialize, Serialize};
 
@@ -529,7 +530,7 @@ fn run_in<T: Real>(
         0 => rayon::current_num_threads(),
         n => n,
     };
-    let rhs = Rhs::<T>::new(grid, Coefficients::new(&spec.model, pressure), threads);
+    let rhs = Rhs::<T>::new(grid, Coefficients::new(&spec.model, pressure), threads).about(mean_order(&initial));
     let initial: Fields<T> = initial.cast();
     scheme.prepare(&rhs, &initial, t.dt);
     let (state, mut at, resumed_from) = start(work, control, progress, initial, t.dt)?;

@@ -8,12 +8,16 @@
 //! what it writes).
 
 use crate::stepping::{Scheme, StepFailure, C};
+use model::rhs::reference::mean_order;
 use model::{Coefficients, Fields, Grid, Rhs};
 
 pub struct Widened {
     inner: Box<dyn Scheme<f32>>,
     /// The f32 twin of the last right-hand side seen, and what it was built from.
     rhs: Option<(Grid, Coefficients, Rhs<f32>)>,
+    /// The kernel's reference, from the state prepared for or first
+    /// stepped, as a run takes it from its initial state.
+    reference: Option<[f64; 2]>,
     /// The f32 state and workspace, kept so that dense output and the rate
     /// after a step refer to the state last stepped.
     state: Option<Fields<f32>>,
@@ -27,20 +31,23 @@ impl Widened {
         Widened {
             inner,
             rhs: None,
+            reference: None,
             state: None,
             next: None,
             rate: None,
         }
     }
 
-    /// The f32 twin of `rhs`, rebuilt when the grid or the constants change.
-    fn twin(&mut self, rhs: &Rhs) -> &Rhs<f32> {
+    /// The f32 twin of `rhs` about the reference of `state` (the first one
+    /// seen), rebuilt when the grid or the constants change.
+    fn twin(&mut self, rhs: &Rhs, state: &Fields) -> &Rhs<f32> {
+        let reference = *self.reference.get_or_insert_with(|| mean_order(state));
         if self
             .rhs
             .as_ref()
             .is_none_or(|(g, c, _)| *g != rhs.grid || *c != rhs.coef)
         {
-            self.rhs = Some((rhs.grid, rhs.coef, rhs.twin()));
+            self.rhs = Some((rhs.grid, rhs.coef, rhs.twin().about(reference)));
         }
         &self.rhs.as_ref().expect("set above").2
     }
@@ -71,13 +78,15 @@ impl Scheme for Widened {
     fn prepare(&mut self, rhs: &Rhs, initial: &Fields, dt: f64) {
         self.rate = None;
         let narrow: Fields<f32> = initial.cast();
-        self.twin(rhs);
+        self.reference = Some(mean_order(initial));
+        self.rhs = None;
+        self.twin(rhs, initial);
         let (_, _, r) = self.rhs.as_ref().expect("built");
         self.inner.prepare(r, &narrow, dt);
     }
 
     fn step(&mut self, rhs: &Rhs, state: &mut Fields, next: &mut Fields, dt: f64) -> Result<(), StepFailure> {
-        self.twin(rhs);
+        self.twin(rhs, state);
         self.narrow(state);
         let (_, _, r) = self.rhs.as_ref().expect("built");
         let result = self.inner.step(
@@ -98,7 +107,7 @@ impl Scheme for Widened {
         dt: f64,
         tol: f64,
     ) -> Option<Result<f64, StepFailure>> {
-        self.twin(rhs);
+        self.twin(rhs, state);
         self.narrow(state);
         let (_, _, r) = self.rhs.as_ref().expect("built");
         let result = self.inner.attempt(

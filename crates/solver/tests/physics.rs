@@ -127,15 +127,17 @@ fn advance(scheme: &mut dyn Scheme, rhs: &Rhs, f: &mut Fields, next: &mut Fields
 }
 
 /// The initial amplitude of the single mode. f64: 1e-8, deep in the
-/// linear regime. f32 resolves a perturbation only relative to the values
-/// it rides on (the base stress `ζh q`, `q ≈ 0.7`), so its mode starts at
-/// 1e-4, where the nonlinear correction to the rate is ~1e-8 relative.
-/// Measured for fd2-euler-f32 on the first case: relative error 4e-4 at
-/// 1e-5 (rounding), 1.9e-6 at 1e-4, 2.1e-5 at 1e-3 (nonlinearity).
+/// linear regime. f32: 1e-5, where the nonlinear correction to the rate is
+/// ~1e-9 relative. The f32 kernel forms its stresses about the ordered
+/// state (`model::rhs::reference`), so a perturbation is resolved relative
+/// to itself, not to the base stress `ζh q` it rides on; before it did,
+/// the mode had to start at 1e-4 and the rate was still off by 4e-4 at
+/// 1e-5. Measured, relative error of the first case: fd2-euler-f32 7.2e-7
+/// at 1e-5, 8.1e-7 at 1e-6, 2.2e-5 at 1e-3 (nonlinearity).
 fn growth_amplitude(e: &SchemeEntry) -> f64 {
     match e.precision() {
         Precision::F64 => 1e-8,
-        Precision::F32 => 1e-4,
+        Precision::F32 => 1e-5,
     }
 }
 
@@ -151,13 +153,15 @@ fn growth_tolerance(e: &SchemeEntry) -> f64 {
 /// The absolute error of a rate below which an f32 scheme cannot go: every
 /// stage rounds every value once, a relative error of at most `u` a stage,
 /// so a mode's rate may be off by up to `s·u/dt` if the roundings line up.
-/// A slowly growing mode at a small step sits near this floor: measured,
+/// Only a slowly growing mode at a small step comes near it: measured,
 /// fd2-euler-f32 at dt = 0.1 on (ζ, ψ) = (0.04, 30°), mode (2, 30), σ =
-/// 6.6e-4: 1.1e-4 relative, 0.12 of the floor (1.3e-5 at dt = 0.4), while
-/// the other cases are within 2e-5 relative. Zero in f64.
+/// 6.6e-4: 8.8e-5 relative, 0.10 of the floor (2.8e-4 at dt = 0.05, 1.2e-5
+/// at 0.2, 3.6e-7 at 0.4), and (0.03, 10°), mode (3, 5): 3.2e-5; the other
+/// cases, and every case of fd2-rkc2-f32 (dt = 1), are within 3.7e-6
+/// relative. Zero in f64.
 ///
 /// The test allows a fifth of the floor, not all of it: the worst case
-/// measured is 0.12 of it, while an error that rounds the same way every
+/// measured is 0.10 of it, while an error that rounds the same way every
 /// stage (RKC's stage weights summing to `1 ± u`, before they were made
 /// consistent) put every case at 0.25–0.35 of it, which must fail.
 fn rounding_floor(e: &SchemeEntry, scheme: &dyn Scheme, dt: f64) -> f64 {
