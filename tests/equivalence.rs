@@ -312,8 +312,13 @@ mod single_precision {
 
     /// The diamond lattice seeded at its saturated amplitude: stationary
     /// diamonds with the same mirror modes in both precisions. Measured: rms
-    /// w within 2.0e-6 relative, ψ̄ within 4.5e-6°, φ̄ within 1e-7°; bounds
-    /// 5×, 5× and 10× that.
+    /// w within 2.2e-6 relative, ψ̄ within 4.5e-6°, φ̄ within 3.9e-6°.
+    /// Bounds 1e-5, 2.5e-5° and 2e-5°. The φ̄ bound was 1e-6° (10× the
+    /// 1e-7° of the f32 kernel before its reference state): φ̄ of a mirror
+    /// pair is zero by symmetry, and what both precisions show (1.5e-4°) is
+    /// the asymmetry their roundings leave, which moved when the kernel's
+    /// roundings did (`model::rhs::reference`). It is now held to the same
+    /// scale as ψ̄; a wrong mode or a lattice turned by 1e-3° still fails.
     #[test]
     fn f32_keeps_the_f64_diamonds() {
         let s = scratch![];
@@ -326,7 +331,7 @@ mod single_precision {
         assert_same_diamonds(e, f, &ctx);
         let (we, wf) = (num(e, &["w_rms_final"]), num(f, &["w_rms_final"]));
         assert!((we - wf).abs() <= 1e-5 * we, "rms w {we} vs {wf}{ctx}");
-        assert_orientations_within(e, f, &[("psi_final_deg", 2.5e-5), ("phi_final_deg", 1e-6)], &ctx);
+        assert_orientations_within(e, f, &[("psi_final_deg", 2.5e-5), ("phi_final_deg", 2e-5)], &ctx);
     }
 
     /// Disordered starts: four seeds in each precision. The f64 schemes
