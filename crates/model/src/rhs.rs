@@ -906,6 +906,24 @@ mod tests {
         }
     }
 
+    /// The grid and constants of the f32 kernel tests: every term active.
+    fn f32_test_problem() -> (Grid, Coefficients) {
+        let params = ModelParams {
+            zeta: -0.04,
+            lambda: 0.01,
+            ..ModelParams::default()
+        };
+        (Grid::new(24, 61, 24.0, 5.0), Coefficients::new(&params, 1e-3))
+    }
+
+    /// The largest difference of f32 rates `a` from f64 rates `b`, in units
+    /// of f32 roundoff of the largest of `b`.
+    fn error_units(a: &[f32], b: &[f64]) -> f64 {
+        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x.wide() - y).abs()));
+        worst / (f32::UNIT_ROUNDOFF * scale)
+    }
+
     /// The f32 kernel is the f64 one rounded: on a rough state (every term
     /// active, every wavenumber), its rates agree with the f64 rates of the
     /// same (rounded) state to within 16 units of f32 roundoff of each
@@ -914,26 +932,18 @@ mod tests {
     /// only one precision is off by far more.
     #[test]
     fn the_f32_kernel_is_the_f64_kernel_rounded() {
-        let grid = Grid::new(24, 61, 24.0, 5.0);
-        let params = ModelParams {
-            zeta: -0.04,
-            lambda: 0.01,
-            ..ModelParams::default()
-        };
-        let coef = Coefficients::new(&params, 1e-3);
+        let (grid, coef) = f32_test_problem();
         let narrow: Fields<f32> = rough_state(grid, 0.3).cast();
         let wide: Fields<f64> = narrow.cast();
         let (mut r32, mut r64) = (Fields::<f32>::zeros(grid), Fields::<f64>::zeros(grid));
         assert!(Rhs::<f32>::new(grid, coef, 1).rates(&narrow, &mut r32));
         assert!(Rhs::<f64>::new(grid, coef, 1).rates(&wide, &mut r64));
         for field in Field::ALL {
-            let (a, b) = (r32.get(field), r64.get(field));
-            let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x.wide() - y).abs()));
-            assert!(scale > 0.0);
+            assert!(r64.get(field).iter().any(|x| *x != 0.0));
+            let units = error_units(r32.get(field), r64.get(field));
             assert!(
-                worst <= 16.0 * f32::UNIT_ROUNDOFF * scale,
-                "{field:?}: f32 rates off by {worst:e} of a largest rate {scale:e}"
+                units <= 16.0,
+                "{field:?}: f32 rates off by {units:.1} units of a largest rate"
             );
         }
     }
@@ -946,13 +956,7 @@ mod tests {
     /// field's largest f64 rate, at the same rounded state.
     #[test]
     fn the_f32_kernel_resolves_a_small_perturbation_of_the_ordered_state() {
-        let grid = Grid::new(24, 61, 24.0, 5.0);
-        let params = ModelParams {
-            zeta: -0.04,
-            lambda: 0.01,
-            ..ModelParams::default()
-        };
-        let coef = Coefficients::new(&params, 1e-3);
+        let (grid, coef) = f32_test_problem();
         let mut ordered = rough_state(grid, 1e-5);
         // On the ordered circle |q|² = ½, where the base rates vanish.
         for (q, base) in [(&mut ordered.q1, 0.4), (&mut ordered.q2, -(0.5f64 - 0.16).sqrt())] {
@@ -967,12 +971,7 @@ mod tests {
             assert!(Rhs::<f32>::new(grid, coef, 1).about(q_ref).rates(&narrow, &mut r32));
             Field::ALL
                 .iter()
-                .map(|&field| {
-                    let (a, b) = (r32.get(field), r64.get(field));
-                    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                    let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x.wide() - y).abs()));
-                    worst / (f32::UNIT_ROUNDOFF * scale)
-                })
+                .map(|&field| error_units(r32.get(field), r64.get(field)))
                 .fold(0.0f64, f64::max)
         };
         let (about_mean, direct) = (worst_units(reference::mean_order(&wide)), worst_units([0.0, 0.0]));
